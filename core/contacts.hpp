@@ -1,0 +1,58 @@
+// Contacts: the persistent pair set (warm start) and the plain arrays the NLGS solver works on (MODEL.md §3).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/scene.hpp"
+
+namespace tribo::core {
+
+// Key of an unordered disk pair (a < b): (a << 32) | b.
+using PairKey = std::uint64_t;
+inline PairKey pair_key(Index a, Index b) {
+  return (static_cast<PairKey>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
+}
+
+// One contact as the NLGS sweep sees it (hot data). Directions: n from body i to body j, t = (-n_y, n_x).
+// For each body, c*_ = cross(lever arm, direction), so that U_d = d.(v_j - v_i) + c_dj w_j - c_di w_i.
+struct Contact {
+  Index i = 0, j = 0;          // bodies
+  double nx = 0.0, ny = 0.0;   // -, unit normal
+  double cni = 0.0, cti = 0.0; // m, cross(l_i, n), cross(l_i, t)
+  double cnj = 0.0, ctj = 0.0; // m
+  double W_nn = 0.0, W_nt = 0.0, W_tt = 0.0;  // s/kg... (1/kg), Delassus block W_aa
+  double gap_rate = 0.0;       // m/s, max(0, g_TT) / h
+  double R_n = 0.0, R_t = 0.0; // N s, impulses over the step
+  double mu = 0.0;             // -, friction coefficient
+  double shift = 0.0;          // N s, cohesive shift gamma h (0 when not cohesive)
+};
+
+// Figures of the last step's solve.
+struct StepStats {
+  int sweeps = 0;              // NLGS sweeps done
+  double residual = 0.0;       // -, max over the Quad criteria of (value / tolerance-scaled bound) * tol
+  bool converged = true;
+  bool hit_cap = false;
+  Index n_contacts = 0;        // contacts in the local problem
+  Index n_active = 0;          // contacts with R != 0
+  bool rebuilt = false;        // the Verlet list was rebuilt this step
+};
+
+// Persistent set: Verlet candidate pairs (disk pairs within alert + skin), and the contacts of the step
+// with impulses kept by pair key for the warm start of the next step.
+struct ContactSet {
+  std::vector<Index> cand_a, cand_b;     // disk pairs, a < b, sorted by key
+  std::vector<double> cand_shift;        // m, x shift to apply to b (periodic image), 0 or +-L
+  std::vector<double> ref_x, ref_y;      // m, disk centres when the list was built
+  bool valid = false;
+
+  std::vector<Contact> contacts;         // this step's contacts (hot)
+  std::vector<PairKey> keys;             // key of each contact, sorted
+  std::vector<Index> disk_a, disk_b;     // disks of each contact
+  // previous step's impulses, by key (sorted), for the warm start
+  std::vector<PairKey> prev_keys;
+  std::vector<double> prev_R_n, prev_R_t;
+};
+
+}  // namespace tribo::core

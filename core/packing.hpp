@@ -1,0 +1,45 @@
+// Disk packings: square lattices and dense random polydisperse packings between rough walls (issue 2, §5).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace tribo::core {
+
+// A set of disks: centres and radii, m.
+struct DiskSet {
+  std::vector<double> x, y, r;  // m
+  std::size_t size() const { return r.size(); }
+};
+
+// nx x ny disks of radius r touching on a square grid of pitch 2r; the lower-left disk's centre at (x0, y0).
+DiskSet square_lattice(int nx, int ny, double r, double x0, double y0);
+
+// A straight rough wall: `count` disks of radius r, centres on y = y0, at x = (k + 1/2) * length / count.
+// With a period `length` in x the row closes on itself.
+DiskSet wall_row(int count, double r, double length, double y0);
+
+struct RandomPackingParams {
+  int count = 0;                 // number of disks
+  double r_mean = 0.0;           // m, mean radius
+  double r_spread = 0.2;         // -, radii uniform in [r_mean (1 - s), r_mean (1 + s)]
+  double width = 0.0;            // m, cell width in x (the period when periodic_x)
+  double y_min = 0.0, y_max = 0.0; // m, disks lie between these lines (their tangents to obstacles)
+  bool periodic_x = true;
+  std::uint64_t seed = 1;        // same seed, same packing, on every machine
+  double max_overlap = 1.0e-4;   // -, final overlaps at most this fraction of the smaller radius
+};
+
+struct PackingReport {
+  double area_fraction = 0.0;    // -, sum of disk areas / (width (y_max - y_min))
+  double max_overlap = 0.0;      // -, largest overlap / smaller radius left
+  int iterations = 0;            // relaxation iterations used
+};
+
+// A dense random packing: radii drawn from the seed, centres relaxed until no two disks (nor a disk and an
+// obstacle) overlap by more than max_overlap. Obstacles (e.g. the wall rows) stay fixed.
+// Throws std::runtime_error when the target cannot be reached (area fraction too high).
+DiskSet dense_random_packing(const RandomPackingParams& p, const DiskSet& obstacles,
+                             PackingReport* report = nullptr);
+
+}  // namespace tribo::core

@@ -1,0 +1,113 @@
+// The immutable scene the core consumes: particle constants, walls, laws, solver settings (MODEL.md §1-4).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace tribo::core {
+
+using Index = std::int32_t;
+
+// How one wall degree of freedom is driven (MODEL.md §2).
+enum class DofMode : std::uint8_t {
+  velocity,  // imposed velocity: `value` in m/s (x, y) or rad/s (rotation)
+  force,     // free under an applied force: `value` in N (x, y) or N m (rotation), plus gravity
+};
+
+struct WallDof {
+  DofMode mode = DofMode::velocity;
+  double value = 0.0;  // m/s | rad/s (velocity) or N | N m (force), see DofMode
+};
+
+// Interaction laws (MODEL.md §4). Each contact group uses exactly one, fixed when the scene is built.
+enum class LawKind : std::uint8_t {
+  coulomb,   // §4.1 unilateral contact with Coulomb friction (IQS_CLB)
+  cohesive,  // §4.2 cohesive unilateral law (IQS_WET_DS_CLB)
+  czm,       // §4.3 cohesive zone model with damage, cohesive law once broken (IQS_WET_CZM)
+};
+
+struct Law {
+  LawKind kind = LawKind::coulomb;
+  double mu = 0.0;            // -, Coulomb friction coefficient
+  double gamma = 0.0;         // N, cohesion force on the slice (§4.2)
+  double d_w = 0.0;           // m, attraction distance (§4.2)
+  double C_n = 0.0;           // Pa/m, CZM normal stiffness (§4.3)
+  double C_t = 0.0;           // Pa/m, CZM tangential stiffness
+  double w = 0.0;             // J/m^2, decohesion energy
+  double b = 0.0;             // Pa s, damage viscosity
+  double beta_break = 0.01;   // -, a bond with beta below this is broken
+  double bond_distance = 0.0; // m, pairs with gap below this are bonded at t = 0
+};
+
+// A rigid wall: a cluster of glued disks moving as one body (MODEL.md §2, "rough walls").
+struct Wall {
+  std::string name;                // deck name, e.g. "lower", "upper"
+  std::array<WallDof, 3> dof{};    // x, y, rotation
+  double mass = 0.0;               // kg
+  double inertia = 0.0;            // kg m^2, about the wall's reference point
+  Index first_disk = 0;            // the wall's disks are [first_disk, first_disk + disk_count)
+  Index disk_count = 0;
+  Index law = 0;                   // index into Scene::laws for sample-wall contacts
+};
+
+// Nonlinear Gauss-Seidel settings (MODEL.md §3).
+struct SolverSettings {
+  double tol = 1.666e-4;       // -, LMGC90 `Quad` tolerance
+  int max_sweeps = 1000;       // sweep cap per step
+  int check_every = 10;        // sweeps between convergence checks
+  bool cap_is_error = false;   // a step reaching the cap stops the run (else: counted, warned)
+};
+
+struct Material {
+  double rho = 1750.0;   // kg/m^3
+  double E = 3.0e9;      // Pa, Young's modulus
+  double nu = 0.25;      // -, Poisson's ratio
+  double k_th = 10.0;    // W/(m K), thermal conductivity
+  double c = 1500.0;     // J/(kg K), specific heat
+};
+
+// Which disk group a disk belongs to: the sample (free particles) or a wall.
+inline constexpr Index sample_group = -1;
+
+// Disks are numbered: free particles first ([0, n_particles)), then the walls' disks in wall order.
+// Bodies are numbered: free particles first (body i = disk i), then walls (body n_particles + w).
+struct Scene {
+  // --- disks (all, particles and wall disks) ---
+  Index n_particles = 0;                 // free disks; also the number of particle bodies
+  std::vector<double> r;                 // m, radius of each disk
+  std::vector<Index> wall_of;            // sample_group for particles, wall index for wall disks
+  std::vector<double> offset_x, offset_y; // m, wall disks: centre in the wall frame (0 for particles)
+
+  // --- bodies (particles then walls); velocity-driven wall dofs have zero inverse mass ---
+  std::vector<double> mass;              // kg (walls: Wall::mass)
+  std::vector<double> inv_mx, inv_my;    // 1/kg, per translational dof
+  std::vector<double> inv_I;             // 1/(kg m^2)
+
+  std::vector<Wall> walls;
+  std::vector<Law> laws;                 // referenced by sample_law and Wall::law
+  Index sample_law = 0;                  // law for sample-sample contacts
+
+  // --- geometry and fields ---
+  double depth = 1.0e-3;                 // m, L_z: the 2D slice's thickness (MODEL.md §1)
+  double period_x = 0.0;                 // m, period L in x; 0 = not periodic
+  double gravity_x = 0.0, gravity_y = 0.0; // m/s^2
+  Material material;
+
+  // --- time stepping and solver ---
+  double h = 1.0e-8;                     // s, time step
+  double theta = 0.5;                    // -, Moreau-Jean theta in [0.5, 1]
+  std::int64_t n_steps = 0;              // steps to run
+  double alert = 0.0;                    // m, a pair with predicted gap below this is a contact
+  double skin = 0.0;                     // m, extra distance of the Verlet list (rebuild at skin/2)
+  SolverSettings solver;
+
+  Index n_disks() const { return static_cast<Index>(r.size()); }
+  Index n_bodies() const { return n_particles + static_cast<Index>(walls.size()); }
+  Index body_of(Index disk) const {
+    return wall_of[disk] == sample_group ? disk : n_particles + wall_of[disk];
+  }
+};
+
+}  // namespace tribo::core

@@ -1,0 +1,43 @@
+// The mutable state of a simulation: what evolves from step to step (MODEL.md §2-3).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/contacts.hpp"
+#include "core/scene.hpp"
+
+namespace tribo::core {
+
+// Generalized velocity of one body: the record the solver reads and writes (24 bytes).
+struct BodyVelocity {
+  double vx = 0.0, vy = 0.0;  // m/s
+  double omega = 0.0;         // rad/s
+};
+
+struct State {
+  double t = 0.0;             // s
+  std::int64_t step = 0;
+
+  // Bodies (particles then walls). Particle x is kept in [0, period_x) when periodic; a wall's x is its
+  // reference point, unwrapped (its disks are wrapped individually).
+  std::vector<double> x, y;   // m
+  std::vector<double> phi;    // rad
+  std::vector<BodyVelocity> v;
+
+  // Disk centres at the end of the last step (particles: their body's position; wall disks: derived).
+  std::vector<double> disk_x, disk_y;  // m
+
+  // Persistent contact set with warm-start impulses, and the last step's solver figures.
+  ContactSet contacts;
+  StepStats stats;
+};
+
+// Size the derived arrays and place the wall disks from the bodies' positions; call once after filling
+// x, y, phi, v for every body.
+void init_state(const Scene& scene, State& state);
+
+// Recompute disk centres from body positions (wall disks rotate and translate with their wall).
+void update_disk_positions(const Scene& scene, State& state);
+
+}  // namespace tribo::core

@@ -1,0 +1,12 @@
+# All tests in one Catch2 executable; each TEST_CASE becomes a CTest test.
+find_package(Catch2 REQUIRED)
+include(Catch)
+file(GLOB_RECURSE TRIBO_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(tribo_tests ${TRIBO_TEST_SOURCES})
+target_link_libraries(tribo_tests PRIVATE tribo_app Catch2::Catch2)
+target_include_directories(tribo_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(tribo_tests PRIVATE
+  TRIBO_SOURCE_DIR="${CMAKE_SOURCE_DIR}" TRIBO_BINARY_DIR="${CMAKE_BINARY_DIR}"
+  TRIBOSIM_EXE="$<TARGET_FILE:tribosim>")
+add_dependencies(tribo_tests tribosim)
+catch_discover_tests(tribo_tests WORKING_DIRECTORY ${CMAKE_BINARY_DIR} PROPERTIES TIMEOUT 600)
