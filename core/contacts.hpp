@@ -21,7 +21,8 @@ struct Contact {
   double nx = 0.0, ny = 0.0;   // -, unit normal
   double cni = 0.0, cti = 0.0; // m, cross(l_i, n), cross(l_i, t)
   double cnj = 0.0, ctj = 0.0; // m
-  double W_nn = 0.0, W_nt = 0.0, W_tt = 0.0;  // s/kg... (1/kg), Delassus block W_aa
+  double W_nn = 0.0, W_nt = 0.0, W_tt = 0.0;  // 1/kg, Delassus block W_aa = H^T M^-1 H
+  double inv_W_nn = 0.0;       // kg, 1 / W_nn
   double gap_rate = 0.0;       // m/s, max(0, g_TT) / h
   double R_n = 0.0, R_t = 0.0; // N s, impulses over the step
   double mu = 0.0;             // -, friction coefficient
@@ -43,7 +44,6 @@ struct StepStats {
 // with impulses kept by pair key for the warm start of the next step.
 struct ContactSet {
   std::vector<Index> cand_a, cand_b;     // disk pairs, a < b, sorted by key
-  std::vector<double> cand_shift;        // m, x shift to apply to b (periodic image), 0 or +-L
   std::vector<double> ref_x, ref_y;      // m, disk centres when the list was built
   bool valid = false;
 

@@ -28,6 +28,7 @@ struct RandomPackingParams {
   bool periodic_x = true;
   std::uint64_t seed = 1;        // same seed, same packing, on every machine
   double max_overlap = 1.0e-4;   // -, final overlaps at most this fraction of the smaller radius
+  int max_iterations = 200000;   // relaxation iteration cap
 };
 
 struct PackingReport {
@@ -36,9 +37,15 @@ struct PackingReport {
   int iterations = 0;            // relaxation iterations used
 };
 
-// A dense random packing: radii drawn from the seed, centres relaxed until no two disks (nor a disk and an
-// obstacle) overlap by more than max_overlap. Obstacles (e.g. the wall rows) stay fixed.
-// Throws std::runtime_error when the target cannot be reached (area fraction too high).
+// A dense random packing: radii drawn from the seed, centres placed uniformly at random, then relaxed with
+// FIRE on the harmonic overlap energy (cell list, periodic in x) until no two disks (nor a disk and an
+// obstacle) overlap by more than max_overlap of the smaller radius. Centres end inside the band exactly:
+// y_min + r <= y <= y_max - r (and r <= x <= width - r when not periodic; x in [0, width) when periodic).
+// Obstacles (e.g. the wall rows) stay fixed. Output order: rows of height 2 r_mean from y_min upward, each
+// row by increasing x (cache-friendly contact arrays). Bitwise deterministic for a seed (own PRNG, fixed
+// summation order, no library distributions or transcendental functions).
+// Throws std::runtime_error when the target cannot be reached (area fraction too high: the relaxation
+// jams or hits max_iterations), std::invalid_argument for inconsistent parameters.
 DiskSet dense_random_packing(const RandomPackingParams& p, const DiskSet& obstacles,
                              PackingReport* report = nullptr);
 

@@ -1,0 +1,14 @@
+// The tribosim command line: `run`, `check`, `schema`, `--version` (CLI11).
+#pragma once
+
+namespace tribo::app {
+
+// Exit codes (documented in README.md).
+inline constexpr int exit_ok = 0;
+inline constexpr int exit_bad_input = 2;       // bad deck or usage
+inline constexpr int exit_numerical = 3;       // numerical failure: NaN, runaway, solver cap as error
+inline constexpr int exit_interrupted = 130;   // SIGINT/SIGTERM: stopped cleanly, outputs kept
+
+int main(int argc, char** argv);
+
+}  // namespace tribo::app

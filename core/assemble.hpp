@@ -1,0 +1,45 @@
+// Assembles a Scene and its initial State from disks, walls and laws: the one place that turns
+// geometry into masses, inverse masses, wall frames and body numbering (used by the deck loader, the
+// tests and the benchmarks).
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "core/packing.hpp"
+#include "core/scene.hpp"
+#include "core/state.hpp"
+
+namespace tribo::core {
+
+struct WallInput {
+  std::string name;
+  DiskSet disks;                     // m, wall disks in world coordinates at t = 0
+  std::array<WallDof, 3> dof{};      // x, y, rotation; default: all velocity-driven at 0 (fixed)
+  double mass = 0.0;                 // kg; 0: the sum of the disks' masses (rho pi r^2 L_z)
+  double inertia = 0.0;              // kg m^2 about the centroid; 0: from the disks
+  Law law{};                         // sample-wall law
+};
+
+struct SceneInput {
+  DiskSet particles;                 // m, free disks at t = 0
+  std::vector<WallInput> walls;
+  Law sample_law{};
+  Material material{};
+  double depth = 1.0e-3;             // m, L_z
+  double period_x = 0.0;             // m, 0 = not periodic
+  double gravity_x = 0.0, gravity_y = 0.0;  // m/s^2
+  double h = 1.0e-8;                 // s
+  double theta = 0.5;                // -
+  std::int64_t n_steps = 0;
+  double alert = 0.0;                // m; 0: 0.05 of the mean particle radius (or of the smallest disk)
+  double skin = 0.0;                 // m; 0: 0.5 of the mean particle radius (or of the smallest disk)
+  SolverSettings solver{};
+};
+
+// Builds the scene (bodies: particles then walls, each wall's reference point at its disks' centroid)
+// and the initial state (particles at rest, driven wall dofs at their imposed velocity).
+void assemble(const SceneInput& in, Scene& scene, State& state);
+
+}  // namespace tribo::core

@@ -1,0 +1,36 @@
+// Contact detection: a Verlet list of candidate disk pairs built with a cell list, rebuilt only when some
+// disk has moved more than half the skin since the last build (MODEL.md §3, issue 2).
+#pragma once
+
+#include <cmath>
+#include <span>
+#include <vector>
+
+#include "core/contacts.hpp"
+#include "core/scene.hpp"
+
+namespace tribo::core {
+
+// Reusable buffers of the cell list (never freed between builds).
+struct CellGrid {
+  std::vector<Index> cell_start;  // CSR offsets, one per cell + 1
+  std::vector<Index> cell_disks;  // disks sorted by cell
+  std::vector<Index> disk_cell;   // cell of each disk
+  std::vector<Index> cursor;      // insertion cursor per cell while binning
+};
+
+// Minimum-image x difference in a period L (L = 0: not periodic).
+inline double min_image(double dx, double L) {
+  return L > 0.0 ? dx - L * std::nearbyint(dx / L) : dx;
+}
+
+// True when some disk moved more than skin/2 (minimum image) since the list was built.
+bool verlet_list_stale(const Scene& scene, std::span<const double> x, std::span<const double> y,
+                       const ContactSet& set);
+
+// Candidate pairs: disks a < b with gap below alert + skin at positions (x, y), excluding two disks of
+// the same wall and pairs of two walls. Sorted by pair key.
+void build_verlet_list(const Scene& scene, std::span<const double> x, std::span<const double> y,
+                       ContactSet& set, CellGrid& grid);
+
+}  // namespace tribo::core

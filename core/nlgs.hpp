@@ -1,0 +1,50 @@
+// Nonlinear Gauss-Seidel solver of the contact problem of one time step (MODEL.md §3, §4.1-4.2).
+//
+// Design note. The solver sees a plain view: an array of SolverBody records (velocity and inverse mass of
+// every body, 48 bytes each) and an array of Contact records (geometry, Delassus block W_aa, impulses).
+// One sweep visits the contacts in array order; for each it rebuilds the local relative velocity from
+// the two bodies, solves the 2x2 Signorini-Coulomb problem exactly with the other contacts frozen, and
+// applies the impulse increment to both bodies at once. Nothing is allocated and nothing is dispatched per
+// contact: the law is a compile-time choice per contact group. Contacts touch only their two bodies, so a
+// graph colouring of the contact array (no two contacts of a colour sharing a body) gives independent
+// blocks that two threads can sweep without locks; the layout needs no change for that.
+//
+// Convergence uses LMGC90's `Quad` criterion (MODEL.md §3) in a check pass every `check_every` sweeps:
+// each contact is solved once more without updating; r_b is the stored impulse, r_a the new one.
+#pragma once
+
+#include <span>
+
+#include "core/contacts.hpp"
+#include "core/scene.hpp"
+
+namespace tribo::core {
+
+// The solver's record of one body: generalized velocity and inverse mass (zero for driven dofs).
+struct SolverBody {
+  double vx = 0.0, vy = 0.0, omega = 0.0;   // m/s, m/s, rad/s
+  double inv_mx = 0.0, inv_my = 0.0;        // 1/kg
+  double inv_I = 0.0;                       // 1/(kg m^2)
+};
+
+// Quad criterion sums of one check pass, and the residual they give.
+struct QuadCheck {
+  int n_active = 0;        // contacts with r != 0
+  double residual = 0.0;   // -, max of the three criteria scaled so that converged <=> residual < tol
+};
+
+// One Gauss-Seidel sweep over `contacts`, updating impulses and body velocities in place.
+void nlgs_sweep(std::span<Contact> contacts, std::span<SolverBody> bodies);
+
+// Check pass: solve each contact once more without updating; return the Quad residual.
+QuadCheck nlgs_check(std::span<const Contact> contacts, std::span<const SolverBody> bodies);
+
+// Sweeps until the Quad residual is below settings.tol (checked every check_every sweeps) or the cap.
+// The bodies must already hold the free velocities plus the warm-start impulses' contribution.
+StepStats nlgs_solve(std::span<Contact> contacts, std::span<SolverBody> bodies,
+                     const SolverSettings& settings);
+
+// Apply the impulses stored in `contacts` to the bodies (warm start: v = v_free + M^-1 H R).
+void apply_impulses(std::span<const Contact> contacts, std::span<SolverBody> bodies);
+
+}  // namespace tribo::core

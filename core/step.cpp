@@ -1,0 +1,243 @@
+// The Moreau-Jean theta-method step (MODEL.md §3): predict, detect, build local problems, solve, update.
+#include "core/step.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <utility>
+
+namespace tribo::core {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Times one phase into ws.times under its name.
+class PhaseTimer {
+ public:
+  PhaseTimer(PhaseTimes& times, Phase phase) : times_(times), phase_(phase), start_(Clock::now()) {}
+  ~PhaseTimer() {
+    times_.seconds[static_cast<int>(phase_)] += std::chrono::duration<double>(Clock::now() - start_).count();
+  }
+  PhaseTimer(const PhaseTimer&) = delete;
+  PhaseTimer& operator=(const PhaseTimer&) = delete;
+
+ private:
+  PhaseTimes& times_;
+  Phase phase_;
+  Clock::time_point start_;
+};
+
+// Predicted configuration q_TT = q^n + (1 - theta) h v^n, for bodies and then for every disk centre.
+void predict(const Scene& scene, const State& state, Workspace& ws) {
+  const Index nb = scene.n_bodies();
+  const double a = (1.0 - scene.theta) * scene.h;
+  ws.v_begin.assign(state.v.begin(), state.v.end());
+  ws.pred_phi.resize(nb);
+  for (Index b = 0; b < nb; ++b) ws.pred_phi[b] = state.phi[b] + a * state.v[b].omega;
+  ws.pred_x.resize(scene.r.size());
+  ws.pred_y.resize(scene.r.size());
+  ws.off_x.resize(scene.r.size());
+  ws.off_y.resize(scene.r.size());
+  for (Index i = 0; i < scene.n_particles; ++i) {
+    ws.pred_x[i] = state.x[i] + a * state.v[i].vx;
+    ws.pred_y[i] = state.y[i] + a * state.v[i].vy;
+    ws.off_x[i] = 0.0;
+    ws.off_y[i] = 0.0;
+  }
+  for (std::size_t w = 0; w < scene.walls.size(); ++w) {
+    const Wall& wall = scene.walls[w];
+    const Index b = scene.n_particles + static_cast<Index>(w);
+    const double bx = state.x[b] + a * state.v[b].vx, by = state.y[b] + a * state.v[b].vy;
+    const double c = std::cos(ws.pred_phi[b]), s = std::sin(ws.pred_phi[b]);
+    for (Index d = wall.first_disk; d < wall.first_disk + wall.disk_count; ++d) {
+      ws.off_x[d] = c * scene.offset_x[d] - s * scene.offset_y[d];
+      ws.off_y[d] = s * scene.offset_x[d] + c * scene.offset_y[d];
+      ws.pred_x[d] = bx + ws.off_x[d];
+      ws.pred_y[d] = by + ws.off_y[d];
+    }
+  }
+}
+
+// The law acting between disks a and b: the sample law, or the wall's law for a sample-wall pair.
+inline const Law& law_between(const Scene& scene, Index a, Index b) {
+  const Index wa = scene.wall_of[a], wb = scene.wall_of[b];
+  if (wa == sample_group && wb == sample_group) return scene.laws[scene.sample_law];
+  return scene.laws[scene.walls[wa == sample_group ? wb : wa].law];
+}
+
+// Narrow phase: candidate pairs with predicted gap g_TT < alert become contacts, with normal, lever
+// arms, Delassus block W_aa and the previous step's impulses for the same pair (warm start).
+void narrow_phase(const Scene& scene, State& state, Workspace& ws) {
+  ContactSet& set = state.contacts;
+  // Keep the last step's impulses by key for the warm start.
+  set.prev_keys.swap(set.keys);
+  set.prev_R_n.resize(set.contacts.size());
+  set.prev_R_t.resize(set.contacts.size());
+  for (std::size_t k = 0; k < set.contacts.size(); ++k) {
+    set.prev_R_n[k] = set.contacts[k].R_n;
+    set.prev_R_t[k] = set.contacts[k].R_t;
+  }
+  set.prev_keys.resize(set.contacts.size());
+  set.keys.clear();
+  set.contacts.clear();
+  set.disk_a.clear();
+  set.disk_b.clear();
+
+  const double L = scene.period_x, h = scene.h;
+  std::size_t prev = 0;
+  const std::size_t n_prev = set.prev_keys.size();
+  for (std::size_t k = 0; k < set.cand_a.size(); ++k) {
+    const Index a = set.cand_a[k], b = set.cand_b[k];
+    const double dx = min_image(ws.pred_x[b] - ws.pred_x[a], L);
+    const double dy = ws.pred_y[b] - ws.pred_y[a];
+    const double dist = std::sqrt(dx * dx + dy * dy);
+    const double g = dist - scene.r[a] - scene.r[b];
+    if (g >= scene.alert) continue;
+
+    Contact c;
+    c.i = scene.body_of(a);
+    c.j = scene.body_of(b);
+    c.nx = dx / dist;
+    c.ny = dy / dist;
+    // Lever arms from each body's reference point to the contact point: l_i = o_a + r_a n,
+    // l_j = o_b - r_b n; cross(o, n) = o_x n_y - o_y n_x, cross(o, t) = o_x n_x + o_y n_y, cross(n, t) = 1.
+    c.cni = ws.off_x[a] * c.ny - ws.off_y[a] * c.nx;
+    c.cti = ws.off_x[a] * c.nx + ws.off_y[a] * c.ny + scene.r[a];
+    c.cnj = ws.off_x[b] * c.ny - ws.off_y[b] * c.nx;
+    c.ctj = ws.off_x[b] * c.nx + ws.off_y[b] * c.ny - scene.r[b];
+    // W_aa = sum over the two bodies of H^T M^-1 H.
+    const double tx = -c.ny, ty = c.nx;
+    auto add_body = [&](Index body, double cn, double ct) {
+      const double mx = scene.inv_mx[body], my = scene.inv_my[body], mI = scene.inv_I[body];
+      c.W_nn += mx * c.nx * c.nx + my * c.ny * c.ny + mI * cn * cn;
+      c.W_nt += mx * c.nx * tx + my * c.ny * ty + mI * cn * ct;
+      c.W_tt += mx * tx * tx + my * ty * ty + mI * ct * ct;
+    };
+    add_body(c.i, c.cni, c.cti);
+    add_body(c.j, c.cnj, c.ctj);
+    if (!(c.W_nn > 0.0)) continue;  // two immovable bodies: nothing to solve
+    c.inv_W_nn = 1.0 / c.W_nn;
+    c.gap_rate = std::max(0.0, g) / h;
+
+    // Law: Coulomb friction, plus the cohesive shift gamma h when within d_w (MODEL.md §4.2).
+    const Law& law = law_between(scene, a, b);
+    c.mu = law.mu;
+    c.shift = (law.kind == LawKind::cohesive && g <= law.d_w) ? law.gamma * h : 0.0;
+
+    // Warm start from the previous step's impulse of the same pair (both lists sorted by key).
+    const PairKey key = pair_key(a, b);
+    while (prev < n_prev && set.prev_keys[prev] < key) ++prev;
+    if (prev < n_prev && set.prev_keys[prev] == key) {
+      c.R_n = set.prev_R_n[prev];
+      c.R_t = set.prev_R_t[prev];
+    }
+    set.contacts.push_back(c);
+    set.keys.push_back(key);
+    set.disk_a.push_back(a);
+    set.disk_b.push_back(b);
+  }
+}
+
+// Free velocity v_free = v^n + h M^-1 F_ext (constant external forces, so theta drops out); driven
+// degrees of freedom take their imposed velocity. Then the warm-start impulses are applied.
+void free_velocity(const Scene& scene, State& state, Workspace& ws) {
+  const Index np = scene.n_particles, nb = scene.n_bodies();
+  const double h = scene.h;
+  ws.bodies.resize(nb);
+  for (Index i = 0; i < np; ++i) {
+    const BodyVelocity& v = state.v[i];
+    ws.bodies[i] = {v.vx + h * scene.gravity_x, v.vy + h * scene.gravity_y, v.omega,
+                    scene.inv_mx[i], scene.inv_my[i], scene.inv_I[i]};
+  }
+  for (Index w = 0; w < static_cast<Index>(scene.walls.size()); ++w) {
+    const Wall& wall = scene.walls[w];
+    const Index b = np + w;
+    const BodyVelocity& v = state.v[b];
+    const double g[3] = {scene.gravity_x, scene.gravity_y, 0.0};
+    const double inertia[3] = {wall.mass, wall.mass, wall.inertia};
+    const double vel[3] = {v.vx, v.vy, v.omega};
+    double out[3];
+    for (int k = 0; k < 3; ++k) {
+      const WallDof& dof = wall.dof[k];
+      out[k] = dof.mode == DofMode::velocity ? dof.value : vel[k] + h * (dof.value / inertia[k] + g[k]);
+    }
+    ws.bodies[b] = {out[0], out[1], out[2], scene.inv_mx[b], scene.inv_my[b], scene.inv_I[b]};
+  }
+  apply_impulses(state.contacts.contacts, ws.bodies);
+}
+
+// Check the new velocities, then q^n+1 = q^n + h [(1 - theta) v^n + theta v^n+1].
+StepStatus update(const Scene& scene, State& state, Workspace& ws) {
+  const Index np = scene.n_particles, nb = scene.n_bodies();
+  const double h = scene.h, th = scene.theta;
+  for (Index b = 0; b < nb; ++b) {
+    const SolverBody& s = ws.bodies[b];
+    if (!std::isfinite(s.vx) || !std::isfinite(s.vy) || !std::isfinite(s.omega)) return StepStatus::non_finite;
+    if (b < np) {
+      const double lim = 0.5 * scene.r[b] / h;
+      if (s.vx * s.vx + s.vy * s.vy > lim * lim) return StepStatus::runaway;
+    }
+  }
+  const double L = scene.period_x;
+  for (Index b = 0; b < nb; ++b) {
+    const SolverBody& s = ws.bodies[b];
+    const BodyVelocity& v0 = ws.v_begin[b];
+    state.x[b] += h * ((1.0 - th) * v0.vx + th * s.vx);
+    state.y[b] += h * ((1.0 - th) * v0.vy + th * s.vy);
+    state.phi[b] += h * ((1.0 - th) * v0.omega + th * s.omega);
+    state.v[b] = {s.vx, s.vy, s.omega};
+    if (L > 0.0 && b < np) state.x[b] -= L * std::floor(state.x[b] / L);
+  }
+  update_disk_positions(scene, state);
+  state.t = static_cast<double>(state.step + 1) * h;
+  ++state.step;
+  return StepStatus::ok;
+}
+
+}  // namespace
+
+double PhaseTimes::total() const {
+  double s = 0.0;
+  for (double x : seconds) s += x;
+  return s;
+}
+
+std::string_view describe(StepStatus s) {
+  switch (s) {
+    case StepStatus::ok: return "ok";
+    case StepStatus::non_finite: return "a velocity became NaN or infinite";
+    case StepStatus::runaway: return "a particle moved more than half its radius in one step (unstable)";
+    case StepStatus::sweep_cap: return "the NLGS solver reached its sweep cap (solver.on_cap = error)";
+  }
+  return "unknown";
+}
+
+StepStatus step(const Scene& scene, State& state, Workspace& ws) {
+  {
+    PhaseTimer timer(ws.times, Phase::predict);
+    predict(scene, state, ws);
+  }
+  {
+    PhaseTimer timer(ws.times, Phase::broad_phase);
+    state.stats.rebuilt = verlet_list_stale(scene, ws.pred_x, ws.pred_y, state.contacts);
+    if (state.stats.rebuilt) build_verlet_list(scene, ws.pred_x, ws.pred_y, state.contacts, ws.grid);
+  }
+  {
+    PhaseTimer timer(ws.times, Phase::narrow_phase);
+    narrow_phase(scene, state, ws);
+  }
+  {
+    PhaseTimer timer(ws.times, Phase::free_velocity);
+    free_velocity(scene, state, ws);
+  }
+  {
+    PhaseTimer timer(ws.times, Phase::solve);
+    const bool rebuilt = state.stats.rebuilt;
+    state.stats = nlgs_solve(state.contacts.contacts, ws.bodies, scene.solver);
+    state.stats.rebuilt = rebuilt;
+  }
+  if (state.stats.hit_cap && scene.solver.cap_is_error) return StepStatus::sweep_cap;
+  PhaseTimer timer(ws.times, Phase::update);
+  return update(scene, state, ws);
+}
+
+}  // namespace tribo::core

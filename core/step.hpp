@@ -1,0 +1,51 @@
+// One Moreau-Jean time step as a list of named phases (MODEL.md §3), and the buffers it reuses.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+#include "core/detection.hpp"
+#include "core/nlgs.hpp"
+#include "core/scene.hpp"
+#include "core/state.hpp"
+
+namespace tribo::core {
+
+// The phases of a step, each timed under its name.
+enum class Phase : int { predict, broad_phase, narrow_phase, free_velocity, solve, update, count };
+inline constexpr std::array<std::string_view, static_cast<int>(Phase::count)> phase_names = {
+    "predict", "broad_phase", "narrow_phase", "free_velocity", "solve", "update"};
+
+// Wall-clock seconds spent in each phase, accumulated over steps.
+struct PhaseTimes {
+  std::array<double, static_cast<int>(Phase::count)> seconds{};  // s
+  double total() const;
+};
+
+// Per-step temporaries: sized on the first step, then cleared and reused, never freed.
+struct Workspace {
+  std::vector<double> pred_x, pred_y;        // m, disk centres at the predicted configuration q_TT
+  std::vector<double> pred_phi;              // rad, bodies' predicted rotation
+  std::vector<double> off_x, off_y;          // m, disk centre minus its body's reference point (rotated)
+  std::vector<BodyVelocity> v_begin;         // velocities at t_n
+  std::vector<SolverBody> bodies;            // solver view of the bodies
+  CellGrid grid;
+  PhaseTimes times;
+};
+
+// How a step ended. Anything but ok leaves the state at t_n (the last good state).
+enum class StepStatus : std::uint8_t {
+  ok,
+  non_finite,      // a velocity became NaN or infinite
+  runaway,         // a body moved more than half the smallest radius in one step
+  sweep_cap,       // the solver hit its sweep cap and the scene says that is an error
+};
+
+std::string_view describe(StepStatus s);
+
+// Advance state from t_n to t_n+1 = t_n + h.
+StepStatus step(const Scene& scene, State& state, Workspace& ws);
+
+}  // namespace tribo::core

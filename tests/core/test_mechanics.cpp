@@ -1,0 +1,179 @@
+// Rigid-body mechanics against closed forms: rest, columns, inclines, impacts, periodicity.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <numbers>
+
+#include "core/step.hpp"
+#include "support/scene_builder.hpp"
+
+using namespace tribo;
+using Catch::Matchers::WithinRel;
+using Catch::Matchers::WithinAbs;
+
+namespace {
+
+constexpr double g = 9.81;  // m/s^2
+
+// Runs n steps and requires each to succeed.
+void run(const core::Scene& scene, core::State& state, core::Workspace& ws, int n) {
+  for (int k = 0; k < n; ++k) REQUIRE(core::step(scene, state, ws) == core::StepStatus::ok);
+}
+
+// Mean normal force (N) of the contact between disks a and b in the last step; 0 if none.
+double normal_force(const core::Scene& scene, const core::State& state, core::Index a, core::Index b) {
+  const auto& set = state.contacts;
+  for (std::size_t k = 0; k < set.contacts.size(); ++k) {
+    if ((set.disk_a[k] == a && set.disk_b[k] == b) || (set.disk_a[k] == b && set.disk_b[k] == a)) {
+      return set.contacts[k].R_n / scene.h;
+    }
+  }
+  return 0.0;
+}
+
+// A fixed "flat" floor: one disk of radius R whose top is at y = 0.
+test::WallSpec floor_wall(double R = 100.0) {
+  test::WallSpec w;
+  w.disks.push_back({0.0, -R, R});
+  return w;
+}
+
+}  // namespace
+
+TEST_CASE("a disk at rest on a wall carries its weight", "[mechanics]") {
+  const double r = 1e-3;
+  test::SceneSpec spec;
+  spec.particles.push_back({0.0, r, r});
+  spec.walls.push_back(floor_wall());
+  spec.gy = -g;
+  core::Scene scene;
+  core::State state;
+  test::build(spec, scene, state);
+  core::Workspace ws;
+  run(scene, state, ws, 50);
+  const double weight = scene.mass[0] * g;
+  CHECK_THAT(normal_force(scene, state, 0, 1), WithinRel(weight, 1e-6));
+  CHECK_THAT(state.y[0], WithinAbs(r, 1e-12));
+  CHECK_THAT(state.v[0].vy, WithinAbs(0.0, 1e-12));
+}
+
+TEST_CASE("a column of 5 disks: the force below disk k is the weight it carries", "[mechanics]") {
+  const double r = 1e-3;
+  test::SceneSpec spec;
+  // Radii differ so masses differ; each disk sits on the one below.
+  const double radii[5] = {1.0e-3, 0.8e-3, 1.2e-3, 0.9e-3, 1.1e-3};
+  double y = 0.0;
+  for (double ri : radii) {
+    spec.particles.push_back({0.0, y + ri, ri});
+    y += 2 * ri;
+  }
+  spec.walls.push_back(floor_wall());
+  spec.gy = -g;
+  spec.solver.tol = 1e-8;
+  spec.solver.max_sweeps = 10000;
+  core::Scene scene;
+  core::State state;
+  test::build(spec, scene, state);
+  core::Workspace ws;
+  run(scene, state, ws, 100);
+  (void)r;
+  for (int k = 0; k < 5; ++k) {
+    double carried = 0.0;
+    for (int m = k; m < 5; ++m) carried += scene.mass[m] * g;
+    const core::Index below = k == 0 ? 5 : k - 1;  // disk 5 is the floor
+    INFO("disk " << k);
+    CHECK_THAT(normal_force(scene, state, below, k), WithinRel(carried, 1e-6));
+  }
+}
+
+TEST_CASE("a disk on a 30 degree incline rolls or slides as Coulomb says", "[mechanics]") {
+  const double r = 1e-3, angle = std::numbers::pi / 6;
+  // Gravity tilted by 30 degrees over a flat floor is the incline, with the slope along +x.
+  auto acceleration = [&](double mu) {
+    test::SceneSpec spec;
+    spec.particles.push_back({0.0, r, r});
+    test::WallSpec floor = floor_wall(1000.0);
+    floor.law.mu = mu;
+    spec.walls.push_back(floor);
+    spec.gx = g * std::sin(angle);
+    spec.gy = -g * std::cos(angle);
+    spec.h = 1e-4;
+    core::Scene scene;
+    core::State state;
+    test::build(spec, scene, state);
+    core::Workspace ws;
+    run(scene, state, ws, 200);
+    return std::pair{state.v[0].vx / state.t, state.v[0].omega};
+  };
+  SECTION("mu = 0.3: rolling without slip, a = 2/3 g sin 30") {
+    const auto [a, omega] = acceleration(0.3);
+    CHECK_THAT(a, WithinRel(2.0 / 3.0 * g * std::sin(angle), 1e-6));
+    // Rolling: v = -omega r (clockwise spin for motion along +x).
+    CHECK_THAT(omega * r, WithinRel(-a * 200 * 1e-4, 1e-6));
+  }
+  SECTION("mu = 0.1: sliding, a = g (sin 30 - mu cos 30)") {
+    const auto [a, omega] = acceleration(0.1);
+    CHECK_THAT(a, WithinRel(g * (std::sin(angle) - 0.1 * std::cos(angle)), 1e-6));
+    (void)omega;
+  }
+  SECTION("mu = 0: frictionless, a = g sin 30, no spin") {
+    const auto [a, omega] = acceleration(0.0);
+    // 1e-6: over the 1 mm travelled the floor (a disk of radius 1000 m) turns the normal by 1e-6 rad.
+    CHECK_THAT(a, WithinRel(g * std::sin(angle), 1e-6));
+    CHECK(omega == 0.0);
+  }
+}
+
+TEST_CASE("a head-on inelastic impact conserves momentum and stops the approach", "[mechanics]") {
+  test::SceneSpec spec;
+  const double r1 = 1e-3, r2 = 2e-3;
+  spec.particles.push_back({0.0, 0.0, r1, 1.0, 0.0});
+  spec.particles.push_back({r1 + r2 + 0.5e-3, 0.0, r2, -0.5, 0.0});
+  spec.h = 1e-5;
+  core::Scene scene;
+  core::State state;
+  test::build(spec, scene, state);
+  const double p0 = scene.mass[0] * 1.0 + scene.mass[1] * -0.5;
+  core::Workspace ws;
+  run(scene, state, ws, 100);  // 1 ms: they meet after ~0.33 ms
+  const double p1 = scene.mass[0] * state.v[0].vx + scene.mass[1] * state.v[1].vx;
+  CHECK_THAT(p1, WithinAbs(p0, 1e-12 * std::abs(p0)));
+  CHECK_THAT(state.v[1].vx - state.v[0].vx, WithinAbs(0.0, 1e-12));
+  CHECK_THAT(state.v[0].vx, WithinRel(p0 / (scene.mass[0] + scene.mass[1]), 1e-12));
+  // Touching, not interpenetrating.
+  CHECK_THAT(state.x[1] - state.x[0] - r1 - r2, WithinAbs(0.0, 1e-9));
+}
+
+TEST_CASE("a disk crosses the periodic boundary and a contact acts across it", "[mechanics][periodic]") {
+  const double r = 1e-3, L = 20e-3;
+  SECTION("a free disk wraps into [0, L) and keeps its velocity") {
+    test::SceneSpec spec;
+    spec.period_x = L;
+    spec.particles.push_back({L - 0.5e-3, 5e-3, r, 1.0, 0.0});
+    spec.particles.push_back({10e-3, 5e-3, r});  // a second disk so the cell list has work
+    spec.h = 1e-5;
+    core::Scene scene;
+    core::State state;
+    test::build(spec, scene, state);
+    core::Workspace ws;
+    run(scene, state, ws, 100);  // moves 1 mm
+    CHECK_THAT(state.x[0], WithinAbs(0.5e-3, 1e-12));
+    CHECK(state.v[0].vx == 1.0);
+  }
+  SECTION("two disks meet across x = L") {
+    test::SceneSpec spec;
+    spec.period_x = L;
+    spec.particles.push_back({L - 1.5e-3, 5e-3, r, 1.0, 0.0});
+    spec.particles.push_back({1.0e-3, 5e-3, r});
+    spec.h = 1e-5;
+    core::Scene scene;
+    core::State state;
+    test::build(spec, scene, state);
+    core::Workspace ws;
+    run(scene, state, ws, 200);
+    CHECK_THAT(state.v[0].vx, WithinRel(0.5, 1e-12));
+    CHECK_THAT(state.v[1].vx, WithinRel(0.5, 1e-12));
+    const double gap = core::min_image(state.x[1] - state.x[0], L) - 2 * r;
+    CHECK_THAT(gap, WithinAbs(0.0, 1e-9));
+  }
+}

@@ -1,0 +1,75 @@
+// Small scenes in code for the physics tests: free disks with initial velocities, walls, laws.
+#pragma once
+
+#include <vector>
+
+#include "core/assemble.hpp"
+
+namespace tribo::test {
+
+struct DiskSpec {
+  double x, y, r;                    // m
+  double vx = 0, vy = 0, omega = 0;  // m/s, rad/s
+};
+
+struct WallSpec {
+  std::vector<DiskSpec> disks;              // wall disks in world coordinates at t = 0
+  std::array<core::WallDof, 3> dof{};       // default: all velocity-driven at 0 (fixed)
+  double mass = 0.0;                        // kg (0: from the disks)
+  core::Law law{};
+};
+
+struct SceneSpec {
+  std::vector<DiskSpec> particles;
+  std::vector<WallSpec> walls;
+  core::Law sample_law{};
+  double rho = 1000.0;       // kg/m^3
+  double depth = 1.0e-3;     // m
+  double gx = 0.0, gy = 0.0; // m/s^2
+  double h = 1.0e-4;         // s
+  double theta = 0.5;
+  double period_x = 0.0;     // m
+  double alert = 0.0;        // m (0: default)
+  double skin = 0.0;         // m (0: default)
+  core::SolverSettings solver{};
+};
+
+inline core::DiskSet disk_set(const std::vector<DiskSpec>& disks) {
+  core::DiskSet s;
+  for (const DiskSpec& d : disks) {
+    s.x.push_back(d.x);
+    s.y.push_back(d.y);
+    s.r.push_back(d.r);
+  }
+  return s;
+}
+
+inline void build(const SceneSpec& spec, core::Scene& scene, core::State& state) {
+  core::SceneInput in;
+  in.particles = disk_set(spec.particles);
+  for (const WallSpec& w : spec.walls) {
+    core::WallInput wi;
+    wi.disks = disk_set(w.disks);
+    wi.dof = w.dof;
+    wi.mass = w.mass;
+    wi.law = w.law;
+    in.walls.push_back(wi);
+  }
+  in.sample_law = spec.sample_law;
+  in.material.rho = spec.rho;
+  in.depth = spec.depth;
+  in.gravity_x = spec.gx;
+  in.gravity_y = spec.gy;
+  in.h = spec.h;
+  in.theta = spec.theta;
+  in.period_x = spec.period_x;
+  in.alert = spec.alert;
+  in.skin = spec.skin;
+  in.solver = spec.solver;
+  core::assemble(in, scene, state);
+  for (std::size_t i = 0; i < spec.particles.size(); ++i) {
+    state.v[i] = {spec.particles[i].vx, spec.particles[i].vy, spec.particles[i].omega};
+  }
+}
+
+}  // namespace tribo::test
