@@ -1,0 +1,250 @@
+// The run loop: steps, time series and snapshots at their intervals, progress with ETA, clean stops.
+#include "app/run.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <algorithm>
+#include <csignal>
+#include <cstdio>
+#include <string>
+#include <optional>
+#include <vector>
+
+#include "app/cli.hpp"
+#include "core/measure.hpp"
+#include "core/step.hpp"
+#include "io/series.hpp"
+#include "io/snapshot.hpp"
+#include "io/summary.hpp"
+#include "tribo/version.hpp"
+
+namespace tribo::app {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::atomic<int> stop_signal{0};
+extern "C" void on_stop_signal(int sig) { stop_signal.store(sig); }
+
+// Kind flag of each disk in snapshots: 0 first body (a sample particle), 1 third body, 2 wall.
+enum DiskKind : std::int32_t { first_body = 0, third_body = 1, wall_disk = 2 };
+
+// Steps between two outputs at `interval` (0: never).
+std::int64_t every(double interval, double h) {
+  return interval > 0.0 ? std::max<std::int64_t>(1, std::llround(interval / h)) : 0;
+}
+
+// The time-series columns this scene has, and their values for a state.
+class SeriesMeasure {
+ public:
+  explicit SeriesMeasure(const core::Scene& scene)
+      : upper_(core::find_wall(scene, "upper")), forces_(scene.walls.size()) {
+    columns_ = {{"t", "s"}, {"E_kin", "J"}, {"contacts", "-"}, {"active_contacts", "-"},
+                {"nlgs_sweeps", "-"}, {"nlgs_residual", "-"}};
+    if (upper_ >= 0) {
+      columns_.insert(columns_.end(), {{"mu", "-"}, {"F_t", "N"}, {"F_n", "N"}, {"upper_wall_y", "m"}});
+    }
+  }
+  const std::vector<io::Column>& columns() const { return columns_; }
+
+  const std::vector<double>& row(const core::Scene& scene, const core::State& state) {
+    row_ = {state.t, core::kinetic_energy(scene, state), static_cast<double>(state.stats.n_contacts),
+            static_cast<double>(state.stats.n_active), static_cast<double>(state.stats.sweeps),
+            state.stats.residual};
+    if (upper_ >= 0) {
+      // mu = F_t / F_n on the upper wall (MODEL.md §7, eq. 20): the sample's force on it.
+      core::wall_forces(scene, state, forces_);
+      const core::WallForce f = forces_[upper_];
+      row_.push_back(f.fy != 0.0 ? f.fx / f.fy : 0.0);
+      row_.push_back(f.fx);
+      row_.push_back(f.fy);
+      row_.push_back(state.y[scene.n_particles + upper_]);
+    }
+    return row_;
+  }
+
+ private:
+  core::Index upper_;
+  std::vector<core::WallForce> forces_;
+  std::vector<io::Column> columns_;
+  std::vector<double> row_;
+};
+
+// Snapshot of every disk: centres, radii, velocities of the disk centres, kind.
+class SnapshotTaker {
+ public:
+  SnapshotTaker(const core::Scene& scene, std::filesystem::path dir) : writer_(std::move(dir)) {
+    const auto n = static_cast<std::size_t>(scene.n_disks());
+    vx_.resize(n);
+    vy_.resize(n);
+    omega_.resize(n);
+    kind_.resize(n);
+    for (core::Index d = 0; d < scene.n_disks(); ++d) {
+      kind_[d] = scene.wall_of[d] == core::sample_group ? first_body : wall_disk;
+    }
+  }
+
+  void take(const core::Scene& scene, const core::State& state) {
+    // Velocity of a wall disk's centre: v_w + omega_w x (x_d - x_w).
+    for (core::Index d = 0; d < scene.n_disks(); ++d) {
+      const core::Index b = scene.body_of(d);
+      const core::BodyVelocity& v = state.v[b];
+      double ox = 0.0, oy = 0.0;
+      if (b >= scene.n_particles) {
+        const double c = std::cos(state.phi[b]), s = std::sin(state.phi[b]);
+        ox = c * scene.offset_x[d] - s * scene.offset_y[d];
+        oy = s * scene.offset_x[d] + c * scene.offset_y[d];
+      }
+      vx_[d] = v.vx - v.omega * oy;
+      vy_[d] = v.vy + v.omega * ox;
+      omega_[d] = v.omega;
+    }
+    io::SnapshotDisks disks{state.disk_x, state.disk_y, scene.r, vx_, vy_, omega_, kind_};
+    writer_.write(state.t, state.step, disks);
+  }
+  std::size_t count() const { return writer_.count(); }
+
+ private:
+  io::SnapshotWriter writer_;
+  std::vector<double> vx_, vy_, omega_;
+  std::vector<std::int32_t> kind_;
+};
+
+std::string format_duration(double s) {
+  char buf[64];
+  if (s < 120) {
+    std::snprintf(buf, sizeof buf, "%.0fs", s);
+  } else if (s < 7200) {
+    std::snprintf(buf, sizeof buf, "%.0fm%02.0fs", std::floor(s / 60), std::fmod(s, 60));
+  } else {
+    std::snprintf(buf, sizeof buf, "%.0fh%02.0fm", std::floor(s / 3600), std::fmod(s / 60, 60));
+  }
+  return buf;
+}
+
+}  // namespace
+
+int run_deck(io::RunConfig& config, const RunOptions& options) {
+  const core::Scene& scene = config.scene;
+  core::State& state = config.state;
+  const auto& out = options.out_dir;
+  std::filesystem::create_directories(out);
+
+  io::RunInfo info{tribo::version, config.deck_path, options.command_line, {}};
+  for (const auto& e : config.resolved) info.resolved.push_back({e.path, e.value_si, e.unit_si});
+  io::RunSummary summary;
+  summary.steps_planned = scene.n_steps;
+  for (const auto& w : config.warnings) summary.warnings.push_back(w.str());
+
+  // Outputs the deck asked for.
+  const std::int64_t series_every = every(config.output.series_interval, scene.h);
+  const std::int64_t snap_every = every(config.output.snapshot_interval, scene.h);
+  SeriesMeasure measure(scene);
+  std::optional<io::SeriesWriter> series;
+  if (series_every > 0) series.emplace(out, measure.columns());
+  std::optional<SnapshotTaker> snaps;
+  if (snap_every > 0) snaps.emplace(scene, out);
+  auto flush_run_file = [&] { io::write_run_h5(out, info, series ? &*series : nullptr); };
+
+  stop_signal.store(0);
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+  const bool tty = isatty(STDERR_FILENO) != 0;
+  const auto start = Clock::now();
+  auto last_report = start, last_flush = start;
+  core::Workspace ws;
+  std::int64_t sweeps_total = 0;
+  std::int64_t last_series = -1, last_snap = -1;
+
+  auto write_outputs = [&](bool force) {
+    if (series && (force || state.step % series_every == 0) && last_series != state.step) {
+      series->append(measure.row(scene, state));
+      last_series = state.step;
+    }
+    if (snaps && (force || state.step % snap_every == 0) && last_snap != state.step) {
+      snaps->take(scene, state);
+      last_snap = state.step;
+      flush_run_file();
+    }
+  };
+  write_outputs(false);
+
+  int code = exit_ok;
+  while (state.step < scene.n_steps) {
+    const core::StepStatus status = core::step(scene, state, ws);
+    if (status != core::StepStatus::ok) {
+      // The state is still the last good one (t_n): keep it on disk, say why, stop.
+      summary.status = io::RunStatus::numerical_failure;
+      summary.message = "step " + std::to_string(state.step + 1) + " (t = " + std::to_string(state.t + scene.h) +
+                        " s): " + std::string(core::describe(status)) + "; the last good state (t = " +
+                        std::to_string(state.t) + " s) is saved";
+      if (!snaps) snaps.emplace(scene, out);
+      write_outputs(true);
+      code = exit_numerical;
+      break;
+    }
+    sweeps_total += state.stats.sweeps;
+    summary.max_sweeps = std::max(summary.max_sweeps, state.stats.sweeps);
+    if (state.stats.hit_cap) {
+      if (summary.capped_steps == 0) {
+        std::fprintf(stderr, "tribosim: warning: step %lld reached the NLGS sweep cap (%d sweeps, residual %.3g)\n",
+                     static_cast<long long>(state.step), scene.solver.max_sweeps, state.stats.residual);
+      }
+      ++summary.capped_steps;
+    }
+    write_outputs(false);
+
+    if (stop_signal.load() != 0) {
+      summary.status = io::RunStatus::interrupted;
+      summary.message = std::string("interrupted by signal ") + std::to_string(stop_signal.load()) + " at step " +
+                        std::to_string(state.step);
+      write_outputs(true);
+      code = exit_interrupted;
+      break;
+    }
+    // Progress and periodic flush of run.h5, checked every 64 steps.
+    if ((state.step & 63) == 0) {
+      const auto now = Clock::now();
+      const double since = std::chrono::duration<double>(now - last_report).count();
+      if (options.progress && (tty ? since >= 1.0 : since >= 60.0)) {
+        const double elapsed = std::chrono::duration<double>(now - start).count();
+        const double frac = static_cast<double>(state.step) / static_cast<double>(scene.n_steps);
+        const double eta = elapsed * (1.0 - frac) / std::max(frac, 1e-12);
+        std::fprintf(stderr, "%sstep %lld/%lld (%.1f%%) t = %.4g s  %.0f steps/s  sweeps %d  ETA %s%s",
+                     tty ? "\r" : "", static_cast<long long>(state.step), static_cast<long long>(scene.n_steps),
+                     100.0 * frac, state.t, state.step / elapsed, state.stats.sweeps,
+                     format_duration(eta).c_str(), tty ? "   " : "\n");
+        last_report = now;
+      }
+      if (std::chrono::duration<double>(now - last_flush).count() >= 60.0) {
+        flush_run_file();
+        last_flush = now;
+      }
+    }
+  }
+  if (options.progress && tty) std::fprintf(stderr, "\n");
+  if (code == exit_ok) write_outputs(true);
+
+  summary.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  summary.steps_done = state.step;
+  summary.t_end = state.t;
+  summary.mean_sweeps = state.step > 0 ? static_cast<double>(sweeps_total) / static_cast<double>(state.step) : 0.0;
+  summary.series_rows = series ? static_cast<std::int64_t>(series->rows()) : 0;
+  summary.snapshots = snaps ? static_cast<std::int64_t>(snaps->count()) : 0;
+  flush_run_file();
+  io::write_run_json(out, info, summary);
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+  if (code == exit_numerical) std::fprintf(stderr, "tribosim: numerical failure: %s\n", summary.message.c_str());
+  if (code == exit_interrupted) std::fprintf(stderr, "tribosim: %s; outputs kept\n", summary.message.c_str());
+  std::fprintf(stderr, "tribosim: %lld steps in %.2f s (%.0f steps/s), NLGS sweeps/step mean %.1f max %d, capped %lld\n",
+               static_cast<long long>(state.step), summary.wall_s,
+               summary.wall_s > 0 ? static_cast<double>(state.step) / summary.wall_s : 0.0, summary.mean_sweeps,
+               summary.max_sweeps, static_cast<long long>(summary.capped_steps));
+  return code;
+}
+
+}  // namespace tribo::app

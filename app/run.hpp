@@ -1,0 +1,20 @@
+// Runs a validated deck: the time loop, the outputs it asked for, progress, failure and interruption.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "io/deck.hpp"
+
+namespace tribo::app {
+
+struct RunOptions {
+  std::filesystem::path out_dir;   // where the results go (created when the run starts)
+  std::string command_line;        // for provenance in run.h5 and run.json
+  bool progress = true;            // progress line on stderr
+};
+
+// Runs `config` to its end; returns the process exit code (0, 3 numerical failure, 130 interrupted).
+int run_deck(io::RunConfig& config, const RunOptions& options);
+
+}  // namespace tribo::app

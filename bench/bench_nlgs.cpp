@@ -1,0 +1,57 @@
+// NLGS throughput (contact updates per second) and the cost of a whole step on the paper's cell.
+#include <benchmark/benchmark.h>
+
+#include "cell_scene.hpp"
+
+using namespace tribo;
+
+namespace {
+
+// One NLGS sweep over the loaded cell's contacts: ns per contact update.
+void BM_nlgs_sweep(benchmark::State& st) {
+  bench::Cell cell;
+  bench::make_cell(cell, static_cast<double>(st.range(0)) / 10.0, 500);
+  std::vector<core::Contact> contacts = cell.state.contacts.contacts;
+  std::vector<core::SolverBody> bodies = cell.ws.bodies;
+  for (auto _ : st) {
+    core::nlgs_sweep(contacts, bodies);
+    benchmark::ClobberMemory();
+  }
+  const double n = static_cast<double>(contacts.size());
+  st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations() * n));
+  st.counters["contacts"] = n;
+  st.counters["ns_per_contact"] = benchmark::Counter(n, benchmark::Counter::kIsIterationInvariantRate |
+                                                          benchmark::Counter::kInvert);
+}
+
+// A whole step; reports sweeps per step and everything but the solve in units of one sweep.
+void BM_step(benchmark::State& st) {
+  bench::Cell cell;
+  bench::make_cell(cell, static_cast<double>(st.range(0)) / 10.0, 500);
+  cell.ws.times = {};
+  double sweeps = 0.0;
+  std::int64_t steps = 0;
+  for (auto _ : st) {
+    core::step(cell.scene, cell.state, cell.ws);
+    sweeps += cell.state.stats.sweeps;
+    ++steps;
+  }
+  const auto& t = cell.ws.times.seconds;
+  const double solve = t[static_cast<int>(core::Phase::solve)];
+  const double total = cell.ws.times.total();
+  const double per_sweep = solve / sweeps;
+  st.counters["contacts"] = static_cast<double>(cell.state.contacts.contacts.size());
+  st.counters["sweeps_per_step"] = sweeps / static_cast<double>(steps);
+  st.counters["ns_per_contact_sweep"] = 1e9 * per_sweep / static_cast<double>(cell.state.contacts.contacts.size());
+  st.counters["rest_in_sweeps"] = (total - solve) / static_cast<double>(steps) / per_sweep;
+  st.counters["steps_per_s"] = static_cast<double>(steps) / total;
+  for (int p = 0; p < static_cast<int>(core::Phase::count); ++p) {
+    st.counters[std::string("ms_") + std::string(core::phase_names[p])] = 1e3 * t[p] / static_cast<double>(steps);
+  }
+}
+
+}  // namespace
+
+// Argument: 10 mu (0: the paper's frictionless sample; 3: mu = 0.3 everywhere).
+BENCHMARK(BM_nlgs_sweep)->Arg(0)->Arg(3)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_step)->Arg(0)->Arg(3)->Unit(benchmark::kMillisecond)->Iterations(300);
