@@ -28,7 +28,10 @@ struct RandomPackingParams {
   bool periodic_x = true;
   std::uint64_t seed = 1;        // same seed, same packing, on every machine
   double max_overlap = 1.0e-4;   // -, final overlaps at most this fraction of the smaller radius
-  int max_iterations = 200000;   // relaxation iteration cap
+  int max_iterations = 200000;   // relaxation iteration cap, per attempt
+  int attempts = 3;              // random starts tried before a jammed packing is declared too dense
+  bool nest_in_obstacles = false; // true: the lines bound the centres only (y_min <= y <= y_max), so disks
+                                  // settle into the hollows of the obstacle rows (interlocking with walls)
 };
 
 struct PackingReport {
@@ -40,7 +43,8 @@ struct PackingReport {
 // A dense random packing: radii drawn from the seed, centres placed uniformly at random, then relaxed with
 // FIRE on the harmonic overlap energy (cell list, periodic in x) until no two disks (nor a disk and an
 // obstacle) overlap by more than max_overlap of the smaller radius. Centres end inside the band exactly:
-// y_min + r <= y <= y_max - r (and r <= x <= width - r when not periodic; x in [0, width) when periodic).
+// y_min + r <= y <= y_max - r (y_min <= y <= y_max with nest_in_obstacles), r <= x <= width - r when not
+// periodic, x in [0, width) when periodic. A start that jams is retried from new random centres.
 // Obstacles (e.g. the wall rows) stay fixed. Output order: rows of height 2 r_mean from y_min upward, each
 // row by increasing x (cache-friendly contact arrays). Bitwise deterministic for a seed (own PRNG, fixed
 // summation order, no library distributions or transcendental functions).

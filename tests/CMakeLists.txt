@@ -10,3 +10,6 @@ target_compile_definitions(tribo_tests PRIVATE
   TRIBOSIM_EXE="$<TARGET_FILE:tribosim>")
 add_dependencies(tribo_tests tribosim)
 catch_discover_tests(tribo_tests WORKING_DIRECTORY ${CMAKE_BINARY_DIR} PROPERTIES TIMEOUT 600)
+# Catch2 v2's runner instantiates std::regex; GCC 12 at -O1 with sanitizers reports a false
+# -Wmaybe-uninitialized inside libstdc++'s regex automaton (GCC PR 105562). Silence it for that file only.
+set_source_files_properties(main.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")

@@ -1,0 +1,66 @@
+# quickstart.yaml: a small sheared tribological cell that runs in well under a minute.
+#
+# A dense random packing of disks between two rough walls (rows of glued disks), periodic in x. The upper
+# wall presses on the sample with 10 MPa; the lower wall slides at 1 m/s. Copy this deck to start your own:
+# `tribosim schema` (or docs/deck.md) lists every key with its unit, default and range, and
+# `tribosim check my.yaml` validates a deck and prints what it would run without running it.
+#
+# Every dimensional value needs its unit ("3 mm", "10 MPa", "1e-8 s"); dimensionless ones (mu, theta) do not.
+
+title: quickstart sheared cell (frictionless sample, rough walls)
+
+depth: 1 mm                 # L_z, thickness of the 2D slice: forces are per this depth
+
+# Table 1 of the paper (Riviere, Renouf, Berthier); these are also the defaults.
+material:
+  rho: 1750 kg/m^3
+  E: 3000 MPa
+  nu: 0.25
+
+# The sample: a dense random polydisperse packing (radii uniform in r_mean (1 +- r_spread)).
+# Area fraction here: 232 disks in 0.6 mm x 0.562 mm (the band between the walls' disks) = 0.79.
+packing:
+  kind: random
+  count: 232
+  r_mean: 0.019 mm
+  r_spread: 0.2
+  width: 0.6 mm             # L, the period in x
+  height: 0.6 mm            # distance between the centre lines of the two wall rows
+  seed: 1                   # same seed, same packing
+
+# Rough walls: rows of disks of radius 0.019 mm (the default is packing.r_mean), each a rigid body.
+# Each degree of freedom (x, y, rotation) is driven by a velocity (default: 0) or a force; y may also be
+# driven by a pressure, which presses the wall onto the sample.
+walls:
+  lower:
+    disk_radius: 0.019 mm
+    x: {velocity: 1 m/s}    # the sliding wall
+    law: {kind: coulomb, mu: 0.3}
+  upper:
+    disk_radius: 0.019 mm
+    y: {pressure: 10 MPa}   # a force of 10 MPa * width * depth = 6 N downwards; x and rotation held
+    law: {kind: coulomb, mu: 0.3}
+
+# Sample-sample contacts: frictionless unilateral contact (MODEL.md §4.1).
+laws:
+  sample:
+    kind: coulomb
+    mu: 0
+
+# Moreau-Jean time stepping: 20000 steps of 10 ns.
+time:
+  h: 1e-8 s
+  duration: 2e-4 s
+  theta: 0.5
+
+solver:
+  tol: 1.666e-4             # LMGC90's Quad tolerance
+  max_sweeps: 1000
+  on_cap: warn              # a step reaching max_sweeps is counted and reported
+
+# What to write (into the run's output directory).
+output:
+  series:
+    interval: 1e-7 s        # one time-series row every 10 steps
+  snapshots:
+    interval: 2e-5 s        # one snapshot every 2000 steps

@@ -1,0 +1,55 @@
+// Atomic file replacement through a temporary file and rename(2).
+#include "io/atomic_file.hpp"
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <system_error>
+
+namespace tribo::io {
+
+std::filesystem::path temp_path(const std::filesystem::path& path) {
+  std::filesystem::path tmp = path;
+  tmp += ".tmp";
+  return tmp;
+}
+
+void replace_file_atomic(const std::filesystem::path& path,
+                         const std::function<void(const std::filesystem::path& tmp)>& write) {
+  const std::filesystem::path tmp = temp_path(path);
+  // Produce the temporary file; on any failure leave no temporary behind.
+  try {
+    write(tmp);
+  } catch (...) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw;
+  }
+  // rename(2) replaces the target atomically.
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw std::runtime_error("cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
+  }
+}
+
+void write_file_atomic(const std::filesystem::path& path, std::string_view contents) {
+  replace_file_atomic(path, [contents](const std::filesystem::path& tmp) {
+    // Write every byte, then close and check that the close succeeded too (it flushes).
+    std::FILE* raw = std::fopen(tmp.c_str(), "wb");
+    if (raw == nullptr)
+      throw std::runtime_error("cannot create " + tmp.string() + ": " + std::strerror(errno));
+    std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(raw, std::fclose);
+    if (!contents.empty() && std::fwrite(contents.data(), 1, contents.size(), file.get()) != contents.size())
+      throw std::runtime_error("cannot write " + tmp.string() + ": " + std::strerror(errno));
+    if (std::fclose(file.release()) != 0)
+      throw std::runtime_error("cannot write " + tmp.string() + ": " + std::strerror(errno));
+  });
+}
+
+}  // namespace tribo::io

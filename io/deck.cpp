@@ -1,0 +1,1080 @@
+// Deck loading: YAML with marks -> own tree (+ --set overrides) -> per-key checks against the schema ->
+// cross-field checks -> Scene and initial State. Every error is collected and thrown once.
+#include "io/deck.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <numbers>
+#include <optional>
+#include <set>
+#include <sstream>
+
+#include "core/assemble.hpp"
+#include "core/packing.hpp"
+#include "io/disk_file.hpp"
+#include "io/schema.hpp"
+#include "io/units.hpp"
+
+namespace tribo::io {
+
+std::string DeckError::str() const {
+  std::string out = file;
+  if (line > 0) out += ":" + std::to_string(line) + ":" + std::to_string(column);
+  out += ": ";
+  if (!key.empty()) out += key + ": ";
+  return out + message;
+}
+
+namespace {
+
+std::string join_errors(const std::vector<DeckError>& errors) {
+  std::string out;
+  for (const auto& e : errors) {
+    if (!out.empty()) out += '\n';
+    out += e.str();
+  }
+  return out;
+}
+
+}  // namespace
+
+DeckErrors::DeckErrors(std::vector<DeckError> errors_, std::vector<DeckError> warnings_)
+    : std::runtime_error(join_errors(errors_)), errors(std::move(errors_)), warnings(std::move(warnings_)) {}
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------------------
+// The deck as a tree with locations (yaml-cpp's nodes lose duplicates' order and can't be edited const).
+
+struct Mark {
+  std::string file;
+  int line = 0, column = 0;  // 1-based, 0 = unknown
+};
+
+struct Entry;
+struct Node {
+  enum class Kind { null, scalar, map, sequence };
+  Kind kind = Kind::null;
+  std::string text;      // scalars
+  bool quoted = false;   // the scalar was quoted in the YAML (its mark is at the quote)
+  Mark mark;
+  std::vector<Entry> entries;  // maps, in document order, duplicates removed
+
+  const Node* find(std::string_view key) const;
+  Node* find(std::string_view key);
+};
+struct Entry {
+  std::string key;
+  Mark key_mark;
+  Node value;
+};
+
+const Node* Node::find(std::string_view key) const {
+  for (const auto& e : entries) {
+    if (e.key == key) return &e.value;
+  }
+  return nullptr;
+}
+Node* Node::find(std::string_view key) {
+  for (auto& e : entries) {
+    if (e.key == key) return &e.value;
+  }
+  return nullptr;
+}
+
+std::vector<std::string> split_path(std::string_view path) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t dot = path.find('.', start);
+    out.emplace_back(path.substr(start, dot == std::string_view::npos ? std::string_view::npos : dot - start));
+    if (dot == std::string_view::npos) return out;
+    start = dot + 1;
+  }
+}
+
+std::string parent_of(const std::string& path) {
+  const std::size_t dot = path.rfind('.');
+  return dot == std::string::npos ? std::string() : path.substr(0, dot);
+}
+std::string leaf_of(const std::string& path) {
+  const std::size_t dot = path.rfind('.');
+  return dot == std::string::npos ? path : path.substr(dot + 1);
+}
+
+const char* kind_word(Node::Kind k) {
+  switch (k) {
+    case Node::Kind::null: return "nothing";
+    case Node::Kind::scalar: return "a value";
+    case Node::Kind::map: return "a map";
+    case Node::Kind::sequence: return "a list";
+  }
+  return "?";
+}
+
+// Optimal-string-alignment edit distance (a transposition costs 1), case-insensitive.
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  auto lower = [](char c) { return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c; };
+  const std::size_t n = a.size(), m = b.size();
+  std::vector<std::size_t> d((n + 1) * (m + 1));
+  auto at = [&](std::size_t i, std::size_t j) -> std::size_t& { return d[i * (m + 1) + j]; };
+  for (std::size_t i = 0; i <= n; ++i) at(i, 0) = i;
+  for (std::size_t j = 0; j <= m; ++j) at(0, j) = j;
+  for (std::size_t i = 1; i <= n; ++i) {
+    for (std::size_t j = 1; j <= m; ++j) {
+      const std::size_t cost = lower(a[i - 1]) == lower(b[j - 1]) ? 0 : 1;
+      at(i, j) = std::min({at(i - 1, j) + 1, at(i, j - 1) + 1, at(i - 1, j - 1) + cost});
+      if (i > 1 && j > 1 && lower(a[i - 1]) == lower(b[j - 2]) && lower(a[i - 2]) == lower(b[j - 1])) {
+        at(i, j) = std::min(at(i, j), at(i - 2, j - 2) + 1);
+      }
+    }
+  }
+  return at(n, m);
+}
+
+// One key's value once checked: the SI number (reals), the integer, the flag or the text.
+struct Value {
+  double real = 0.0;       // SI
+  long long integer = 0;
+  bool boolean = false;
+  std::string text;        // raw scalar text (strings, choices, paths; echo of the others)
+  Mark mark;               // where the value is (a default: the parent's mark)
+  bool defaulted = false;
+};
+
+constexpr long long max_integer = 2147483647;
+
+// ---------------------------------------------------------------------------------------------------------
+// The loader: one pass per phase, errors collected in `errors`.
+
+class Loader {
+ public:
+  Loader(std::string path, std::vector<std::string> overrides)
+      : path_(std::move(path)), overrides_(std::move(overrides)) {}
+
+  RunConfig run(const std::string& text) {
+    // Phase 1: the YAML into our tree.
+    if (!read_yaml(text)) throw_errors();
+    // Phase 2: --set overrides, before any check.
+    apply_overrides();
+    // Phase 3: every key against the schema; Phase 4: defaults.
+    walk(root_, "");
+    apply_defaults();
+    // Phase 5: rules between keys.
+    check_requirements();
+    check_walls();
+    check_laws();
+    check_time_and_outputs();
+    check_packing_fraction();
+    if (!errors_.empty()) throw_errors();
+    // Phase 6: the scene.
+    RunConfig config = build();
+    if (!errors_.empty()) throw_errors();
+    config.warnings = sorted(warnings_);
+    return config;
+  }
+
+ private:
+  // ---- error bookkeeping ----
+  void error(const Mark& m, const std::string& key, const std::string& message) {
+    errors_.push_back(DeckError{m.file, m.line, m.column, key, message});
+  }
+  void warning(const Mark& m, const std::string& key, const std::string& message) {
+    warnings_.push_back(DeckError{m.file, m.line, m.column, key, message});
+  }
+  std::vector<DeckError> sorted(std::vector<DeckError> list) const {
+    std::stable_sort(list.begin(), list.end(), [&](const DeckError& a, const DeckError& b) {
+      const bool a_set = a.file != path_, b_set = b.file != path_;
+      if (a_set != b_set) return !a_set;
+      if (a.line != b.line) return a.line < b.line;
+      return a.column < b.column;
+    });
+    return list;
+  }
+  [[noreturn]] void throw_errors() { throw DeckErrors(sorted(errors_), sorted(warnings_)); }
+
+  Mark yaml_mark(const YAML::Mark& m) const {
+    if (m.line < 0) return Mark{path_, 1, 1};
+    return Mark{path_, m.line + 1, m.column + 1};
+  }
+
+  // ---- Phase 1: YAML -> tree ----
+  bool read_yaml(const std::string& text) {
+    YAML::Node doc;
+    try {
+      doc = YAML::Load(text);
+    } catch (const YAML::Exception& e) {
+      error(yaml_mark(e.mark), "", "malformed YAML: " + e.msg);
+      return false;
+    }
+    if (doc.IsNull()) {
+      error(Mark{path_, 1, 1}, "", "empty deck");
+      return false;
+    }
+    if (!doc.IsMap()) {
+      error(yaml_mark(doc.Mark()), "", std::string("the deck must be a map of keys, got ") +
+                                           (doc.IsSequence() ? "a list" : "a value"));
+      return false;
+    }
+    convert(doc, root_, "", yaml_mark(doc.Mark()), 0);
+    root_.mark = Mark{path_, 1, 1};
+    return true;
+  }
+
+  void convert(const YAML::Node& in, Node& out, const std::string& path, const Mark& fallback, int depth) {
+    out.mark = in.Mark().line < 0 ? fallback : yaml_mark(in.Mark());
+    switch (in.Type()) {
+      case YAML::NodeType::Null:
+      case YAML::NodeType::Undefined:
+        out.kind = Node::Kind::null;
+        out.mark = fallback;  // yaml-cpp puts a null's mark on the next token
+        return;
+      case YAML::NodeType::Scalar:
+        out.kind = Node::Kind::scalar;
+        out.text = in.Scalar();
+        out.quoted = in.Tag() == "!";
+        return;
+      case YAML::NodeType::Sequence:
+        out.kind = Node::Kind::sequence;
+        return;
+      case YAML::NodeType::Map:
+        out.kind = Node::Kind::map;
+        break;
+    }
+    if (depth > 32) {
+      error(out.mark, path, "nesting too deep");
+      out.kind = Node::Kind::null;
+      return;
+    }
+    // Map entries; the first of duplicated keys wins (as in yaml-cpp), the others are errors.
+    for (auto it = in.begin(); it != in.end(); ++it) {
+      const Mark key_mark = yaml_mark(it->first.Mark());
+      if (!it->first.IsScalar()) {
+        error(key_mark, path, "keys must be plain names");
+        continue;
+      }
+      const std::string key = it->first.Scalar();
+      const std::string full = path.empty() ? key : path + "." + key;
+      const Entry* first = nullptr;
+      for (const auto& e : out.entries) {
+        if (e.key == key) first = &e;
+      }
+      if (first != nullptr) {
+        error(key_mark, full,
+              "duplicate key '" + key + "' (first at line " + std::to_string(first->key_mark.line) + ")");
+        continue;
+      }
+      Entry entry;
+      entry.key = key;
+      entry.key_mark = key_mark;
+      convert(it->second, entry.value, full, key_mark, depth + 1);
+      out.entries.push_back(std::move(entry));
+    }
+  }
+
+  // ---- Phase 2: --set key.path=value ----
+  void apply_overrides() {
+    for (std::size_t i = 0; i < overrides_.size(); ++i) {
+      const std::string& text = overrides_[i];
+      const int line = static_cast<int>(i) + 1;
+      auto at = [&](std::size_t offset) { return Mark{"--set", line, static_cast<int>(offset) + 1}; };
+      const std::size_t eq = text.find('=');
+      if (eq == std::string::npos || eq == 0) {
+        error(at(0), "", "expected key.path=value, got '" + text + "'");
+        continue;
+      }
+      const std::string key_path = text.substr(0, eq);
+      const std::vector<std::string> segments = split_path(key_path);
+      // the column of each segment, for errors about it
+      std::vector<std::size_t> seg_offset;
+      bool empty_segment = false;
+      std::size_t offset = 0;
+      for (const auto& s : segments) {
+        seg_offset.push_back(offset);
+        empty_segment = empty_segment || s.empty();
+        offset += s.size() + 1;
+      }
+      if (empty_segment) {
+        error(at(0), key_path, "empty key name in '" + key_path + "'");
+        continue;
+      }
+      // the value, as a YAML scalar
+      const std::string value_text = text.substr(eq + 1);
+      YAML::Node value;
+      try {
+        value = YAML::Load(value_text);
+      } catch (const YAML::Exception& e) {
+        error(at(eq + 1 + static_cast<std::size_t>(std::max(0, e.mark.column))), key_path,
+              "malformed value: " + e.msg);
+        continue;
+      }
+      if (!value.IsNull() && !value.IsScalar()) {
+        error(at(eq + 1), key_path, "expected a single value, got " + std::string(value.IsMap() ? "a map" : "a list"));
+        continue;
+      }
+      // walk/create the sections, then set the leaf
+      Node* cur = &root_;
+      for (std::size_t k = 0; k < segments.size(); ++k) {
+        Node* next = cur->find(segments[k]);
+        if (next == nullptr) {
+          Entry e;
+          e.key = segments[k];
+          e.key_mark = at(seg_offset[k]);
+          e.value.mark = at(seg_offset[k]);
+          e.value.kind = Node::Kind::map;
+          cur->entries.push_back(std::move(e));
+          next = &cur->entries.back().value;
+        } else if (k + 1 == segments.size()) {
+          for (auto& e : cur->entries) {
+            if (e.key == segments[k]) e.key_mark = at(seg_offset[k]);
+          }
+        }
+        if (k + 1 == segments.size()) {
+          Node leaf;
+          leaf.kind = value.IsNull() ? Node::Kind::null : Node::Kind::scalar;
+          if (value.IsScalar()) {
+            leaf.text = value.Scalar();
+            leaf.quoted = value.Tag() == "!";
+          }
+          leaf.mark = at(eq + 1);
+          *next = std::move(leaf);
+        } else if (next->kind != Node::Kind::map) {
+          next->kind = Node::Kind::map;
+          next->entries.clear();
+          next->mark = at(seg_offset[k]);
+        }
+        cur = next;
+      }
+    }
+  }
+
+  // ---- Phase 3: keys against the schema ----
+  void walk(const Node& map, const std::string& prefix) {
+    for (const auto& e : map.entries) {
+      const std::string full = prefix.empty() ? e.key : prefix + "." + e.key;
+      if (const KeySpec* spec = find_key(full)) {
+        present_.insert(full);
+        if (auto v = parse_leaf(*spec, e.value)) {
+          values_[full] = std::move(*v);
+        } else {
+          invalid_.insert(full);
+        }
+      } else if (is_section(full)) {
+        present_.insert(full);
+        if (e.value.kind == Node::Kind::map) {
+          walk(e.value, full);
+        } else if (e.value.kind != Node::Kind::null) {
+          error(e.value.mark, full, std::string("expected a section of keys (") + join(children_of(full)) +
+                                        "), got " + describe_node(e.value));
+          invalid_.insert(full);
+        }
+      } else {
+        error(e.key_mark, full, unknown_key_message(e.key, prefix));
+      }
+    }
+  }
+
+  static std::string join(const std::vector<std::string>& names) {
+    std::string out;
+    for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+    return out;
+  }
+
+  static std::string describe_node(const Node& n) {
+    if (n.kind == Node::Kind::scalar) return "'" + n.text + "'";
+    return kind_word(n.kind);
+  }
+
+  std::string unknown_key_message(const std::string& key, const std::string& prefix) {
+    const std::vector<std::string> valid = children_of(prefix);
+    const std::size_t limit = key.size() <= 3 ? 1 : (key.size() <= 8 ? 2 : 3);
+    std::string best;
+    std::size_t best_d = limit + 1;
+    for (const auto& v : valid) {
+      const std::size_t d = edit_distance(key, v);
+      if (d < best_d) {
+        best_d = d;
+        best = v;
+      }
+    }
+    if (!best.empty()) {
+      // a misspelled section: don't also report its keys as missing
+      misspelled_.insert(prefix.empty() ? best : prefix + "." + best);
+      return "unknown key '" + key + "'; did you mean '" + best + "'?";
+    }
+    return "unknown key '" + key + "'; valid keys here: " + join(valid);
+  }
+
+  // Check one value against its spec; nullopt (with an error) when wrong.
+  std::optional<Value> parse_leaf(const KeySpec& spec, const Node& node) {
+    Value v;
+    v.mark = node.mark;
+    if (node.kind != Node::Kind::scalar) {
+      error(node.mark, spec.path, "expected " + expected_phrase(spec) + ", got " + kind_word(node.kind));
+      return std::nullopt;
+    }
+    v.text = node.text;
+    const Problem problem = parse_text(spec, node.text, v);
+    if (!problem.message.empty()) {
+      Mark at = node.mark;
+      if (problem.offset >= 0) at.column += problem.offset + (node.quoted ? 1 : 0);
+      error(at, spec.path, problem.message);
+      return std::nullopt;
+    }
+    return v;
+  }
+
+  static std::string expected_phrase(const KeySpec& spec) {
+    switch (spec.type) {
+      case Type::real: return "a number";
+      case Type::integer: return "an integer";
+      case Type::boolean: return "true or false";
+      case Type::string: return "a text";
+      case Type::choice: return "one of " + join(spec.choices);
+      case Type::path: return "a file path";
+    }
+    return "a value";
+  }
+
+  // What is wrong with a scalar: the message ("" = fine) and, for unit errors, the offending character.
+  struct Problem {
+    std::string message;
+    int offset = -1;  // byte offset in the scalar, -1 = report at the value
+  };
+
+  // Parse scalar text into `v` by the spec's type, unit and range.
+  static Problem parse_text(const KeySpec& spec, const std::string& t, Value& v) {
+    switch (spec.type) {
+      case Type::real: {
+        Quantity q;
+        try {
+          q = parse_quantity(t);
+        } catch (const UnitError& e) {
+          if (std::string_view(e.what()) == "expected a number") return {"expected a number, got '" + t + "'"};
+          return {"cannot read '" + t + "': " + e.what(), static_cast<int>(e.offset)};
+        }
+        if (!(q.dim == spec.dim)) {
+          if (q.dim.dimensionless()) {
+            std::string number = t;
+            while (!number.empty() && (number.back() == ' ' || number.back() == '\t')) number.pop_back();
+            return {"needs a unit, e.g. '" + number + " " + spec.unit_hint + "'"};
+          }
+          return {"expected " + dimension_phrase(spec.dim) + ", got " + dimension_phrase(q.dim)};
+        }
+        v.real = q.value_si;
+        return {range_error(spec, v.real, t)};
+      }
+      case Type::integer: {
+        const std::size_t sign = (!t.empty() && (t[0] == '+' || t[0] == '-')) ? 1 : 0;
+        const bool digits = t.size() > sign && std::all_of(t.begin() + static_cast<std::ptrdiff_t>(sign), t.end(),
+                                                           [](char c) { return c >= '0' && c <= '9'; });
+        if (!digits) return {"expected an integer, got '" + t + "'"};
+        long long n = 0;
+        const char* begin = t.data() + (t[0] == '+' ? 1 : 0);
+        const auto res = std::from_chars(begin, t.data() + t.size(), n);
+        if (res.ec != std::errc() || n > max_integer || n < -max_integer) {
+          return {"integer too large, got '" + t + "'"};
+        }
+        v.integer = n;
+        return {range_error(spec, static_cast<double>(n), t)};
+      }
+      case Type::boolean: {
+        if (t == "true" || t == "True" || t == "TRUE") {
+          v.boolean = true;
+        } else if (t == "false" || t == "False" || t == "FALSE") {
+          v.boolean = false;
+        } else {
+          return {"expected true or false, got '" + t + "'"};
+        }
+        return {};
+      }
+      case Type::choice: {
+        if (std::find(spec.choices.begin(), spec.choices.end(), t) == spec.choices.end()) {
+          return {"expected one of " + join(spec.choices) + ", got '" + t + "'"};
+        }
+        return {};
+      }
+      case Type::path:
+        if (t.empty()) return {"expected a file path, got ''"};
+        return {};
+      case Type::string: return {};
+    }
+    return {};
+  }
+
+  static std::string range_error(const KeySpec& spec, double value, const std::string& t) {
+    const bool below = std::isfinite(spec.min) && (spec.min_exclusive ? value <= spec.min : value < spec.min);
+    const bool over = std::isfinite(spec.max) && (spec.max_exclusive ? value >= spec.max : value > spec.max);
+    if (!below && !over) return "";
+    const std::string name = leaf_of(spec.path);
+    const std::string range = range_text(spec);
+    if (std::isfinite(spec.min) && std::isfinite(spec.max)) return name + " must be in " + range + ", got " + t;
+    return "must be " + range + ", got " + t;
+  }
+
+  // ---- Phase 4: fixed defaults for keys not given ----
+  void apply_defaults() {
+    for (const auto& spec : schema()) {
+      if (!spec.default_text || spec.derived || present_.count(spec.path) != 0) continue;
+      Value v;
+      v.text = *spec.default_text;
+      v.defaulted = true;
+      const Problem problem = parse_text(spec, v.text, v);
+      if (!problem.message.empty()) {
+        throw std::logic_error("schema default of " + spec.path + " does not parse: " + problem.message);
+      }
+      v.mark = mark_of_section(parent_of(spec.path));
+      values_[spec.path] = std::move(v);
+    }
+  }
+
+  // ---- accessors ----
+  bool given(const std::string& p) const { return present_.count(p) != 0 && values_.count(p) != 0; }
+  bool present(const std::string& p) const { return present_.count(p) != 0; }
+  bool valid(const std::string& p) const { return values_.count(p) != 0; }
+  bool bad(const std::string& p) const { return invalid_.count(p) != 0; }
+  const Value& value(const std::string& p) const { return values_.at(p); }
+  double real(const std::string& p) const { return values_.at(p).real; }
+  long long integer(const std::string& p) const { return values_.at(p).integer; }
+  const std::string& text(const std::string& p) const { return values_.at(p).text; }
+
+  // The node of a section, or nullptr.
+  const Node* section_node(const std::string& path) const {
+    if (path.empty()) return &root_;
+    const Node* cur = &root_;
+    for (const auto& s : split_path(path)) {
+      if (cur->kind != Node::Kind::map) return nullptr;
+      cur = cur->find(s);
+      if (cur == nullptr) return nullptr;
+    }
+    return cur;
+  }
+  bool section_exists(const std::string& path) const { return section_node(path) != nullptr; }
+
+  // Where to report something about a section: the section itself, else its nearest existing ancestor.
+  Mark mark_of_section(const std::string& path) const {
+    std::string p = path;
+    for (;;) {
+      if (const Node* n = section_node(p)) return n->mark;
+      if (p.empty()) return root_.mark;
+      p = parent_of(p);
+    }
+  }
+  bool under_bad_section(const std::string& path) const {
+    for (std::string p = parent_of(path); !p.empty(); p = parent_of(p)) {
+      if (invalid_.count(p) != 0 || (misspelled_.count(p) != 0 && !present(p))) return true;
+    }
+    return false;
+  }
+  void missing(const std::string& key_path, const std::string& detail = "") {
+    if (under_bad_section(key_path)) return;
+    error(mark_of_section(parent_of(key_path)), key_path,
+          "missing required key '" + leaf_of(key_path) + "'" + (detail.empty() ? "" : " (" + detail + ")"));
+  }
+
+  std::string packing_kind() const { return valid("packing.kind") ? text("packing.kind") : ""; }
+
+  static bool contains(const std::vector<std::string>& list, const std::string& s) {
+    return std::find(list.begin(), list.end(), s) != list.end();
+  }
+
+  // ---- Phase 5: requirements by packing kind ----
+  void check_requirements() {
+    const std::string kind = packing_kind();
+    for (const auto& spec : schema()) {
+      const bool needed = spec.required || (!kind.empty() && contains(spec.required_for, kind));
+      if (needed && !present(spec.path) && !valid(spec.path)) missing(spec.path);
+    }
+    if (kind.empty()) return;
+    // keys another packing kind uses are ignored (walls: see check_walls)
+    for (const auto& spec : schema()) {
+      if (spec.kinds.empty() || contains(spec.kinds, kind) || !present(spec.path)) continue;
+      if (spec.path.rfind("walls.", 0) == 0) continue;
+      warning(value_or_section_mark(spec.path), spec.path, "ignored by a " + kind + " packing");
+    }
+  }
+
+  Mark value_or_section_mark(const std::string& p) const {
+    if (valid(p)) return value(p).mark;
+    return mark_of_section(parent_of(p));
+  }
+
+  bool wall_exists(const std::string& name) const { return section_exists("walls." + name); }
+
+  // Walls: only with random (both) and file (optional) packings; one drive per degree of freedom.
+  void check_walls() {
+    const std::string kind = packing_kind();
+    const bool any_wall = section_exists("walls");
+    if (kind == "lattice" && any_wall) {
+      error(key_mark_of("walls"), "walls", "walls are not allowed with a lattice packing");
+      return;
+    }
+    if (kind == "random") {
+      for (const std::string name : {"lower", "upper"}) {
+        if (!wall_exists(name)) {
+          error(mark_of_section("walls"), "walls." + name,
+                "missing required section '" + name + "' (a random packing needs both walls)");
+        }
+      }
+    }
+    if (kind == "file" && (wall_exists("lower") || wall_exists("upper"))) {
+      if (!present("packing.height")) missing("packing.height", "a file packing with walls needs it");
+      if (!present("packing.width")) missing("packing.width", "a file packing with walls needs it");
+    }
+    for (const std::string name : {"lower", "upper"}) {
+      if (!wall_exists(name)) continue;
+      const std::string p = "walls." + name;
+      for (const auto& [dof, drives] : dof_drives()) {
+        std::vector<std::string> given_drives;
+        for (const auto& d : drives) {
+          if (present(p + "." + dof + "." + d)) given_drives.push_back(d);
+        }
+        if (given_drives.size() > 1) {
+          error(mark_of_section(p + "." + dof), p + "." + dof, "give only one of " + join(drives));
+        }
+      }
+    }
+  }
+
+  static const std::vector<std::pair<std::string, std::vector<std::string>>>& dof_drives() {
+    static const std::vector<std::pair<std::string, std::vector<std::string>>> drives{
+        {"x", {"velocity", "force"}},
+        {"y", {"velocity", "force", "pressure"}},
+        {"rotation", {"velocity", "force"}}};
+    return drives;
+  }
+
+  // The mark of a key (not its value) in the tree.
+  Mark key_mark_of(const std::string& path) const {
+    const Node* parent = section_node(parent_of(path));
+    if (parent != nullptr) {
+      for (const auto& e : parent->entries) {
+        if (e.key == leaf_of(path)) return e.key_mark;
+      }
+    }
+    return mark_of_section(parent_of(path));
+  }
+
+  // The law prefixes in use: the sample law, then each existing wall's.
+  std::vector<std::string> law_prefixes() const {
+    std::vector<std::string> out{"laws.sample"};
+    if (packing_kind() != "lattice") {
+      for (const std::string name : {"lower", "upper"}) {
+        if (wall_exists(name)) out.push_back("walls." + name + ".law");
+      }
+    }
+    return out;
+  }
+
+  // The first wall (upper, then lower) whose y is pressure-driven, or "".
+  std::string pressure_wall() const {
+    for (const std::string name : {"upper", "lower"}) {
+      if (wall_exists(name) && present("walls." + name + ".y.pressure")) return name;
+    }
+    return "";
+  }
+
+  // Laws: gamma or eta, CZM parameters, parameters meaningless for the kind (warnings).
+  void check_laws() {
+    for (const auto& p : law_prefixes()) {
+      if (!valid(p + ".kind")) continue;
+      const std::string kind = text(p + ".kind");
+      if (present(p + ".gamma") && present(p + ".eta")) {
+        error(key_mark_of(p + ".eta"), p + ".eta", "give gamma or eta, not both");
+      }
+      if (present(p + ".eta") && pressure_wall().empty()) {
+        error(key_mark_of(p + ".eta"), p + ".eta",
+              "eta needs a wall with y.pressure (gamma = eta P d_mean depth)");
+      }
+      if (kind == "czm") {
+        for (const std::string k : {"C_n", "C_t", "w"}) {
+          if (!present(p + "." + k)) missing(p + "." + k, "a czm law needs it");
+        }
+      }
+      std::vector<std::string> unused;
+      if (kind == "coulomb") unused = {"gamma", "eta", "d_w", "C_n", "C_t", "w", "b", "beta_break", "bond_distance"};
+      if (kind == "cohesive") unused = {"C_n", "C_t", "w", "b", "beta_break", "bond_distance"};
+      for (const auto& k : unused) {
+        if (present(p + "." + k)) {
+          warning(key_mark_of(p + "." + k), p + "." + k, "ignored by a " + kind + " law");
+        }
+      }
+    }
+  }
+
+  // Time: duration or steps; outputs no more often than the step.
+  void check_time_and_outputs() {
+    const bool has_duration = present("time.duration"), has_steps = present("time.steps");
+    if (has_duration && has_steps) {
+      error(key_mark_of("time.steps"), "time.steps", "give time.duration or time.steps, not both");
+    } else if (!has_duration && !has_steps) {
+      missing("time.duration", "or 'steps'");
+    }
+    if (!valid("time.h")) return;
+    const double h = real("time.h");
+    if (has_duration && valid("time.duration") && real("time.duration") / h > 1e15) {
+      error(value("time.duration").mark, "time.duration", "too many steps (duration / h > 1e15)");
+    } else if (has_duration && valid("time.duration") && std::llround(real("time.duration") / h) < 1) {
+      error(value("time.duration").mark, "time.duration",
+            "duration " + format_si(real("time.duration"), dim::time) + " is shorter than the time step " +
+                format_si(h, dim::time));
+    }
+    for (const std::string p : {"output.series.interval", "output.snapshots.interval"}) {
+      if (valid(p) && real(p) < h) {
+        error(value(p).mark, p,
+              "output interval " + format_si(real(p), dim::time) + " is shorter than the time step " +
+                  format_si(h, dim::time));
+      }
+    }
+  }
+
+  // Radius of a wall's disks: given, or the reference radius.
+  double wall_disk_radius(const std::string& name, double r_ref) const {
+    const std::string p = "walls." + name + ".disk_radius";
+    return valid(p) ? real(p) : r_ref;
+  }
+
+  // Disks in a wall row: round(width / (2 r)); 0 (with an error) when none or absurdly many.
+  int wall_disk_count(double width, double r, const std::string& name) {
+    const double n = width / (2.0 * r);
+    const std::string key = "walls." + name + ".disk_radius";
+    if (n > 1e8) {
+      error(value_or_section_mark(key), key, "too many wall disks (width / (2 disk_radius) > 1e8)");
+      return 0;
+    }
+    if (std::lround(n) < 1) {
+      error(value_or_section_mark(key), key, "the wall's disks are wider than the cell");
+      return 0;
+    }
+    return static_cast<int>(std::lround(n));
+  }
+
+  // Random packings: room between the walls and the implied area fraction (jamming near 0.84).
+  void check_packing_fraction() {
+    if (packing_kind() != "random") return;
+    for (const std::string p : {"packing.count", "packing.r_mean", "packing.r_spread", "packing.width",
+                                "packing.height"}) {
+      if (!valid(p)) return;
+    }
+    for (const std::string name : {"lower", "upper"}) {
+      if (!wall_exists(name) || bad("walls." + name + ".disk_radius")) return;
+    }
+    const double r_mean = real("packing.r_mean"), s = real("packing.r_spread");
+    const double width = real("packing.width"), height = real("packing.height");
+    const double y_min = wall_disk_radius("lower", r_mean);
+    const double y_max = height - wall_disk_radius("upper", r_mean);
+    if (y_max <= y_min) {
+      error(value("packing.height").mark, "packing.height",
+            "height " + format_si(height, dim::length) + " leaves no room between the walls' disks");
+      return;
+    }
+    for (const std::string name : {"lower", "upper"}) {
+      if (wall_disk_count(width, wall_disk_radius(name, r_mean), name) < 1) return;
+    }
+    const double count = static_cast<double>(integer("packing.count"));
+    const double fraction =
+        count * std::numbers::pi * r_mean * r_mean * (1.0 + s * s / 3.0) / (width * (y_max - y_min));
+    if (fraction > 0.84) {
+      error(value("packing.count").mark, "packing.count",
+            "impossible packing fraction " + format_g(fraction, 3) +
+                " (random dense packings of disks jam near 0.84)");
+    }
+  }
+
+  // ---- Phase 6: Scene and State ----
+  RunConfig build() {
+    RunConfig config;
+    config.deck_path = path_;
+    config.packing_kind = packing_kind();
+    config.title = valid("title") ? text("title") : "";
+    const std::string kind = packing_kind();
+
+    // scalar settings
+    core::SceneInput in;
+    in.depth = real("depth");
+    in.material.rho = real("material.rho");
+    in.material.E = real("material.E");
+    in.material.nu = real("material.nu");
+    in.material.k_th = real("material.k_th");
+    in.material.c = real("material.c");
+    in.gravity_x = real("gravity.x");
+    in.gravity_y = real("gravity.y");
+    in.h = real("time.h");
+    in.theta = real("time.theta");
+    in.n_steps = present("time.steps") ? integer("time.steps") : std::llround(real("time.duration") / in.h);
+    if (present("time.duration")) {
+      const double steps = real("time.duration") / in.h;
+      if (std::fabs(steps - static_cast<double>(in.n_steps)) > 1e-6 * steps) {
+        warning(value("time.duration").mark, "time.duration",
+                "not a whole number of steps: running " + std::to_string(in.n_steps) + " steps (" +
+                    format_si(static_cast<double>(in.n_steps) * in.h, dim::time) + ")");
+      }
+    }
+    in.solver.tol = real("solver.tol");
+    in.solver.max_sweeps = static_cast<int>(integer("solver.max_sweeps"));
+    in.solver.check_every = static_cast<int>(integer("solver.check_every"));
+    in.solver.cap_is_error = text("solver.on_cap") == "error";
+
+    // the sample's disks, and the reference radius r_ref of the derived defaults
+    double r_ref = 0.0;
+    if (kind == "lattice") {
+      const double r = real("packing.radius");
+      in.particles = core::square_lattice(static_cast<int>(integer("packing.nx")),
+                                          static_cast<int>(integer("packing.ny")), r, r, r);
+      r_ref = r;
+      config.area_fraction = std::numbers::pi / 4.0;
+    } else if (kind == "file") {
+      try {
+        in.particles = read_disk_file(packing_file_path());
+      } catch (const std::exception& e) {
+        error(value("packing.file").mark, "packing.file", e.what());
+        return config;
+      }
+      double sum = 0.0;
+      for (double r : in.particles.r) sum += r;
+      r_ref = in.particles.size() > 0 ? sum / static_cast<double>(in.particles.size()) : 0.0;
+    } else {
+      r_ref = real("packing.r_mean");
+    }
+
+    // walls: rows of disks at y = 0 (lower) and y = height (upper)
+    const double width = valid("packing.width") ? real("packing.width") : 0.0;
+    const bool periodic = kind == "random" ? value("packing.periodic").boolean : (kind == "file" && width > 0.0);
+    in.period_x = periodic ? width : 0.0;
+    if (kind != "lattice") {
+      for (const std::string name : {"lower", "upper"}) {
+        if (!wall_exists(name)) continue;
+        const double r = wall_disk_radius(name, r_ref);
+        const int count = wall_disk_count(width, r, name);
+        if (count < 1) return config;
+        const double y0 = name == "lower" ? 0.0 : real("packing.height");
+        in.walls.push_back(build_wall(name, core::wall_row(count, r, width, y0), width, in.depth, in.material.rho));
+        resolved_["walls." + name + ".disk_radius"] = {format_full(r), "m", !given("walls." + name + ".disk_radius")};
+      }
+    }
+
+    // the random sample fills the band between the walls' inner tangents
+    if (kind == "random") {
+      core::RandomPackingParams p;
+      p.count = static_cast<int>(integer("packing.count"));
+      p.r_mean = r_ref;
+      p.r_spread = real("packing.r_spread");
+      p.width = width;
+      p.y_min = wall_disk_radius("lower", r_ref);
+      p.y_max = real("packing.height") - wall_disk_radius("upper", r_ref);
+      p.periodic_x = periodic;
+      p.seed = static_cast<std::uint64_t>(integer("packing.seed"));
+      core::DiskSet obstacles;
+      for (const auto& w : in.walls) {
+        obstacles.x.insert(obstacles.x.end(), w.disks.x.begin(), w.disks.x.end());
+        obstacles.y.insert(obstacles.y.end(), w.disks.y.begin(), w.disks.y.end());
+        obstacles.r.insert(obstacles.r.end(), w.disks.r.begin(), w.disks.r.end());
+      }
+      core::PackingReport report;
+      try {
+        in.particles = core::dense_random_packing(p, obstacles, &report);
+      } catch (const std::exception& e) {
+        error(value("packing.count").mark, "packing.count", std::string("the random packing failed: ") + e.what());
+        return config;
+      }
+      config.area_fraction = report.area_fraction;
+    } else if (kind == "file" && !in.walls.empty()) {
+      // the file's disks over the band between the walls' inner tangents
+      const double y_min = wall_exists("lower") ? wall_disk_radius("lower", r_ref) : 0.0;
+      const double y_max = real("packing.height") - (wall_exists("upper") ? wall_disk_radius("upper", r_ref) : 0.0);
+      double area = 0.0;
+      for (double r : in.particles.r) area += std::numbers::pi * r * r;
+      config.area_fraction = (width > 0.0 && y_max > y_min) ? area / (width * (y_max - y_min)) : 0.0;
+    }
+
+    // laws: the sample's (law 0) and each wall's (d_mean = 2 r_ref for eta)
+    in.sample_law = build_law("laws.sample", r_ref, 2.0 * r_ref);
+    for (auto& w : in.walls) w.law = build_law("walls." + w.name + ".law", r_ref, 2.0 * r_ref);
+
+    // detection distances (derived from the reference radius unless given; 0 is a valid alert)
+    const double alert = derived_length("detection.alert", 0.05 * r_ref);
+    const double skin = derived_length("detection.skin", 0.5 * r_ref);
+    in.alert = alert;
+    in.skin = skin;
+
+    // bodies, masses, wall frames, initial state: core::assemble
+    core::assemble(in, config.scene, config.state);
+    config.scene.alert = alert;
+    config.scene.skin = skin;
+
+    // outputs
+    config.output.series_interval = valid("output.series.interval") ? real("output.series.interval") : 0.0;
+    config.output.snapshot_interval = valid("output.snapshots.interval") ? real("output.snapshots.interval") : 0.0;
+    config.output.contacts = value("output.contacts").boolean;
+
+    config.resolved = resolved_list();
+    return config;
+  }
+
+  // One wall from its row of disks: mass (given, or the disks'; the inertia scales with it) and, per degree
+  // of freedom, velocity (default 0), force, or (y) pressure P: force P width depth towards the sample.
+  core::WallInput build_wall(const std::string& name, core::DiskSet disks, double width, double depth, double rho) {
+    const std::string p = "walls." + name;
+    core::WallInput w;
+    w.name = name;
+    w.disks = std::move(disks);
+    double m_disks = 0.0;
+    for (double r : w.disks.r) m_disks += rho * std::numbers::pi * r * r * depth;
+    w.mass = valid(p + ".mass") ? real(p + ".mass") : m_disks;
+    if (valid(p + ".mass")) {
+      // I = (mass / m_disks) sum m_k (r_k^2 / 2 + |offset_k|^2), offsets from the centroid
+      double cx = 0.0, cy = 0.0;
+      const auto n = static_cast<double>(w.disks.size());
+      for (std::size_t k = 0; k < w.disks.size(); ++k) {
+        cx += w.disks.x[k] / n;
+        cy += w.disks.y[k] / n;
+      }
+      double I_disks = 0.0;
+      for (std::size_t k = 0; k < w.disks.size(); ++k) {
+        const double r = w.disks.r[k], dx = w.disks.x[k] - cx, dy = w.disks.y[k] - cy;
+        I_disks += rho * std::numbers::pi * r * r * depth * (0.5 * r * r + dx * dx + dy * dy);
+      }
+      w.inertia = I_disks * w.mass / m_disks;
+    }
+    resolved_[p + ".mass"] = {format_full(w.mass), "kg", !given(p + ".mass")};
+    for (std::size_t d = 0; d < 3; ++d) {
+      const std::string q = p + "." + dof_drives()[d].first;
+      if (present(q + ".force")) {
+        w.dof[d] = {core::DofMode::force, real(q + ".force")};
+        resolved_[q + ".velocity"] = {};
+      } else if (present(q + ".pressure")) {
+        const double sign = name == "upper" ? -1.0 : 1.0;
+        w.dof[d] = {core::DofMode::force, sign * real(q + ".pressure") * width * depth};
+        resolved_[q + ".velocity"] = {};
+      } else {
+        w.dof[d] = {core::DofMode::velocity, real(q + ".velocity")};
+      }
+    }
+    return w;
+  }
+
+  std::filesystem::path packing_file_path() const {
+    const std::filesystem::path file(text("packing.file"));
+    if (file.is_absolute()) return file;
+    return std::filesystem::path(path_).parent_path() / file;
+  }
+
+  // A length key with a default derived from the reference radius; recorded in `resolved`.
+  double derived_length(const std::string& p, double fallback) {
+    const double v = valid(p) ? real(p) : fallback;
+    resolved_[p] = {format_full(v), "m", !given(p)};
+    return v;
+  }
+
+  // One law from its keys; gamma may come from eta = gamma / (P d_mean L_z) (MODEL.md §4.2).
+  core::Law build_law(const std::string& p, double r_ref, double d_mean) {
+    core::Law law;
+    const std::string kind = text(p + ".kind");
+    law.kind = kind == "czm" ? core::LawKind::czm : kind == "cohesive" ? core::LawKind::cohesive : core::LawKind::coulomb;
+    law.mu = real(p + ".mu");
+    if (present(p + ".eta")) {
+      const std::string wall = pressure_wall();
+      const double P = real("walls." + wall + ".y.pressure");
+      law.gamma = real(p + ".eta") * P * d_mean * real("depth");
+      resolved_[p + ".gamma"] = {format_full(law.gamma), "N", false};
+    } else {
+      law.gamma = real(p + ".gamma");
+    }
+    law.d_w = derived_length(p + ".d_w", 0.005 * r_ref);
+    law.C_n = valid(p + ".C_n") ? real(p + ".C_n") : 0.0;
+    law.C_t = valid(p + ".C_t") ? real(p + ".C_t") : 0.0;
+    law.w = valid(p + ".w") ? real(p + ".w") : 0.0;
+    law.b = real(p + ".b");
+    law.beta_break = real(p + ".beta_break");
+    law.bond_distance = derived_length(p + ".bond_distance", 0.01 * r_ref);
+    return law;
+  }
+
+  // Shortest text that reads back to the same double.
+  static std::string format_full(double v) {
+    char buf[64];
+    const auto res = std::to_chars(buf, buf + sizeof buf, v);
+    return std::string(buf, res.ptr);
+  }
+
+  // Every schema key with its SI value (or "" when absent or not used).
+  std::vector<ResolvedEntry> resolved_list() const {
+    std::vector<ResolvedEntry> out;
+    const std::string kind = packing_kind();
+    const std::vector<std::string> laws = law_prefixes();
+    for (const auto& spec : schema()) {
+      ResolvedEntry e;
+      e.path = spec.path;
+      const bool used_by_kind = spec.kinds.empty() || contains(spec.kinds, kind);
+      bool in_use = used_by_kind;
+      if (spec.path.rfind("walls.", 0) == 0) {
+        const std::string name = split_path(spec.path)[1];
+        in_use = in_use && wall_exists(name);
+      }
+      if (const auto it = resolved_.find(spec.path); it != resolved_.end()) {
+        if (!in_use || it->second.value_si.empty()) {
+          out.push_back(e);
+          continue;
+        }
+        e.value_si = it->second.value_si;
+        e.unit_si = it->second.unit_si;
+        e.defaulted = it->second.defaulted;
+      } else if (in_use && valid(spec.path)) {
+        const Value& v = value(spec.path);
+        e.defaulted = v.defaulted;
+        switch (spec.type) {
+          case Type::real:
+            e.value_si = format_full(v.real);
+            if (!spec.dim.dimensionless()) e.unit_si = si_unit(spec.dim);
+            break;
+          case Type::integer: e.value_si = std::to_string(v.integer); break;
+          case Type::boolean: e.value_si = v.boolean ? "true" : "false"; break;
+          case Type::path: e.value_si = packing_file_path().string(); break;
+          case Type::string:
+          case Type::choice: e.value_si = v.text; break;
+        }
+      }
+      out.push_back(e);
+    }
+    return out;
+  }
+
+  struct Resolved {
+    std::string value_si, unit_si;
+    bool defaulted = false;
+  };
+
+  std::string path_;
+  std::vector<std::string> overrides_;
+  Node root_;
+  std::vector<DeckError> errors_, warnings_;
+  std::set<std::string> present_;        // keys and sections written in the deck or --set
+  std::set<std::string> invalid_;        // keys given with a wrong value (already reported)
+  std::set<std::string> misspelled_;     // sections an unknown key probably meant
+  std::map<std::string, Value> values_;  // checked values, given or defaulted
+  std::map<std::string, Resolved> resolved_;  // derived values computed while building
+};
+
+}  // namespace
+
+RunConfig load_deck_text(const std::string& text, const std::string& path, const std::vector<std::string>& overrides) {
+  return Loader(path, overrides).run(text);
+}
+
+RunConfig load_deck(const std::string& path, const std::vector<std::string>& overrides) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    throw DeckErrors({DeckError{path, 0, 0, "", "cannot open the deck"}}, {});
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  return load_deck_text(text.str(), path, overrides);
+}
+
+}  // namespace tribo::io

@@ -1,0 +1,283 @@
+// Human-readable text: the resolved scene for `tribosim check`, the schema for `tribosim schema` and docs/deck.md.
+#include "io/describe.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "io/schema.hpp"
+#include "io/units.hpp"
+
+namespace tribo::io {
+
+namespace {
+
+std::string join(const std::vector<std::string>& items, const char* sep = ", ") {
+  std::string out;
+  for (const auto& s : items) out += (out.empty() ? "" : sep) + s;
+  return out;
+}
+
+// "12.3 kB" style, decimal units.
+std::string format_bytes(double bytes) {
+  const char* units[] = {"B", "kB", "MB", "GB", "TB"};
+  int k = 0;
+  while (bytes >= 1000.0 && k < 4) {
+    bytes /= 1000.0;
+    ++k;
+  }
+  return format_g(bytes, 3) + " " + units[k];
+}
+
+// Outputs at t = 0 and every interval up to the end.
+std::int64_t output_count(double interval, double t_end) {
+  if (interval <= 0.0) return 0;
+  return static_cast<std::int64_t>(std::floor(t_end / interval * (1.0 + 1e-12))) + 1;
+}
+
+const char* law_name(core::LawKind k) {
+  switch (k) {
+    case core::LawKind::coulomb: return "coulomb";
+    case core::LawKind::cohesive: return "cohesive";
+    case core::LawKind::czm: return "czm";
+  }
+  return "?";
+}
+
+// One law's parameters that matter for its kind.
+std::string describe_law(const core::Law& law) {
+  std::string out = std::string(law_name(law.kind)) + ", mu " + format_g(law.mu);
+  if (law.kind != core::LawKind::coulomb) {
+    out += ", gamma " + format_si(law.gamma, dim::force) + ", d_w " + format_si(law.d_w, dim::length);
+  }
+  if (law.kind == core::LawKind::czm) {
+    out += ", C_n " + format_si(law.C_n, dim::stiffness_per_area) + ", C_t " +
+           format_si(law.C_t, dim::stiffness_per_area) + ", w " + format_si(law.w, dim::energy_per_area) + ", b " +
+           format_si(law.b, dim::viscosity) + ", beta_break " + format_g(law.beta_break) + ", bond_distance " +
+           format_si(law.bond_distance, dim::length);
+  }
+  return out;
+}
+
+// How one wall degree of freedom is driven.
+std::string describe_dof(const core::WallDof& dof, int d) {
+  const bool rot = d == 2;
+  if (dof.mode == core::DofMode::velocity) {
+    return "velocity " + format_si(dof.value, rot ? dim::angular_velocity : dim::velocity);
+  }
+  return "force " + format_si(dof.value, rot ? dim::torque : dim::force);
+}
+
+// The unit column of a key: the hint, or "-" for dimensionless reals.
+std::string unit_cell(const KeySpec& k) {
+  if (k.type != Type::real) return "";
+  return k.dim.dimensionless() ? "-" : k.unit_hint;
+}
+
+std::string type_cell(const KeySpec& k) {
+  if (k.type == Type::choice) return "choice: " + join(k.choices, ", ");
+  if (k.type == Type::real && !k.dim.dimensionless()) return "real (" + dimension_name(k.dim) + ")";
+  return type_name(k.type);
+}
+
+// "required", "required (random)", the default, or "" when absent means off/unset.
+std::string default_cell(const KeySpec& k) {
+  if (k.required) return "required";
+  std::string out;
+  if (!k.required_for.empty()) out = "required for " + join(k.required_for, ", ") + " packings";
+  if (k.default_text) out += (out.empty() ? "" : "; ") + *k.default_text;
+  return out;
+}
+
+// Which packing kinds use a key, when not all (walls are described by their section).
+std::string kinds_note(const KeySpec& k) {
+  if (k.kinds.empty() || k.path.rfind("walls.", 0) == 0) return "";
+  return " (" + join(k.kinds, ", ") + ")";
+}
+
+// Top-level sections in schema order, with their keys.
+std::vector<std::pair<std::string, std::vector<const KeySpec*>>> sections() {
+  std::vector<std::pair<std::string, std::vector<const KeySpec*>>> out;
+  for (const auto& k : schema()) {
+    const std::size_t dot = k.path.find('.');
+    const std::string top = dot == std::string::npos ? "" : k.path.substr(0, dot);
+    if (out.empty() || out.back().first != top) out.push_back({top, {}});
+    out.back().second.push_back(&k);
+  }
+  return out;
+}
+
+}  // namespace
+
+RunEstimate estimate_run(const RunConfig& config) {
+  const core::Scene& s = config.scene;
+  const double t_end = static_cast<double>(s.n_steps) * s.h;
+  RunEstimate e;
+  e.series_rows = output_count(config.output.series_interval, t_end);
+  e.snapshots = output_count(config.output.snapshot_interval, t_end);
+  const double disks = static_cast<double>(s.n_disks());
+  e.memory_bytes = disks * 200.0 + 3.0 * disks * 200.0;
+  e.output_bytes = static_cast<double>(e.series_rows) * estimated_series_columns * 16.0 +
+                   static_cast<double>(e.snapshots) * disks * 8.0 * 8.0;
+  return e;
+}
+
+std::string describe_scene(const RunConfig& config) {
+  const core::Scene& s = config.scene;
+  std::ostringstream out;
+
+  // deck and packing
+  out << "deck: " << config.deck_path << "\n";
+  if (!config.title.empty()) out << "title: " << config.title << "\n";
+  out << "packing: " << config.packing_kind;
+  if (config.area_fraction > 0.0) out << ", area fraction " << format_g(config.area_fraction, 4);
+  out << "\n";
+
+  // particles
+  const auto n = static_cast<std::size_t>(s.n_particles);
+  out << "particles: " << n;
+  if (n > 0) {
+    const auto [lo, hi] = std::minmax_element(s.r.begin(), s.r.begin() + static_cast<std::ptrdiff_t>(n));
+    double sum = 0.0;
+    for (std::size_t i = 0; i < n; ++i) sum += s.r[i];
+    out << " (radius " << format_si(*lo, dim::length) << " to " << format_si(*hi, dim::length) << ", mean "
+        << format_si(sum / static_cast<double>(n), dim::length) << ")";
+  }
+  out << "\n";
+
+  // walls
+  out << "walls: " << s.walls.size() << "\n";
+  const char* dof_names[] = {"x", "y", "rotation"};
+  for (const auto& w : s.walls) {
+    out << "  " << w.name << ": " << w.disk_count << " disks of radius "
+        << format_si(s.r[static_cast<std::size_t>(w.first_disk)], dim::length) << ", mass "
+        << format_si(w.mass, dim::mass) << ", law " << w.law;
+    for (int d = 0; d < 3; ++d) out << "; " << dof_names[d] << ": " << describe_dof(w.dof[static_cast<std::size_t>(d)], d);
+    out << "\n";
+  }
+
+  // laws
+  out << "laws:\n";
+  for (std::size_t l = 0; l < s.laws.size(); ++l) {
+    std::string role = l == static_cast<std::size_t>(s.sample_law) ? "sample-sample" : "";
+    for (const auto& w : s.walls) {
+      if (static_cast<std::size_t>(w.law) == l) role = "sample-" + w.name + " wall";
+    }
+    out << "  " << l << " (" << role << "): " << describe_law(s.laws[l]) << "\n";
+  }
+
+  // geometry and fields
+  out << "period in x: " << (s.period_x > 0.0 ? format_si(s.period_x, dim::length) : std::string("not periodic"))
+      << "\n";
+  out << "depth: " << format_si(s.depth, dim::length) << "\n";
+  out << "gravity: (" << format_g(s.gravity_x) << ", " << format_g(s.gravity_y) << ") m/s^2\n";
+
+  // time stepping and solver
+  const double t_end = static_cast<double>(s.n_steps) * s.h;
+  out << "time: h " << format_si(s.h, dim::time) << ", theta " << format_g(s.theta) << ", " << s.n_steps
+      << " steps, simulated time " << format_si(t_end, dim::time) << "\n";
+  out << "solver: tol " << format_g(s.solver.tol) << ", max sweeps " << s.solver.max_sweeps << ", check every "
+      << s.solver.check_every << ", on cap " << (s.solver.cap_is_error ? "error" : "warn") << "\n";
+  out << "detection: alert " << format_si(s.alert, dim::length) << ", skin " << format_si(s.skin, dim::length)
+      << "\n";
+
+  // outputs and estimates
+  const RunEstimate e = estimate_run(config);
+  out << "outputs:\n";
+  if (config.output.series_interval > 0.0) {
+    out << "  series: every " << format_si(config.output.series_interval, dim::time) << ", " << e.series_rows
+        << " rows\n";
+  } else {
+    out << "  series: none\n";
+  }
+  if (config.output.snapshot_interval > 0.0) {
+    out << "  snapshots: every " << format_si(config.output.snapshot_interval, dim::time) << ", " << e.snapshots
+        << " snapshots" << (config.output.contacts ? ", with contacts" : "") << "\n";
+  } else {
+    out << "  snapshots: none\n";
+  }
+  out << "estimated memory: " << format_bytes(e.memory_bytes) << "\n";
+  out << "estimated output size: " << format_bytes(e.output_bytes) << "\n";
+
+  // warnings
+  if (!config.warnings.empty()) {
+    out << "warnings:\n";
+    for (const auto& w : config.warnings) out << "  " << w.str() << "\n";
+  }
+  return out.str();
+}
+
+std::string schema_text() {
+  std::ostringstream out;
+  out << "tribosim deck keys. Dimensional values need a unit ('3 mm', '10 MPa', '1e5 MPa/mm'); r_mean in a\n"
+         "default means packing.r_mean (lattice: packing.radius; file: the mean radius of the file's disks).\n\n";
+  std::size_t width = 0;
+  for (const auto& k : schema()) width = std::max(width, k.path.size());
+  for (const auto& k : schema()) {
+    out << k.path << std::string(width + 2 - k.path.size(), ' ') << type_cell(k);
+    const std::string unit = unit_cell(k);
+    if (!unit.empty() && unit != "-") out << ", in " << unit;
+    const std::string def = default_cell(k);
+    if (!def.empty()) out << "; " << (k.required || !k.required_for.empty() ? "" : "default ") << def;
+    const std::string range = range_text(k);
+    if (!range.empty()) out << "; " << range;
+    out << "\n" << std::string(width + 2, ' ') << k.doc << kinds_note(k) << "\n";
+  }
+  return out.str();
+}
+
+std::string schema_markdown() {
+  std::ostringstream out;
+  out << "# Deck reference\n\n"
+         "<!-- Generated from io/schema.cpp: regenerate with `tribosim schema --markdown > docs/deck.md`. "
+         "A test fails when this file and the schema differ. -->\n\n"
+         "A deck is a YAML file of nested sections. Keys are written nested (`time:` then `h: 1e-8 s`); this\n"
+         "page names them by their dotted path (`time.h`), which is also how `--set time.h=\"2e-8 s\"` overrides\n"
+         "them on the command line.\n\n"
+         "## Units\n\n"
+         "Every dimensional value carries its unit: `3 mm`, `10 MPa`, `1e-8 s`, `1e5 MPa/mm`, `0.1 mJ/mm^2`,\n"
+         "`10 W/(m K)`, `1750 kg/m^3`, `9.81 m/s^2`. A bare number for a dimensional key is an error;\n"
+         "dimensionless keys (`theta`, `mu`, `eta`, ...) take bare numbers.\n\n"
+         "- Units: `m g s K N Pa J W Hz rad` (`kg` is k + g; `rad` is dimensionless).\n"
+         "- Prefixes: `p n u µ m c k M G` (`u` and `µ` both mean micro). A symbol is read as a unit first, then\n"
+         "  as prefix + unit: `m` is a metre, `mm` a millimetre, `ms` a millisecond, `Pa` a pascal.\n"
+         "- Factors are separated by spaces or `*`; `^N` is an integer power (`m^-3`); one `/` per group puts\n"
+         "  everything after it in the denominator (`J/kg K` is `J/(kg K)`); parentheses group.\n\n"
+         "## Rules between keys\n\n"
+         "- `packing.kind` decides which packing keys apply: `random` needs both walls; `lattice` allows no\n"
+         "  walls; `file` allows walls (then `packing.width` and `packing.height` are required).\n"
+         "- Keys used only by another packing kind are ignored, with a warning.\n"
+         "- `r_mean` in a default means `packing.r_mean` (lattice: `packing.radius`; file: the mean radius of\n"
+         "  the file's disks).\n"
+         "- Random packings: the walls are rows of `round(width / (2 disk_radius))` disks on `y = 0` and\n"
+         "  `y = height`; the sample fills the band between their inner tangents. A deck whose implied area\n"
+         "  fraction `count pi r_mean^2 (1 + r_spread^2 / 3) / (width band)` exceeds 0.84 is refused.\n"
+         "- Each wall degree of freedom takes at most one of `velocity`, `force` (and, for `y`, `pressure`);\n"
+         "  none means velocity 0. A pressure P becomes the force `P width depth` towards the sample.\n"
+         "- Laws: give `gamma` or `eta` (`gamma = eta P d_mean depth`, P of the wall with a pressure, upper\n"
+         "  first), not both. `czm` needs `C_n`, `C_t` and `w`. Keys a law kind does not use give a warning.\n"
+         "- Time: exactly one of `time.duration` (`n_steps = round(duration / h)`) and `time.steps`. Output\n"
+         "  intervals may not be shorter than `time.h`.\n\n"
+         "## Errors\n\n"
+         "All errors of a deck are reported at once, as `file:line:col: key.path: message`. Errors in an\n"
+         "override are located as `--set:N:col`, N counting the `--set` options from 1.\n\n"
+         "## Keys\n";
+  for (const auto& [top, keys] : sections()) {
+    out << "\n### " << (top.empty() ? std::string("Top level") : "`" + top + "`") << "\n\n";
+    out << "| key | type | unit | default | range | description |\n";
+    out << "|---|---|---|---|---|---|\n";
+    for (const KeySpec* k : keys) {
+      const std::string def = default_cell(*k);
+      const std::string range = range_text(*k);
+      out << "| `" << k->path << "` | " << type_cell(*k) << " | " << unit_cell(*k) << " | "
+          << (def.empty() ? std::string() : (k->required || !k->required_for.empty()) && !k->default_text
+                                                ? def
+                                                : "`" + def + "`")
+          << " | " << (range.empty() ? std::string() : "`" + range + "`") << " | " << k->doc << kinds_note(*k)
+          << " |\n";
+    }
+  }
+  return out.str();
+}
+
+}  // namespace tribo::io

@@ -1,0 +1,24 @@
+// A user's packing on disk: CSV or HDF5 files of disk centres and radii (x, y, r), read into a core::DiskSet.
+#pragma once
+
+#include <filesystem>
+
+#include "core/packing.hpp"
+
+namespace tribo::io {
+
+// Reads a packing. HDF5 files (recognised by their signature, whatever the extension) hold root datasets
+// x, y, r, 1D and of equal length, in metres, or in the length unit of their optional string attribute
+// `unit` ("mm"). Anything else is read as CSV: blank lines and lines starting with '#' are skipped; the
+// first other line is the header, naming columns x, y, r each with a length unit in brackets
+// (`x[mm],y[mm],r[mm]`, any unit io::parse_quantity knows), in any order; other columns are ignored.
+// Every row has as many values as the header. Values are converted to metres.
+// Errors (unreadable file, missing or duplicate column, bad unit, ragged row, non-number, NaN or
+// infinity, r <= 0, no disks) throw std::runtime_error "file:line: what is wrong" (HDF5: "file: r[3]: ...").
+core::DiskSet read_disk_file(const std::filesystem::path& path);
+
+// Writes a packing atomically: a ".csv" path as CSV `x[m],y[m],r[m]` with %.17g values (exact round
+// trip); any other path as HDF5 with datasets x, y, r (attribute unit = "m").
+void write_disk_file(const std::filesystem::path& path, const core::DiskSet& disks);
+
+}  // namespace tribo::io

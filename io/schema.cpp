@@ -1,0 +1,313 @@
+// The deck schema table (see docs/deck.md, generated from it) and its lookup helpers.
+#include "io/schema.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+namespace tribo::io {
+
+namespace {
+
+// Small builders so each key reads as one line of the table.
+struct Builder {
+  std::vector<KeySpec> keys;
+
+  KeySpec& add(std::string path, Type type, std::string doc) {
+    KeySpec k;
+    k.path = std::move(path);
+    k.type = type;
+    k.doc = std::move(doc);
+    keys.push_back(std::move(k));
+    return keys.back();
+  }
+  KeySpec& real(std::string path, Dimension d, std::string unit_hint, std::string doc) {
+    KeySpec& k = add(std::move(path), Type::real, std::move(doc));
+    k.dim = d;
+    k.unit_hint = std::move(unit_hint);
+    return k;
+  }
+};
+
+KeySpec& with_default(KeySpec& k, std::string text) {
+  k.default_text = std::move(text);
+  return k;
+}
+KeySpec& derived_default(KeySpec& k, std::string rule) {
+  k.default_text = std::move(rule);
+  k.derived = true;
+  return k;
+}
+KeySpec& above(KeySpec& k, double min) {  // > min
+  k.min = min;
+  k.min_exclusive = true;
+  return k;
+}
+KeySpec& at_least(KeySpec& k, double min) {  // >= min
+  k.min = min;
+  return k;
+}
+KeySpec& kinds(KeySpec& k, std::vector<std::string> packing_kinds) {
+  k.kinds = std::move(packing_kinds);
+  return k;
+}
+
+// The keys of an interaction law under `prefix` (laws.sample, walls.<name>.law): MODEL.md §4.
+void add_law(Builder& b, const std::string& prefix, const std::string& what) {
+  KeySpec& kind = b.add(prefix + ".kind", Type::choice, "interaction law for " + what + " (MODEL.md §4)");
+  kind.choices = {"coulomb", "cohesive", "czm"};
+  with_default(kind, "coulomb");
+  at_least(with_default(b.real(prefix + ".mu", dim::none, "", "Coulomb friction coefficient"), "0"), 0);
+  at_least(with_default(b.real(prefix + ".gamma", dim::force, "N",
+                               "cohesion force on the slice (cohesive, czm once broken); not with eta"),
+                        "0 N"),
+           0);
+  at_least(b.real(prefix + ".eta", dim::none, "",
+                  "dimensionless cohesion: gamma = eta P d_mean depth (needs a wall with pressure); not with gamma"),
+           0);
+  at_least(derived_default(b.real(prefix + ".d_w", dim::length, "mm", "attraction distance of the cohesion"),
+                           "0.005 r_mean"),
+           0);
+  above(b.real(prefix + ".C_n", dim::stiffness_per_area, "MPa/mm", "CZM normal stiffness (required for czm)"), 0);
+  above(b.real(prefix + ".C_t", dim::stiffness_per_area, "MPa/mm", "CZM tangential stiffness (required for czm)"),
+        0);
+  above(b.real(prefix + ".w", dim::energy_per_area, "mJ/mm^2", "CZM decohesion energy (required for czm)"), 0);
+  at_least(with_default(b.real(prefix + ".b", dim::viscosity, "Pa s", "CZM damage viscosity"), "0 Pa s"), 0);
+  KeySpec& beta_break =
+      with_default(b.real(prefix + ".beta_break", dim::none, "", "a CZM bond with beta below this is broken"),
+                   "0.01");
+  above(beta_break, 0);
+  beta_break.max = 1;
+  beta_break.max_exclusive = true;
+  at_least(derived_default(b.real(prefix + ".bond_distance", dim::length, "mm",
+                                  "pairs with a gap below this are bonded at t = 0 (czm)"),
+                           "0.01 r_mean"),
+           0);
+}
+
+// One rough wall: its disks, mass, law and how each degree of freedom is driven (MODEL.md §2).
+void add_wall(Builder& b, const std::string& name) {
+  const std::string p = "walls." + name;
+  const std::vector<std::string> wall_kinds{"random", "file"};
+  kinds(above(derived_default(b.real(p + ".disk_radius", dim::length, "mm", "radius of the wall's disks"),
+                              "packing.r_mean"),
+              0),
+        wall_kinds);
+  kinds(above(derived_default(b.real(p + ".mass", dim::mass, "kg", "mass of the wall"),
+                              "sum of its disks' masses"),
+              0),
+        wall_kinds);
+  kinds(with_default(b.real(p + ".x.velocity", dim::velocity, "m/s", "imposed x velocity (not with force)"),
+                     "0 m/s"),
+        wall_kinds);
+  kinds(b.real(p + ".x.force", dim::force, "N", "applied x force, x free (not with velocity)"), wall_kinds);
+  kinds(with_default(b.real(p + ".y.velocity", dim::velocity, "m/s",
+                            "imposed y velocity (not with force or pressure)"),
+                     "0 m/s"),
+        wall_kinds);
+  kinds(b.real(p + ".y.force", dim::force, "N", "applied y force, y free (not with velocity or pressure)"),
+        wall_kinds);
+  kinds(at_least(b.real(p + ".y.pressure", dim::pressure, "MPa",
+                        "pressure on the sample, y free: force P width depth towards the sample"),
+                 0),
+        wall_kinds);
+  kinds(with_default(b.real(p + ".rotation.velocity", dim::angular_velocity, "rad/s",
+                            "imposed spin (not with force)"),
+                     "0 rad/s"),
+        wall_kinds);
+  kinds(b.real(p + ".rotation.force", dim::torque, "N m", "applied torque, rotation free (not with velocity)"),
+        wall_kinds);
+  const std::size_t first_law_key = b.keys.size();
+  add_law(b, p + ".law", "sample-" + name + " wall contacts");
+  for (std::size_t k = first_law_key; k < b.keys.size(); ++k) b.keys[k].kinds = wall_kinds;
+}
+
+std::vector<KeySpec> build_schema() {
+  Builder b;
+
+  // --- top level ---
+  b.add("title", Type::string, "free text describing the deck");
+  above(with_default(b.real("depth", dim::length, "mm", "L_z, thickness of the 2D slice (MODEL.md §1)"), "1 mm"),
+        0);
+
+  // --- material (MODEL.md §1, Table 1) ---
+  above(with_default(b.real("material.rho", dim::density, "kg/m^3", "density"), "1750 kg/m^3"), 0);
+  above(with_default(b.real("material.E", dim::pressure, "MPa", "Young's modulus"), "3000 MPa"), 0);
+  KeySpec& nu = at_least(with_default(b.real("material.nu", dim::none, "", "Poisson's ratio"), "0.25"), 0);
+  nu.max = 0.5;
+  nu.max_exclusive = true;
+  above(with_default(b.real("material.k_th", dim::conductivity, "W/(m K)", "thermal conductivity"),
+                     "10 W/(m K)"),
+        0);
+  above(with_default(b.real("material.c", dim::specific_heat, "J/(kg K)", "specific heat"), "1500 J/(kg K)"), 0);
+
+  // --- gravity ---
+  with_default(b.real("gravity.x", dim::acceleration, "m/s^2", "gravity, x component"), "0 m/s^2");
+  with_default(b.real("gravity.y", dim::acceleration, "m/s^2", "gravity, y component"), "0 m/s^2");
+
+  // --- packing ---
+  KeySpec& kind = b.add("packing.kind", Type::choice,
+                        "random: dense random packing between two rough walls; lattice: square stack; file: "
+                        "disks read from a CSV or HDF5 file");
+  kind.choices = {"random", "lattice", "file"};
+  kind.required = true;
+  KeySpec& count = at_least(b.add("packing.count", Type::integer, "number of disks of the sample"), 1);
+  count.required_for = {"random"};
+  kinds(count, {"random"});
+  KeySpec& r_mean = above(b.real("packing.r_mean", dim::length, "mm", "mean disk radius"), 0);
+  r_mean.required_for = {"random"};
+  kinds(r_mean, {"random"});
+  KeySpec& spread = at_least(with_default(b.real("packing.r_spread", dim::none, "",
+                                                 "radii uniform in [r_mean (1 - s), r_mean (1 + s)]"),
+                                          "0.2"),
+                             0);
+  spread.max = 0.9;
+  kinds(spread, {"random"});
+  KeySpec& width = above(b.real("packing.width", dim::length, "mm",
+                                "L, the cell width and x period (file: optional, absent = not periodic)"),
+                         0);
+  width.required_for = {"random"};
+  kinds(width, {"random", "file"});
+  KeySpec& height = above(b.real("packing.height", dim::length, "mm",
+                                 "distance between the centre lines of the two wall rows (file: with walls)"),
+                          0);
+  height.required_for = {"random"};
+  kinds(height, {"random", "file"});
+  kinds(at_least(with_default(b.add("packing.seed", Type::integer, "seed of the random packing"), "1"), 0),
+        {"random"});
+  kinds(with_default(b.add("packing.periodic", Type::boolean, "periodic in x with period width"), "true"),
+        {"random"});
+  KeySpec& nx = at_least(b.add("packing.nx", Type::integer, "disks per row of the lattice"), 1);
+  nx.required_for = {"lattice"};
+  kinds(nx, {"lattice"});
+  KeySpec& ny = at_least(b.add("packing.ny", Type::integer, "rows of the lattice"), 1);
+  ny.required_for = {"lattice"};
+  kinds(ny, {"lattice"});
+  KeySpec& radius = above(b.real("packing.radius", dim::length, "mm", "disk radius of the lattice"), 0);
+  radius.required_for = {"lattice"};
+  kinds(radius, {"lattice"});
+  KeySpec& file = b.add("packing.file", Type::path,
+                        "CSV (header x[mm],y[mm],r[mm] or [m]) or HDF5 (datasets x, y, r in m), relative to "
+                        "the deck's folder");
+  file.required_for = {"file"};
+  kinds(file, {"file"});
+
+  // --- walls (random: both required; file: optional; lattice: none) ---
+  add_wall(b, "lower");
+  add_wall(b, "upper");
+
+  // --- the sample-sample law ---
+  add_law(b, "laws.sample", "sample-sample contacts");
+
+  // --- time stepping (MODEL.md §3) ---
+  KeySpec& h = above(b.real("time.h", dim::time, "s", "time step"), 0);
+  h.required = true;
+  above(b.real("time.duration", dim::time, "s", "simulated time, n_steps = round(duration / h); not with steps"),
+        0);
+  at_least(b.add("time.steps", Type::integer, "number of steps; not with duration"), 1);
+  KeySpec& theta = at_least(with_default(b.real("time.theta", dim::none, "", "Moreau-Jean theta"), "0.5"), 0.5);
+  theta.max = 1;
+
+  // --- NLGS solver (MODEL.md §3) ---
+  above(with_default(b.real("solver.tol", dim::none, "", "Quad convergence tolerance"), "1.666e-4"), 0);
+  at_least(with_default(b.add("solver.max_sweeps", Type::integer, "sweep cap per step"), "1000"), 1);
+  at_least(with_default(b.add("solver.check_every", Type::integer, "sweeps between convergence checks"), "10"), 1);
+  KeySpec& on_cap = with_default(b.add("solver.on_cap", Type::choice, "what a step reaching the cap does"), "warn");
+  on_cap.choices = {"warn", "error"};
+
+  // --- contact detection ---
+  at_least(derived_default(b.real("detection.alert", dim::length, "mm",
+                                  "a pair with predicted gap below this is a contact"),
+                           "0.05 r_mean"),
+           0);
+  above(derived_default(b.real("detection.skin", dim::length, "mm",
+                               "extra distance of the Verlet list (rebuilt after skin/2 of motion)"),
+                        "0.5 r_mean"),
+        0);
+
+  // --- outputs ---
+  above(b.real("output.series.interval", dim::time, "s", "time between time-series rows (absent: no series)"), 0);
+  above(b.real("output.snapshots.interval", dim::time, "s", "time between snapshots (absent: no snapshots)"), 0);
+  with_default(b.add("output.contacts", Type::boolean, "write the contact network in snapshots"), "false");
+
+  return std::move(b.keys);
+}
+
+}  // namespace
+
+const char* type_name(Type t) {
+  switch (t) {
+    case Type::real: return "real";
+    case Type::integer: return "integer";
+    case Type::boolean: return "boolean";
+    case Type::string: return "string";
+    case Type::choice: return "choice";
+    case Type::path: return "path";
+  }
+  return "?";
+}
+
+const std::vector<KeySpec>& schema() {
+  static const std::vector<KeySpec> table = build_schema();
+  return table;
+}
+
+const KeySpec* find_key(std::string_view path) {
+  for (const auto& k : schema()) {
+    if (k.path == path) return &k;
+  }
+  return nullptr;
+}
+
+bool is_section(std::string_view path) {
+  if (path.empty()) return true;
+  for (const auto& k : schema()) {
+    if (k.path.size() > path.size() && k.path.compare(0, path.size(), path) == 0 && k.path[path.size()] == '.') {
+      return true;
+    }
+  }
+  return false;
+}
+
+std::vector<std::string> children_of(std::string_view section) {
+  std::vector<std::string> out;
+  const std::size_t skip = section.empty() ? 0 : section.size() + 1;
+  for (const auto& k : schema()) {
+    if (!section.empty() &&
+        !(k.path.size() > section.size() && k.path.compare(0, section.size(), section) == 0 &&
+          k.path[section.size()] == '.')) {
+      continue;
+    }
+    const std::string rest = k.path.substr(skip);
+    const std::string name = rest.substr(0, rest.find('.'));
+    bool seen = false;
+    for (const auto& n : out) seen = seen || n == name;
+    if (!seen) out.push_back(name);
+  }
+  return out;
+}
+
+std::string format_g(double value, int precision) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", precision, value);
+  return buf;
+}
+
+std::string format_si(double value, Dimension d) {
+  if (d.dimensionless()) return format_g(value);
+  return format_g(value) + " " + si_unit(d);
+}
+
+std::string range_text(const KeySpec& spec) {
+  const bool has_min = std::isfinite(spec.min);
+  const bool has_max = std::isfinite(spec.max);
+  auto bound = [&](double v) { return v == 0.0 ? std::string("0") : format_si(v, spec.dim); };
+  if (has_min && has_max) {
+    return std::string(spec.min_exclusive ? "(" : "[") + bound(spec.min) + ", " + bound(spec.max) +
+           (spec.max_exclusive ? ")" : "]");
+  }
+  if (has_min) return std::string(spec.min_exclusive ? "> " : ">= ") + bound(spec.min);
+  if (has_max) return std::string(spec.max_exclusive ? "< " : "<= ") + bound(spec.max);
+  return "";
+}
+
+}  // namespace tribo::io

@@ -1,0 +1,72 @@
+// Snapshots: one HDF5 file per snapshot (snap_NNNNNN.h5, group /snap_NNNNNN) and the XDMF index ParaView opens.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace tribo::io {
+
+// The per-disk fields every snapshot holds; all spans have the same length N >= 1 (disks).
+struct SnapshotDisks {
+  std::span<const double> x, y;        // m, centres
+  std::span<const double> r;           // m, radii
+  std::span<const double> vx, vy;      // m/s
+  std::span<const double> omega;       // rad/s
+  std::span<const std::int32_t> kind;  // -, kind flag (first body, third body, wall...), chosen by the run
+};
+
+// An extra per-disk (or per-contact) double field, e.g. {"beta_i", "-", values} or {"T", "K", values}.
+// `name` is [A-Za-z0-9_]+ and must not clash with the built-in datasets.
+struct SnapshotField {
+  std::string name;
+  std::string unit;  // SI unit text, "-" if dimensionless
+  std::span<const double> values;
+};
+
+// The contact network: M contacts, disk indices i, j in [0, N); impulses over the step.
+struct SnapshotContacts {
+  std::span<const std::int32_t> i, j;  // -, disk indices
+  std::span<const double> R_n, R_t;    // N s, normal and tangential impulses
+  std::span<const std::int32_t> law;   // -, law index per contact; empty = not written
+  std::span<const SnapshotField> extra;  // e.g. {"beta", "-", ...}; each of length M
+};
+
+// Writes snapshots into `dir`: snap_000000.h5 holds group /snap_000000 with attributes `t` (double, s)
+// and `step` (int64), datasets x, y, r, vx, vy, omega (double, attribute `unit`), kind (int32), the extra
+// fields, `xyz` (N x 3, z = 0, the XDMF geometry), `connectivity` (int32 0..N-1, the Polyvertex
+// topology) and, when given, group `contacts` (i, j, R_n, R_t[, law, extras]). Each file is written
+// atomically; then `snapshots.xdmf` (XDMF 3, temporal collection of every snapshot written so far, an
+// Attribute per disk field, paths relative to the xdmf) is rewritten atomically.
+class SnapshotWriter {
+ public:
+  explicit SnapshotWriter(std::filesystem::path dir);  // touches no file until the first write
+
+  // Throws std::invalid_argument on inconsistent input (sizes, names, contact indices) before writing
+  // anything, std::runtime_error when a file cannot be written.
+  void write(double t, std::int64_t step, const SnapshotDisks& disks, std::span<const SnapshotField> extra = {},
+             const SnapshotContacts* contacts = nullptr);
+
+  std::size_t count() const { return entries_.size(); }
+  std::filesystem::path xdmf_path() const { return dir_ / "snapshots.xdmf"; }
+  // Snapshot k's file name and group name: "snap_000007.h5", "snap_000007".
+  static std::string snapshot_name(std::size_t k);
+
+ private:
+  // What the XDMF index needs to know of a written snapshot.
+  struct Entry {
+    double t = 0.0;  // s
+    std::size_t n = 0;
+    std::vector<std::pair<std::string, bool>> fields;  // name, is int32
+  };
+
+  void write_xdmf() const;
+
+  std::filesystem::path dir_;
+  std::vector<Entry> entries_;
+};
+
+}  // namespace tribo::io

@@ -1,0 +1,164 @@
+// run.h5 (provenance, resolved deck, time series) and run.json (summary), both written atomically.
+#include "io/summary.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+
+#include "io/atomic_file.hpp"
+#include "io/h5.hpp"
+
+namespace tribo::io {
+
+// --- run.h5 ---
+void write_run_h5(const std::filesystem::path& dir, const RunInfo& info, const SeriesWriter* series) {
+  std::filesystem::create_directories(dir);
+  replace_file_atomic(dir / "run.h5", [&](const std::filesystem::path& tmp) {
+    h5::File file = h5::File::create(tmp);
+
+    // Provenance on the root group.
+    file.set_attr("version", info.version);
+    file.set_attr("deck", info.deck_path);
+    file.set_attr("command_line", info.command_line);
+
+    // The resolved deck: one attribute per key, "value unit".
+    h5::Group deck = file.create_group("deck");
+    for (const ResolvedValue& entry : info.resolved)
+      deck.set_attr(entry.path, entry.unit.empty() ? entry.value : entry.value + " " + entry.unit);
+
+    // The time series, one dataset per column.
+    if (series != nullptr) {
+      h5::Group group = file.create_group("series");
+      for (std::size_t k = 0; k < series->columns().size(); ++k) {
+        h5::Dataset set = group.write(series->columns()[k].name, series->column(k));
+        set.set_attr("unit", series->columns()[k].unit);
+      }
+    }
+    file.close();
+  });
+}
+
+// --- JSON ---
+std::string_view to_string(RunStatus status) {
+  switch (status) {
+    case RunStatus::completed: return "completed";
+    case RunStatus::interrupted: return "interrupted";
+    case RunStatus::numerical_failure: return "numerical_failure";
+  }
+  return "unknown";
+}
+
+std::string json_string(std::string_view text) {
+  // Escape quotes, backslashes and control characters; other bytes (UTF-8) pass through.
+  std::string out = "\"";
+  for (const char ch : text) {
+    const auto c = static_cast<unsigned char>(ch);
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\b': out += "\\b"; break;
+      case '\f': out += "\\f"; break;
+      case '\n': out += "\\n"; break;
+      case '\r': out += "\\r"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        if (c < 0x20) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04x", c);
+          out += buf;
+        } else {
+          out += ch;
+        }
+    }
+  }
+  out += '"';
+  return out;
+}
+
+std::string json_number(double value) {
+  if (!std::isfinite(value)) return "null";
+  // Shortest text that reads back to the same double.
+  char buf[32];
+  const auto result = std::to_chars(buf, buf + sizeof buf, value);
+  return std::string(buf, result.ptr);
+}
+
+namespace {
+
+// True when `text` follows JSON's number grammar: -?(0|[1-9][0-9]*)(.[0-9]+)?([eE][+-]?[0-9]+)?
+bool is_json_number(std::string_view text) {
+  std::size_t i = 0;
+  const auto digits = [&] {
+    const std::size_t start = i;
+    while (i < text.size() && text[i] >= '0' && text[i] <= '9') ++i;
+    return i > start;
+  };
+  if (i < text.size() && text[i] == '-') ++i;
+  if (i < text.size() && text[i] == '0') {
+    ++i;
+  } else if (!digits()) {
+    return false;
+  }
+  if (i < text.size() && text[i] == '.') {
+    ++i;
+    if (!digits()) return false;
+  }
+  if (i < text.size() && (text[i] == 'e' || text[i] == 'E')) {
+    ++i;
+    if (i < text.size() && (text[i] == '+' || text[i] == '-')) ++i;
+    if (!digits()) return false;
+  }
+  return i == text.size();
+}
+
+std::string json_value(const std::string& text) {
+  if (is_json_number(text)) return text;
+  if (text == "true" || text == "false") return text;
+  return json_string(text);
+}
+
+std::string json_int(std::int64_t value) { return std::to_string(value); }
+
+}  // namespace
+
+void write_run_json(const std::filesystem::path& dir, const RunInfo& info, const RunSummary& summary) {
+  // Scalars, one per line.
+  std::string out = "{\n";
+  const auto field = [&out](std::string_view key, const std::string& value) {
+    out += "  " + json_string(key) + ": " + value + ",\n";
+  };
+  field("status", json_string(to_string(summary.status)));
+  field("message", json_string(summary.message));
+  field("version", json_string(info.version));
+  field("command_line", json_string(info.command_line));
+  field("deck", json_string(info.deck_path));
+  field("wall_time_s", json_number(summary.wall_s));
+  field("steps_done", json_int(summary.steps_done));
+  field("steps_planned", json_int(summary.steps_planned));
+  field("simulated_time_s", json_number(summary.t_end));
+  field("nlgs", "{\"mean_sweeps\": " + json_number(summary.mean_sweeps) +
+                    ", \"max_sweeps\": " + json_int(summary.max_sweeps) +
+                    ", \"capped_steps\": " + json_int(summary.capped_steps) + "}");
+  field("series_rows", json_int(summary.series_rows));
+  field("snapshots", json_int(summary.snapshots));
+
+  // Warnings as an array of strings.
+  std::string warnings = "[";
+  for (std::size_t k = 0; k < summary.warnings.size(); ++k)
+    warnings += (k > 0 ? ", " : "") + json_string(summary.warnings[k]);
+  field("warnings", warnings + "]");
+
+  // The resolved deck, one key per line.
+  out += "  \"resolved\": {";
+  for (std::size_t k = 0; k < info.resolved.size(); ++k) {
+    const ResolvedValue& entry = info.resolved[k];
+    out += (k > 0 ? ",\n    " : "\n    ") + json_string(entry.path) + ": {\"value\": " + json_value(entry.value) +
+           ", \"unit\": " + json_string(entry.unit) + "}";
+  }
+  out += info.resolved.empty() ? "}\n}\n" : "\n  }\n}\n";
+
+  std::filesystem::create_directories(dir);
+  write_file_atomic(dir / "run.json", out);
+}
+
+}  // namespace tribo::io

@@ -1,0 +1,67 @@
+// Run-level files: run.h5 (provenance, resolved deck, time series) and run.json (the run summary).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "io/series.hpp"
+
+namespace tribo::io {
+
+// One resolved deck key in SI: `value` as text (a number, true/false, or any text), `unit` its SI unit
+// ("" when it has none, e.g. a choice or a dimensionless number).
+struct ResolvedValue {
+  std::string path;   // deck key path, e.g. "time.h"
+  std::string value;  // e.g. "1e-08"
+  std::string unit;   // e.g. "s"
+};
+
+// What identifies a run: written into run.h5 and run.json.
+struct RunInfo {
+  std::string version;
+  std::string deck_path;
+  std::string command_line;
+  std::vector<ResolvedValue> resolved;
+};
+
+// Writes `dir`/run.h5 atomically (run.h5.tmp, then rename): root attributes `version`, `deck`,
+// `command_line`; group /deck with one string attribute per resolved key ("value unit"); and, when
+// `series` is given, group /series with one 1D double dataset per column (attribute `unit`).
+// Creates `dir` if missing. Call it again to refresh the file (the run does so at each flush).
+void write_run_h5(const std::filesystem::path& dir, const RunInfo& info, const SeriesWriter* series);
+
+enum class RunStatus { completed, interrupted, numerical_failure };
+std::string_view to_string(RunStatus status);
+
+// The figures of a run for run.json.
+struct RunSummary {
+  RunStatus status = RunStatus::completed;
+  std::string message;                // why it stopped (empty when completed)
+  double wall_s = 0.0;                // s, wall-clock time of the run
+  std::int64_t steps_done = 0;
+  std::int64_t steps_planned = 0;
+  double t_end = 0.0;                 // s, simulated time reached
+  double mean_sweeps = 0.0;           // -, NLGS sweeps per step, mean over the steps done
+  int max_sweeps = 0;                 // -, most NLGS sweeps in one step
+  std::int64_t capped_steps = 0;      // steps that reached the sweep cap
+  std::int64_t series_rows = 0;       // rows written to series.csv
+  std::int64_t snapshots = 0;         // snapshot files written
+  std::vector<std::string> warnings;  // deck and run warnings, as printed
+};
+
+// Writes `dir`/run.json atomically. Layout: {"status", "message", "version", "command_line", "deck",
+// "wall_time_s", "steps_done", "steps_planned", "simulated_time_s", "nlgs": {"mean_sweeps", "max_sweeps",
+// "capped_steps"}, "series_rows", "snapshots", "warnings": [...], "resolved": {"path": {"value", "unit"}}}.
+// A resolved value is written as a JSON number when its text is a JSON number, as a boolean for
+// true/false, as a string otherwise. Non-finite numbers are written as null. Creates `dir` if missing.
+void write_run_json(const std::filesystem::path& dir, const RunInfo& info, const RunSummary& summary);
+
+// JSON helpers, exposed for tests: a quoted, escaped string literal; a number (shortest exact
+// round-trip text, null if not finite).
+std::string json_string(std::string_view text);
+std::string json_number(double value);
+
+}  // namespace tribo::io

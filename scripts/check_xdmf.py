@@ -1,0 +1,69 @@
+#!/usr/bin/python3
+"""Checks an XDMF index against its HDF5 files: every DataItem points at an existing dataset of exactly the
+stated shape and type (ParaView's Xdmf3 reader crashes on a mismatch). Usage: check_xdmf.py FILE.xdmf|DIR"""
+import os
+import sys
+import xml.etree.ElementTree as ET
+
+import h5py
+import numpy as np
+
+
+def check(xdmf_path):
+    """Returns a list of problems (empty when the index is consistent)."""
+    problems = []
+    root = ET.parse(xdmf_path).getroot()
+    if root.tag != "Xdmf" or root.get("Version") != "3.0":
+        problems.append("root is not <Xdmf Version=\"3.0\">")
+    base = os.path.dirname(os.path.abspath(xdmf_path))
+    for grid in root.iter("Grid"):
+        if grid.get("GridType") != "Uniform":
+            continue
+        name = grid.get("Name")
+        topology = grid.find("Topology")
+        n_elements = int(topology.get("NumberOfElements")) if topology is not None else None
+        # Each DataItem: file and dataset exist, shape and type as stated.
+        for item in grid.iter("DataItem"):
+            where = f"{name}: {item.text.strip()}"
+            if item.get("Format") != "HDF":
+                problems.append(f"{where}: Format is not HDF")
+                continue
+            file_name, _, dataset = item.text.strip().partition(":")
+            path = os.path.join(base, file_name)
+            if not os.path.exists(path):
+                problems.append(f"{where}: missing file {path}")
+                continue
+            with h5py.File(path, "r") as f:
+                if dataset not in f:
+                    problems.append(f"{where}: missing dataset")
+                    continue
+                data = f[dataset]
+                dims = tuple(int(d) for d in item.get("Dimensions").split())
+                if data.shape != dims:
+                    problems.append(f"{where}: shape {data.shape} but Dimensions {dims}")
+                kind = "i" if item.get("NumberType") == "Int" else "f"
+                if data.dtype.kind != kind or data.dtype.itemsize != int(item.get("Precision")):
+                    problems.append(f"{where}: dtype {data.dtype} but {item.get('NumberType')}{item.get('Precision')}")
+                if n_elements is not None and dims[0] != n_elements:
+                    problems.append(f"{where}: {dims[0]} rows for {n_elements} elements")
+                if dataset.endswith("/connectivity") and not np.array_equal(data[()], np.arange(data.shape[0])):
+                    problems.append(f"{where}: connectivity is not 0..N-1")
+    return problems
+
+
+def main():
+    if len(sys.argv) != 2:
+        sys.exit(__doc__)
+    target = sys.argv[1]
+    if os.path.isdir(target):
+        target = os.path.join(target, "snapshots.xdmf")
+    problems = check(target)
+    for p in problems:
+        print(p, file=sys.stderr)
+    grids = sum(1 for g in ET.parse(target).getroot().iter("Grid") if g.get("GridType") == "Uniform")
+    print(f"{target}: {grids} snapshots, {'OK' if not problems else f'{len(problems)} problems'}")
+    sys.exit(1 if problems else 0)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,8 @@
+packing:
+  kind: lattice
+  nx: 4
+  ny: 3
+  radius: 3
+time:
+  h: 1e-4 s
+  steps: 100

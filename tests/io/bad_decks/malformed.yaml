@@ -1,0 +1,4 @@
+packing:
+  kind: lattice
+  nx: [4, 5
+  ny: 3

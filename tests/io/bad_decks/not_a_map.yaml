@@ -1,0 +1,2 @@
+- packing
+- time
