@@ -1,16 +1,29 @@
 // NLGS throughput (contact updates per second) and the cost of a whole step on the paper's cell.
 #include <benchmark/benchmark.h>
 
+#include <map>
+#include <memory>
+
 #include "cell_scene.hpp"
 
 using namespace tribo;
 
 namespace {
 
+// The loaded cell for a friction coefficient, built once per process (loading takes a few seconds).
+const bench::Cell& loaded_cell(int mu10) {
+  static std::map<int, std::unique_ptr<bench::Cell>> cells;
+  auto& c = cells[mu10];
+  if (!c) {
+    c = std::make_unique<bench::Cell>();
+    bench::make_cell(*c, static_cast<double>(mu10) / 10.0, 500);
+  }
+  return *c;
+}
+
 // One NLGS sweep over the loaded cell's contacts: ns per contact update.
 void BM_nlgs_sweep(benchmark::State& st) {
-  bench::Cell cell;
-  bench::make_cell(cell, static_cast<double>(st.range(0)) / 10.0, 500);
+  const bench::Cell& cell = loaded_cell(static_cast<int>(st.range(0)));
   std::vector<core::Contact> contacts = cell.state.contacts.contacts;
   std::vector<core::SolverBody> bodies = cell.ws.bodies;
   for (auto _ : st) {
@@ -26,8 +39,7 @@ void BM_nlgs_sweep(benchmark::State& st) {
 
 // A whole step; reports sweeps per step and everything but the solve in units of one sweep.
 void BM_step(benchmark::State& st) {
-  bench::Cell cell;
-  bench::make_cell(cell, static_cast<double>(st.range(0)) / 10.0, 500);
+  bench::Cell cell = loaded_cell(static_cast<int>(st.range(0)));
   cell.ws.times = {};
   double sweeps = 0.0;
   std::int64_t steps = 0;
@@ -41,6 +53,7 @@ void BM_step(benchmark::State& st) {
   const double total = cell.ws.times.total();
   const double per_sweep = solve / sweeps;
   st.counters["contacts"] = static_cast<double>(cell.state.contacts.contacts.size());
+  st.counters["candidates"] = static_cast<double>(cell.state.contacts.cand_a.size());
   st.counters["sweeps_per_step"] = sweeps / static_cast<double>(steps);
   st.counters["ns_per_contact_sweep"] = 1e9 * per_sweep / static_cast<double>(cell.state.contacts.contacts.size());
   st.counters["rest_in_sweeps"] = (total - solve) / static_cast<double>(steps) / per_sweep;
@@ -54,4 +67,4 @@ void BM_step(benchmark::State& st) {
 
 // Argument: 10 mu (0: the paper's frictionless sample; 3: mu = 0.3 everywhere).
 BENCHMARK(BM_nlgs_sweep)->Arg(0)->Arg(3)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_step)->Arg(0)->Arg(3)->Unit(benchmark::kMillisecond)->Iterations(300);
+BENCHMARK(BM_step)->Arg(0)->Arg(3)->Unit(benchmark::kMillisecond)->Iterations(200);

@@ -40,19 +40,26 @@ struct StepStats {
   bool rebuilt = false;        // the Verlet list was rebuilt this step
 };
 
-// Persistent set: Verlet candidate pairs (disk pairs within alert + skin), and the contacts of the step
-// with impulses kept by pair key for the warm start of the next step.
+// Persistent set: Verlet candidate pairs (disk pairs within alert + skin), and the contacts of the step.
+//
+// Layout. At each rebuild the candidates are ordered by colour: a greedy colouring of the pairs such that
+// no two pairs of a colour share a body (particle or wall), so the contacts of one colour are independent.
+// A sweep in that order has no read-after-write chain between neighbouring contacts (the CPU overlaps
+// them), and a two-thread sweep can split each colour without locks. Pairs with a wall body come last,
+// in one group (every one of them touches the same wall). The narrow phase keeps the candidate order,
+// so contacts come in the same colour groups. Warm start: each candidate slot keeps the impulse of its
+// contact of the last step (zero when it was not in contact); a rebuild carries them over by pair key.
 struct ContactSet {
-  std::vector<Index> cand_a, cand_b;     // disk pairs, a < b, sorted by key
+  std::vector<Index> cand_a, cand_b;     // disk pairs, a < b, in colour order
+  std::vector<double> cand_R_n, cand_R_t;  // N s, last step's impulse of each candidate (warm start)
+  std::vector<Index> cand_group;         // offsets of the colour groups in the candidate list (+ end)
   std::vector<double> ref_x, ref_y;      // m, disk centres when the list was built
   bool valid = false;
 
-  std::vector<Contact> contacts;         // this step's contacts (hot)
-  std::vector<PairKey> keys;             // key of each contact, sorted
+  std::vector<Contact> contacts;         // this step's contacts (hot), in colour order
+  std::vector<Index> contact_cand;       // candidate slot of each contact
   std::vector<Index> disk_a, disk_b;     // disks of each contact
-  // previous step's impulses, by key (sorted), for the warm start
-  std::vector<PairKey> prev_keys;
-  std::vector<double> prev_R_n, prev_R_t;
+  std::vector<Index> group;              // offsets of the colour groups in the contact list (+ end)
 };
 
 }  // namespace tribo::core

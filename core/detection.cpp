@@ -2,6 +2,9 @@
 #include "core/detection.hpp"
 
 #include <algorithm>
+#include <array>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
@@ -12,24 +15,33 @@ bool verlet_list_stale(const Scene& scene, std::span<const double> x, std::span<
                        const ContactSet& set) {
   if (!set.valid) return true;
   const double limit2 = 0.25 * scene.skin * scene.skin;
+  const double L = scene.period_x, inv_L = L > 0.0 ? 1.0 / L : 0.0;
   const std::size_t n = x.size();
+  bool stale = false;
   for (std::size_t d = 0; d < n; ++d) {
-    const double dx = min_image(x[d] - set.ref_x[d], scene.period_x);
+    double dx = x[d] - set.ref_x[d];
+    dx -= L * std::nearbyint(dx * inv_L);
     const double dy = y[d] - set.ref_y[d];
-    if (dx * dx + dy * dy > limit2) return true;
+    stale |= dx * dx + dy * dy > limit2;  // no early exit: the loop vectorizes
   }
-  return false;
+  return stale;
 }
 
 void build_verlet_list(const Scene& scene, std::span<const double> x, std::span<const double> y,
                        ContactSet& set, CellGrid& grid) {
   const Index n = static_cast<Index>(x.size());
+  // The old pairs, whose impulses colour_order carries over.
+  grid.old_a.swap(set.cand_a);
+  grid.old_b.swap(set.cand_b);
   set.cand_a.clear();
   set.cand_b.clear();
   set.ref_x.assign(x.begin(), x.end());
   set.ref_y.assign(y.begin(), y.end());
   set.valid = true;
-  if (n < 2) return;
+  if (n < 2) {
+    colour_order(scene, set, grid);
+    return;
+  }
 
   // Cell size: the largest pair reach, 2 r_max + alert + skin.
   const double r_max = *std::max_element(scene.r.begin(), scene.r.end());
@@ -114,15 +126,73 @@ void build_verlet_list(const Scene& scene, std::span<const double> x, std::span<
     }
   }
 
-  // Sort by pair key so contacts, and the warm-start merge, walk in one order.
+  colour_order(scene, set, grid);
+}
+
+// Orders the candidates by colour (see ContactSet) and carries the warm-start impulses over by key.
+void colour_order(const Scene& scene, ContactSet& set, CellGrid& grid) {
   const std::size_t m = set.cand_a.size();
-  std::vector<PairKey>& keys = set.keys;  // scratch; rebuilt by the narrow phase each step anyway
-  keys.resize(m);
-  for (std::size_t k = 0; k < m; ++k) keys[k] = pair_key(set.cand_a[k], set.cand_b[k]);
-  std::sort(keys.begin(), keys.end());
+  // Colour of each pair: the lowest colour free at both bodies; wall pairs and pairs of a body whose 63
+  // colours are taken go to the last group.
+  constexpr int last = 63;
+  grid.body_colours.assign(static_cast<std::size_t>(scene.n_bodies()), 0);
+  grid.pair_colour.resize(m);
+  std::array<Index, last + 2> count{};
   for (std::size_t k = 0; k < m; ++k) {
-    set.cand_a[k] = static_cast<Index>(keys[k] >> 32);
-    set.cand_b[k] = static_cast<Index>(keys[k] & 0xffffffffu);
+    const Index a = set.cand_a[k], b = set.cand_b[k];
+    int colour = last;
+    if (scene.wall_of[a] == sample_group && scene.wall_of[b] == sample_group) {
+      const std::uint64_t taken = grid.body_colours[a] | grid.body_colours[b] | (std::uint64_t{1} << last);
+      colour = std::countr_one(taken);
+      if (colour < last) {
+        grid.body_colours[a] |= std::uint64_t{1} << colour;
+        grid.body_colours[b] |= std::uint64_t{1} << colour;
+      }
+    }
+    grid.pair_colour[k] = static_cast<std::uint8_t>(colour);
+    ++count[static_cast<std::size_t>(colour) + 1];
+  }
+  std::partial_sum(count.begin(), count.end(), count.begin());
+  // Group offsets: the non-empty colours, in order.
+  set.cand_group.clear();
+  for (int c = 0; c <= last; ++c) {
+    if (count[c + 1] > count[c]) set.cand_group.push_back(count[c]);
+  }
+  set.cand_group.push_back(static_cast<Index>(m));
+
+  // Old impulses by key, for the carry-over.
+  grid.old_keys.clear();
+  for (std::size_t k = 0; k < set.cand_R_n.size(); ++k) {
+    if (set.cand_R_n[k] != 0.0 || set.cand_R_t[k] != 0.0) {
+      grid.old_keys.push_back({pair_key(grid.old_a[k], grid.old_b[k]), set.cand_R_n[k], set.cand_R_t[k]});
+    }
+  }
+  std::sort(grid.old_keys.begin(), grid.old_keys.end(),
+            [](const CellGrid::KeyedImpulse& p, const CellGrid::KeyedImpulse& q) { return p.key < q.key; });
+
+  // Scatter into colour order (stable: within a colour, the cell-list order).
+  grid.new_a.resize(m);
+  grid.new_b.resize(m);
+  std::array<Index, last + 2> cursor = count;
+  for (std::size_t k = 0; k < m; ++k) {
+    const Index slot = cursor[grid.pair_colour[k]]++;
+    grid.new_a[slot] = set.cand_a[k];
+    grid.new_b[slot] = set.cand_b[k];
+  }
+  set.cand_a.swap(grid.new_a);
+  set.cand_b.swap(grid.new_b);
+  set.cand_R_n.assign(m, 0.0);
+  set.cand_R_t.assign(m, 0.0);
+  if (!grid.old_keys.empty()) {
+    for (std::size_t k = 0; k < m; ++k) {
+      const PairKey key = pair_key(set.cand_a[k], set.cand_b[k]);
+      const auto it = std::lower_bound(grid.old_keys.begin(), grid.old_keys.end(), key,
+                                       [](const CellGrid::KeyedImpulse& p, PairKey q) { return p.key < q; });
+      if (it != grid.old_keys.end() && it->key == key) {
+        set.cand_R_n[k] = it->R_n;
+        set.cand_R_t[k] = it->R_t;
+      }
+    }
   }
 }
 

@@ -59,16 +59,25 @@ inline void apply(const Contact& c, double dRn, double dRt, SolverBody& bi, Solv
 
 }  // namespace
 
+namespace {
+inline void update_contact(Contact& c, SolverBody* body) {
+  SolverBody& bi = body[c.i];
+  SolverBody& bj = body[c.j];
+  const Impulse R = solve_local(c, relative_velocity(c, bi, bj));
+  apply(c, R.n - c.R_n, R.t - c.R_t, bi, bj);
+  c.R_n = R.n;
+  c.R_t = R.t;
+}
+}  // namespace
+
 void nlgs_sweep(std::span<Contact> contacts, std::span<SolverBody> bodies) {
   SolverBody* body = bodies.data();
-  for (Contact& c : contacts) {
-    SolverBody& bi = body[c.i];
-    SolverBody& bj = body[c.j];
-    const Impulse R = solve_local(c, relative_velocity(c, bi, bj));
-    apply(c, R.n - c.R_n, R.t - c.R_t, bi, bj);
-    c.R_n = R.n;
-    c.R_t = R.t;
-  }
+  for (Contact& c : contacts) update_contact(c, body);
+}
+
+void nlgs_sweep_backward(std::span<Contact> contacts, std::span<SolverBody> bodies) {
+  SolverBody* body = bodies.data();
+  for (auto it = contacts.rbegin(); it != contacts.rend(); ++it) update_contact(*it, body);
 }
 
 void apply_impulses(std::span<const Contact> contacts, std::span<SolverBody> bodies) {

@@ -36,6 +36,9 @@ struct QuadCheck {
 // One Gauss-Seidel sweep over `contacts`, updating impulses and body velocities in place.
 void nlgs_sweep(std::span<Contact> contacts, std::span<SolverBody> bodies);
 
+// The same sweep visiting the contacts in reverse order.
+void nlgs_sweep_backward(std::span<Contact> contacts, std::span<SolverBody> bodies);
+
 // Check pass: solve each contact once more without updating; return the Quad residual.
 QuadCheck nlgs_check(std::span<const Contact> contacts, std::span<const SolverBody> bodies);
 

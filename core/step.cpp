@@ -57,83 +57,108 @@ void predict(const Scene& scene, const State& state, Workspace& ws) {
   }
 }
 
-// The law acting between disks a and b: the sample law, or the wall's law for a sample-wall pair.
-inline const Law& law_between(const Scene& scene, Index a, Index b) {
-  const Index wa = scene.wall_of[a], wb = scene.wall_of[b];
-  if (wa == sample_group && wb == sample_group) return scene.laws[scene.sample_law];
-  return scene.laws[scene.walls[wa == sample_group ? wb : wa].law];
-}
-
 // Narrow phase: candidate pairs with predicted gap g_TT < alert become contacts, with normal, lever
 // arms, Delassus block W_aa and the previous step's impulses for the same pair (warm start).
 void narrow_phase(const Scene& scene, State& state, Workspace& ws) {
   ContactSet& set = state.contacts;
-  // Keep the last step's impulses by key for the warm start.
-  set.prev_keys.swap(set.keys);
-  set.prev_R_n.resize(set.contacts.size());
-  set.prev_R_t.resize(set.contacts.size());
-  for (std::size_t k = 0; k < set.contacts.size(); ++k) {
-    set.prev_R_n[k] = set.contacts[k].R_n;
-    set.prev_R_t[k] = set.contacts[k].R_t;
-  }
-  set.prev_keys.resize(set.contacts.size());
-  set.keys.clear();
+  const std::size_t m = set.cand_a.size();
+  // Built in place; the capacity stays from step to step, so nothing is allocated once it has grown.
   set.contacts.clear();
+  set.contact_cand.clear();
   set.disk_a.clear();
   set.disk_b.clear();
+  set.group.clear();
 
-  const double L = scene.period_x, h = scene.h;
-  std::size_t prev = 0;
-  const std::size_t n_prev = set.prev_keys.size();
-  for (std::size_t k = 0; k < set.cand_a.size(); ++k) {
+  const double L = scene.period_x, inv_L = L > 0.0 ? 1.0 / L : 0.0, inv_h = 1.0 / scene.h;
+  const double h = scene.h, alert = scene.alert;
+  std::size_t n = 0, next_group = 0;
+  for (std::size_t k = 0; k < m; ++k) {
+    while (next_group < set.cand_group.size() && static_cast<std::size_t>(set.cand_group[next_group]) == k) {
+      set.group.push_back(static_cast<Index>(n));
+      ++next_group;
+    }
     const Index a = set.cand_a[k], b = set.cand_b[k];
-    const double dx = min_image(ws.pred_x[b] - ws.pred_x[a], L);
+    double dx = ws.pred_x[b] - ws.pred_x[a];
+    dx -= L * std::nearbyint(dx * inv_L);  // minimum image (L = 0: no period, dx unchanged)
     const double dy = ws.pred_y[b] - ws.pred_y[a];
-    const double dist = std::sqrt(dx * dx + dy * dy);
+    const double reach = scene.r[a] + scene.r[b] + alert;
+    const double d2 = dx * dx + dy * dy;
+    if (d2 >= reach * reach) {
+      set.cand_R_n[k] = set.cand_R_t[k] = 0.0;  // not a contact this step: no warm start next step
+      continue;
+    }
+    const double dist = std::sqrt(d2);
     const double g = dist - scene.r[a] - scene.r[b];
-    if (g >= scene.alert) continue;
 
-    Contact c;
-    c.i = scene.body_of(a);
-    c.j = scene.body_of(b);
-    c.nx = dx / dist;
-    c.ny = dy / dist;
-    // Lever arms from each body's reference point to the contact point: l_i = o_a + r_a n,
-    // l_j = o_b - r_b n; cross(o, n) = o_x n_y - o_y n_x, cross(o, t) = o_x n_x + o_y n_y, cross(n, t) = 1.
-    c.cni = ws.off_x[a] * c.ny - ws.off_y[a] * c.nx;
-    c.cti = ws.off_x[a] * c.nx + ws.off_y[a] * c.ny + scene.r[a];
-    c.cnj = ws.off_x[b] * c.ny - ws.off_y[b] * c.nx;
-    c.ctj = ws.off_x[b] * c.nx + ws.off_y[b] * c.ny - scene.r[b];
-    // W_aa = sum over the two bodies of H^T M^-1 H.
-    const double tx = -c.ny, ty = c.nx;
-    auto add_body = [&](Index body, double cn, double ct) {
-      const double mx = scene.inv_mx[body], my = scene.inv_my[body], mI = scene.inv_I[body];
-      c.W_nn += mx * c.nx * c.nx + my * c.ny * c.ny + mI * cn * cn;
-      c.W_nt += mx * c.nx * tx + my * c.ny * ty + mI * cn * ct;
-      c.W_tt += mx * tx * tx + my * ty * ty + mI * ct * ct;
-    };
-    add_body(c.i, c.cni, c.cti);
-    add_body(c.j, c.cnj, c.ctj);
-    if (!(c.W_nn > 0.0)) continue;  // two immovable bodies: nothing to solve
+    Contact& c = set.contacts.emplace_back();
+    const double inv_dist = 1.0 / dist;
+    c.nx = dx * inv_dist;
+    c.ny = dy * inv_dist;
+    const Index wa = scene.wall_of[a], wb = scene.wall_of[b];
+    if (wa == sample_group && wb == sample_group) {
+      // Two particles (the common case; wall pairs come last in the list, so this branch predicts well):
+      // lever arms r n, W_nn = 1/m_a + 1/m_b, W_nt = 0, W_tt = W_nn + r_a^2/I_a + r_b^2/I_b.
+      c.i = a;
+      c.j = b;
+      c.cti = scene.r[a];
+      c.ctj = -scene.r[b];
+      const double im = scene.inv_mx[a] + scene.inv_mx[b];
+      c.W_nn = im;
+      c.W_tt = im + scene.inv_I[a] * c.cti * c.cti + scene.inv_I[b] * c.ctj * c.ctj;
+    } else {
+      c.i = scene.body_of(a);
+      c.j = scene.body_of(b);
+      // Lever arms from each body's reference point to the contact point: l_i = o_a + r_a n,
+      // l_j = o_b - r_b n; cross(o, n) = o_x n_y - o_y n_x, cross(o, t) = o_x n_x + o_y n_y, cross(n, t) = 1.
+      c.cni = ws.off_x[a] * c.ny - ws.off_y[a] * c.nx;
+      c.cti = ws.off_x[a] * c.nx + ws.off_y[a] * c.ny + scene.r[a];
+      c.cnj = ws.off_x[b] * c.ny - ws.off_y[b] * c.nx;
+      c.ctj = ws.off_x[b] * c.nx + ws.off_y[b] * c.ny - scene.r[b];
+      // W_aa = sum over the two bodies of H^T M^-1 H.
+      const double tx = -c.ny, ty = c.nx;
+      auto add_body = [&](Index body, double cn, double ct) {
+        const double mx = scene.inv_mx[body], my = scene.inv_my[body], mI = scene.inv_I[body];
+        c.W_nn += mx * c.nx * c.nx + my * c.ny * c.ny + mI * cn * cn;
+        c.W_nt += mx * c.nx * tx + my * c.ny * ty + mI * cn * ct;
+        c.W_tt += mx * tx * tx + my * ty * ty + mI * ct * ct;
+      };
+      add_body(c.i, c.cni, c.cti);
+      add_body(c.j, c.cnj, c.ctj);
+      if (!(c.W_nn > 0.0)) {  // two immovable bodies: nothing to solve
+        set.cand_R_n[k] = set.cand_R_t[k] = 0.0;
+        set.contacts.pop_back();
+        continue;
+      }
+    }
     c.inv_W_nn = 1.0 / c.W_nn;
-    c.gap_rate = std::max(0.0, g) / h;
+    c.gap_rate = std::max(0.0, g) * inv_h;
 
     // Law: Coulomb friction, plus the cohesive shift gamma h when within d_w (MODEL.md §4.2).
-    const Law& law = law_between(scene, a, b);
+    const Law& law = scene.laws[wa == sample_group && wb == sample_group
+                                    ? scene.sample_law
+                                    : scene.walls[wa == sample_group ? wb : wa].law];
     c.mu = law.mu;
     c.shift = (law.kind == LawKind::cohesive && g <= law.d_w) ? law.gamma * h : 0.0;
 
-    // Warm start from the previous step's impulse of the same pair (both lists sorted by key).
-    const PairKey key = pair_key(a, b);
-    while (prev < n_prev && set.prev_keys[prev] < key) ++prev;
-    if (prev < n_prev && set.prev_keys[prev] == key) {
-      c.R_n = set.prev_R_n[prev];
-      c.R_t = set.prev_R_t[prev];
-    }
-    set.contacts.push_back(c);
-    set.keys.push_back(key);
+    // Warm start from the previous step's impulse of the same pair.
+    c.R_n = set.cand_R_n[k];
+    c.R_t = set.cand_R_t[k];
+    set.contact_cand.push_back(static_cast<Index>(k));
     set.disk_a.push_back(a);
     set.disk_b.push_back(b);
+    ++n;
+  }
+  while (next_group < set.cand_group.size()) {
+    set.group.push_back(static_cast<Index>(n));
+    ++next_group;
+  }
+}
+
+// Keep each contact's impulse in its candidate slot for the next step's warm start.
+void store_impulses(ContactSet& set) {
+  for (std::size_t k = 0; k < set.contacts.size(); ++k) {
+    set.cand_R_n[set.contact_cand[k]] = set.contacts[k].R_n;
+    set.cand_R_t[set.contact_cand[k]] = set.contacts[k].R_t;
   }
 }
 
@@ -234,6 +259,7 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
     const bool rebuilt = state.stats.rebuilt;
     state.stats = nlgs_solve(state.contacts.contacts, ws.bodies, scene.solver);
     state.stats.rebuilt = rebuilt;
+    store_impulses(state.contacts);
   }
   if (state.stats.hit_cap && scene.solver.cap_is_error) return StepStatus::sweep_cap;
   PhaseTimer timer(ws.times, Phase::update);
