@@ -2,6 +2,7 @@
 find_package(Catch2 REQUIRED)
 include(Catch)
 file(GLOB_RECURSE TRIBO_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(FILTER TRIBO_TEST_SOURCES EXCLUDE REGEX "/tests/bench/")  # the benchmarks are their own target
 add_executable(tribo_tests ${TRIBO_TEST_SOURCES})
 target_link_libraries(tribo_tests PRIVATE tribo_app Catch2::Catch2)
 target_include_directories(tribo_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
