@@ -1,6 +1,8 @@
 // Scene assembly: masses, inverse masses (zero for velocity-driven wall dofs), wall frames.
 #include "core/assemble.hpp"
 
+#include "core/bonds.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -102,6 +104,7 @@ void assemble(const SceneInput& in, Scene& scene, State& state) {
     v = {imposed(dof[0]), imposed(dof[1]), imposed(dof[2])};
   }
   init_state(scene, state);
+  create_bonds(scene, state);  // CZM bonds at t = 0 (none without a czm law)
 }
 
 }  // namespace tribo::core

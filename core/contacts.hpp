@@ -38,6 +38,7 @@ struct StepStats {
   Index n_contacts = 0;        // contacts in the local problem
   Index n_active = 0;          // contacts with R != 0
   bool rebuilt = false;        // the Verlet list was rebuilt this step
+  int bonds_broken = 0;        // CZM bonds broken this step
 };
 
 // Persistent set: Verlet candidate pairs (disk pairs within alert + skin), and the contacts of the step.
@@ -53,6 +54,7 @@ struct ContactSet {
   std::vector<Index> cand_a, cand_b;     // disk pairs, a < b, in colour order
   std::vector<double> cand_R_n, cand_R_t;  // N s, last step's impulse of each candidate (warm start)
   std::vector<Index> cand_group;         // offsets of the colour groups in the candidate list (+ end)
+  std::vector<Index> cand_bond;          // bond of each candidate pair, -1 if none (empty: no bonds)
   std::vector<double> ref_x, ref_y;      // m, disk centres when the list was built
   bool valid = false;
 

@@ -15,17 +15,12 @@
 
 #include <span>
 
+#include "core/bonds.hpp"
 #include "core/contacts.hpp"
+#include "core/local.hpp"
 #include "core/scene.hpp"
 
 namespace tribo::core {
-
-// The solver's record of one body: generalized velocity and inverse mass (zero for driven dofs).
-struct SolverBody {
-  double vx = 0.0, vy = 0.0, omega = 0.0;   // m/s, m/s, rad/s
-  double inv_mx = 0.0, inv_my = 0.0;        // 1/kg
-  double inv_I = 0.0;                       // 1/(kg m^2)
-};
 
 // Quad criterion sums of one check pass, and the residual they give.
 struct QuadCheck {
@@ -39,15 +34,20 @@ void nlgs_sweep(std::span<Contact> contacts, std::span<SolverBody> bodies);
 // The same sweep visiting the contacts in reverse order.
 void nlgs_sweep_backward(std::span<Contact> contacts, std::span<SolverBody> bodies);
 
-// Check pass: solve each contact once more without updating; return the Quad residual.
+// Check pass: solve each contact (and bond) once more without updating; return the Quad residual.
+QuadCheck nlgs_check(std::span<const Contact> contacts, std::span<const BondContact> bonds,
+                     std::span<const SolverBody> bodies);
 QuadCheck nlgs_check(std::span<const Contact> contacts, std::span<const SolverBody> bodies);
 
 // Sweeps until the Quad residual is below settings.tol (checked every check_every sweeps) or the cap.
 // The bodies must already hold the free velocities plus the warm-start impulses' contribution.
-StepStats nlgs_solve(std::span<Contact> contacts, std::span<SolverBody> bodies,
+// Each sweep visits the bonds first, then the contacts.
+StepStats nlgs_solve(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,
                      const SolverSettings& settings);
+StepStats nlgs_solve(std::span<Contact> contacts, std::span<SolverBody> bodies, const SolverSettings& settings);
 
 // Apply the impulses stored in `contacts` to the bodies (warm start: v = v_free + M^-1 H R).
 void apply_impulses(std::span<const Contact> contacts, std::span<SolverBody> bodies);
+void apply_impulses(std::span<const BondContact> bonds, std::span<SolverBody> bodies);
 
 }  // namespace tribo::core

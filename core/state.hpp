@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/bonds.hpp"
 #include "core/contacts.hpp"
 #include "core/scene.hpp"
 
@@ -31,6 +32,9 @@ struct State {
   // Persistent contact set with warm-start impulses, and the last step's solver figures.
   ContactSet contacts;
   StepStats stats;
+
+  // Cohesive-zone bonds (empty when no law is czm).
+  BondSet bonds;
 };
 
 // Size the derived arrays and place the wall disks from the bodies' positions; call once after filling

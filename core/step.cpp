@@ -10,6 +10,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// Damage re-evaluations per step (each followed by a solve); a fixed point is reached in a few.
+constexpr int max_damage_passes = 20;
+
 // Times one phase into ws.times under its name.
 class PhaseTimer {
  public:
@@ -71,6 +74,7 @@ void narrow_phase(const Scene& scene, State& state, Workspace& ws) {
 
   const double L = scene.period_x, inv_L = L > 0.0 ? 1.0 / L : 0.0, inv_h = 1.0 / scene.h;
   const double h = scene.h, alert = scene.alert;
+  const bool has_bonds = !set.cand_bond.empty();
   std::size_t n = 0, next_group = 0;
   for (std::size_t k = 0; k < m; ++k) {
     while (next_group < set.cand_group.size() && static_cast<std::size_t>(set.cand_group[next_group]) == k) {
@@ -83,8 +87,11 @@ void narrow_phase(const Scene& scene, State& state, Workspace& ws) {
     const double dy = ws.pred_y[b] - ws.pred_y[a];
     const double reach = scene.r[a] + scene.r[b] + alert;
     const double d2 = dx * dx + dy * dy;
-    if (d2 >= reach * reach) {
-      set.cand_R_n[k] = set.cand_R_t[k] = 0.0;  // not a contact this step: no warm start next step
+    const bool intact_bond = has_bonds && set.cand_bond[k] >= 0 &&
+                             !state.bonds.broken[static_cast<std::size_t>(set.cand_bond[k])];
+    if (d2 >= reach * reach || intact_bond) {
+      // not a contact this step (out of reach, or solved as a bond): no warm start next step
+      set.cand_R_n[k] = set.cand_R_t[k] = 0.0;
       continue;
     }
     const double dist = std::sqrt(d2);
@@ -138,7 +145,8 @@ void narrow_phase(const Scene& scene, State& state, Workspace& ws) {
                                     ? scene.sample_law
                                     : scene.walls[wa == sample_group ? wb : wa].law];
     c.mu = law.mu;
-    c.shift = (law.kind == LawKind::cohesive && g <= law.d_w) ? law.gamma * h : 0.0;
+    // (a czm pair that is not, or no longer, bonded follows the cohesive law with the czm law's gamma.)
+    c.shift = (law.kind != LawKind::coulomb && g <= law.d_w) ? law.gamma * h : 0.0;
 
     // Warm start from the previous step's impulse of the same pair.
     c.R_n = set.cand_R_n[k];
@@ -188,6 +196,17 @@ void free_velocity(const Scene& scene, State& state, Workspace& ws) {
     ws.bodies[b] = {out[0], out[1], out[2], scene.inv_mx[b], scene.inv_my[b], scene.inv_I[b]};
   }
   apply_impulses(state.contacts.contacts, ws.bodies);
+  if (!state.bonds.hot.empty()) apply_impulses(state.bonds.hot, ws.bodies);
+}
+
+// Bond of each candidate pair (after a rebuild), so the narrow phase leaves intact bonds to the bond kernel.
+void mark_bonded_candidates(const State& state, ContactSet& set) {
+  if (state.bonds.empty()) {
+    set.cand_bond.clear();
+    return;
+  }
+  set.cand_bond.resize(set.cand_a.size());
+  for (std::size_t k = 0; k < set.cand_a.size(); ++k) set.cand_bond[k] = state.bonds.find(set.cand_a[k], set.cand_b[k]);
 }
 
 // Check the new velocities, then q^n+1 = q^n + h [(1 - theta) v^n + theta v^n+1].
@@ -244,11 +263,17 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
   {
     PhaseTimer timer(ws.times, Phase::broad_phase);
     state.stats.rebuilt = verlet_list_stale(scene, ws.pred_x, ws.pred_y, state.contacts);
-    if (state.stats.rebuilt) build_verlet_list(scene, ws.pred_x, ws.pred_y, state.contacts, ws.grid);
+    if (state.stats.rebuilt) {
+      build_verlet_list(scene, ws.pred_x, ws.pred_y, state.contacts, ws.grid);
+      mark_bonded_candidates(state, state.contacts);
+    }
   }
   {
     PhaseTimer timer(ws.times, Phase::narrow_phase);
     narrow_phase(scene, state, ws);
+    if (!state.bonds.empty()) {
+      build_bond_contacts(scene, state.bonds, state.disk_x, state.disk_y, ws.pred_x, ws.pred_y, ws.off_x, ws.off_y);
+    }
   }
   {
     PhaseTimer timer(ws.times, Phase::free_velocity);
@@ -257,13 +282,31 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
   {
     PhaseTimer timer(ws.times, Phase::solve);
     const bool rebuilt = state.stats.rebuilt;
-    state.stats = nlgs_solve(state.contacts.contacts, ws.bodies, scene.solver);
+    BondSet& bonds = state.bonds;
+    state.stats = nlgs_solve(state.contacts.contacts, bonds.hot, ws.bodies, scene.solver);
+    // Damage is implicit (MODEL.md §4.3): re-evaluate beta at the converged iterate and solve again until
+    // no bond's beta moves by more than 1e-6 of itself.
+    for (int pass = 0; pass < max_damage_passes && !bonds.hot.empty() && !state.stats.hit_cap; ++pass) {
+      if (update_damage(scene, bonds, ws.bodies, 1e-6) == 0) break;
+      SolverSettings more = scene.solver;
+      more.max_sweeps = std::max(1, scene.solver.max_sweeps - state.stats.sweeps);
+      const StepStats s = nlgs_solve(state.contacts.contacts, bonds.hot, ws.bodies, more);
+      state.stats.sweeps += s.sweeps;
+      state.stats.residual = s.residual;
+      state.stats.n_active = s.n_active;
+      state.stats.converged = s.converged;
+      state.stats.hit_cap = s.hit_cap;
+    }
     state.stats.rebuilt = rebuilt;
     store_impulses(state.contacts);
   }
   if (state.stats.hit_cap && scene.solver.cap_is_error) return StepStatus::sweep_cap;
   PhaseTimer timer(ws.times, Phase::update);
-  return update(scene, state, ws);
+  const StepStatus status = update(scene, state, ws);
+  if (status == StepStatus::ok && !state.bonds.hot.empty()) {
+    state.stats.bonds_broken = finish_bonds(scene, state.bonds, ws.bodies);
+  }
+  return status;
 }
 
 }  // namespace tribo::core

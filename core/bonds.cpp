@@ -1,0 +1,324 @@
+// Cohesive-zone bonds: creation at t = 0, per-step records, the implicit-spring local solve, damage.
+#include "core/bonds.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/detection.hpp"
+#include "core/local.hpp"
+#include "core/state.hpp"
+
+namespace tribo::core {
+namespace {
+
+// The law between disks a and b (sample law, or the wall's law for a sample-wall pair).
+Index law_index(const Scene& scene, Index a, Index b) {
+  const Index wa = scene.wall_of[a], wb = scene.wall_of[b];
+  if (wa == sample_group && wb == sample_group) return scene.sample_law;
+  return scene.walls[wa == sample_group ? wb : wa].law;
+}
+
+// Unilateral part and spring of a bond from the frozen-others velocity b = U - W R_old.
+struct BondImpulse {
+  double n, t;    // N s, total
+  double un, ut;  // N s, unilateral part
+};
+
+inline BondImpulse solve_bond(const BondContact& c, const LocalVelocity& U) {
+  const double b_n = U.n - (c.W_nn * c.R_n + c.W_nt * c.R_t);
+  const double b_t = U.t - (c.W_nt * c.R_n + c.W_tt * c.R_t);
+  // Condensed free velocity b' = A b + A W K u; the unilateral condition is on U_n + u_n / h.
+  const double bp_n = c.A_nn * b_n + c.A_nt * b_t + c.d_n;
+  const double bp_t = c.A_tn * b_n + c.A_tt * b_t + c.d_t;
+  const Impulse ru =
+      signorini_coulomb(bp_n + c.u_n / c.h, bp_t, c.Wp_nn, c.Wp_nt, c.Wp_tt, 1.0 / c.Wp_nn, c.mu);
+  const double Un = bp_n + c.Wp_nn * ru.n + c.Wp_nt * ru.t;
+  const double Ut = bp_t + c.Wp_nt * ru.n + c.Wp_tt * ru.t;
+  return {c.k_n * (c.u_n + c.h * Un) + ru.n, c.k_t * (c.u_t + c.h * Ut) + ru.t, ru.n, ru.t};
+}
+
+// End-of-step jumps of a bond at the bodies' current velocities.
+struct Jumps {
+  double n, t;  // m
+};
+inline Jumps end_jumps(const BondContact& c, const SolverBody& bi, const SolverBody& bj) {
+  const LocalVelocity U = relative_velocity(c, bi, bj);
+  return {c.u_n + c.h * U.n, c.u_t + c.h * U.t};
+}
+
+// Damage from beta at t_n (MODEL.md §4.3): b = 0: min(beta_n, w / Y); b > 0: implicit Euler of
+// b dbeta/dt = -(w - beta Y)_-, accepted when beta_n Y >= w and the result does not heal.
+inline double damaged_beta(const Law& law, double beta_n, const Jumps& e, double h) {
+  const double open = std::max(0.0, e.n);
+  const double Y = law.C_n * open * open + law.C_t * e.t * e.t;
+  if (!(beta_n * Y >= law.w)) return beta_n;
+  if (law.b == 0.0) return std::min(beta_n, law.w / Y);
+  const double b_star = (h * law.w + law.b * beta_n) / (law.b + h * Y);
+  return std::min(beta_n, b_star);
+}
+
+}  // namespace
+
+Index BondSet::find(Index a, Index b) const {
+  if (a > b) std::swap(a, b);
+  const PairKey key = pair_key(a, b);
+  const auto it = std::lower_bound(sorted_keys.begin(), sorted_keys.end(), key);
+  if (it == sorted_keys.end() || *it != key) return -1;
+  return sorted_bond[static_cast<std::size_t>(it - sorted_keys.begin())];
+}
+
+void create_bonds(const Scene& scene, State& state) {
+  BondSet& bonds = state.bonds;
+  bonds = BondSet{};
+  double reach = 0.0;
+  bool any = false;
+  for (const Law& law : scene.laws) {
+    if (law.kind != LawKind::czm) continue;
+    any = true;
+    reach = std::max(reach, law.bond_distance);
+  }
+  bonds.n0.assign(static_cast<std::size_t>(scene.n_particles), 0);
+  if (!any || scene.r.size() < 2) return;
+  // Candidate pairs within the largest bonding distance: the Verlet builder with alert = reach, no skin.
+  Scene probe_scene;
+  probe_scene.r = scene.r;
+  probe_scene.wall_of = scene.wall_of;
+  probe_scene.n_particles = scene.n_particles;
+  probe_scene.walls = scene.walls;
+  probe_scene.period_x = scene.period_x;
+  probe_scene.alert = reach;
+  probe_scene.skin = 0.0;
+  ContactSet probe;
+  CellGrid grid;
+  build_verlet_list(probe_scene, state.disk_x, state.disk_y, probe, grid);
+  for (std::size_t k = 0; k < probe.cand_a.size(); ++k) {
+    Index a = probe.cand_a[k], b = probe.cand_b[k];
+    if (a > b) std::swap(a, b);
+    const Index li = law_index(scene, a, b);
+    const Law& law = scene.laws[static_cast<std::size_t>(li)];
+    if (law.kind != LawKind::czm) continue;
+    const double dx = min_image(state.disk_x[b] - state.disk_x[a], scene.period_x);
+    const double dy = state.disk_y[b] - state.disk_y[a];
+    const double g = std::sqrt(dx * dx + dy * dy) - scene.r[a] - scene.r[b];
+    if (!(g < law.bond_distance)) continue;
+    bonds.disk_a.push_back(a);
+    bonds.disk_b.push_back(b);
+    bonds.law.push_back(li);
+    bonds.S.push_back(scene.depth * scene.r[a] * scene.r[b] / (scene.r[a] + scene.r[b]));
+    bonds.beta.push_back(1.0);
+    bonds.u_t.push_back(0.0);
+    bonds.open_n.push_back(std::max(0.0, g));
+    bonds.open_t.push_back(0.0);
+    bonds.broken.push_back(0);
+    if (a < scene.n_particles) ++bonds.n0[static_cast<std::size_t>(a)];
+    if (b < scene.n_particles) ++bonds.n0[static_cast<std::size_t>(b)];
+  }
+  const std::size_t n = bonds.size();
+  std::vector<std::pair<PairKey, Index>> keyed(n);
+  for (std::size_t k = 0; k < n; ++k) keyed[k] = {pair_key(bonds.disk_a[k], bonds.disk_b[k]), static_cast<Index>(k)};
+  std::sort(keyed.begin(), keyed.end());
+  bonds.sorted_keys.resize(n);
+  bonds.sorted_bond.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    bonds.sorted_keys[k] = keyed[k].first;
+    bonds.sorted_bond[k] = keyed[k].second;
+  }
+}
+
+void set_bond_operator(BondContact& c, const Law& law, double S, double beta) {
+  const double h = c.h;
+  c.k_n = -S * beta * beta * law.C_n * h;
+  c.k_t = -S * beta * beta * law.C_t * h;
+  c.mu = law.mu * (1.0 - beta);
+  // M = I - h W K, A = M^-1.
+  const double m_nn = 1.0 - h * c.W_nn * c.k_n, m_nt = -h * c.W_nt * c.k_t;
+  const double m_tn = -h * c.W_nt * c.k_n, m_tt = 1.0 - h * c.W_tt * c.k_t;
+  const double det = m_nn * m_tt - m_nt * m_tn;
+  c.A_nn = m_tt / det;
+  c.A_nt = -m_nt / det;
+  c.A_tn = -m_tn / det;
+  c.A_tt = m_nn / det;
+  // W' = A W (symmetric: (W^-1 - h K)^-1); symmetrize against round-off.
+  c.Wp_nn = c.A_nn * c.W_nn + c.A_nt * c.W_nt;
+  c.Wp_tt = c.A_tn * c.W_nt + c.A_tt * c.W_tt;
+  c.Wp_nt = 0.5 * ((c.A_nn * c.W_nt + c.A_nt * c.W_tt) + (c.A_tn * c.W_nn + c.A_tt * c.W_nt));
+  // d = A W K u.
+  const double wk_n = c.W_nn * c.k_n * c.u_n + c.W_nt * c.k_t * c.u_t;
+  const double wk_t = c.W_nt * c.k_n * c.u_n + c.W_tt * c.k_t * c.u_t;
+  c.d_n = c.A_nn * wk_n + c.A_nt * wk_t;
+  c.d_t = c.A_tn * wk_n + c.A_tt * wk_t;
+}
+
+void build_bond_contacts(const Scene& scene, BondSet& bonds, std::span<const double> x_n,
+                         std::span<const double> y_n, std::span<const double> pred_x,
+                         std::span<const double> pred_y, std::span<const double> off_x,
+                         std::span<const double> off_y) {
+  // Warm start: last step's records are in bond order, so walk both lists together.
+  std::size_t prev = 0;
+  const std::size_t n_prev = bonds.hot.size();
+  std::vector<BondContact>& hot = bonds.hot;
+  std::vector<Index>& hot_bond = bonds.hot_bond;
+  std::size_t out = 0;
+  const double L = scene.period_x, h = scene.h;
+  for (std::size_t k = 0; k < bonds.size(); ++k) {
+    if (bonds.broken[k]) continue;
+    const Index a = bonds.disk_a[k], b = bonds.disk_b[k];
+    double R_n = 0.0, R_t = 0.0;
+    while (prev < n_prev && static_cast<std::size_t>(hot_bond[prev]) < k) ++prev;
+    if (prev < n_prev && static_cast<std::size_t>(hot_bond[prev]) == k) {
+      R_n = hot[prev].R_n;
+      R_t = hot[prev].R_t;
+    }
+    // out <= prev: records are rewritten in place, front to back.
+    BondContact c;
+    const double dx = min_image(pred_x[b] - pred_x[a], L);
+    const double dy = pred_y[b] - pred_y[a];
+    const double dist = std::sqrt(dx * dx + dy * dy);
+    c.i = scene.body_of(a);
+    c.j = scene.body_of(b);
+    c.nx = dx / dist;
+    c.ny = dy / dist;
+    c.cni = off_x[a] * c.ny - off_y[a] * c.nx;
+    c.cti = off_x[a] * c.nx + off_y[a] * c.ny + scene.r[a];
+    c.cnj = off_x[b] * c.ny - off_y[b] * c.nx;
+    c.ctj = off_x[b] * c.nx + off_y[b] * c.ny - scene.r[b];
+    const double tx = -c.ny, ty = c.nx;
+    auto add_body = [&](Index body, double cn, double ct) {
+      const double mx = scene.inv_mx[body], my = scene.inv_my[body], mI = scene.inv_I[body];
+      c.W_nn += mx * c.nx * c.nx + my * c.ny * c.ny + mI * cn * cn;
+      c.W_nt += mx * c.nx * tx + my * c.ny * ty + mI * cn * ct;
+      c.W_tt += mx * tx * tx + my * ty * ty + mI * ct * ct;
+    };
+    add_body(c.i, c.cni, c.cti);
+    add_body(c.j, c.cnj, c.ctj);
+    c.h = h;
+    // Opening at t_n, so that u_n + h U_n is the implicit-Euler opening at t_n+1 (as u_t + h U_t).
+    const double dx_n = min_image(x_n[b] - x_n[a], L), dy_n = y_n[b] - y_n[a];
+    c.u_n = std::max(0.0, std::sqrt(dx_n * dx_n + dy_n * dy_n) - scene.r[a] - scene.r[b]);
+    c.u_t = bonds.u_t[k];
+    c.R_n = R_n;
+    c.R_t = R_t;
+    const Law& law = scene.laws[static_cast<std::size_t>(bonds.law[k])];
+    set_bond_operator(c, law, bonds.S[k], bonds.beta[k]);
+    // Bonds only ever break, so this step's records are a subset of the last step's, in the same order:
+    // record `out` is never ahead of the old record `prev` of the same bond, and rewriting in place is safe.
+    if (out < hot.size()) {
+      hot[out] = c;
+      hot_bond[out] = static_cast<Index>(k);
+    } else {
+      hot.push_back(c);
+      hot_bond.push_back(static_cast<Index>(k));
+    }
+    ++out;
+  }
+  hot.resize(out);
+  hot_bond.resize(out);
+  bonds.hot_beta.resize(out);
+  for (std::size_t q = 0; q < out; ++q) bonds.hot_beta[q] = bonds.beta[static_cast<std::size_t>(hot_bond[q])];
+}
+
+void bond_sweep(std::span<BondContact> bonds, std::span<SolverBody> bodies) {
+  SolverBody* body = bodies.data();
+  for (BondContact& c : bonds) {
+    SolverBody& bi = body[c.i];
+    SolverBody& bj = body[c.j];
+    const BondImpulse R = solve_bond(c, relative_velocity(c, bi, bj));
+    apply_impulse(c, R.n - c.R_n, R.t - c.R_t, bi, bj);
+    c.R_n = R.n;
+    c.R_t = R.t;
+    c.Ru_n = R.un;
+    c.Ru_t = R.ut;
+  }
+}
+
+void bond_check(std::span<const BondContact> bonds, std::span<const SolverBody> bodies, QuadSums& q) {
+  for (const BondContact& c : bonds) {
+    const BondImpulse ra = solve_bond(c, relative_velocity(c, bodies[c.i], bodies[c.j]));
+    const double rbn = c.R_n, rbt = c.R_t;
+    if (ra.n == 0.0 && ra.t == 0.0 && rbn == 0.0 && rbt == 0.0) continue;
+    ++q.n;
+    const double Wrb_n = c.W_nn * rbn + c.W_nt * rbt, Wrb_t = c.W_nt * rbn + c.W_tt * rbt;
+    const double Wra_n = c.W_nn * ra.n + c.W_nt * ra.t, Wra_t = c.W_nt * ra.n + c.W_tt * ra.t;
+    q.WR2 += 0.5 * (Wrb_n * Wrb_n + Wrb_t * Wrb_t + Wra_n * Wra_n + Wra_t * Wra_t);
+    q.RWR += 0.5 * (rbn * Wrb_n + rbt * Wrb_t + ra.n * Wra_n + ra.t * Wra_t);
+    const double dv_n = Wrb_n - Wra_n, dv_t = Wrb_t - Wra_t;
+    const double r_n = 0.5 * (ra.n + rbn), r_t = 0.5 * (ra.t + rbt);
+    const double dv2 = dv_n * dv_n + dv_t * dv_t;
+    q.dv2 += dv2;
+    q.dv2r2 += dv2 * (r_n * r_n + r_t * r_t);
+    q.rdv += r_n * dv_n + r_t * dv_t;
+  }
+}
+
+int update_damage(const Scene& scene, BondSet& bonds, std::span<const SolverBody> bodies, double rel_change) {
+  std::vector<double>& beta_iter = bonds.hot_beta;
+  int changed = 0;
+  for (std::size_t q = 0; q < bonds.hot.size(); ++q) {
+    BondContact& c = bonds.hot[q];
+    const std::size_t k = static_cast<std::size_t>(bonds.hot_bond[q]);
+    const Law& law = scene.laws[static_cast<std::size_t>(bonds.law[k])];
+    const Jumps e = end_jumps(c, bodies[c.i], bodies[c.j]);
+    const double beta = damaged_beta(law, bonds.beta[k], e, scene.h);
+    if (std::abs(beta - beta_iter[q]) > rel_change * beta_iter[q]) {
+      beta_iter[q] = beta;
+      set_bond_operator(c, law, bonds.S[k], beta);
+      ++changed;
+    }
+  }
+  return changed;
+}
+
+int finish_bonds(const Scene& scene, BondSet& bonds, std::span<const SolverBody> bodies) {
+  const std::vector<double>& beta_iter = bonds.hot_beta;
+  int broken_now = 0;
+  for (std::size_t q = 0; q < bonds.hot.size(); ++q) {
+    const BondContact& c = bonds.hot[q];
+    const std::size_t k = static_cast<std::size_t>(bonds.hot_bond[q]);
+    const Law& law = scene.laws[static_cast<std::size_t>(bonds.law[k])];
+    const Jumps e = end_jumps(c, bodies[c.i], bodies[c.j]);
+    const double open = std::max(0.0, e.n);
+    const double Y = law.C_n * open * open + law.C_t * e.t * e.t;
+    const double beta_old = bonds.beta[k], beta = beta_iter[q];
+    // Energy released by the drop of beta at the end-of-step jumps.
+    bonds.damage_dissipated += 0.5 * bonds.S[k] * (beta_old * beta_old - beta * beta) * Y;
+    bonds.beta[k] = beta;
+    bonds.u_t[k] = e.t;
+    bonds.open_n[k] = e.n;
+    bonds.open_t[k] = e.t;
+    if (beta < law.beta_break) {
+      bonds.broken[k] = 1;
+      ++bonds.n_broken;
+      ++broken_now;
+      bonds.damage_dissipated += 0.5 * bonds.S[k] * beta * beta * Y;  // what was still stored
+      bonds.beta[k] = 0.0;
+    }
+  }
+  if (broken_now > 0) {  // keep `hot` to the intact bonds, in order
+    std::size_t out = 0;
+    for (std::size_t q = 0; q < bonds.hot.size(); ++q) {
+      if (bonds.broken[static_cast<std::size_t>(bonds.hot_bond[q])]) continue;
+      bonds.hot[out] = bonds.hot[q];
+      bonds.hot_bond[out] = bonds.hot_bond[q];
+      bonds.hot_beta[out] = bonds.hot_beta[q];
+      ++out;
+    }
+    bonds.hot.resize(out);
+    bonds.hot_bond.resize(out);
+    bonds.hot_beta.resize(out);
+  }
+  return broken_now;
+}
+
+double stored_energy(const Scene& scene, const BondSet& bonds) {
+  double e = 0.0;
+  for (std::size_t k = 0; k < bonds.size(); ++k) {
+    if (bonds.broken[k]) continue;
+    const Law& law = scene.laws[static_cast<std::size_t>(bonds.law[k])];
+    const double open = std::max(0.0, bonds.open_n[k]);
+    e += 0.5 * bonds.S[k] * bonds.beta[k] * bonds.beta[k] *
+         (law.C_n * open * open + law.C_t * bonds.open_t[k] * bonds.open_t[k]);
+  }
+  return e;
+}
+
+}  // namespace tribo::core

@@ -1,0 +1,111 @@
+// Cohesive-zone bonds with damage (MODEL.md §4.3): the persistent bond set, the per-step bond records the
+// NLGS sweep works on, and the damage update.
+//
+// Design note. Bonds are created once, at t = 0, for every pair whose law is `czm` and whose gap is below
+// the law's bonding distance. A bond is tracked by its two disks whatever its opening (it is not lost by
+// leaving the detection range). While it is intact, the pair is solved by the bond kernel below and is
+// skipped by the ordinary contact list; once broken, for good, the pair is an ordinary contact under the
+// cohesive law of §4.2 (the czm law's gamma, d_w, mu). A scene without czm laws has an empty bond set and
+// pays nothing: no records, no sweep, no damage pass.
+//
+// Local problem of a bond (implicit spring, MODEL.md §4.3). With U = b + W R the relative velocity, the
+// impulse is R = R_c + R_u: the spring R_c = K (u + h U) with K = -S beta^2 h diag(C_n, C_t) taken at the
+// end-of-step jumps, and the unilateral part R_u (Signorini on u_n + h U_n >= 0, Coulomb with
+// mu (1 - beta)). Eliminating R_c: U = b' + W' R_u with A = (I - h W K)^-1, b' = A b + A W K u,
+// W' = A W = (W^-1 - h K)^-1 (symmetric positive definite for any stiffness). So the unilateral problem is
+// the ordinary 2x2 one with W' and b', and the spring is added back. Stable for any C_n, C_t.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/contacts.hpp"
+#include "core/local.hpp"
+#include "core/scene.hpp"
+
+namespace tribo::core {
+
+struct State;
+
+// One intact bond as the sweep sees it this step (hot data).
+struct BondContact {
+  Index i = 0, j = 0;                          // bodies
+  double nx = 0.0, ny = 0.0;                   // -, normal from i to j at q_TT
+  double cni = 0.0, cti = 0.0, cnj = 0.0, ctj = 0.0;  // m, lever-arm cross products (as Contact)
+  double W_nn = 0.0, W_nt = 0.0, W_tt = 0.0;   // 1/kg, Delassus block
+  double Wp_nn = 0.0, Wp_nt = 0.0, Wp_tt = 0.0;  // 1/kg, condensed operator W' = A W
+  double A_nn = 0.0, A_nt = 0.0, A_tn = 0.0, A_tt = 0.0;  // -, A = (I - h W K)^-1
+  double d_n = 0.0, d_t = 0.0;                 // m/s, A W K u
+  double k_n = 0.0, k_t = 0.0;                 // N s/m, K = -S beta^2 h C (negative)
+  double u_n = 0.0, u_t = 0.0;                 // m, jumps at t_n (u_n = max(0, g^n))
+  double h = 0.0;                              // s
+  double mu = 0.0;                             // -, mu (1 - beta)
+  double R_n = 0.0, R_t = 0.0;                 // N s, total impulse (spring + unilateral)
+  double Ru_n = 0.0, Ru_t = 0.0;               // N s, unilateral part
+};
+
+// The persistent bond set.
+struct BondSet {
+  std::vector<Index> disk_a, disk_b;      // a < b
+  std::vector<Index> law;                 // index into Scene::laws
+  std::vector<double> S;                  // m^2, bond surface L_z r_a r_b / (r_a + r_b)
+  std::vector<double> beta;               // -, 1 intact, damage 1 - beta
+  std::vector<double> u_t;                // m, accumulated tangential jump
+  std::vector<double> open_n, open_t;     // m, end-of-step jumps of the last step (energy, damage)
+  std::vector<std::uint8_t> broken;       // 1 once broken, for good
+  std::vector<PairKey> sorted_keys;       // keys of all bonds, sorted, and the bond of each
+  std::vector<Index> sorted_bond;
+  std::vector<std::int32_t> n0;           // per particle: bonds at t = 0 (beta_i, eq. 18)
+  Index n_broken = 0;
+  double damage_dissipated = 0.0;         // J, accumulated
+
+  // this step's intact bonds
+  std::vector<BondContact> hot;
+  std::vector<Index> hot_bond;            // bond of each hot record
+  std::vector<double> hot_beta;           // beta of each hot record at the current iterate
+
+  std::size_t size() const { return disk_a.size(); }
+  bool empty() const { return disk_a.empty(); }
+  // The bond of the pair (a, b), or -1.
+  Index find(Index a, Index b) const;
+};
+
+// Bonds at t = 0: every pair of disks (not two of one wall) whose law is czm and whose gap is below the
+// law's bond_distance. Fills state.bonds; leaves it empty when no law is czm.
+void create_bonds(const Scene& scene, State& state);
+
+// Builds the hot records of the intact bonds: normal and lever arms at the predicted configuration
+// (pred_x/y, off_x/y as the narrow phase uses them), opening u_n = max(0, g) at t_n (disk centres
+// x_n, y_n). Warm-started from the bond's last impulse.
+void build_bond_contacts(const Scene& scene, BondSet& bonds, std::span<const double> x_n,
+                         std::span<const double> y_n, std::span<const double> pred_x,
+                         std::span<const double> pred_y, std::span<const double> off_x,
+                         std::span<const double> off_y);
+
+// Sets the spring and condensed operator of a bond record for damage beta (MODEL.md §4.3).
+void set_bond_operator(BondContact& c, const Law& law, double S, double beta);
+
+// One Gauss-Seidel pass over the bond records (impulses and body velocities in place).
+void bond_sweep(std::span<BondContact> bonds, std::span<SolverBody> bodies);
+
+// Quad sums of the bonds for a check pass (added to the contacts' sums).
+struct QuadSums {
+  double WR2 = 0.0, RWR = 0.0, dv2 = 0.0, dv2r2 = 0.0, rdv = 0.0;
+  int n = 0;
+};
+void bond_check(std::span<const BondContact> bonds, std::span<const SolverBody> bodies, QuadSums& sums);
+
+// Damage at the current iterate (end-of-step jumps from the bodies' velocities): for each intact bond,
+// implicit Euler of b dbeta/dt = -(w - beta Y)_- from beta at t_n (`bonds.beta`) into `hot_beta`.
+// Updates the records' operators where beta moved by more than `rel_change` and returns how many did.
+int update_damage(const Scene& scene, BondSet& bonds, std::span<const SolverBody> bodies, double rel_change);
+
+// After the step's solve: accept beta, accumulate u_t, store the end-of-step jumps, break bonds whose
+// beta fell below beta_break (their stored energy goes to damage dissipation). Returns bonds broken now.
+int finish_bonds(const Scene& scene, BondSet& bonds, std::span<const SolverBody> bodies);
+
+// Elastic energy stored in the intact bonds at the last step's end-of-step jumps, J.
+double stored_energy(const Scene& scene, const BondSet& bonds);
+
+}  // namespace tribo::core
