@@ -1,0 +1,682 @@
+// The tribosim command line, end to end: each test runs the built executable (TRIBOSIM_EXE) with its
+// output captured to files in a fresh directory of its own under TRIBO_BINARY_DIR/test_cli/, and checks
+// exit codes, printed numbers and the files a run leaves behind.
+#include <catch2/catch.hpp>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "io/h5.hpp"
+#include "tribo/version.hpp"
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace h5 = tribo::io::h5;
+
+const std::string exe = TRIBOSIM_EXE;
+const std::string source_dir = TRIBO_SOURCE_DIR;
+const std::string quickstart = source_dir + "/decks/quickstart.yaml";
+
+// The quickstart deck's time step (decks/quickstart.yaml).
+constexpr double h = 1e-8;
+
+// A fresh, empty directory for one test: TRIBO_BINARY_DIR/test_cli/<name>.
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::path(TRIBO_BINARY_DIR) / "test_cli" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string quoted(const std::string& s) {
+  std::string out = "'";
+  for (const char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+struct Result {
+  int code = -1;  // exit status, or -1 when the process did not exit normally
+  std::string out, err;
+};
+
+// Runs tribosim with `args` in the working directory `cwd`; stdout and stderr go to files in `dir`.
+Result tribosim(const fs::path& dir, const std::vector<std::string>& args, const fs::path& cwd = {}) {
+  std::string command = "cd " + quoted((cwd.empty() ? dir : cwd).string()) + " && " + quoted(exe);
+  for (const auto& a : args) command += " " + quoted(a);
+  command += " > " + quoted((dir / "stdout.txt").string()) + " 2> " + quoted((dir / "stderr.txt").string());
+  const int status = std::system(command.c_str());
+  Result r;
+  r.code = status != -1 && WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = read_text(dir / "stdout.txt");
+  r.err = read_text(dir / "stderr.txt");
+  return r;
+}
+
+std::vector<std::string> names_in(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+// --- run.json ---
+
+// A small JSON validator (RFC 8259 grammar, no semantic checks): true when `text` is one JSON value.
+class JsonChecker {
+ public:
+  explicit JsonChecker(const std::string& text) : s_(text) {}
+  bool valid() {
+    ws();
+    if (!value()) return false;
+    ws();
+    return i_ == s_.size();
+  }
+
+ private:
+  void ws() {
+    while (i_ < s_.size() && (s_[i_] == ' ' || s_[i_] == '\n' || s_[i_] == '\r' || s_[i_] == '\t')) ++i_;
+  }
+  bool eat(char c) {
+    ws();
+    if (i_ < s_.size() && s_[i_] == c) {
+      ++i_;
+      return true;
+    }
+    return false;
+  }
+  bool literal(const char* word) {
+    const std::string w(word);
+    if (s_.compare(i_, w.size(), w) != 0) return false;
+    i_ += w.size();
+    return true;
+  }
+  bool string() {
+    if (!eat('"')) return false;
+    while (i_ < s_.size() && s_[i_] != '"') {
+      if (static_cast<unsigned char>(s_[i_]) < 0x20) return false;
+      if (s_[i_] == '\\') ++i_;
+      ++i_;
+    }
+    return i_++ < s_.size();
+  }
+  bool digits() {
+    const std::size_t start = i_;
+    while (i_ < s_.size() && s_[i_] >= '0' && s_[i_] <= '9') ++i_;
+    return i_ > start;
+  }
+  bool number() {
+    if (i_ < s_.size() && s_[i_] == '-') ++i_;
+    if (i_ < s_.size() && s_[i_] == '0') {
+      ++i_;
+    } else if (!digits()) {
+      return false;
+    }
+    if (i_ < s_.size() && s_[i_] == '.' && (++i_, !digits())) return false;
+    if (i_ < s_.size() && (s_[i_] == 'e' || s_[i_] == 'E')) {
+      ++i_;
+      if (i_ < s_.size() && (s_[i_] == '+' || s_[i_] == '-')) ++i_;
+      if (!digits()) return false;
+    }
+    return true;
+  }
+  bool value() {
+    ws();
+    if (i_ >= s_.size()) return false;
+    const char c = s_[i_];
+    if (c == '{') {
+      ++i_;
+      if (eat('}')) return true;
+      do {
+        if (!string() || !eat(':') || !value()) return false;
+      } while (eat(','));
+      return eat('}');
+    }
+    if (c == '[') {
+      ++i_;
+      if (eat(']')) return true;
+      do {
+        if (!value()) return false;
+      } while (eat(','));
+      return eat(']');
+    }
+    if (c == '"') return string();
+    if (c == 't') return literal("true");
+    if (c == 'f') return literal("false");
+    if (c == 'n') return literal("null");
+    return number();
+  }
+
+  const std::string& s_;
+  std::size_t i_ = 0;
+};
+
+// The raw text of the value after the first `"key": ` (up to the next ',' '}' or newline; whole string
+// literals), or "" when the key is absent. Enough for run.json's scalar fields.
+std::string json_raw(const std::string& json, const std::string& key) {
+  const std::string tag = "\"" + key + "\": ";
+  const std::size_t at = json.find(tag);
+  if (at == std::string::npos) return "";
+  std::size_t b = at + tag.size(), e = b;
+  if (json[b] == '"') {
+    for (e = b + 1; e < json.size() && json[e] != '"'; ++e)
+      if (json[e] == '\\') ++e;
+    return json.substr(b, e + 1 - b);
+  }
+  while (e < json.size() && json[e] != ',' && json[e] != '}' && json[e] != '\n') ++e;
+  return json.substr(b, e - b);
+}
+
+double json_number(const std::string& json, const std::string& key) {
+  const std::string raw = json_raw(json, key);
+  INFO("run.json key " << key << " = '" << raw << "'");
+  REQUIRE_FALSE(raw.empty());
+  std::size_t used = 0;
+  const double value = std::stod(raw, &used);
+  REQUIRE(used == raw.size());
+  return value;
+}
+
+std::int64_t json_int(const std::string& json, const std::string& key) {
+  const double value = json_number(json, key);
+  REQUIRE(value == std::floor(value));
+  return static_cast<std::int64_t>(value);
+}
+
+std::string run_json(const fs::path& out) {
+  const std::string json = read_text(out / "run.json");
+  INFO(json);
+  REQUIRE(JsonChecker(json).valid());
+  return json;
+}
+
+// --- outputs ---
+
+// series.csv: the header and the rows as numbers.
+struct Csv {
+  std::string header;
+  std::vector<std::vector<double>> rows;
+};
+
+Csv read_csv(const fs::path& path) {
+  const auto lines = lines_of(read_text(path));
+  REQUIRE_FALSE(lines.empty());
+  Csv csv{lines[0], {}};
+  const std::size_t columns = static_cast<std::size_t>(std::count(lines[0].begin(), lines[0].end(), ',')) + 1;
+  for (std::size_t k = 1; k < lines.size(); ++k) {
+    std::vector<double> row;
+    std::istringstream in(lines[k]);
+    for (std::string cell; std::getline(in, cell, ',');) row.push_back(std::stod(cell));
+    INFO("series.csv line " << k + 1 << ": " << lines[k]);
+    REQUIRE(row.size() == columns);
+    csv.rows.push_back(std::move(row));
+  }
+  return csv;
+}
+
+// One snapshot file, snap_NNNNNN.h5: its time and per-disk datasets.
+struct Snapshot {
+  double t = 0;
+  std::vector<double> x, y, vx, vy, omega;
+  std::vector<std::int32_t> kind;
+};
+
+Snapshot read_snapshot(const fs::path& out, std::int64_t index) {
+  char name[32];
+  std::snprintf(name, sizeof name, "snap_%06lld", static_cast<long long>(index));
+  const fs::path file_path = out / (std::string(name) + ".h5");
+  INFO(file_path);
+  REQUIRE(fs::exists(file_path));
+  const h5::File file = h5::File::open_read(file_path);
+  const h5::Group g = file.open_group(name);
+  Snapshot s;
+  s.t = g.attr_double("t");
+  s.x = g.open_dataset("x").read_doubles();
+  s.y = g.open_dataset("y").read_doubles();
+  s.vx = g.open_dataset("vx").read_doubles();
+  s.vy = g.open_dataset("vy").read_doubles();
+  s.omega = g.open_dataset("omega").read_doubles();
+  s.kind = g.open_dataset("kind").read_int32();
+  return s;
+}
+
+std::vector<double> run_h5_series(const fs::path& out, const std::string& column) {
+  const h5::File file = h5::File::open_read(out / "run.h5");
+  return file.open_group("series").open_dataset(column).read_doubles();
+}
+
+// No temporary files of the atomic writes left behind.
+void check_no_temporaries(const fs::path& out) {
+  for (const auto& name : names_in(out)) {
+    INFO(name);
+    CHECK_FALSE(contains(name, ".tmp"));
+  }
+}
+
+const std::string series_header =
+    "t[s],E_kin[J],contacts[-],active_contacts[-],nlgs_sweeps[-],nlgs_residual[-],mu[-],F_t[N],F_n[N],"
+    "upper_wall_y[m]";
+
+}  // namespace
+
+TEST_CASE("cli: --version prints the version and exits 0", "[cli]") {
+  const fs::path dir = fresh_dir("version");
+  const Result r = tribosim(dir, {"--version"});
+  CHECK(r.code == 0);
+  CHECK(r.out == std::string("tribosim ") + tribo::version + "\n");
+  CHECK(std::string(tribo::version) == "0.1.0");
+  CHECK(r.err.empty());
+}
+
+TEST_CASE("cli: check prints the resolved quickstart scene and writes nothing", "[cli]") {
+  const fs::path dir = fresh_dir("check");
+  const fs::path cwd = dir / "cwd";
+  fs::create_directories(cwd);
+  const auto decks_before = names_in(source_dir + "/decks");
+  const Result r = tribosim(dir, {"check", quickstart}, cwd);
+  INFO(r.out << r.err);
+  CHECK(r.code == 0);
+  CHECK(r.err.empty());
+  CHECK(contains(r.out, "deck: " + quickstart + "\n"));
+  CHECK(contains(r.out, "packing: random, area fraction 0.79"));
+  CHECK(contains(r.out, "\nparticles: 232 (radius "));
+  CHECK(contains(r.out, "\nwalls: 2\n"));
+  CHECK(contains(r.out, "  lower: 16 disks of radius 1.9e-05 m"));
+  CHECK(contains(r.out, "  upper: 16 disks of radius 1.9e-05 m"));
+  CHECK(contains(r.out, "y: force -6 N"));  // 10 MPa * 0.6 mm * 1 mm, towards the sample
+  CHECK(contains(r.out, "\ntime: h 1e-08 s, theta 0.5, 20000 steps, simulated time 0.0002 s\n"));
+  CHECK(contains(r.out, "  series: every 1e-07 s, 2001 rows\n"));
+  CHECK(contains(r.out, "  snapshots: every 2e-05 s, 11 snapshots\n"));
+  CHECK(contains(r.out, "\nestimated memory: "));
+  CHECK(contains(r.out, "\nestimated output size: "));
+  // Nothing written: not in the working directory (no results/), not next to the deck.
+  CHECK(names_in(cwd).empty());
+  CHECK(names_in(source_dir + "/decks") == decks_before);
+}
+
+TEST_CASE("cli: --set overrides show in check", "[cli]") {
+  const fs::path dir = fresh_dir("check_set");
+  SECTION("a longer time step halves the number of steps") {
+    const Result r = tribosim(dir, {"check", quickstart, "--set", "time.h=2e-8 s"});
+    INFO(r.out << r.err);
+    CHECK(r.code == 0);
+    CHECK(contains(r.out, "\ntime: h 2e-08 s, theta 0.5, 10000 steps, simulated time 0.0002 s\n"));
+  }
+  SECTION("several overrides, each in its unit") {
+    const Result r = tribosim(dir, {"check", quickstart, "--set", "time.duration=2e-6 s", "--set",
+                                    "output.series.interval=20 ns", "--set", "solver.max_sweeps=50"});
+    INFO(r.out << r.err);
+    CHECK(r.code == 0);
+    CHECK(contains(r.out, "\ntime: h 1e-08 s, theta 0.5, 200 steps, simulated time 2e-06 s\n"));
+    CHECK(contains(r.out, "  series: every 2e-08 s, 101 rows\n"));
+    CHECK(contains(r.out, "max sweeps 50,"));
+  }
+  SECTION("an override without its unit is located in the --set text") {
+    const Result r = tribosim(dir, {"check", quickstart, "--set", "solver.tol=1e-5", "--set", "time.h=2e-8"});
+    CHECK(r.code == 2);
+    CHECK(r.out.empty());
+    CHECK(contains(r.err, "--set:2:8: time.h: needs a unit, e.g. '2e-8 s'\n"));
+    CHECK(contains(r.err, "tribosim: 1 error in " + quickstart + "; nothing was run\n"));
+  }
+}
+
+TEST_CASE("cli: run writes series.csv, run.h5, snapshots, snapshots.xdmf and run.json", "[cli]") {
+  // 200 steps of 10 ns; a series row every 2 steps (101 rows), a snapshot every 100 steps (3 snapshots).
+  const fs::path dir = fresh_dir("run");
+  const fs::path out = dir / "out";
+  const Result r = tribosim(dir, {"run", quickstart, "-o", out.string(), "-q", "--set", "time.duration=2e-6 s",
+                                  "--set", "output.series.interval=2e-8 s", "--set", "output.snapshots.interval=1 us"});
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  CHECK(contains(r.err, "tribosim: 200 steps in "));
+  CHECK(names_in(out) == std::vector<std::string>{"run.h5", "run.json", "series.csv", "snap_000000.h5",
+                                                  "snap_000001.h5", "snap_000002.h5", "snapshots.xdmf"});
+  check_no_temporaries(out);
+
+  // series.csv: units in the header, one row every 2 steps from t = 0 to t = 2e-6 s.
+  const Csv csv = read_csv(out / "series.csv");
+  CHECK(csv.header.rfind("t[s],", 0) == 0);
+  CHECK(csv.header == series_header);
+  REQUIRE(csv.rows.size() == 101);
+  for (std::size_t k = 0; k < csv.rows.size(); ++k) {
+    INFO("row " << k);
+    CHECK(csv.rows[k][0] == Approx(static_cast<double>(k) * 2 * h).margin(1e-20));
+  }
+  CHECK(csv.rows.back()[0] == Approx(2e-6).epsilon(1e-12));
+  CHECK(csv.rows[0][2] == 0);    // no contacts detected before the first step
+  CHECK(csv.rows[1][2] > 232);   // a dense packing: more contacts than particles after it
+  CHECK(csv.rows.back()[8] > 0);  // the sample pushes the upper wall up (F_n > 0)
+
+  // run.h5: the same columns under /series.
+  const auto t = run_h5_series(out, "t");
+  REQUIRE(t.size() == 101);
+  CHECK(t.back() == csv.rows.back()[0]);
+  CHECK(run_h5_series(out, "F_n").back() == csv.rows.back()[8]);
+  {
+    const h5::File file = h5::File::open_read(out / "run.h5");
+    CHECK(file.attr_string("version") == tribo::version);
+    CHECK(file.open_group("series").open_dataset("t").attr_string("unit") == "s");
+    CHECK(file.open_group("deck").attr_string("time.h") == "1e-08 s");
+  }
+
+  // Snapshots: 232 particles and 2 x 16 wall disks at t = 0, 1 us, 2 us.
+  for (std::int64_t k = 0; k < 3; ++k) {
+    const Snapshot s = read_snapshot(out, k);
+    CHECK(s.t == Approx(static_cast<double>(k) * 1e-6).margin(1e-20));
+    CHECK(s.x.size() == 264);
+    CHECK(std::count(s.kind.begin(), s.kind.end(), 0) == 232);
+    CHECK(std::count(s.kind.begin(), s.kind.end(), 2) == 32);
+  }
+  const std::string xdmf = read_text(out / "snapshots.xdmf");
+  CHECK(contains(xdmf, "CollectionType=\"Temporal\""));
+  CHECK(contains(xdmf, "snap_000000.h5:/snap_000000/"));
+  CHECK(contains(xdmf, "snap_000002.h5:/snap_000002/"));
+  CHECK_FALSE(contains(xdmf, "snap_000003"));
+
+  // run.json: valid JSON with the status, version, steps and NLGS statistics.
+  const std::string json = run_json(out);
+  CHECK(json_raw(json, "status") == "\"completed\"");
+  CHECK(json_raw(json, "message") == "\"\"");
+  CHECK(json_raw(json, "version") == "\"" + std::string(tribo::version) + "\"");
+  CHECK(json_raw(json, "deck") == "\"" + quickstart + "\"");
+  CHECK(json_int(json, "steps_done") == 200);
+  CHECK(json_int(json, "steps_planned") == 200);
+  CHECK(json_number(json, "simulated_time_s") == Approx(2e-6).epsilon(1e-12));
+  CHECK(json_int(json, "series_rows") == 101);
+  CHECK(json_int(json, "snapshots") == 3);
+  CHECK(json_number(json, "wall_time_s") > 0);
+  const double mean = json_number(json, "mean_sweeps");
+  const auto max = json_int(json, "max_sweeps");
+  CHECK(mean >= 1);
+  CHECK(static_cast<double>(max) >= mean);
+  CHECK(max <= 1000);  // solver.max_sweeps of the deck
+  CHECK(json_int(json, "capped_steps") == 0);
+  CHECK(contains(json, "\"time.h\": {\"value\": 1e-08, \"unit\": \"s\"}"));
+  CHECK(contains(json, "\"packing.count\": {\"value\": 232, \"unit\": \"\"}"));
+  CHECK(contains(json, "\"time.duration\": {\"value\": 2e-06, \"unit\": \"s\"}"));
+}
+
+TEST_CASE("cli: run without -o writes into results/<deck name>", "[cli]") {
+  const fs::path dir = fresh_dir("run_default_dir");
+  const fs::path cwd = dir / "cwd";
+  fs::create_directories(cwd);
+  const Result r = tribosim(dir, {"run", quickstart, "-q", "--set", "time.duration=1e-7 s"}, cwd);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  CHECK(names_in(cwd) == std::vector<std::string>{"results"});
+  CHECK(names_in(cwd / "results") == std::vector<std::string>{"quickstart"});
+  const std::string json = run_json(cwd / "results" / "quickstart");
+  CHECK(json_int(json, "steps_done") == 10);
+  CHECK(json_int(json, "series_rows") == 2);  // t = 0 and 1e-7 s
+}
+
+TEST_CASE("cli: a bad deck exits 2, reports file:line:col, and writes nothing", "[cli]") {
+  const fs::path dir = fresh_dir("bad_deck");
+  const std::string bad = source_dir + "/tests/io/bad_decks/";
+  SECTION("an unknown key, output directory absent") {
+    const fs::path out = dir / "out";
+    const Result r = tribosim(dir, {"run", bad + "unknown_key.yaml", "-o", out.string()});
+    CHECK(r.code == 2);
+    CHECK(r.out.empty());
+    CHECK(r.err == bad + "unknown_key.yaml:6:1: tiem: unknown key 'tiem'; did you mean 'time'?\n"
+                         "tribosim: 1 error in " + bad + "unknown_key.yaml; nothing was run\n");
+    CHECK_FALSE(fs::exists(out));
+  }
+  SECTION("three errors at once, output directory existing and empty") {
+    const fs::path out = dir / "out";
+    fs::create_directories(out);
+    const Result r = tribosim(dir, {"run", bad + "three_errors.yaml", "-o", out.string()});
+    CHECK(r.code == 2);
+    const std::string file = bad + "three_errors.yaml:";
+    CHECK(lines_of(r.err) == std::vector<std::string>{
+                                 file + "3:7: packing.nx: must be >= 1, got 0",
+                                 file + "6:1: materail: unknown key 'materail'; did you mean 'material'?",
+                                 file + "9:6: time.h: needs a unit, e.g. '1e-4 s'",
+                                 "tribosim: 3 errors in " + bad + "three_errors.yaml; nothing was run"});
+    CHECK(names_in(out).empty());
+  }
+  SECTION("a deck that does not exist") {
+    const Result r = tribosim(dir, {"check", bad + "no_such_deck.yaml"});
+    CHECK(r.code == 2);
+    CHECK(contains(r.err, bad + "no_such_deck.yaml: cannot open the deck\n"));
+  }
+}
+
+TEST_CASE("cli: usage errors exit 2, --help exits 0", "[cli]") {
+  const fs::path dir = fresh_dir("usage");
+  SECTION("unknown option") {
+    const fs::path out = dir / "out";
+    const Result r = tribosim(dir, {"run", quickstart, "-o", out.string(), "--bogus"});
+    CHECK(r.code == 2);
+    CHECK(contains(r.err, "--bogus"));
+    CHECK_FALSE(fs::exists(out));
+  }
+  SECTION("no subcommand") {
+    const Result r = tribosim(dir, {});
+    CHECK(r.code == 2);
+    CHECK(contains(r.err, "A subcommand is required"));
+  }
+  SECTION("unknown subcommand") { CHECK(tribosim(dir, {"simulate", quickstart}).code == 2); }
+  SECTION("run without a deck") {
+    const Result r = tribosim(dir, {"run"});
+    CHECK(r.code == 2);
+    CHECK(contains(r.err, "deck is required"));
+  }
+  SECTION("--help") {
+    const Result r = tribosim(dir, {"--help"});
+    CHECK(r.code == 0);
+    CHECK(contains(r.out, "run"));
+    CHECK(contains(r.out, "check"));
+    CHECK(contains(r.out, "schema"));
+  }
+}
+
+TEST_CASE("cli: schema lists the keys with units, and --markdown prints docs/deck.md", "[cli]") {
+  const fs::path dir = fresh_dir("schema");
+  const Result text = tribosim(dir, {"schema"});
+  CHECK(text.code == 0);
+  CHECK(contains(text.out, "\ntime.h "));
+  CHECK(contains(text.out, "real (time (s)), in s; required; > 0\n"));
+  CHECK(contains(text.out, "\nmaterial.E "));
+  CHECK(contains(text.out, "in MPa; default 3000 MPa; > 0\n"));
+  CHECK(contains(text.out, "\ntime.theta "));
+  CHECK(contains(text.out, "[0.5, 1]"));
+  const Result md = tribosim(dir, {"schema", "--markdown"});
+  CHECK(md.code == 0);
+  CHECK(md.out == read_text(source_dir + "/docs/deck.md"));
+  CHECK(contains(md.out, "| `time.h` | real (time (s)) | s | required | `> 0` |"));
+}
+
+TEST_CASE("cli: the solver cap as an error exits 3 and keeps the initial state", "[cli]") {
+  // One NLGS sweep cannot solve the first step of a dense packing.
+  const fs::path dir = fresh_dir("fail_cap");
+  const fs::path out = dir / "out";
+  const Result r = tribosim(dir, {"run", quickstart, "-o", out.string(), "-q", "--set", "time.duration=2e-6 s",
+                                  "--set", "solver.on_cap=error", "--set", "solver.max_sweeps=1"});
+  INFO(r.err);
+  CHECK(r.code == 3);
+  CHECK(contains(r.err, "tribosim: numerical failure: step 1 (t = "));
+  CHECK(contains(r.err, "the NLGS solver reached its sweep cap (solver.on_cap = error); the last good state ("));
+  CHECK(contains(r.err, " is saved\n"));
+  const std::string json = run_json(out);
+  CHECK(json_raw(json, "status") == "\"numerical_failure\"");
+  CHECK(contains(json_raw(json, "message"), "sweep cap"));
+  CHECK(json_int(json, "steps_done") == 0);
+  CHECK(json_int(json, "steps_planned") == 200);
+  CHECK(json_int(json, "snapshots") == 1);
+  CHECK(read_snapshot(out, 0).t == 0);
+  CHECK(run_h5_series(out, "t") == std::vector<double>{0.0});
+}
+
+TEST_CASE("cli: a runaway exits 3 and keeps the last good state", "[cli]") {
+  // Gravity of 1e9 m/s^2 along the period drags the frictionless sample past the walls' friction: its
+  // speed grows by 10 m/s per step until a particle moves more than half its radius in one step
+  // (0.5 r / h ~ 950 m/s, so near step 95) -- well before the 200 planned steps.
+  const fs::path dir = fresh_dir("fail_runaway");
+  const fs::path out = dir / "out";
+  const std::vector<std::string> deck = {"--set", "gravity.x=1e9 m/s^2", "--set", "output.snapshots.interval=1 us"};
+  std::vector<std::string> args = {"run", quickstart, "-o", out.string(), "-q", "--set", "time.duration=2e-6 s"};
+  args.insert(args.end(), deck.begin(), deck.end());
+  const Result r = tribosim(dir, args);
+  INFO(r.err);
+  CHECK(r.code == 3);
+  CHECK(contains(r.err, "tribosim: numerical failure: step "));
+  CHECK(contains(r.err, "a particle moved more than half its radius in one step (unstable); the last good state"));
+
+  const std::string json = run_json(out);
+  CHECK(json_raw(json, "status") == "\"numerical_failure\"");
+  CHECK(contains(json_raw(json, "message"), "more than half its radius"));
+  const std::int64_t done = json_int(json, "steps_done");
+  CHECK(done > 20);
+  CHECK(done < 200);
+  const double t_end = static_cast<double>(done) * h;
+  CHECK(json_number(json, "simulated_time_s") == Approx(t_end).epsilon(1e-12));
+  check_no_temporaries(out);
+
+  // The time series ends on the last good step, in series.csv and in run.h5.
+  const Csv csv = read_csv(out / "series.csv");
+  REQUIRE(static_cast<std::int64_t>(csv.rows.size()) == json_int(json, "series_rows"));
+  CHECK(csv.rows.back()[0] == Approx(t_end).epsilon(1e-12));
+  const auto t = run_h5_series(out, "t");
+  REQUIRE(t.size() == csv.rows.size());
+  CHECK(t.back() == csv.rows.back()[0]);
+
+  // The last snapshot is the last good state: the same as a run that stops there.
+  const std::int64_t n_snaps = json_int(json, "snapshots");
+  REQUIRE(n_snaps >= 1);
+  const Snapshot last = read_snapshot(out, n_snaps - 1);
+  CHECK(last.t == Approx(t_end).epsilon(1e-12));
+  for (const double v : last.vx) REQUIRE(std::isfinite(v));
+
+  const fs::path ref = dir / "ref";
+  char duration[64];
+  std::snprintf(duration, sizeof duration, "time.duration=%.17g s", t_end);
+  args = {"run", quickstart, "-o", ref.string(), "-q", "--set", duration};
+  args.insert(args.end(), deck.begin(), deck.end());
+  const Result rr = tribosim(dir, args);
+  INFO(rr.err);
+  REQUIRE(rr.code == 0);
+  const std::string ref_json = run_json(ref);
+  REQUIRE(json_int(ref_json, "steps_done") == done);
+  const Snapshot expected = read_snapshot(ref, json_int(ref_json, "snapshots") - 1);
+  CHECK(expected.t == last.t);
+  CHECK(expected.x == last.x);
+  CHECK(expected.y == last.y);
+  CHECK(expected.vx == last.vx);
+  CHECK(expected.vy == last.vy);
+  CHECK(expected.omega == last.omega);
+
+  // The time series too, up to the last good step. Of the row written at the failure, only the state's
+  // columns are compared: t, E_kin and upper_wall_y. Its contact and solver columns (contacts to F_n)
+  // come from the failed attempt at the next step (app/run.cpp measures after core::step failed).
+  const Csv ref_csv = read_csv(ref / "series.csv");
+  REQUIRE(ref_csv.rows.size() == csv.rows.size());
+  for (std::size_t k = 0; k + 1 < csv.rows.size(); ++k) {
+    INFO("row " << k);
+    CHECK(csv.rows[k] == ref_csv.rows[k]);
+  }
+  for (const std::size_t column : {0, 1, 9}) {
+    INFO("column " << column);
+    CHECK(csv.rows.back()[column] == ref_csv.rows.back()[column]);
+  }
+}
+
+TEST_CASE("cli: SIGINT stops a run with exit 130 and keeps its outputs", "[cli]") {
+  // A run of 200000 steps, far longer than the test: interrupted once it has written a few series rows.
+  const fs::path dir = fresh_dir("sigint");
+  const fs::path out = dir / "out";
+  const std::vector<std::string> args = {exe, "run", quickstart, "-o", out.string(), "-q", "--set",
+                                         "time.duration=2e-3 s"};
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t files;
+  posix_spawn_file_actions_init(&files);
+  const std::string out_txt = (dir / "stdout.txt").string(), err_txt = (dir / "stderr.txt").string();
+  posix_spawn_file_actions_addopen(&files, STDOUT_FILENO, out_txt.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&files, STDERR_FILENO, err_txt.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = 0;
+  const int spawned = posix_spawn(&pid, exe.c_str(), &files, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&files);
+  REQUIRE(spawned == 0);
+
+  // Wait for the header and 3 rows (t = 0, 1e-7, 2e-7 s): the run loop, with its handler, is running.
+  using namespace std::chrono_literals;
+  const auto deadline = std::chrono::steady_clock::now() + 120s;
+  int status = 0;
+  bool exited = false;
+  while (lines_of(read_text(out / "series.csv")).size() < 4 && std::chrono::steady_clock::now() < deadline) {
+    if (waitpid(pid, &status, WNOHANG) == pid) {
+      exited = true;
+      break;
+    }
+    std::this_thread::sleep_for(20ms);
+  }
+  REQUIRE_FALSE(exited);
+  kill(pid, SIGINT);
+  while (waitpid(pid, &status, WNOHANG) != pid) {
+    if (std::chrono::steady_clock::now() > deadline) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      FAIL("tribosim did not stop after SIGINT");
+    }
+    std::this_thread::sleep_for(20ms);
+  }
+  const std::string err = read_text(err_txt);
+  INFO(err);
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 130);
+  CHECK(contains(err, "tribosim: interrupted by signal 2 at step "));
+  CHECK(contains(err, "; outputs kept\n"));
+
+  const std::string json = run_json(out);
+  CHECK(json_raw(json, "status") == "\"interrupted\"");
+  CHECK(contains(json_raw(json, "message"), "interrupted by signal 2"));
+  const std::int64_t done = json_int(json, "steps_done");
+  CHECK(done >= 20);
+  CHECK(done < 200000);
+  check_no_temporaries(out);
+
+  // Every 10-step row so far, plus the state where it stopped.
+  const Csv csv = read_csv(out / "series.csv");
+  const std::int64_t expected_rows = done / 10 + 1 + (done % 10 != 0 ? 1 : 0);
+  CHECK(static_cast<std::int64_t>(csv.rows.size()) == expected_rows);
+  CHECK(json_int(json, "series_rows") == expected_rows);
+  CHECK(csv.rows.back()[0] == Approx(static_cast<double>(done) * h).epsilon(1e-12));
+  CHECK(run_h5_series(out, "t").size() == csv.rows.size());
+  const std::int64_t n_snaps = json_int(json, "snapshots");
+  REQUIRE(n_snaps >= 2);  // t = 0 and where it stopped
+  CHECK(read_snapshot(out, n_snaps - 1).t == Approx(static_cast<double>(done) * h).epsilon(1e-12));
+}
