@@ -5,8 +5,8 @@
 
 #include <atomic>
 #include <chrono>
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <string>
@@ -50,11 +50,17 @@ class SeriesMeasure {
   }
   const std::vector<io::Column>& columns() const { return columns_; }
 
-  const std::vector<double>& row(const core::Scene& scene, const core::State& state) {
+  // `solved`: the contacts and solver figures in `state` belong to its last step. After a failed step
+  // they belong to the failed attempt, so those columns are NaN (not measured) in the last good row.
+  const std::vector<double>& row(const core::Scene& scene, const core::State& state, bool solved = true) {
     row_ = {state.t, core::kinetic_energy(scene, state), static_cast<double>(state.stats.n_contacts),
             static_cast<double>(state.stats.n_active), static_cast<double>(state.stats.sweeps),
             state.stats.residual};
-    if (upper_ >= 0) {
+    if (!solved) std::fill(row_.begin() + 2, row_.end(), std::nan(""));
+    if (upper_ >= 0 && !solved) {
+      const double nan = std::nan("");
+      row_.insert(row_.end(), {nan, nan, nan, state.y[scene.n_particles + upper_]});
+    } else if (upper_ >= 0) {
       // mu = F_t / F_n on the upper wall (MODEL.md §7, eq. 20): the sample's force on it.
       core::wall_forces(scene, state, forces_);
       const core::WallForce f = forces_[upper_];
@@ -113,6 +119,13 @@ class SnapshotTaker {
   std::vector<std::int32_t> kind_;
 };
 
+// A time in seconds for messages: 6 significant digits ("2.7e-07", not std::to_string's "0.000000").
+std::string format_seconds(double t) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", t);
+  return buf;
+}
+
 std::string format_duration(double s) {
   char buf[64];
   if (s < 120) {
@@ -159,9 +172,9 @@ int run_deck(io::RunConfig& config, const RunOptions& options) {
   std::int64_t sweeps_total = 0;
   std::int64_t last_series = -1, last_snap = -1;
 
-  auto write_outputs = [&](bool force) {
+  auto write_outputs = [&](bool force, bool solved = true) {
     if (series && (force || state.step % series_every == 0) && last_series != state.step) {
-      series->append(measure.row(scene, state));
+      series->append(measure.row(scene, state, solved));
       last_series = state.step;
     }
     if (snaps && (force || state.step % snap_every == 0) && last_snap != state.step) {
@@ -178,11 +191,11 @@ int run_deck(io::RunConfig& config, const RunOptions& options) {
     if (status != core::StepStatus::ok) {
       // The state is still the last good one (t_n): keep it on disk, say why, stop.
       summary.status = io::RunStatus::numerical_failure;
-      summary.message = "step " + std::to_string(state.step + 1) + " (t = " + std::to_string(state.t + scene.h) +
-                        " s): " + std::string(core::describe(status)) + "; the last good state (t = " +
-                        std::to_string(state.t) + " s) is saved";
+      summary.message = "step " + std::to_string(state.step + 1) + " (t = " + format_seconds(state.t + scene.h) +
+                        " s): " + std::string(core::describe(status)) + "; the last good state (step " +
+                        std::to_string(state.step) + ", t = " + format_seconds(state.t) + " s) is saved";
       if (!snaps) snaps.emplace(scene, out);
-      write_outputs(true);
+      write_outputs(true, false);
       code = exit_numerical;
       break;
     }

@@ -36,7 +36,7 @@ struct Law {
   double C_n = 0.0;           // Pa/m, CZM normal stiffness (§4.3)
   double C_t = 0.0;           // Pa/m, CZM tangential stiffness
   double w = 0.0;             // J/m^2, decohesion energy
-  double b = 0.0;             // Pa s, damage viscosity
+  double b = 0.0;             // N s/m (= J s/m^2), damage viscosity
   double beta_break = 0.01;   // -, a bond with beta below this is broken
   double bond_distance = 0.0; // m, pairs with gap below this are bonded at t = 0
 };

@@ -71,7 +71,9 @@ void add_law(Builder& b, const std::string& prefix, const std::string& what) {
   above(b.real(prefix + ".C_t", dim::stiffness_per_area, "MPa/mm", "CZM tangential stiffness (required for czm)"),
         0);
   above(b.real(prefix + ".w", dim::energy_per_area, "mJ/mm^2", "CZM decohesion energy (required for czm)"), 0);
-  at_least(with_default(b.real(prefix + ".b", dim::viscosity, "Pa s", "CZM damage viscosity"), "0 Pa s"), 0);
+  at_least(with_default(b.real(prefix + ".b", dim::damage_viscosity, "N ms/mm",
+                                      "CZM damage viscosity b of b dbeta/dt = -(w - beta Y)_-"),
+                               "0 N ms/mm"), 0);
   KeySpec& beta_break =
       with_default(b.real(prefix + ".beta_break", dim::none, "", "a CZM bond with beta below this is broken"),
                    "0.01");

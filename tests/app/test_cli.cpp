@@ -74,8 +74,14 @@ struct Result {
 
 // Runs tribosim with `args` in the working directory `cwd`; stdout and stderr go to files in `dir`.
 Result tribosim(const fs::path& dir, const std::vector<std::string>& args, const fs::path& cwd = {}) {
-  std::string command = "cd " + quoted((cwd.empty() ? dir : cwd).string()) + " && " + quoted(exe);
-  for (const auto& a : args) command += " " + quoted(a);
+  std::string command = "cd ";
+  command += quoted((cwd.empty() ? dir : cwd).string());
+  command += " && ";
+  command += quoted(exe);
+  for (const auto& a : args) {
+    command += ' ';
+    command += quoted(a);
+  }
   command += " > " + quoted((dir / "stdout.txt").string()) + " 2> " + quoted((dir / "stderr.txt").string());
   const int status = std::system(command.c_str());
   Result r;
@@ -409,8 +415,8 @@ TEST_CASE("cli: run writes series.csv, run.h5, snapshots, snapshots.xdmf and run
   const std::string json = run_json(out);
   CHECK(json_raw(json, "status") == "\"completed\"");
   CHECK(json_raw(json, "message") == "\"\"");
-  CHECK(json_raw(json, "version") == "\"" + std::string(tribo::version) + "\"");
-  CHECK(json_raw(json, "deck") == "\"" + quickstart + "\"");
+  CHECK(json_raw(json, "version") == std::string("\"").append(tribo::version).append("\""));
+  CHECK(json_raw(json, "deck") == std::string("\"").append(quickstart).append("\""));
   CHECK(json_int(json, "steps_done") == 200);
   CHECK(json_int(json, "steps_planned") == 200);
   CHECK(json_number(json, "simulated_time_s") == Approx(2e-6).epsilon(1e-12));
