@@ -16,6 +16,17 @@ struct BodyVelocity {
   double omega = 0.0;         // rad/s
 };
 
+// Mechanical energy budget of the sample (MODEL.md §8), J, accumulated from t = 0 when the workspace's
+// track_energy is on. Balance: W_walls + W_gravity = (E_kin - E_kin0) + (E_stored - E_stored0)
+// + D_damage + D_contact, with E_kin = kinetic_energy(), E_stored = stored_energy(), D_damage =
+// bonds.damage_dissipated; energy_residual() is its relative defect.
+struct EnergyBudget {
+  double W_walls = 0.0;    // work done on the sample by the walls (contact impulses on wall bodies)
+  double W_gravity = 0.0;  // work of gravity on the sample
+  double D_contact = 0.0;  // dissipated by contact impulses (unilateral, friction, cohesion, bonds' contact part)
+  double E_kin0 = 0.0, E_stored0 = 0.0;  // at t = 0
+};
+
 struct State {
   double t = 0.0;             // s
   std::int64_t step = 0;
@@ -35,6 +46,8 @@ struct State {
 
   // Cohesive-zone bonds (empty when no law is czm).
   BondSet bonds;
+
+  EnergyBudget energy;
 };
 
 // Size the derived arrays and place the wall disks from the bodies' positions; call once after filling

@@ -237,6 +237,54 @@ StepStatus update(const Scene& scene, State& state, Workspace& ws) {
   return StepStatus::ok;
 }
 
+// Energy of the step (MODEL.md §8), from v_mid = (v^n + v^n+1)/2: the exact identity
+// Delta E_kin = v_mid . M Delta v = W_gravity + sum over contacts of the impulses' power on the particles
+// splits into the walls' work and the contacts' R . U_mid (the bonds' spring part goes to stored energy and
+// damage, whose change the balance compares it with).
+template <class C>
+inline void impulse_powers(const C& c, const SolverBody& vi, const SolverBody& vj, double Rn, double Rt,
+                           double& P_i, double& P_j) {
+  const double tx = -c.ny, ty = c.nx;
+  P_i = Rn * (c.nx * vi.vx + c.ny * vi.vy + c.cni * vi.omega) + Rt * (tx * vi.vx + ty * vi.vy + c.cti * vi.omega);
+  P_j = Rn * (c.nx * vj.vx + c.ny * vj.vy + c.cnj * vj.omega) + Rt * (tx * vj.vx + ty * vj.vy + c.ctj * vj.omega);
+}
+
+EnergyBudget step_energy(const Scene& scene, const State& state, Workspace& ws) {
+  const Index np = scene.n_particles, nb = scene.n_bodies();
+  ws.v_mid.resize(static_cast<std::size_t>(nb));
+  for (Index b = 0; b < nb; ++b) {
+    const BodyVelocity& v0 = ws.v_begin[b];
+    const SolverBody& v1 = ws.bodies[b];
+    ws.v_mid[b] = {0.5 * (v0.vx + v1.vx), 0.5 * (v0.vy + v1.vy), 0.5 * (v0.omega + v1.omega), 0.0, 0.0, 0.0};
+  }
+  double W_walls = 0.0, D_contact = 0.0, W_gravity = 0.0;
+  auto add = [&](const auto& c, double Rn, double Rt, double Rn_contact, double Rt_contact) {
+    double P_i, P_j;
+    impulse_powers(c, ws.v_mid[c.i], ws.v_mid[c.j], Rn, Rt, P_i, P_j);
+    if (c.i >= np) W_walls += P_i;
+    if (c.j >= np) W_walls -= P_j;
+    if (Rn_contact == Rn && Rt_contact == Rt) {
+      D_contact -= P_j - P_i;
+    } else {
+      double Q_i, Q_j;
+      impulse_powers(c, ws.v_mid[c.i], ws.v_mid[c.j], Rn_contact, Rt_contact, Q_i, Q_j);
+      D_contact -= Q_j - Q_i;
+    }
+  };
+  for (const Contact& c : state.contacts.contacts) add(c, c.R_n, c.R_t, c.R_n, c.R_t);
+  for (const BondContact& c : state.bonds.hot) add(c, c.R_n, c.R_t, c.Ru_n, c.Ru_t);
+  if (scene.gravity_x != 0.0 || scene.gravity_y != 0.0) {
+    for (Index i = 0; i < np; ++i) {
+      W_gravity += scene.h * scene.mass[i] * (scene.gravity_x * ws.v_mid[i].vx + scene.gravity_y * ws.v_mid[i].vy);
+    }
+  }
+  EnergyBudget e;
+  e.W_walls = W_walls;
+  e.D_contact = D_contact;
+  e.W_gravity = W_gravity;
+  return e;
+}
+
 }  // namespace
 
 double PhaseTimes::total() const {
@@ -302,10 +350,14 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
   }
   if (state.stats.hit_cap && scene.solver.cap_is_error) return StepStatus::sweep_cap;
   PhaseTimer timer(ws.times, Phase::update);
+  // The step's energy terms before update() (which keeps the velocities in ws.bodies and ws.v_begin).
+  const EnergyBudget de = ws.track_energy ? step_energy(scene, state, ws) : EnergyBudget{};
   const StepStatus status = update(scene, state, ws);
-  if (status == StepStatus::ok && !state.bonds.hot.empty()) {
-    state.stats.bonds_broken = finish_bonds(scene, state.bonds, ws.bodies);
-  }
+  if (status != StepStatus::ok) return status;
+  state.energy.W_walls += de.W_walls;
+  state.energy.D_contact += de.D_contact;
+  state.energy.W_gravity += de.W_gravity;
+  if (!state.bonds.hot.empty()) state.stats.bonds_broken = finish_bonds(scene, state.bonds, ws.bodies);
   return status;
 }
 

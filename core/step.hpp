@@ -33,6 +33,8 @@ struct Workspace {
   std::vector<SolverBody> bodies;            // solver view of the bodies
   CellGrid grid;
   PhaseTimes times;
+  bool track_energy = false;                 // accumulate State::energy (one extra pass per step)
+  std::vector<SolverBody> v_mid;             // (v^n + v^n+1)/2 per body, for the energy terms
 };
 
 // How a step ended. Anything but ok leaves the state at t_n (the last good state).

@@ -1,0 +1,121 @@
+// The mechanical energy budget (MODEL.md §8): exact to round-off for impacts and friction (the Moreau-Jean
+// identity Delta E_kin = v_mid . M Delta v), and within the implicit spring's discretization for bonds.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "core/bonds.hpp"
+#include "core/measure.hpp"
+#include "core/step.hpp"
+#include "support/scene_builder.hpp"
+
+using namespace tribo;
+using Catch::Matchers::WithinAbs;
+using Catch::Matchers::WithinRel;
+
+namespace {
+
+// Defect of the balance W_walls + W_gravity = dE_kin + dE_stored + D_damage + D_contact, J.
+double defect(const core::Scene& scene, const core::State& state, double E_kin0, double E_stored0) {
+  const core::EnergyBudget& e = state.energy;
+  const double dE = core::kinetic_energy(scene, state) - E_kin0;
+  const double dS = core::stored_energy(scene, state.bonds) - E_stored0;
+  return e.W_walls + e.W_gravity - (dE + dS + state.bonds.damage_dissipated + e.D_contact);
+}
+
+}  // namespace
+
+TEST_CASE("energy: an inelastic impact dissipates exactly the kinetic energy it removes", "[energy]") {
+  const double r = 1e-3;
+  test::SceneSpec spec;
+  spec.particles.push_back({0.0, 0.0, r, 1.0, 0.2, 3.0});
+  spec.particles.push_back({2.5 * r, 0.3 * r, 1.2 * r, -0.5, 0.0, -1.0});
+  spec.sample_law.mu = 0.4;
+  spec.h = 1e-5;
+  spec.solver.tol = 1e-12;
+  core::Scene scene;
+  core::State state;
+  test::build(spec, scene, state);
+  core::Workspace ws;
+  ws.track_energy = true;
+  const double E0 = core::kinetic_energy(scene, state);
+  for (int k = 0; k < 100; ++k) REQUIRE(core::step(scene, state, ws) == core::StepStatus::ok);
+  const double E1 = core::kinetic_energy(scene, state);
+  INFO("kinetic energy " << E0 << " -> " << E1 << " J, dissipated " << state.energy.D_contact << " J");
+  CHECK(E1 < 0.9 * E0);  // the impact happened and dissipated
+  CHECK(state.energy.D_contact > 0.0);
+  CHECK_THAT(defect(scene, state, E0, 0.0), WithinAbs(0.0, 1e-12 * E0));
+}
+
+TEST_CASE("energy: a disk sliding down an incline: gravity's work = kinetic energy + friction", "[energy]") {
+  const double r = 1e-3, g = 9.81, angle = M_PI / 6;
+  test::SceneSpec spec;
+  spec.particles.push_back({0.0, r, r});
+  test::WallSpec floor;
+  floor.disks.push_back({0.0, -100.0, 100.0});
+  floor.law.mu = 0.1;  // slides (tan 30 > 3 mu)
+  spec.walls.push_back(floor);
+  spec.gx = g * std::sin(angle);
+  spec.gy = -g * std::cos(angle);
+  spec.h = 1e-4;
+  spec.solver.tol = 1e-12;
+  core::Scene scene;
+  core::State state;
+  test::build(spec, scene, state);
+  core::Workspace ws;
+  ws.track_energy = true;
+  for (int k = 0; k < 500; ++k) REQUIRE(core::step(scene, state, ws) == core::StepStatus::ok);
+  const double E = core::kinetic_energy(scene, state);
+  CHECK(state.energy.W_gravity > 0.0);
+  CHECK(state.energy.D_contact > 0.1 * state.energy.W_gravity);  // friction took its share
+  CHECK(state.energy.W_walls == 0.0);                            // a fixed floor does no work
+  CHECK_THAT(defect(scene, state, 0.0, 0.0), WithinAbs(0.0, 1e-12 * E));
+}
+
+TEST_CASE("energy: a bond pulled to rupture by a moving wall: the walls' work is stored, then dissipated",
+          "[energy][czm]") {
+  const double r = 1e-3, depth = 1e-3, C_n = 1e14, w = 100.0;
+  core::Law law;
+  law.kind = core::LawKind::czm;
+  law.C_n = C_n;
+  law.C_t = C_n;
+  law.w = w;
+  law.bond_distance = 1e-9;
+  // Lower wall disk (fixed), a particle, an upper wall disk moving up at 0.1 m/s: two bonds in series.
+  test::SceneSpec spec;
+  spec.particles.push_back({0.0, 2 * r, r});
+  test::WallSpec lower, upper;
+  lower.disks.push_back({0.0, 0.0, r});
+  upper.disks.push_back({0.0, 4 * r, r});
+  lower.law = law;
+  upper.law = law;
+  upper.dof[1] = {core::DofMode::velocity, 0.1};
+  spec.walls = {lower, upper};
+  spec.depth = depth;
+  spec.h = 1e-8;
+  spec.solver.tol = 1e-12;
+  core::Scene scene;
+  core::State state;
+  test::build(spec, scene, state);
+  REQUIRE(state.bonds.size() == 2);
+  core::Workspace ws;
+  ws.track_energy = true;
+  const double wS = w * state.bonds.S[0];
+  double worst = 0.0;
+  int k = 0;
+  for (; k < 100000 && state.bonds.n_broken == 0; ++k) {
+    REQUIRE(core::step(scene, state, ws) == core::StepStatus::ok);
+    worst = std::max(worst, std::abs(defect(scene, state, 0.0, 0.0)));
+  }
+  INFO("steps " << k << ", walls' work " << state.energy.W_walls << " J, damage " << state.bonds.damage_dissipated
+                << " J, worst defect " << worst << " J");
+  REQUIRE(state.bonds.n_broken == 1);
+  // One bond broke: all of its w S went to damage; the other softened a little past the peak before the
+  // damage localized in the first, and then unloaded.
+  const double beta_other = state.bonds.broken[0] ? state.bonds.beta[1] : state.bonds.beta[0];
+  CHECK(beta_other < 1.0);
+  CHECK(beta_other > 0.5);
+  CHECK(state.bonds.damage_dissipated > 0.995 * wS);
+  CHECK(state.bonds.damage_dissipated < 1.2 * wS);
+  CHECK(worst < 0.01 * state.energy.W_walls);
+}
