@@ -1,8 +1,12 @@
-// Measures of a state for the time series (MODEL.md §7): energies, wall forces, contact counts.
+// Measures of a state for the time series and snapshots (MODEL.md §7-8): energies, wall forces, contact
+// counts, and the damage measures of the tribological cell (beta_i, beta, third body, H_3c, I).
 #pragma once
 
+#include <cstdint>
 #include <span>
+#include <vector>
 
+#include "core/bonds.hpp"
 #include "core/scene.hpp"
 #include "core/state.hpp"
 
@@ -11,7 +15,8 @@ namespace tribo::core {
 // Kinetic energy of the free particles, J: sum m v^2 / 2 + I omega^2 / 2.
 double kinetic_energy(const Scene& scene, const State& state);
 
-// Mean force exerted on each wall by the sample over the last step, N: the contacts' impulses / h.
+// Mean force exerted on each wall by the sample over the last step, N: the impulses / h of the contacts
+// and of the intact CZM bonds (a bond that broke during the last step is no longer counted).
 struct WallForce {
   double fx = 0.0, fy = 0.0;  // N
 };
@@ -19,5 +24,88 @@ void wall_forces(const Scene& scene, const State& state, std::span<WallForce> ou
 
 // Index of the wall named `name`, or -1.
 Index find_wall(const Scene& scene, const char* name);
+
+// --- energy budget (MODEL.md §8, mechanical part) ---
+
+// The terms of W_walls + W_gravity = (E_kin - E_kin0) + (E_stored - E_stored0) + D_damage + D_contact.
+struct EnergyTerms {
+  double W_walls = 0.0;    // J, work of the walls on the sample since t = 0 (State::energy)
+  double W_gravity = 0.0;  // J, work of gravity on the sample since t = 0 (State::energy)
+  double E_kin = 0.0;      // J, kinetic_energy() now
+  double E_stored = 0.0;   // J, stored_energy() of the intact bonds now
+  double D_damage = 0.0;   // J, BondSet::damage_dissipated
+  double D_contact = 0.0;  // J, State::energy.D_contact
+  // -, relative defect of the balance: (W - Delta) / scale with W = W_walls + W_gravity and
+  // Delta = (E_kin - E_kin0) + (E_stored - E_stored0) + D_damage + D_contact; the scale is
+  // max(|W_walls| + |W_gravity|, |E_kin - E_kin0| + |E_stored - E_stored0| + |D_damage| + |D_contact|), the
+  // larger side of the balance in magnitude (the walls' work once the walls drive the sample, yet never 0
+  // while anything moves); the residual is 0 when the scale is 0 (at t = 0, or nothing happened).
+  double residual = 0.0;
+};
+EnergyTerms energy_terms(const Scene& scene, const State& state);
+
+// Records E_kin0 and E_stored0 of the balance into state.energy from the current state (call at t = 0).
+void record_initial_energy(const Scene& scene, State& state);
+
+// --- damage measures (MODEL.md §7, paper eqs. 18-21) ---
+
+// The cell's damage figures of one state.
+struct DamageMeasures {
+  double beta = 1.0;               // -, eq. 19: mean beta over all bonds created at t = 0 (broken: 0)
+  Index broken_bonds = 0;          // -, bonds broken so far
+  Index third_body_particles = 0;  // -, particles with n0 > 0 whose bonds are all broken
+  double H_3c = 0.0;               // m, third-body thickness (see DamageMeter)
+  double h = 0.0;                  // m, cell height: upper wall's y minus lower wall's y, now
+  double H_3c_over_h = 0.0;        // -
+  double I = 0.0;                  // -, inertial number, eq. 21 (NaN when H_3c = 0 or without a pressure)
+};
+
+// Computes the damage measures of a state, with every buffer sized once (no allocation per call, except
+// when the cell grows taller than ever before, which resizes the bins).
+//
+// Definitions and the choices made where the paper is silent:
+// - beta_i (eq. 18) of a particle: the sum of the beta of its bonds (a broken bond counts 0) over n0, the
+//   number of bonds it had at t = 0 (sample-sample and sample-wall bonds alike). A particle with n0 = 0
+//   (never bonded: a rattler of the packing, or a scene without bonds) has beta_i = 0.
+// - Third-body particle: n0 > 0 and all its bonds broken (beta_i = 0 after bonds existed). A particle with
+//   n0 = 0 is not counted: it was never part of the bonded first body, and is not debris of it either.
+// - beta (eq. 19): sum of beta over all bonds created at t = 0 / their number, sample-wall bonds included;
+//   1 for a scene without bonds (nothing was damaged; the run writes no CZM column then).
+// - H_3c: horizontal bins of height d = 2 r_mean (r_mean: the particles' mean radius), the first one
+//   starting at the top of the lower (moving) wall (the highest point of its disks); particles whose
+//   centre lies below that (in the hollows between the wall's disks) count in the first bin, particles
+//   above the last bin in the last one. Only particles with n0 > 0 enter a bin's mean beta_i (a never
+//   bonded particle says nothing about damage). Starting from the lower wall, the contiguous run of bins
+//   whose mean beta_i is below 0.5 is the third body: H_3c = (bins in the run) * d. A bin without any
+//   bonded particle ends the run. The bins reach the bottom of the upper wall (its lowest disk point).
+//   Needs walls named "lower" and "upper" (has_cell()); otherwise H_3c, h and I are NaN.
+// - h: the distance between the walls' centre lines now (upper wall's y minus lower wall's y; each wall's
+//   reference point is the centroid of its disks), so H_3c / h follows the dilation of the sample.
+// - I = V / H_3c sqrt(rho d^2 / P) (eq. 21): V = |vx_lower - vx_upper|, the sliding speed of the walls; d as
+//   above; P = |applied y force of the upper wall| / (L L_z), L the period (or, not periodic, the span of
+//   the upper wall's disks). NaN when H_3c = 0 (no third body yet) or when the upper wall's y is not
+//   force-driven (no applied pressure).
+class DamageMeter {
+ public:
+  explicit DamageMeter(const Scene& scene);
+
+  const DamageMeasures& measure(const Scene& scene, const State& state);
+  bool has_cell() const { return lower_ >= 0 && upper_ >= 0; }
+  // Per particle, valid after measure(): beta_i (eq. 18) and whether it is a third-body particle.
+  std::span<const double> beta_i() const { return beta_i_; }
+  std::span<const std::uint8_t> third_body() const { return third_; }
+  double d_mean() const { return d_; }  // m, mean particle diameter (the bin height)
+
+ private:
+  Index lower_ = -1, upper_ = -1;  // walls
+  double d_ = 0.0;                 // m
+  double P_ = 0.0;                 // Pa, applied pressure on the upper wall (0: none)
+  std::vector<double> beta_i_;     // -, per particle
+  std::vector<std::int32_t> intact_;  // per particle: intact bonds
+  std::vector<std::uint8_t> third_;   // per particle: 1 third body
+  std::vector<double> bin_sum_;    // -, sum of beta_i per bin
+  std::vector<std::int32_t> bin_count_;
+  DamageMeasures m_;
+};
 
 }  // namespace tribo::core
