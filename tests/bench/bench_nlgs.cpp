@@ -16,7 +16,8 @@ const bench::Cell& loaded_cell(int mu10) {
   auto& c = cells[mu10];
   if (!c) {
     c = std::make_unique<bench::Cell>();
-    bench::make_cell(*c, static_cast<double>(mu10) / 10.0, 500);
+    // mu10 < 0: the paper's laws (CZM, cohesion)
+    bench::make_cell(*c, mu10 < 0 ? 0.0 : static_cast<double>(mu10) / 10.0, 500, 6360, 3e-3, mu10 < 0);
   }
   return *c;
 }
@@ -44,7 +45,7 @@ void BM_step(benchmark::State& st) {
   double sweeps = 0.0;
   std::int64_t steps = 0;
   for (auto _ : st) {
-    core::step(cell.scene, cell.state, cell.ws);
+    benchmark::DoNotOptimize(core::step(cell.scene, cell.state, cell.ws));
     sweeps += cell.state.stats.sweeps;
     ++steps;
   }
@@ -52,10 +53,14 @@ void BM_step(benchmark::State& st) {
   const double solve = t[static_cast<int>(core::Phase::solve)];
   const double total = cell.ws.times.total();
   const double per_sweep = solve / sweeps;
-  st.counters["contacts"] = static_cast<double>(cell.state.contacts.contacts.size());
+  st.counters["contacts"] = static_cast<double>(cell.state.contacts.contacts.size() + cell.state.bonds.hot.size());
+  st.counters["bonds"] = static_cast<double>(cell.state.bonds.hot.size());
   st.counters["candidates"] = static_cast<double>(cell.state.contacts.cand_a.size());
   st.counters["sweeps_per_step"] = sweeps / static_cast<double>(steps);
-  st.counters["ns_per_contact_sweep"] = 1e9 * per_sweep / static_cast<double>(cell.state.contacts.contacts.size());
+  st.counters["ns_per_contact_sweep"] =
+      1e9 * per_sweep / static_cast<double>(cell.state.contacts.contacts.size() + cell.state.bonds.hot.size());
+  // Projected wall time of the paper's 10 ms run (1e6 steps of 1e-8 s) at this rate.
+  st.counters["projected_10ms_run_h"] = 1e6 * total / static_cast<double>(steps) / 3600.0;
   st.counters["rest_in_sweeps"] = (total - solve) / static_cast<double>(steps) / per_sweep;
   st.counters["steps_per_s"] = static_cast<double>(steps) / total;
   for (int p = 0; p < static_cast<int>(core::Phase::count); ++p) {
@@ -65,6 +70,6 @@ void BM_step(benchmark::State& st) {
 
 }  // namespace
 
-// Argument: 10 mu (0: the paper's frictionless sample; 3: mu = 0.3 everywhere).
+// Argument: 10 mu (0: frictionless; 3: mu = 0.3 everywhere), or -1: the paper's laws (CZM bonds, cohesion).
 BENCHMARK(BM_nlgs_sweep)->Arg(0)->Arg(3)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_step)->Arg(0)->Arg(3)->Unit(benchmark::kMillisecond)->Iterations(200);
+BENCHMARK(BM_step)->Arg(0)->Arg(3)->Arg(-1)->Unit(benchmark::kMillisecond)->Iterations(200);

@@ -14,8 +14,28 @@ struct Cell {
   core::Workspace ws;
 };
 
-// mu: friction of every law (0 is the paper's sample); warm: steps run before returning.
-inline void make_cell(Cell& cell, double mu, int warm, int count = 6360, double size = 3e-3) {
+// The paper's laws (MODEL.md §4.3, Table 1): CZM sample-sample and sample-upper wall, cohesive law on the
+// moving lower wall, gamma = 0.038 N.
+inline void paper_laws(core::SceneInput& in) {
+  core::Law czm;
+  czm.kind = core::LawKind::czm;
+  czm.C_n = czm.C_t = 1e14;
+  czm.w = 100.0;
+  czm.gamma = 0.038;
+  czm.d_w = 0.005 * 0.019e-3;
+  czm.bond_distance = 0.01 * 0.019e-3;
+  core::Law cohesive;
+  cohesive.kind = core::LawKind::cohesive;
+  cohesive.gamma = 0.038;
+  cohesive.d_w = czm.d_w;
+  in.sample_law = czm;
+  in.walls[0].law = cohesive;
+  in.walls[1].law = czm;
+}
+
+// mu: friction of every law (0 is the paper's sample); warm: steps run before returning; czm: the paper's
+// laws instead (mu ignored).
+inline void make_cell(Cell& cell, double mu, int warm, int count = 6360, double size = 3e-3, bool czm = false) {
   const double r = 0.019e-3, P = 10e6, V = 1.0, Lz = 1e-3;
   const int n_wall = static_cast<int>(std::lround(size / (2 * r)));
   core::SceneInput in;
@@ -40,6 +60,7 @@ inline void make_cell(Cell& cell, double mu, int warm, int count = 6360, double 
   uw.dof[1] = {core::DofMode::force, -P * size * Lz};
   lw.law.mu = uw.law.mu = in.sample_law.mu = mu;
   in.walls = {lw, uw};
+  if (czm) paper_laws(in);
   in.depth = Lz;
   in.period_x = size;
   in.h = 1e-8;
