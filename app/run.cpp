@@ -29,60 +29,94 @@ using Clock = std::chrono::steady_clock;
 std::atomic<int> stop_signal{0};
 extern "C" void on_stop_signal(int sig) { stop_signal.store(sig); }
 
-// Kind flag of each disk in snapshots: 0 first body (a sample particle), 1 third body, 2 wall.
+// Kind flag of each disk in snapshots: 0 first body (a sample particle, bonded or never bonded), 1 third
+// body (a particle whose bonds are all broken, core::DamageMeter), 2 wall.
 enum DiskKind : std::int32_t { first_body = 0, third_body = 1, wall_disk = 2 };
+
+// Law code of each interaction in the snapshots' contact network.
+enum LawCode : std::int32_t { law_coulomb = 0, law_cohesive = 1, law_bond = 2 };
+constexpr const char* law_codes =
+    "0 coulomb (MODEL.md 4.1), 1 cohesive (4.2; also czm pairs not bonded or broken), 2 intact czm bond (4.3)";
 
 // Steps between two outputs at `interval` (0: never).
 std::int64_t every(double interval, double h) {
   return interval > 0.0 ? std::max<std::int64_t>(1, std::llround(interval / h)) : 0;
 }
 
-// The time-series columns this scene has, and their values for a state.
+// The time-series columns this scene has, and their values for a state (MODEL.md §7-8, issue 3 item 8):
+// t, mu (with an upper wall), the damage columns (with bonds; H_3c, H_3c_over_h and I also need walls
+// "lower" and "upper"), the solver's figures, the energy budget (always), then contact counts, the upper
+// wall's forces and height.
 class SeriesMeasure {
  public:
-  explicit SeriesMeasure(const core::Scene& scene)
-      : upper_(core::find_wall(scene, "upper")), forces_(scene.walls.size()) {
-    columns_ = {{"t", "s"}, {"E_kin", "J"}, {"contacts", "-"}, {"active_contacts", "-"},
-                {"nlgs_sweeps", "-"}, {"nlgs_residual", "-"}};
-    if (upper_ >= 0) {
-      columns_.insert(columns_.end(), {{"mu", "-"}, {"F_t", "N"}, {"F_n", "N"}, {"upper_wall_y", "m"}});
+  SeriesMeasure(const core::Scene& scene, const core::State& state, core::DamageMeter& meter)
+      : upper_(core::find_wall(scene, "upper")),
+        bonds_(!state.bonds.empty()),
+        cell_(bonds_ && meter.has_cell()),
+        meter_(meter),
+        forces_(scene.walls.size()) {
+    columns_ = {{"t", "s"}};
+    if (upper_ >= 0) columns_.push_back({"mu", "-"});
+    if (bonds_) {
+      columns_.insert(columns_.end(), {{"beta", "-"}, {"broken_bonds", "-"}, {"third_body_particles", "-"}});
     }
+    if (cell_) columns_.insert(columns_.end(), {{"H_3c", "m"}, {"H_3c_over_h", "-"}, {"I", "-"}});
+    columns_.insert(columns_.end(), {{"nlgs_sweeps", "-"}, {"nlgs_residual", "-"}, {"W_walls", "J"},
+                                     {"W_gravity", "J"}, {"E_kin", "J"}, {"E_stored", "J"}, {"D_damage", "J"},
+                                     {"D_contact", "J"}, {"energy_residual", "-"}, {"contacts", "-"},
+                                     {"active_contacts", "-"}});
+    if (upper_ >= 0) columns_.insert(columns_.end(), {{"F_t", "N"}, {"F_n", "N"}, {"upper_wall_y", "m"}});
+    row_.reserve(columns_.size());
   }
   const std::vector<io::Column>& columns() const { return columns_; }
 
   // `solved`: the contacts and solver figures in `state` belong to its last step. After a failed step
-  // they belong to the failed attempt, so those columns are NaN (not measured) in the last good row.
+  // they belong to the failed attempt, so those columns (mu, nlgs_*, contacts, active_contacts, F_t, F_n)
+  // are NaN (not measured) in the last good row; the others are measures of the state itself.
   const std::vector<double>& row(const core::Scene& scene, const core::State& state, bool solved = true) {
-    row_ = {state.t, core::kinetic_energy(scene, state), static_cast<double>(state.stats.n_contacts),
-            static_cast<double>(state.stats.n_active), static_cast<double>(state.stats.sweeps),
-            state.stats.residual};
-    if (!solved) std::fill(row_.begin() + 2, row_.end(), std::nan(""));
-    if (upper_ >= 0 && !solved) {
-      const double nan = std::nan("");
-      row_.insert(row_.end(), {nan, nan, nan, state.y[scene.n_particles + upper_]});
-    } else if (upper_ >= 0) {
-      // mu = F_t / F_n on the upper wall (MODEL.md §7, eq. 20): the sample's force on it.
+    const double nan = std::nan("");
+    auto unless_failed = [&](double v) { return solved ? v : nan; };
+    // mu = F_t / F_n on the upper wall (MODEL.md §7, eq. 20): the sample's force on it.
+    core::WallForce f;
+    if (upper_ >= 0 && solved) {
       core::wall_forces(scene, state, forces_);
-      const core::WallForce f = forces_[upper_];
-      row_.push_back(f.fy != 0.0 ? f.fx / f.fy : 0.0);
-      row_.push_back(f.fx);
-      row_.push_back(f.fy);
-      row_.push_back(state.y[scene.n_particles + upper_]);
+      f = forces_[static_cast<std::size_t>(upper_)];
+    }
+    row_.clear();
+    row_.push_back(state.t);
+    if (upper_ >= 0) row_.push_back(unless_failed(f.fy != 0.0 ? f.fx / f.fy : 0.0));
+    if (bonds_) {
+      const core::DamageMeasures& m = meter_.measure(scene, state);
+      row_.insert(row_.end(), {m.beta, static_cast<double>(m.broken_bonds), static_cast<double>(m.third_body_particles)});
+      if (cell_) row_.insert(row_.end(), {m.H_3c, m.H_3c_over_h, m.I});
+    }
+    const core::EnergyTerms e = core::energy_terms(scene, state);
+    row_.insert(row_.end(), {unless_failed(static_cast<double>(state.stats.sweeps)), unless_failed(state.stats.residual),
+                             e.W_walls, e.W_gravity, e.E_kin, e.E_stored, e.D_damage, e.D_contact, e.residual,
+                             unless_failed(static_cast<double>(state.stats.n_contacts)),
+                             unless_failed(static_cast<double>(state.stats.n_active))});
+    if (upper_ >= 0) {
+      row_.insert(row_.end(), {unless_failed(f.fx), unless_failed(f.fy), state.y[scene.n_particles + upper_]});
     }
     return row_;
   }
 
  private:
   core::Index upper_;
+  bool bonds_, cell_;
+  core::DamageMeter& meter_;
   std::vector<core::WallForce> forces_;
   std::vector<io::Column> columns_;
   std::vector<double> row_;
 };
 
-// Snapshot of every disk: centres, radii, velocities of the disk centres, kind.
+// Snapshot of every disk: centres, radii, velocities of the disk centres, kind; with bonds, beta_i
+// (eq. 18; NaN for wall disks, which have no damage); with output.contacts, the contact network.
 class SnapshotTaker {
  public:
-  SnapshotTaker(const core::Scene& scene, std::filesystem::path dir) : writer_(std::move(dir)) {
+  SnapshotTaker(const core::Scene& scene, const core::State& state, core::DamageMeter& meter,
+                std::filesystem::path dir, bool contacts)
+      : writer_(std::move(dir)), meter_(meter), bonds_(!state.bonds.empty()), contacts_(contacts) {
     const auto n = static_cast<std::size_t>(scene.n_disks());
     vx_.resize(n);
     vy_.resize(n);
@@ -91,6 +125,7 @@ class SnapshotTaker {
     for (core::Index d = 0; d < scene.n_disks(); ++d) {
       kind_[d] = scene.wall_of[d] == core::sample_group ? first_body : wall_disk;
     }
+    if (bonds_) beta_i_.assign(n, std::nan(""));
   }
 
   void take(const core::Scene& scene, const core::State& state) {
@@ -108,15 +143,86 @@ class SnapshotTaker {
       vy_[d] = v.vy + v.omega * ox;
       omega_[d] = v.omega;
     }
+    // Damage per particle and the first/third body flag.
+    std::vector<io::SnapshotField> extra;
+    if (bonds_) {
+      meter_.measure(scene, state);
+      const auto beta_i = meter_.beta_i();
+      const auto third = meter_.third_body();
+      for (core::Index i = 0; i < scene.n_particles; ++i) {
+        beta_i_[i] = beta_i[i];
+        kind_[i] = third[i] ? third_body : first_body;
+      }
+      extra.push_back({"beta_i", "-", beta_i_});
+    }
     io::SnapshotDisks disks{state.disk_x, state.disk_y, scene.r, vx_, vy_, omega_, kind_};
-    writer_.write(state.t, state.step, disks);
+    if (!contacts_) {
+      writer_.write(state.t, state.step, disks, extra);
+      return;
+    }
+    fill_network(scene, state);
+    const std::vector<io::SnapshotField> net_extra = {{"beta", "-", c_beta_}};
+    const io::SnapshotContacts net{c_i_, c_j_, c_Rn_, c_Rt_, c_law_, net_extra, law_codes};
+    writer_.write(state.t, state.step, disks, extra, &net);
   }
   std::size_t count() const { return writer_.count(); }
 
  private:
+  // The contact network of the last step: the contacts of the local problem (pairs within the alert
+  // distance, bonded pairs excluded while intact) and every intact bond (whatever its opening), with their
+  // mean forces over the step (impulse / h; 0 before the first step), their beta (intact bond: its beta;
+  // broken bond or never bonded: 0) and law code (law_codes).
+  void fill_network(const core::Scene& scene, const core::State& state) {
+    c_i_.clear();
+    c_j_.clear();
+    c_Rn_.clear();
+    c_Rt_.clear();
+    c_law_.clear();
+    c_beta_.clear();
+    const core::ContactSet& cs = state.contacts;
+    for (std::size_t k = 0; k < cs.contacts.size(); ++k) {
+      const core::Contact& c = cs.contacts[k];
+      const core::Index a = cs.disk_a[k], b = cs.disk_b[k];
+      c_i_.push_back(a);
+      c_j_.push_back(b);
+      c_Rn_.push_back(c.R_n / scene.h);
+      c_Rt_.push_back(c.R_t / scene.h);
+      c_beta_.push_back(0.0);
+      c_law_.push_back(pair_law(scene, a, b) == core::LawKind::coulomb ? law_coulomb : law_cohesive);
+    }
+    // Intact bonds, in bond order; the last step's records (also in bond order) give their forces, none
+    // before the first step.
+    const core::BondSet& bonds = state.bonds;
+    std::size_t q = 0;
+    for (std::size_t k = 0; k < bonds.size(); ++k) {
+      if (bonds.broken[k]) continue;
+      while (q < bonds.hot.size() && static_cast<std::size_t>(bonds.hot_bond[q]) < k) ++q;
+      const bool solved = q < bonds.hot.size() && static_cast<std::size_t>(bonds.hot_bond[q]) == k;
+      c_i_.push_back(bonds.disk_a[k]);
+      c_j_.push_back(bonds.disk_b[k]);
+      c_Rn_.push_back(solved ? bonds.hot[q].R_n / scene.h : 0.0);
+      c_Rt_.push_back(solved ? bonds.hot[q].R_t / scene.h : 0.0);
+      c_beta_.push_back(bonds.beta[k]);
+      c_law_.push_back(law_bond);
+    }
+  }
+
+  // The law kind between disks a and b (the sample's, or the wall's for a sample-wall pair).
+  static core::LawKind pair_law(const core::Scene& scene, core::Index a, core::Index b) {
+    const core::Index wa = scene.wall_of[a], wb = scene.wall_of[b];
+    const core::Index law = wa == core::sample_group && wb == core::sample_group
+                                ? scene.sample_law
+                                : scene.walls[static_cast<std::size_t>(wa == core::sample_group ? wb : wa)].law;
+    return scene.laws[static_cast<std::size_t>(law)].kind;
+  }
+
   io::SnapshotWriter writer_;
-  std::vector<double> vx_, vy_, omega_;
+  core::DamageMeter& meter_;
+  bool bonds_, contacts_;
+  std::vector<double> vx_, vy_, omega_, beta_i_;
   std::vector<std::int32_t> kind_;
+  std::vector<std::int32_t> c_i_, c_j_, c_law_;
+  std::vector<double> c_Rn_, c_Rt_, c_beta_;
 };
 
 // A time in seconds for messages: 6 significant digits ("2.7e-07", not std::to_string's "0.000000").
@@ -155,11 +261,12 @@ int run_deck(io::RunConfig& config, const RunOptions& options) {
   // Outputs the deck asked for.
   const std::int64_t series_every = every(config.output.series_interval, scene.h);
   const std::int64_t snap_every = every(config.output.snapshot_interval, scene.h);
-  SeriesMeasure measure(scene);
+  core::DamageMeter meter(scene);
+  SeriesMeasure measure(scene, state, meter);
   std::optional<io::SeriesWriter> series;
   if (series_every > 0) series.emplace(out, measure.columns());
   std::optional<SnapshotTaker> snaps;
-  if (snap_every > 0) snaps.emplace(scene, out);
+  if (snap_every > 0) snaps.emplace(scene, state, meter, out, config.output.contacts);
   auto flush_run_file = [&] { io::write_run_h5(out, info, series ? &*series : nullptr); };
 
   stop_signal.store(0);
@@ -169,6 +276,10 @@ int run_deck(io::RunConfig& config, const RunOptions& options) {
   const auto start = Clock::now();
   auto last_report = start, last_flush = start;
   core::Workspace ws;
+  // The energy budget (MODEL.md §8) from t = 0: its initial terms now, its increments in every step when a
+  // time series reports it.
+  core::record_initial_energy(scene, state);
+  ws.track_energy = series.has_value();
   std::int64_t sweeps_total = 0;
   std::int64_t last_series = -1, last_snap = -1;
 
@@ -194,7 +305,7 @@ int run_deck(io::RunConfig& config, const RunOptions& options) {
       summary.message = "step " + std::to_string(state.step + 1) + " (t = " + format_seconds(state.t + scene.h) +
                         " s): " + std::string(core::describe(status)) + "; the last good state (step " +
                         std::to_string(state.step) + ", t = " + format_seconds(state.t) + " s) is saved";
-      if (!snaps) snaps.emplace(scene, out);
+      if (!snaps) snaps.emplace(scene, state, meter, out, config.output.contacts);
       write_outputs(true, false);
       code = exit_numerical;
       break;

@@ -129,9 +129,12 @@ void SnapshotWriter::write(double t, std::int64_t step, const SnapshotDisks& dis
       h5::Group net = file.create_group(name + "/contacts");
       net.write("i", contacts->i);
       net.write("j", contacts->j);
-      write_double(net, "R_n", contacts->R_n, "N s");
-      write_double(net, "R_t", contacts->R_t, "N s");
-      if (!contacts->law.empty()) net.write("law", contacts->law);
+      write_double(net, "R_n", contacts->R_n, "N");
+      write_double(net, "R_t", contacts->R_t, "N");
+      if (!contacts->law.empty()) {
+        h5::Dataset law = net.write("law", contacts->law);
+        if (!contacts->law_codes.empty()) law.set_attr("codes", std::string_view(contacts->law_codes));
+      }
       for (const SnapshotField& f : contacts->extra) write_double(net, f.name, f.values, f.unit);
     }
     file.close();

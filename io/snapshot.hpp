@@ -27,18 +27,20 @@ struct SnapshotField {
   std::span<const double> values;
 };
 
-// The contact network: M contacts, disk indices i, j in [0, N); impulses over the step.
+// The contact network: M contacts, disk indices i, j in [0, N); the mean forces of the last step.
 struct SnapshotContacts {
   std::span<const std::int32_t> i, j;  // -, disk indices
-  std::span<const double> R_n, R_t;    // N s, normal and tangential impulses
-  std::span<const std::int32_t> law;   // -, law index per contact; empty = not written
+  std::span<const double> R_n, R_t;    // N, normal and tangential mean forces over the step (impulse / h)
+  std::span<const std::int32_t> law;   // -, law code per contact; empty = not written
   std::span<const SnapshotField> extra;  // e.g. {"beta", "-", ...}; each of length M
+  std::string law_codes;               // what the law codes mean (attribute `codes` of `law`), may be empty
 };
 
 // Writes snapshots into `dir`: snap_000000.h5 holds group /snap_000000 with attributes `t` (double, s)
 // and `step` (int64), datasets x, y, r, vx, vy, omega (double, attribute `unit`), kind (int32), the extra
 // fields, `xyz` (N x 3, z = 0, the XDMF geometry), `connectivity` (int32 0..N-1, the Polyvertex
-// topology) and, when given, group `contacts` (i, j, R_n, R_t[, law, extras]). Each file is written
+// topology) and, when given, group `contacts` (i, j, R_n, R_t[, law, extras]; R_n and R_t in N, with
+// attribute `unit`; the contacts are not in the XDMF index). Each file is written
 // atomically; then `snapshots.xdmf` (XDMF 3, temporal collection of every snapshot written so far, an
 // Attribute per disk field, paths relative to the xdmf) is rewritten atomically.
 class SnapshotWriter {

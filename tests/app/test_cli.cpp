@@ -291,9 +291,21 @@ void check_no_temporaries(const fs::path& out) {
   }
 }
 
+// The quickstart deck's columns (no bonds: no damage columns; the energy budget always).
 const std::string series_header =
-    "t[s],E_kin[J],contacts[-],active_contacts[-],nlgs_sweeps[-],nlgs_residual[-],mu[-],F_t[N],F_n[N],"
-    "upper_wall_y[m]";
+    "t[s],mu[-],nlgs_sweeps[-],nlgs_residual[-],W_walls[J],W_gravity[J],E_kin[J],E_stored[J],D_damage[J],"
+    "D_contact[J],energy_residual[-],contacts[-],active_contacts[-],F_t[N],F_n[N],upper_wall_y[m]";
+
+// Index of the column `name` (header entry `name[unit]`) in a series.csv header.
+std::size_t column(const Csv& csv, const std::string& name) {
+  std::istringstream in(csv.header);
+  std::size_t k = 0;
+  for (std::string cell; std::getline(in, cell, ','); ++k) {
+    if (cell.substr(0, cell.find('[')) == name) return k;
+  }
+  FAIL("no column " << name << " in " << csv.header);
+  return 0;
+}
 
 }  // namespace
 
@@ -381,15 +393,21 @@ TEST_CASE("cli: run writes series.csv, run.h5, snapshots, snapshots.xdmf and run
     CHECK(csv.rows[k][0] == Approx(static_cast<double>(k) * 2 * h).margin(1e-20));
   }
   CHECK(csv.rows.back()[0] == Approx(2e-6).epsilon(1e-12));
-  CHECK(csv.rows[0][2] == 0);    // no contacts detected before the first step
-  CHECK(csv.rows[1][2] > 232);   // a dense packing: more contacts than particles after it
-  CHECK(csv.rows.back()[8] > 0);  // the sample pushes the upper wall up (F_n > 0)
+  const std::size_t contacts = column(csv, "contacts"), F_n = column(csv, "F_n");
+  CHECK(csv.rows[0][contacts] == 0);    // no contacts detected before the first step
+  CHECK(csv.rows[1][contacts] > 232);   // a dense packing: more contacts than particles after it
+  CHECK(csv.rows.back()[F_n] > 0);      // the sample pushes the upper wall up (F_n > 0)
+  // The energy budget: the walls work on the sample, the frictionless sample dissipates in its contacts.
+  CHECK(csv.rows.back()[column(csv, "W_walls")] > 0);
+  CHECK(csv.rows.back()[column(csv, "D_contact")] > 0);
+  CHECK(csv.rows.back()[column(csv, "E_stored")] == 0);  // no bonds
+  CHECK(csv.rows[0][column(csv, "energy_residual")] == 0);  // nothing happened yet
 
   // run.h5: the same columns under /series.
   const auto t = run_h5_series(out, "t");
   REQUIRE(t.size() == 101);
   CHECK(t.back() == csv.rows.back()[0]);
-  CHECK(run_h5_series(out, "F_n").back() == csv.rows.back()[8]);
+  CHECK(run_h5_series(out, "F_n").back() == csv.rows.back()[F_n]);
   {
     const h5::File file = h5::File::open_read(out / "run.h5");
     CHECK(file.attr_string("version") == tribo::version);
@@ -604,19 +622,26 @@ TEST_CASE("cli: a runaway exits 3 and keeps the last good state", "[cli]") {
   CHECK(expected.vy == last.vy);
   CHECK(expected.omega == last.omega);
 
-  // The time series too, up to the last good step. Of the row written at the failure, only the state's
-  // columns are compared: t, E_kin and upper_wall_y. Its contact and solver columns (contacts to F_n)
-  // come from the failed attempt at the next step (app/run.cpp measures after core::step failed).
+  // The time series too, up to the last good step. Of the row written at the failure, the state's columns
+  // (time, energy budget, upper wall's height) are the reference's; its contact and solver columns would
+  // come from the failed attempt at the next step, so they are NaN (not measured).
   const Csv ref_csv = read_csv(ref / "series.csv");
   REQUIRE(ref_csv.rows.size() == csv.rows.size());
+  REQUIRE(ref_csv.header == csv.header);
   for (std::size_t k = 0; k + 1 < csv.rows.size(); ++k) {
     INFO("row " << k);
     CHECK(csv.rows[k] == ref_csv.rows[k]);
   }
-  for (const std::size_t column : {0, 1, 9}) {
-    INFO("column " << column);
-    CHECK(csv.rows.back()[column] == ref_csv.rows.back()[column]);
+  for (const char* name : {"t", "W_walls", "W_gravity", "E_kin", "E_stored", "D_damage", "D_contact",
+                           "energy_residual", "upper_wall_y"}) {
+    INFO("column " << name);
+    CHECK(csv.rows.back()[column(csv, name)] == ref_csv.rows.back()[column(csv, name)]);
   }
+  for (const char* name : {"mu", "nlgs_sweeps", "nlgs_residual", "contacts", "active_contacts", "F_t", "F_n"}) {
+    INFO("column " << name);
+    CHECK(std::isnan(csv.rows.back()[column(csv, name)]));
+  }
+  CHECK(csv.rows.back()[column(csv, "W_gravity")] > 0);  // gravity along the period did work
 }
 
 TEST_CASE("cli: SIGINT stops a run with exit 130 and keeps its outputs", "[cli]") {
@@ -685,4 +710,101 @@ TEST_CASE("cli: SIGINT stops a run with exit 130 and keeps its outputs", "[cli]"
   const std::int64_t n_snaps = json_int(json, "snapshots");
   REQUIRE(n_snaps >= 2);  // t = 0 and where it stopped
   CHECK(read_snapshot(out, n_snaps - 1).t == Approx(static_cast<double>(done) * h).epsilon(1e-12));
+}
+
+TEST_CASE("cli: decks/paper/cell-small.yaml runs to the end with the damage measures, beta_i, kinds and the "
+          "contact network", "[cli][cell]") {
+  const fs::path dir = fresh_dir("cell_small");
+  const fs::path out = dir / "out";
+  const std::string deck = source_dir + "/decks/paper/cell-small.yaml";
+  const Result r = tribosim(dir, {"run", deck, "-o", out.string(), "-q"});
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  const std::string json = run_json(out);
+  CHECK(json_raw(json, "status") == "\"completed\"");
+  CHECK(json_int(json, "steps_done") == 5000);
+  CHECK(json_int(json, "capped_steps") == 0);
+
+  // The names scripts rely on (issue 3 item 8), in this order.
+  const Csv csv = read_csv(out / "series.csv");
+  CHECK(csv.header ==
+        "t[s],mu[-],beta[-],broken_bonds[-],third_body_particles[-],H_3c[m],H_3c_over_h[-],I[-],nlgs_sweeps[-],"
+        "nlgs_residual[-],W_walls[J],W_gravity[J],E_kin[J],E_stored[J],D_damage[J],D_contact[J],"
+        "energy_residual[-],contacts[-],active_contacts[-],F_t[N],F_n[N],upper_wall_y[m]");
+  REQUIRE(csv.rows.size() == 501);
+  const std::size_t beta = column(csv, "beta"), broken = column(csv, "broken_bonds"),
+                    third = column(csv, "third_body_particles"), H = column(csv, "H_3c"),
+                    H_h = column(csv, "H_3c_over_h"), I = column(csv, "I"), y = column(csv, "upper_wall_y"),
+                    residual = column(csv, "energy_residual"), D_damage = column(csv, "D_damage");
+  CHECK(csv.rows[0][beta] == 1.0);
+  CHECK(csv.rows[0][broken] == 0.0);
+  CHECK(csv.rows.back()[beta] < 1.0);  // the first body damages under the load
+  for (std::size_t k = 1; k < csv.rows.size(); ++k) {
+    INFO("row " << k);
+    const auto& row = csv.rows[k];
+    const auto& prev = csv.rows[k - 1];
+    CHECK(row[beta] <= prev[beta]);      // damage never heals
+    CHECK(row[broken] >= prev[broken]);  // a broken bond never re-forms
+    CHECK(row[broken] == std::floor(row[broken]));
+    CHECK(row[third] >= 0.0);
+    CHECK(row[D_damage] >= prev[D_damage]);
+    CHECK(row[H] >= 0.0);
+    CHECK(row[H_h] == Approx(row[H] / row[y]).margin(1e-12));  // h = upper wall y - lower wall y (= 0)
+    CHECK(std::isnan(row[I]) == (row[H] == 0.0));
+    CHECK(std::isfinite(row[residual]));
+  }
+
+  // Snapshots: beta_i per disk (NaN on wall disks), kind 0/1/2, the contact network with its law codes.
+  std::int64_t bonds_total = -1;
+  for (std::int64_t k = 0; k < 6; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "snap_%06lld", static_cast<long long>(k));
+    INFO(name);
+    const h5::File file = h5::File::open_read(out / (std::string(name) + ".h5"));
+    const h5::Group g = file.open_group(name);
+    const std::vector<double> beta_i = g.open_dataset("beta_i").read_doubles();
+    const std::vector<std::int32_t> kind = g.open_dataset("kind").read_int32();
+    REQUIRE(beta_i.size() == 294 + 34);
+    REQUIRE(kind.size() == beta_i.size());
+    CHECK(std::count(kind.begin(), kind.end(), 2) == 34);
+    for (std::size_t d = 0; d < kind.size(); ++d) {
+      INFO("disk " << d);
+      if (d >= 294) {
+        CHECK(kind[d] == 2);
+        CHECK(std::isnan(beta_i[d]));
+      } else {
+        CHECK((kind[d] == 0 || kind[d] == 1));
+        CHECK((beta_i[d] >= 0.0 && beta_i[d] <= 1.0));
+        if (kind[d] == 1) CHECK(beta_i[d] == 0.0);
+      }
+    }
+    const h5::Group net = g.open_group("contacts");
+    const std::vector<std::int32_t> i = net.open_dataset("i").read_int32(), j = net.open_dataset("j").read_int32();
+    const std::vector<std::int32_t> law = net.open_dataset("law").read_int32();
+    const std::vector<double> R_n = net.open_dataset("R_n").read_doubles(), c_beta = net.open_dataset("beta").read_doubles();
+    CHECK(net.open_dataset("R_n").attr_string("unit") == "N");
+    CHECK(contains(net.open_dataset("law").attr_string("codes"), "2 intact czm bond"));
+    REQUIRE(law.size() == i.size());
+    std::int64_t intact = 0;
+    for (std::size_t c = 0; c < law.size(); ++c) {
+      CHECK((i[c] >= 0 && i[c] < 328 && j[c] >= 0 && j[c] < 328));
+      CHECK((law[c] == 1 || law[c] == 2));  // czm and cohesive laws only in this deck
+      if (law[c] == 2) {
+        ++intact;
+        CHECK((c_beta[c] > 0.0 && c_beta[c] <= 1.0));
+      } else {
+        CHECK(c_beta[c] == 0.0);
+      }
+    }
+    if (k == 0) CHECK(std::count(law.begin(), law.end(), 1) == 0);  // before the first step: bonds only
+    // Intact bonds + broken bonds (the series row at this snapshot's time) is the same at every snapshot.
+    const std::int64_t broken_now = static_cast<std::int64_t>(csv.rows[static_cast<std::size_t>(k) * 100][broken]);
+    if (bonds_total < 0) bonds_total = intact + broken_now;
+    CHECK(intact + broken_now == bonds_total);
+  }
+  CHECK(bonds_total > 294);  // a bonded first body: more bonds than particles
+
+  // The XDMF index matches the datasets (ParaView's reader crashes otherwise).
+  CHECK(std::system(("/usr/bin/python3 " + source_dir + "/scripts/check_xdmf.py " + out.string() + " > /dev/null")
+                        .c_str()) == 0);
 }

@@ -331,9 +331,9 @@ TEST_CASE("snapshots: two snapshots of 5 disks read back - the XDMF index matche
                         [](const XmlElement& e) { return e.name == "Grid" && e.attrs.count("GridType") && e.attrs.at("GridType") == "Uniform"; }) == 1);
   }
   const std::vector<std::int32_t> ci = {0, 1}, cj = {1, 2};
-  const std::vector<double> R_n = {1e-9, 2e-9}, R_t = {0.0, -1e-10}, beta = {1.0, 0.25};
+  const std::vector<double> R_n = {0.1, 0.2}, R_t = {0.0, -0.01}, beta = {1.0, 0.25};  // N
   const std::vector<SnapshotField> contact_extra = {{"beta", "-", beta}};
-  const SnapshotContacts contacts{ci, cj, R_n, R_t, {}, contact_extra};
+  const SnapshotContacts contacts{ci, cj, R_n, R_t, {}, contact_extra, {}};
   const std::vector<SnapshotField> extra = {{"beta_i", "-", beta_i}};
   writer.write(2.5e-5, 2500, disks, extra, &contacts);
   CHECK(writer.count() == 2);
@@ -368,7 +368,7 @@ TEST_CASE("snapshots: two snapshots of 5 disks read back - the XDMF index matche
     CHECK(net.open_dataset("j").read_int32() == cj);
     CHECK(net.open_dataset("R_n").read_doubles() == R_n);
     CHECK(net.open_dataset("R_t").read_doubles() == R_t);
-    CHECK(net.open_dataset("R_t").attr_string("unit") == "N s");
+    CHECK(net.open_dataset("R_t").attr_string("unit") == "N");
     CHECK(net.open_dataset("beta").read_doubles() == beta);
     CHECK_FALSE(net.has("law"));
     CHECK(file.open_group("snap_000001").open_dataset("beta_i").read_doubles() == beta_i);
@@ -409,7 +409,7 @@ TEST_CASE("snapshots: two snapshots of 5 disks read back - the XDMF index matche
   const std::vector<SnapshotField> clash = {{"kind", "-", beta_i}};
   CHECK_THROWS_AS(writer.write(1.0, 1, disks, clash), std::invalid_argument);
   const std::vector<std::int32_t> out_of_range = {0, 5};
-  const SnapshotContacts bad{ci, out_of_range, R_n, R_t, {}, {}};
+  const SnapshotContacts bad{ci, out_of_range, R_n, R_t, {}, {}, {}};
   CHECK_THROWS_AS(writer.write(1.0, 1, disks, {}, &bad), std::invalid_argument);
   CHECK(writer.count() == 2);
   CHECK_FALSE(fs::exists(dir / "snap_000002.h5"));
