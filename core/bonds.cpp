@@ -25,25 +25,23 @@ struct BondImpulse {
 };
 
 inline BondImpulse solve_bond(const BondContact& c, const LocalVelocity& U) {
-  const double b_n = U.n - (c.W_nn * c.R_n + c.W_nt * c.R_t);
-  const double b_t = U.t - (c.W_nt * c.R_n + c.W_tt * c.R_t);
-  // Condensed free velocity b' = A b + A W K u; the unilateral condition is on U_n + u_n / h.
-  const double bp_n = c.A_nn * b_n + c.A_nt * b_t + c.d_n;
-  const double bp_t = c.A_tn * b_n + c.A_tt * b_t + c.d_t;
-  const Impulse ru =
-      signorini_coulomb(bp_n + c.u_n / c.h, bp_t, c.Wp_nn, c.Wp_nt, c.Wp_tt, 1.0 / c.Wp_nn, c.mu);
+  // Condensed free velocity b' = A U - W' R + d; the unilateral condition is on U_n + u_n / h.
+  const double bp_n = c.A_nn * U.n + c.A_nt * U.t - (c.Wp_nn * c.R_n + c.Wp_nt * c.R_t) + c.d_n;
+  const double bp_t = c.A_tn * U.n + c.A_tt * U.t - (c.Wp_nt * c.R_n + c.Wp_tt * c.R_t) + c.d_t;
+  const Impulse ru = signorini_coulomb(bp_n + c.gap_rate, bp_t, c.Wp_nn, c.Wp_nt, c.Wp_tt, c.inv_Wp_nn, c.mu);
   const double Un = bp_n + c.Wp_nn * ru.n + c.Wp_nt * ru.t;
   const double Ut = bp_t + c.Wp_nt * ru.n + c.Wp_tt * ru.t;
-  return {c.k_n * (c.u_n + c.h * Un) + ru.n, c.k_t * (c.u_t + c.h * Ut) + ru.t, ru.n, ru.t};
+  return {c.Ku_n + c.hK_n * Un + ru.n, c.Ku_t + c.hK_t * Ut + ru.t, ru.n, ru.t};
 }
 
 // End-of-step jumps of a bond at the bodies' current velocities.
 struct Jumps {
   double n, t;  // m
 };
-inline Jumps end_jumps(const BondContact& c, const SolverBody& bi, const SolverBody& bj) {
+inline Jumps end_jumps(const BondContact& c, const BondGeometry& g, const SolverBody& bi, const SolverBody& bj,
+                       double h) {
   const LocalVelocity U = relative_velocity(c, bi, bj);
-  return {c.u_n + c.h * U.n, c.u_t + c.h * U.t};
+  return {g.u_n + h * U.n, g.u_t + h * U.t};
 }
 
 // Damage from beta at t_n (MODEL.md §4.3): b = 0: min(beta_n, w / Y); b > 0: implicit Euler of
@@ -125,28 +123,36 @@ void create_bonds(const Scene& scene, State& state) {
   }
 }
 
-void set_bond_operator(BondContact& c, const Law& law, double S, double beta) {
-  const double h = c.h;
-  c.k_n = -S * beta * beta * law.C_n * h;
-  c.k_t = -S * beta * beta * law.C_t * h;
+void set_bond_operator(BondContact& c, const BondGeometry& g, const Law& law, double S, double beta, double h) {
+  const double k_n = -S * beta * beta * law.C_n * h, k_t = -S * beta * beta * law.C_t * h;  // K
   c.mu = law.mu * (1.0 - beta);
   // M = I - h W K, A = M^-1.
-  const double m_nn = 1.0 - h * c.W_nn * c.k_n, m_nt = -h * c.W_nt * c.k_t;
-  const double m_tn = -h * c.W_nt * c.k_n, m_tt = 1.0 - h * c.W_tt * c.k_t;
+  const double m_nn = 1.0 - h * g.W_nn * k_n, m_nt = -h * g.W_nt * k_t;
+  const double m_tn = -h * g.W_nt * k_n, m_tt = 1.0 - h * g.W_tt * k_t;
   const double det = m_nn * m_tt - m_nt * m_tn;
   c.A_nn = m_tt / det;
   c.A_nt = -m_nt / det;
   c.A_tn = -m_tn / det;
   c.A_tt = m_nn / det;
   // W' = A W (symmetric: (W^-1 - h K)^-1); symmetrize against round-off.
-  c.Wp_nn = c.A_nn * c.W_nn + c.A_nt * c.W_nt;
-  c.Wp_tt = c.A_tn * c.W_nt + c.A_tt * c.W_tt;
-  c.Wp_nt = 0.5 * ((c.A_nn * c.W_nt + c.A_nt * c.W_tt) + (c.A_tn * c.W_nn + c.A_tt * c.W_nt));
+  c.Wp_nn = c.A_nn * g.W_nn + c.A_nt * g.W_nt;
+  c.Wp_tt = c.A_tn * g.W_nt + c.A_tt * g.W_tt;
+  c.Wp_nt = 0.5 * ((c.A_nn * g.W_nt + c.A_nt * g.W_tt) + (c.A_tn * g.W_nn + c.A_tt * g.W_nt));
+  c.inv_Wp_nn = 1.0 / c.Wp_nn;
   // d = A W K u.
-  const double wk_n = c.W_nn * c.k_n * c.u_n + c.W_nt * c.k_t * c.u_t;
-  const double wk_t = c.W_nt * c.k_n * c.u_n + c.W_tt * c.k_t * c.u_t;
+  const double wk_n = g.W_nn * k_n * g.u_n + g.W_nt * k_t * g.u_t;
+  const double wk_t = g.W_nt * k_n * g.u_n + g.W_tt * k_t * g.u_t;
   c.d_n = c.A_nn * wk_n + c.A_nt * wk_t;
   c.d_t = c.A_tn * wk_n + c.A_tt * wk_t;
+  c.Ku_n = k_n * g.u_n;
+  c.Ku_t = k_t * g.u_t;
+  c.hK_n = h * k_n;
+  c.hK_t = h * k_t;
+  c.gap_rate = g.u_n / h;
+}
+
+Impulse bond_contact_part(const BondContact& c, const LocalVelocity& U) {
+  return {c.R_n - (c.Ku_n + c.hK_n * U.n), c.R_t - (c.Ku_t + c.hK_t * U.t)};
 }
 
 void build_bond_contacts(const Scene& scene, BondSet& bonds, std::span<const double> x_n,
@@ -171,6 +177,7 @@ void build_bond_contacts(const Scene& scene, BondSet& bonds, std::span<const dou
     }
     // out <= prev: records are rewritten in place, front to back.
     BondContact c;
+    BondGeometry geo;
     const double dx = min_image(pred_x[b] - pred_x[a], L);
     const double dy = pred_y[b] - pred_y[a];
     const double dist = std::sqrt(dx * dx + dy * dy);
@@ -185,34 +192,36 @@ void build_bond_contacts(const Scene& scene, BondSet& bonds, std::span<const dou
     const double tx = -c.ny, ty = c.nx;
     auto add_body = [&](Index body, double cn, double ct) {
       const double mx = scene.inv_mx[body], my = scene.inv_my[body], mI = scene.inv_I[body];
-      c.W_nn += mx * c.nx * c.nx + my * c.ny * c.ny + mI * cn * cn;
-      c.W_nt += mx * c.nx * tx + my * c.ny * ty + mI * cn * ct;
-      c.W_tt += mx * tx * tx + my * ty * ty + mI * ct * ct;
+      geo.W_nn += mx * c.nx * c.nx + my * c.ny * c.ny + mI * cn * cn;
+      geo.W_nt += mx * c.nx * tx + my * c.ny * ty + mI * cn * ct;
+      geo.W_tt += mx * tx * tx + my * ty * ty + mI * ct * ct;
     };
     add_body(c.i, c.cni, c.cti);
     add_body(c.j, c.cnj, c.ctj);
-    c.h = h;
     // Opening at t_n, so that u_n + h U_n is the implicit-Euler opening at t_n+1 (as u_t + h U_t).
     const double dx_n = min_image(x_n[b] - x_n[a], L), dy_n = y_n[b] - y_n[a];
-    c.u_n = std::max(0.0, std::sqrt(dx_n * dx_n + dy_n * dy_n) - scene.r[a] - scene.r[b]);
-    c.u_t = bonds.u_t[k];
+    geo.u_n = std::max(0.0, std::sqrt(dx_n * dx_n + dy_n * dy_n) - scene.r[a] - scene.r[b]);
+    geo.u_t = bonds.u_t[k];
     c.R_n = R_n;
     c.R_t = R_t;
     const Law& law = scene.laws[static_cast<std::size_t>(bonds.law[k])];
-    set_bond_operator(c, law, bonds.S[k], bonds.beta[k]);
+    set_bond_operator(c, geo, law, bonds.S[k], bonds.beta[k], h);
     // Bonds only ever break, so this step's records are a subset of the last step's, in the same order:
     // record `out` is never ahead of the old record `prev` of the same bond, and rewriting in place is safe.
     if (out < hot.size()) {
       hot[out] = c;
       hot_bond[out] = static_cast<Index>(k);
+      bonds.hot_geometry[out] = geo;
     } else {
       hot.push_back(c);
       hot_bond.push_back(static_cast<Index>(k));
+      bonds.hot_geometry.push_back(geo);
     }
     ++out;
   }
   hot.resize(out);
   hot_bond.resize(out);
+  bonds.hot_geometry.resize(out);
   bonds.hot_beta.resize(out);
   for (std::size_t q = 0; q < out; ++q) bonds.hot_beta[q] = bonds.beta[static_cast<std::size_t>(hot_bond[q])];
 }
@@ -226,8 +235,6 @@ void bond_sweep(std::span<BondContact> bonds, std::span<SolverBody> bodies) {
     apply_impulse(c, R.n - c.R_n, R.t - c.R_t, bi, bj);
     c.R_n = R.n;
     c.R_t = R.t;
-    c.Ru_n = R.un;
-    c.Ru_t = R.ut;
   }
 }
 
@@ -237,8 +244,9 @@ void bond_check(std::span<const BondContact> bonds, std::span<const SolverBody> 
     const double rbn = c.R_n, rbt = c.R_t;
     if (ra.n == 0.0 && ra.t == 0.0 && rbn == 0.0 && rbt == 0.0) continue;
     ++q.n;
-    const double Wrb_n = c.W_nn * rbn + c.W_nt * rbt, Wrb_t = c.W_nt * rbn + c.W_tt * rbt;
-    const double Wra_n = c.W_nn * ra.n + c.W_nt * ra.t, Wra_t = c.W_nt * ra.n + c.W_tt * ra.t;
+    // The bond's local operator is the condensed W' (the spring is part of the local problem).
+    const double Wrb_n = c.Wp_nn * rbn + c.Wp_nt * rbt, Wrb_t = c.Wp_nt * rbn + c.Wp_tt * rbt;
+    const double Wra_n = c.Wp_nn * ra.n + c.Wp_nt * ra.t, Wra_t = c.Wp_nt * ra.n + c.Wp_tt * ra.t;
     q.WR2 += 0.5 * (Wrb_n * Wrb_n + Wrb_t * Wrb_t + Wra_n * Wra_n + Wra_t * Wra_t);
     q.RWR += 0.5 * (rbn * Wrb_n + rbt * Wrb_t + ra.n * Wra_n + ra.t * Wra_t);
     const double dv_n = Wrb_n - Wra_n, dv_t = Wrb_t - Wra_t;
@@ -257,11 +265,12 @@ int update_damage(const Scene& scene, BondSet& bonds, std::span<const SolverBody
     BondContact& c = bonds.hot[q];
     const std::size_t k = static_cast<std::size_t>(bonds.hot_bond[q]);
     const Law& law = scene.laws[static_cast<std::size_t>(bonds.law[k])];
-    const Jumps e = end_jumps(c, bodies[c.i], bodies[c.j]);
+    const BondGeometry& geo = bonds.hot_geometry[q];
+    const Jumps e = end_jumps(c, geo, bodies[c.i], bodies[c.j], scene.h);
     const double beta = damaged_beta(law, bonds.beta[k], e, scene.h);
     if (std::abs(beta - beta_iter[q]) > rel_change * beta_iter[q]) {
       beta_iter[q] = beta;
-      set_bond_operator(c, law, bonds.S[k], beta);
+      set_bond_operator(c, geo, law, bonds.S[k], beta, scene.h);
       ++changed;
     }
   }
@@ -275,7 +284,7 @@ int finish_bonds(const Scene& scene, BondSet& bonds, std::span<const SolverBody>
     const BondContact& c = bonds.hot[q];
     const std::size_t k = static_cast<std::size_t>(bonds.hot_bond[q]);
     const Law& law = scene.laws[static_cast<std::size_t>(bonds.law[k])];
-    const Jumps e = end_jumps(c, bodies[c.i], bodies[c.j]);
+    const Jumps e = end_jumps(c, bonds.hot_geometry[q], bodies[c.i], bodies[c.j], scene.h);
     const double open = std::max(0.0, e.n);
     const double Y = law.C_n * open * open + law.C_t * e.t * e.t;
     const double beta_old = bonds.beta[k], beta = beta_iter[q];
@@ -298,12 +307,14 @@ int finish_bonds(const Scene& scene, BondSet& bonds, std::span<const SolverBody>
     for (std::size_t q = 0; q < bonds.hot.size(); ++q) {
       if (bonds.broken[static_cast<std::size_t>(bonds.hot_bond[q])]) continue;
       bonds.hot[out] = bonds.hot[q];
+      bonds.hot_geometry[out] = bonds.hot_geometry[q];
       bonds.hot_bond[out] = bonds.hot_bond[q];
       bonds.hot_beta[out] = bonds.hot_beta[q];
       ++out;
     }
     bonds.hot.resize(out);
     bonds.hot_bond.resize(out);
+    bonds.hot_geometry.resize(out);
     bonds.hot_beta.resize(out);
   }
   return broken_now;

@@ -28,21 +28,29 @@ namespace tribo::core {
 
 struct State;
 
-// One intact bond as the sweep sees it this step (hot data).
+// One intact bond as the sweep sees it this step (hot data, 184 bytes: the sweep streams these).
+// In the sweep, with U the current relative velocity and R the stored total impulse:
+//   b' = A U - W' R + d   (= A (U - W R) + A W K u),   R_u = Signorini-Coulomb(b' + u_n/h e_n; W', mu),
+//   U+ = b' + W' R_u,     R = K u + h K U+ + R_u.
 struct BondContact {
   Index i = 0, j = 0;                          // bodies
   double nx = 0.0, ny = 0.0;                   // -, normal from i to j at q_TT
   double cni = 0.0, cti = 0.0, cnj = 0.0, ctj = 0.0;  // m, lever-arm cross products (as Contact)
-  double W_nn = 0.0, W_nt = 0.0, W_tt = 0.0;   // 1/kg, Delassus block
-  double Wp_nn = 0.0, Wp_nt = 0.0, Wp_tt = 0.0;  // 1/kg, condensed operator W' = A W
   double A_nn = 0.0, A_nt = 0.0, A_tn = 0.0, A_tt = 0.0;  // -, A = (I - h W K)^-1
+  double Wp_nn = 0.0, Wp_nt = 0.0, Wp_tt = 0.0;  // 1/kg, condensed operator W' = A W
+  double inv_Wp_nn = 0.0;                      // kg
   double d_n = 0.0, d_t = 0.0;                 // m/s, A W K u
-  double k_n = 0.0, k_t = 0.0;                 // N s/m, K = -S beta^2 h C (negative)
-  double u_n = 0.0, u_t = 0.0;                 // m, jumps at t_n (u_n = max(0, g^n))
-  double h = 0.0;                              // s
+  double Ku_n = 0.0, Ku_t = 0.0;               // N s, K u (spring impulse of the start-of-step jumps)
+  double hK_n = 0.0, hK_t = 0.0;               // kg, h K
+  double gap_rate = 0.0;                       // m/s, u_n / h
   double mu = 0.0;                             // -, mu (1 - beta)
   double R_n = 0.0, R_t = 0.0;                 // N s, total impulse (spring + unilateral)
-  double Ru_n = 0.0, Ru_t = 0.0;               // N s, unilateral part
+};
+
+// Cold data of a bond record (set with it, read outside the sweep).
+struct BondGeometry {
+  double W_nn = 0.0, W_nt = 0.0, W_tt = 0.0;   // 1/kg, Delassus block
+  double u_n = 0.0, u_t = 0.0;                 // m, jumps at t_n (u_n = max(0, g^n))
 };
 
 // The persistent bond set.
@@ -64,6 +72,7 @@ struct BondSet {
   std::vector<BondContact> hot;
   std::vector<Index> hot_bond;            // bond of each hot record
   std::vector<double> hot_beta;           // beta of each hot record at the current iterate
+  std::vector<BondGeometry> hot_geometry; // cold part of each hot record
 
   std::size_t size() const { return disk_a.size(); }
   bool empty() const { return disk_a.empty(); }
@@ -84,7 +93,10 @@ void build_bond_contacts(const Scene& scene, BondSet& bonds, std::span<const dou
                          std::span<const double> off_y);
 
 // Sets the spring and condensed operator of a bond record for damage beta (MODEL.md §4.3).
-void set_bond_operator(BondContact& c, const Law& law, double S, double beta);
+void set_bond_operator(BondContact& c, const BondGeometry& g, const Law& law, double S, double beta, double h);
+
+// The unilateral part of a record's impulse at end-of-step velocities (U: relative velocity): R - K (u + h U).
+Impulse bond_contact_part(const BondContact& c, const LocalVelocity& U);
 
 // One Gauss-Seidel pass over the bond records (impulses and body velocities in place).
 void bond_sweep(std::span<BondContact> bonds, std::span<SolverBody> bodies);

@@ -46,12 +46,13 @@ inline void apply_impulse(const C& c, double dRn, double dRt, SolverBody& bi, So
 }
 
 // rho solving  u = b + W rho,  0 <= rho_n  perp  u_n >= 0,  |rho_t| <= mu rho_n, sliding opposed to u_t.
-// Cases, in order: no impulse (b_n >= 0); frictionless; stick (rho = -W^-1 b inside the cone); slide on
+// Cases, in order: frictionless; no impulse (b_n >= 0); stick (rho = -W^-1 b inside the cone); slide on
 // the cone edge sigma = sign(stick rho_t): rho_n = -b_n / (W_nn + sigma mu W_nt), rho_t = sigma mu rho_n.
 inline Impulse signorini_coulomb(double b_n, double b_t, double W_nn, double W_nt, double W_tt, double inv_W_nn,
                                  double mu) {
+  // Frictionless: branch-free (whether a contact pushes is unpredictable; mu == 0 is not).
+  if (mu == 0.0) return {std::max(0.0, -b_n * inv_W_nn), 0.0};
   if (b_n >= 0.0) return {0.0, 0.0};
-  if (mu == 0.0) return {-b_n * inv_W_nn, 0.0};
   const double det = W_nn * W_tt - W_nt * W_nt;
   const double rho_n = (-W_tt * b_n + W_nt * b_t) / det;
   const double rho_t = (W_nt * b_n - W_nn * b_t) / det;

@@ -259,6 +259,7 @@ EnergyBudget step_energy(const Scene& scene, const State& state, Workspace& ws) 
   }
   double W_walls = 0.0, D_contact = 0.0, W_gravity = 0.0;
   auto add = [&](const auto& c, double Rn, double Rt, double Rn_contact, double Rt_contact) {
+    // (Rn_contact, Rt_contact): the part of the impulse that is contact, not spring
     double P_i, P_j;
     impulse_powers(c, ws.v_mid[c.i], ws.v_mid[c.j], Rn, Rt, P_i, P_j);
     if (c.i >= np) W_walls += P_i;
@@ -272,7 +273,10 @@ EnergyBudget step_energy(const Scene& scene, const State& state, Workspace& ws) 
     }
   };
   for (const Contact& c : state.contacts.contacts) add(c, c.R_n, c.R_t, c.R_n, c.R_t);
-  for (const BondContact& c : state.bonds.hot) add(c, c.R_n, c.R_t, c.Ru_n, c.Ru_t);
+  for (const BondContact& c : state.bonds.hot) {
+    const Impulse ru = bond_contact_part(c, relative_velocity(c, ws.bodies[c.i], ws.bodies[c.j]));
+    add(c, c.R_n, c.R_t, ru.n, ru.t);
+  }
   if (scene.gravity_x != 0.0 || scene.gravity_y != 0.0) {
     for (Index i = 0; i < np; ++i) {
       W_gravity += scene.h * scene.mass[i] * (scene.gravity_x * ws.v_mid[i].vx + scene.gravity_y * ws.v_mid[i].vy);
