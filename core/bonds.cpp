@@ -39,9 +39,9 @@ struct Jumps {
   double n, t;  // m
 };
 inline Jumps end_jumps(const BondContact& c, const BondGeometry& g, const SolverBody& bi, const SolverBody& bj,
-                       double h) {
+                       double h, double theta) {
   const LocalVelocity U = relative_velocity(c, bi, bj);
-  return {g.u_n + h * U.n, g.u_t + h * U.t};
+  return {g.u_n + h * ((1.0 - theta) * g.U0_n + theta * U.n), g.u_t + h * ((1.0 - theta) * g.U0_t + theta * U.t)};
 }
 
 // Damage from beta at t_n (MODEL.md §4.3): b = 0: min(beta_n, w / Y); b > 0: implicit Euler of
@@ -123,12 +123,17 @@ void create_bonds(const Scene& scene, State& state) {
   }
 }
 
-void set_bond_operator(BondContact& c, const BondGeometry& g, const Law& law, double S, double beta, double h) {
-  const double k_n = -S * beta * beta * law.C_n * h, k_t = -S * beta * beta * law.C_t * h;  // K
+void set_bond_operator(BondContact& c, const BondGeometry& g, const Law& law, double S, double beta, double h,
+                       double theta) {
+  const double k_n = -S * beta * beta * law.C_n * h, k_t = -S * beta * beta * law.C_t * h;  // K = h kappa
+  const double ks_n = theta * theta * k_n, ks_t = theta * theta * k_t;                        // K*
+  // u* = e^n + h theta (1 - theta) U^n
+  const double us_n = g.u_n + h * theta * (1.0 - theta) * g.U0_n;
+  const double us_t = g.u_t + h * theta * (1.0 - theta) * g.U0_t;
   c.mu = law.mu * (1.0 - beta);
-  // M = I - h W K, A = M^-1.
-  const double m_nn = 1.0 - h * g.W_nn * k_n, m_nt = -h * g.W_nt * k_t;
-  const double m_tn = -h * g.W_nt * k_n, m_tt = 1.0 - h * g.W_tt * k_t;
+  // M = I - h W K*, A = M^-1.
+  const double m_nn = 1.0 - h * g.W_nn * ks_n, m_nt = -h * g.W_nt * ks_t;
+  const double m_tn = -h * g.W_nt * ks_n, m_tt = 1.0 - h * g.W_tt * ks_t;
   const double det = m_nn * m_tt - m_nt * m_tn;
   c.A_nn = m_tt / det;
   c.A_nt = -m_nt / det;
@@ -139,15 +144,15 @@ void set_bond_operator(BondContact& c, const BondGeometry& g, const Law& law, do
   c.Wp_tt = c.A_tn * g.W_nt + c.A_tt * g.W_tt;
   c.Wp_nt = 0.5 * ((c.A_nn * g.W_nt + c.A_nt * g.W_tt) + (c.A_tn * g.W_nn + c.A_tt * g.W_nt));
   c.inv_Wp_nn = 1.0 / c.Wp_nn;
-  // d = A W K u.
-  const double wk_n = g.W_nn * k_n * g.u_n + g.W_nt * k_t * g.u_t;
-  const double wk_t = g.W_nt * k_n * g.u_n + g.W_tt * k_t * g.u_t;
+  // d = A W K u*.
+  const double wk_n = g.W_nn * k_n * us_n + g.W_nt * k_t * us_t;
+  const double wk_t = g.W_nt * k_n * us_n + g.W_tt * k_t * us_t;
   c.d_n = c.A_nn * wk_n + c.A_nt * wk_t;
   c.d_t = c.A_tn * wk_n + c.A_tt * wk_t;
-  c.Ku_n = k_n * g.u_n;
-  c.Ku_t = k_t * g.u_t;
-  c.hK_n = h * k_n;
-  c.hK_t = h * k_t;
+  c.Ku_n = k_n * us_n;
+  c.Ku_t = k_t * us_t;
+  c.hK_n = h * ks_n;
+  c.hK_t = h * ks_t;
   c.gap_rate = g.u_n / h;
 }
 
@@ -155,7 +160,8 @@ Impulse bond_contact_part(const BondContact& c, const LocalVelocity& U) {
   return {c.R_n - (c.Ku_n + c.hK_n * U.n), c.R_t - (c.Ku_t + c.hK_t * U.t)};
 }
 
-void build_bond_contacts(const Scene& scene, BondSet& bonds, std::span<const double> x_n,
+void build_bond_contacts(const Scene& scene, BondSet& bonds, std::span<const BodyVelocity> v_n,
+                         std::span<const double> x_n,
                          std::span<const double> y_n, std::span<const double> pred_x,
                          std::span<const double> pred_y, std::span<const double> off_x,
                          std::span<const double> off_y) {
@@ -202,10 +208,18 @@ void build_bond_contacts(const Scene& scene, BondSet& bonds, std::span<const dou
     const double dx_n = min_image(x_n[b] - x_n[a], L), dy_n = y_n[b] - y_n[a];
     geo.u_n = std::max(0.0, std::sqrt(dx_n * dx_n + dy_n * dy_n) - scene.r[a] - scene.r[b]);
     geo.u_t = bonds.u_t[k];
+    {
+      const BodyVelocity& vi = v_n[static_cast<std::size_t>(c.i)];
+      const BodyVelocity& vj = v_n[static_cast<std::size_t>(c.j)];
+      const SolverBody bi{vi.vx, vi.vy, vi.omega, 0.0, 0.0, 0.0}, bj{vj.vx, vj.vy, vj.omega, 0.0, 0.0, 0.0};
+      const LocalVelocity U0 = relative_velocity(c, bi, bj);
+      geo.U0_n = U0.n;
+      geo.U0_t = U0.t;
+    }
     c.R_n = R_n;
     c.R_t = R_t;
     const Law& law = scene.laws[static_cast<std::size_t>(bonds.law[k])];
-    set_bond_operator(c, geo, law, bonds.S[k], bonds.beta[k], h);
+    set_bond_operator(c, geo, law, bonds.S[k], bonds.beta[k], h, scene.theta);
     // Bonds only ever break, so this step's records are a subset of the last step's, in the same order:
     // record `out` is never ahead of the old record `prev` of the same bond, and rewriting in place is safe.
     if (out < hot.size()) {
@@ -266,11 +280,11 @@ int update_damage(const Scene& scene, BondSet& bonds, std::span<const SolverBody
     const std::size_t k = static_cast<std::size_t>(bonds.hot_bond[q]);
     const Law& law = scene.laws[static_cast<std::size_t>(bonds.law[k])];
     const BondGeometry& geo = bonds.hot_geometry[q];
-    const Jumps e = end_jumps(c, geo, bodies[c.i], bodies[c.j], scene.h);
+    const Jumps e = end_jumps(c, geo, bodies[c.i], bodies[c.j], scene.h, scene.theta);
     const double beta = damaged_beta(law, bonds.beta[k], e, scene.h);
     if (std::abs(beta - beta_iter[q]) > rel_change * beta_iter[q]) {
       beta_iter[q] = beta;
-      set_bond_operator(c, geo, law, bonds.S[k], beta, scene.h);
+      set_bond_operator(c, geo, law, bonds.S[k], beta, scene.h, scene.theta);
       ++changed;
     }
   }
@@ -284,12 +298,15 @@ int finish_bonds(const Scene& scene, BondSet& bonds, std::span<const SolverBody>
     const BondContact& c = bonds.hot[q];
     const std::size_t k = static_cast<std::size_t>(bonds.hot_bond[q]);
     const Law& law = scene.laws[static_cast<std::size_t>(bonds.law[k])];
-    const Jumps e = end_jumps(c, bonds.hot_geometry[q], bodies[c.i], bodies[c.j], scene.h);
+    const BondGeometry& geo = bonds.hot_geometry[q];
+    const Jumps e = end_jumps(c, geo, bodies[c.i], bodies[c.j], scene.h, scene.theta);
     const double open = std::max(0.0, e.n);
     const double Y = law.C_n * open * open + law.C_t * e.t * e.t;
     const double beta_old = bonds.beta[k], beta = beta_iter[q];
-    // Energy released by the drop of beta at the end-of-step jumps.
-    bonds.damage_dissipated += 0.5 * bonds.S[k] * (beta_old * beta_old - beta * beta) * Y;
+    // Energy released by the drop of beta: the spring worked over the step with beta at t_n+1, so the
+    // balance is exact with the drop taken at the start-of-step jumps.
+    const double Y0 = law.C_n * geo.u_n * geo.u_n + law.C_t * geo.u_t * geo.u_t;
+    bonds.damage_dissipated += 0.5 * bonds.S[k] * (beta_old * beta_old - beta * beta) * Y0;
     bonds.beta[k] = beta;
     bonds.u_t[k] = e.t;
     bonds.open_n[k] = e.n;

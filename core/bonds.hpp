@@ -9,10 +9,14 @@
 // pays nothing: no records, no sweep, no damage pass.
 //
 // Local problem of a bond (implicit spring, MODEL.md §4.3). With U = b + W R the relative velocity, the
-// impulse is R = R_c + R_u: the spring R_c = K (u + h U) with K = -S beta^2 h diag(C_n, C_t) taken at the
-// end-of-step jumps, and the unilateral part R_u (Signorini on u_n + h U_n >= 0, Coulomb with
-// mu (1 - beta)). Eliminating R_c: U = b' + W' R_u with A = (I - h W K)^-1, b' = A b + A W K u,
-// W' = A W = (W^-1 - h K)^-1 (symmetric positive definite for any stiffness). So the unilateral problem is
+// impulse is R = R_c + R_u: the spring impulse, integrated by the same theta-method as the bodies,
+//   R_c = h [(1 - theta) kappa e^n + theta kappa e^n+1],  e^n+1 = e^n + h [(1 - theta) U^n + theta U^n+1],
+// with kappa = -S beta^2 diag(C_n, C_t) and beta at t_n+1 (theta = 1 is MODEL.md's R_c = K (u + h U) with
+// K = h kappa; the default theta = 1/2 is the trapezoidal rule, whose work equals the change of stored
+// energy exactly, so the energy budget closes), and the unilateral part R_u (Signorini on u_n + h U_n >= 0, Coulomb with
+// mu (1 - beta)). Writing R_c = K u* + h K* U^n+1 (K = h kappa, u* = e^n + h theta (1 - theta) U^n,
+// K* = theta^2 K) and eliminating it: U = b' + W' R_u with A = (I - h W K*)^-1, b' = A b + A W K u*,
+// W' = A W = (W^-1 - h K*)^-1 (symmetric positive definite for any stiffness). So the unilateral problem is
 // the ordinary 2x2 one with W' and b', and the spring is added back. Stable for any C_n, C_t.
 #pragma once
 
@@ -51,6 +55,7 @@ struct BondContact {
 struct BondGeometry {
   double W_nn = 0.0, W_nt = 0.0, W_tt = 0.0;   // 1/kg, Delassus block
   double u_n = 0.0, u_t = 0.0;                 // m, jumps at t_n (u_n = max(0, g^n))
+  double U0_n = 0.0, U0_t = 0.0;               // m/s, relative velocity at t_n
 };
 
 // The persistent bond set.
@@ -86,14 +91,17 @@ void create_bonds(const Scene& scene, State& state);
 
 // Builds the hot records of the intact bonds: normal and lever arms at the predicted configuration
 // (pred_x/y, off_x/y as the narrow phase uses them), opening u_n = max(0, g) at t_n (disk centres
-// x_n, y_n). Warm-started from the bond's last impulse.
-void build_bond_contacts(const Scene& scene, BondSet& bonds, std::span<const double> x_n,
+// x_n, y_n), relative velocity at t_n (body velocities v_n). Warm-started from the bond's last impulse.
+struct BodyVelocity;
+void build_bond_contacts(const Scene& scene, BondSet& bonds, std::span<const BodyVelocity> v_n,
+                         std::span<const double> x_n,
                          std::span<const double> y_n, std::span<const double> pred_x,
                          std::span<const double> pred_y, std::span<const double> off_x,
                          std::span<const double> off_y);
 
 // Sets the spring and condensed operator of a bond record for damage beta (MODEL.md §4.3).
-void set_bond_operator(BondContact& c, const BondGeometry& g, const Law& law, double S, double beta, double h);
+void set_bond_operator(BondContact& c, const BondGeometry& g, const Law& law, double S, double beta, double h,
+                       double theta);
 
 // The unilateral part of a record's impulse at end-of-step velocities (U: relative velocity): R - K (u + h U).
 Impulse bond_contact_part(const BondContact& c, const LocalVelocity& U);

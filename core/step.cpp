@@ -324,7 +324,7 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
     PhaseTimer timer(ws.times, Phase::narrow_phase);
     narrow_phase(scene, state, ws);
     if (!state.bonds.empty()) {
-      build_bond_contacts(scene, state.bonds, state.disk_x, state.disk_y, ws.pred_x, ws.pred_y, ws.off_x, ws.off_y);
+      build_bond_contacts(scene, state.bonds, state.v, state.disk_x, state.disk_y, ws.pred_x, ws.pred_y, ws.off_x, ws.off_y);
     }
   }
   {
@@ -338,10 +338,12 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
     state.stats = nlgs_solve(state.contacts.contacts, bonds.hot, ws.bodies, scene.solver);
     // Damage is implicit (MODEL.md §4.3): re-evaluate beta at the converged iterate and solve again until
     // no bond's beta moves by more than 1e-6 of itself.
-    for (int pass = 0; pass < max_damage_passes && !bonds.hot.empty() && !state.stats.hit_cap; ++pass) {
+    for (int pass = 0; pass < max_damage_passes && !bonds.hot.empty() && !state.stats.hit_cap &&
+                       state.stats.sweeps < scene.solver.max_sweeps;
+         ++pass) {
       if (update_damage(scene, bonds, ws.bodies, 1e-6) == 0) break;
       SolverSettings more = scene.solver;
-      more.max_sweeps = std::max(1, scene.solver.max_sweeps - state.stats.sweeps);
+      more.max_sweeps = scene.solver.max_sweeps - state.stats.sweeps;
       const StepStats s = nlgs_solve(state.contacts.contacts, bonds.hot, ws.bodies, more);
       state.stats.sweeps += s.sweeps;
       state.stats.residual = s.residual;

@@ -752,6 +752,8 @@ TEST_CASE("cli: decks/paper/cell-small.yaml runs to the end with the damage meas
     CHECK(row[H_h] == Approx(row[H] / row[y]).margin(1e-12));  // h = upper wall y - lower wall y (= 0)
     CHECK(std::isnan(row[I]) == (row[H] == 0.0));
     CHECK(std::isfinite(row[residual]));
+    // The mechanical energy budget closes within 1 % of the walls' work over the whole run (issue 3).
+    CHECK(std::abs(row[residual]) < 0.01);
   }
 
   // Snapshots: beta_i per disk (NaN on wall disks), kind 0/1/2, the contact network with its law codes.

@@ -133,12 +133,15 @@ TEST_CASE("czm: unloading from the softening branch goes back through the origin
   while (b.bonds().open_n[0] < 2 * u_c) b.step(v, 0.0);
   const double beta = b.bonds().beta[0];
   CHECK_THAT(beta, WithinRel(std::pow(u_c / b.bonds().open_n[0], 2), 1e-3));  // beta = w / Y
-  // Close again: beta stays, traction beta^2 C_n u all the way down.
+  // Close again: beta stays, traction beta^2 C_n u all the way down (u at the middle of the step: the
+  // spring is integrated by the trapezoidal rule, theta = 1/2).
   double worst = 0.0;
   int n = 0;
+  double u_prev = b.bonds().open_n[0];
   while (b.bonds().open_n[0] > 0.1 * u_c) {
     b.step(-v, 0.0);
-    const double u = b.bonds().open_n[0];
+    const double u = 0.5 * (u_prev + b.bonds().open_n[0]);
+    u_prev = b.bonds().open_n[0];
     worst = std::max(worst, std::abs(b.sigma_n() - beta * beta * C_n * u) / (beta * beta * C_n * u));
     ++n;
     REQUIRE(b.bonds().beta[0] == beta);  // no damage on unloading, nor healing
