@@ -1,13 +1,15 @@
 # quickstart.yaml: a small sheared tribological cell that runs in well under a minute.
 #
 # A dense random packing of disks between two rough walls (rows of glued disks), periodic in x. The upper
-# wall presses on the sample with 10 MPa; the lower wall slides at 1 m/s. Copy this deck to start your own:
+# wall presses on the sample with 10 MPa; the lower wall slides at 1 m/s. The sample is a first body: its
+# touching disks are bonded at t = 0 by the cohesive-zone model with damage (Table 1 of the paper); a bond
+# that breaks becomes a third-body contact with cohesion gamma. Copy this deck to start your own:
 # `tribosim schema` (or docs/deck.md) lists every key with its unit, default and range, and
 # `tribosim check my.yaml` validates a deck and prints what it would run without running it.
 #
 # Every dimensional value needs its unit ("3 mm", "10 MPa", "1e-8 s"); dimensionless ones (mu, theta) do not.
 
-title: quickstart sheared cell (frictionless sample, rough walls)
+title: quickstart sheared cell (the paper's laws on 232 disks)
 
 depth: 1 mm                 # L_z, thickness of the 2D slice: forces are per this depth
 
@@ -35,17 +37,21 @@ walls:
   lower:
     disk_radius: 0.019 mm
     x: {velocity: 1 m/s}    # the sliding wall
-    law: {kind: coulomb, mu: 0.3}
+    law: {kind: cohesive, gamma: 0.038 N}   # third-body law on the moving wall (MODEL.md §4.3)
   upper:
     disk_radius: 0.019 mm
     y: {pressure: 10 MPa}   # a force of 10 MPa * width * depth = 6 N downwards; x and rotation held
-    law: {kind: coulomb, mu: 0.3}
+    law: {kind: czm, C_n: 1e5 MPa/mm, C_t: 1e5 MPa/mm, w: 0.1 mJ/mm^2, gamma: 0.038 N}
 
-# Sample-sample contacts: frictionless unilateral contact (MODEL.md §4.1).
+# Sample-sample: cohesive-zone bonds with damage (C_n, C_t, w; b = 0, mu = 0 by default), and the
+# cohesive law (gamma) once a bond is broken (MODEL.md §4.2-4.3).
 laws:
   sample:
-    kind: coulomb
-    mu: 0
+    kind: czm
+    C_n: 1e5 MPa/mm         # sigma_c = sqrt(w C_n) = 100 MPa at an opening u_c = sqrt(w / C_n) = 1 um
+    C_t: 1e5 MPa/mm
+    w: 0.1 mJ/mm^2
+    gamma: 0.038 N
 
 # Moreau-Jean time stepping: 20000 steps of 10 ns.
 time:

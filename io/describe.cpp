@@ -53,7 +53,7 @@ std::string describe_law(const core::Law& law) {
   if (law.kind == core::LawKind::czm) {
     out += ", C_n " + format_si(law.C_n, dim::stiffness_per_area) + ", C_t " +
            format_si(law.C_t, dim::stiffness_per_area) + ", w " + format_si(law.w, dim::energy_per_area) + ", b " +
-           format_si(law.b, dim::viscosity) + ", beta_break " + format_g(law.beta_break) + ", bond_distance " +
+           format_si(law.b, dim::damage_viscosity) + ", beta_break " + format_g(law.beta_break) + ", bond_distance " +
            format_si(law.bond_distance, dim::length);
   }
   return out;

@@ -33,6 +33,7 @@ constexpr std::array named_dimensions{
     NamedDimension{dim::stiffness_per_area, "Pa/m", "stiffness per area"},
     NamedDimension{dim::energy_per_area, "J/m^2", "energy per area"},
     NamedDimension{dim::viscosity, "Pa s", "viscosity"},
+    NamedDimension{dim::damage_viscosity, "N s/m", "damage viscosity"},
     NamedDimension{dim::conductivity, "W/(m K)", "thermal conductivity"},
     NamedDimension{dim::specific_heat, "J/(kg K)", "specific heat"},
     NamedDimension{Dimension{2, 1, -3, 0}, "W", "power"},

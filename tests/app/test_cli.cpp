@@ -291,10 +291,20 @@ void check_no_temporaries(const fs::path& out) {
   }
 }
 
-// The quickstart deck's columns (no bonds: no damage columns; the energy budget always).
+// The quickstart deck's columns (bonded sample: the damage columns; the energy budget always).
 const std::string series_header =
-    "t[s],mu[-],nlgs_sweeps[-],nlgs_residual[-],W_walls[J],W_gravity[J],E_kin[J],E_stored[J],D_damage[J],"
+    "t[s],mu[-],beta[-],broken_bonds[-],third_body_particles[-],H_3c[m],H_3c_over_h[-],I[-],nlgs_sweeps[-],"
+    "nlgs_residual[-],W_walls[J],W_gravity[J],E_kin[J],E_stored[J],D_damage[J],"
     "D_contact[J],energy_residual[-],contacts[-],active_contacts[-],F_t[N],F_n[N],upper_wall_y[m]";
+
+// Rows equal value by value, NaN (not measured, e.g. I without a third body) equal to NaN.
+bool same_row(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    if (!(a[k] == b[k] || (std::isnan(a[k]) && std::isnan(b[k])))) return false;
+  }
+  return true;
+}
 
 // Index of the column `name` (header entry `name[unit]`) in a series.csv header.
 std::size_t column(const Csv& csv, const std::string& name) {
@@ -397,10 +407,10 @@ TEST_CASE("cli: run writes series.csv, run.h5, snapshots, snapshots.xdmf and run
   CHECK(csv.rows[0][contacts] == 0);    // no contacts detected before the first step
   CHECK(csv.rows[1][contacts] > 232);   // a dense packing: more contacts than particles after it
   CHECK(csv.rows.back()[F_n] > 0);      // the sample pushes the upper wall up (F_n > 0)
-  // The energy budget: the walls work on the sample, the frictionless sample dissipates in its contacts.
+  // The energy budget: the walls work on the sample, which stores some in its bonds and dissipates some.
   CHECK(csv.rows.back()[column(csv, "W_walls")] > 0);
   CHECK(csv.rows.back()[column(csv, "D_contact")] > 0);
-  CHECK(csv.rows.back()[column(csv, "E_stored")] == 0);  // no bonds
+  CHECK(csv.rows.back()[column(csv, "E_stored")] > 0);  // bonds loaded by the pressure
   CHECK(csv.rows[0][column(csv, "energy_residual")] == 0);  // nothing happened yet
 
   // run.h5: the same columns under /series.
@@ -630,7 +640,7 @@ TEST_CASE("cli: a runaway exits 3 and keeps the last good state", "[cli]") {
   REQUIRE(ref_csv.header == csv.header);
   for (std::size_t k = 0; k + 1 < csv.rows.size(); ++k) {
     INFO("row " << k);
-    CHECK(csv.rows[k] == ref_csv.rows[k]);
+    CHECK(same_row(csv.rows[k], ref_csv.rows[k]));
   }
   for (const char* name : {"t", "W_walls", "W_gravity", "E_kin", "E_stored", "D_damage", "D_contact",
                            "energy_residual", "upper_wall_y"}) {
