@@ -35,6 +35,13 @@ find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 
+set(TRIBO_BUILD_ID "${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION} ${CMAKE_BUILD_TYPE}")
+if(TRIBOSIM_NATIVE)
+  string(APPEND TRIBO_BUILD_ID " native")
+endif()
+if(TRIBOSIM_SANITIZE)
+  string(APPEND TRIBO_BUILD_ID " sanitize")
+endif()
 configure_file(core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/tribo/version.hpp @ONLY)
 
 # core: the physics. Knows only Eigen and the standard library.

@@ -742,6 +742,39 @@ TEST_CASE("cli: decks/paper/cell-small.yaml runs to the end with the damage meas
         "nlgs_residual[-],W_walls[J],W_gravity[J],E_kin[J],E_stored[J],D_damage[J],D_contact[J],"
         "energy_residual[-],contacts[-],active_contacts[-],F_t[N],F_n[N],upper_wall_y[m]");
   REQUIRE(csv.rows.size() == 501);
+
+  // Regression against the stored reference (scripts/update-reference makes it with the test build):
+  // bit for bit when this build is the reference's, else within tolerances that a bonded cell keeps
+  // over its 5000 steps (native vs sanitized builds differ by about 1e-8 in mu there).
+  {
+    const fs::path ref_dir = fs::path(source_dir) / "decks/paper/reference/cell-small";
+    std::string ref_build = read_text(ref_dir / "build.txt");
+    while (!ref_build.empty() && (ref_build.back() == '\n' || ref_build.back() == ' ')) ref_build.pop_back();
+    const Csv ref = read_csv(ref_dir / "series.csv");
+    REQUIRE(ref.header == csv.header);
+    REQUIRE(ref.rows.size() == csv.rows.size());
+    INFO("reference build '" << ref_build << "', this build '" << tribo::build << "'");
+    if (ref_build == tribo::build) {
+      for (std::size_t k = 0; k < csv.rows.size(); ++k) {
+        INFO("row " << k);
+        CHECK(same_row(csv.rows[k], ref.rows[k]));
+      }
+    } else {
+      const std::size_t mu_c = column(csv, "mu"), beta_c = column(csv, "beta"), broken_c = column(csv, "broken_bonds"),
+                        stored_c = column(csv, "E_stored"), y_c = column(csv, "upper_wall_y");
+      for (std::size_t k = 0; k < csv.rows.size(); ++k) {
+        INFO("row " << k);
+        const auto& a = csv.rows[k];
+        const auto& b = ref.rows[k];
+        CHECK(a[mu_c] == Approx(b[mu_c]).margin(1e-4));
+        CHECK(a[beta_c] == Approx(b[beta_c]).margin(1e-6));
+        CHECK(std::abs(a[broken_c] - b[broken_c]) <= 1.0);
+        CHECK(a[stored_c] == Approx(b[stored_c]).epsilon(1e-5));
+        CHECK(a[y_c] == Approx(b[y_c]).epsilon(1e-9));
+      }
+    }
+  }
+
   const std::size_t beta = column(csv, "beta"), broken = column(csv, "broken_bonds"),
                     third = column(csv, "third_body_particles"), H = column(csv, "H_3c"),
                     H_h = column(csv, "H_3c_over_h"), I = column(csv, "I"), y = column(csv, "upper_wall_y"),
