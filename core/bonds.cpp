@@ -195,15 +195,10 @@ void build_bond_contacts(const Scene& scene, BondSet& bonds, std::span<const Bod
     c.cti = off_x[a] * c.nx + off_y[a] * c.ny + scene.r[a];
     c.cnj = off_x[b] * c.ny - off_y[b] * c.nx;
     c.ctj = off_x[b] * c.nx + off_y[b] * c.ny - scene.r[b];
-    const double tx = -c.ny, ty = c.nx;
-    auto add_body = [&](Index body, double cn, double ct) {
-      const double mx = scene.inv_mx[body], my = scene.inv_my[body], mI = scene.inv_I[body];
-      geo.W_nn += mx * c.nx * c.nx + my * c.ny * c.ny + mI * cn * cn;
-      geo.W_nt += mx * c.nx * tx + my * c.ny * ty + mI * cn * ct;
-      geo.W_tt += mx * tx * tx + my * ty * ty + mI * ct * ct;
-    };
-    add_body(c.i, c.cni, c.cti);
-    add_body(c.j, c.cnj, c.ctj);
+    add_delassus(scene.inv_mx[c.i], scene.inv_my[c.i], scene.inv_I[c.i], c.nx, c.ny, c.cni, c.cti, geo.W_nn,
+                 geo.W_nt, geo.W_tt);
+    add_delassus(scene.inv_mx[c.j], scene.inv_my[c.j], scene.inv_I[c.j], c.nx, c.ny, c.cnj, c.ctj, geo.W_nn,
+                 geo.W_nt, geo.W_tt);
     // Opening at t_n, so that u_n + h U_n is the implicit-Euler opening at t_n+1 (as u_t + h U_t).
     const double dx_n = min_image(x_n[b] - x_n[a], L), dy_n = y_n[b] - y_n[a];
     geo.u_n = std::max(0.0, std::sqrt(dx_n * dx_n + dy_n * dy_n) - scene.r[a] - scene.r[b]);
@@ -255,20 +250,8 @@ void bond_sweep(std::span<BondContact> bonds, std::span<SolverBody> bodies) {
 void bond_check(std::span<const BondContact> bonds, std::span<const SolverBody> bodies, QuadSums& q) {
   for (const BondContact& c : bonds) {
     const BondImpulse ra = solve_bond(c, relative_velocity(c, bodies[c.i], bodies[c.j]));
-    const double rbn = c.R_n, rbt = c.R_t;
-    if (ra.n == 0.0 && ra.t == 0.0 && rbn == 0.0 && rbt == 0.0) continue;
-    ++q.n;
     // The bond's local operator is the condensed W' (the spring is part of the local problem).
-    const double Wrb_n = c.Wp_nn * rbn + c.Wp_nt * rbt, Wrb_t = c.Wp_nt * rbn + c.Wp_tt * rbt;
-    const double Wra_n = c.Wp_nn * ra.n + c.Wp_nt * ra.t, Wra_t = c.Wp_nt * ra.n + c.Wp_tt * ra.t;
-    q.WR2 += 0.5 * (Wrb_n * Wrb_n + Wrb_t * Wrb_t + Wra_n * Wra_n + Wra_t * Wra_t);
-    q.RWR += 0.5 * (rbn * Wrb_n + rbt * Wrb_t + ra.n * Wra_n + ra.t * Wra_t);
-    const double dv_n = Wrb_n - Wra_n, dv_t = Wrb_t - Wra_t;
-    const double r_n = 0.5 * (ra.n + rbn), r_t = 0.5 * (ra.t + rbt);
-    const double dv2 = dv_n * dv_n + dv_t * dv_t;
-    q.dv2 += dv2;
-    q.dv2r2 += dv2 * (r_n * r_n + r_t * r_t);
-    q.rdv += r_n * dv_n + r_t * dv_t;
+    add_quad(q, c.Wp_nn, c.Wp_nt, c.Wp_tt, {c.R_n, c.R_t}, {ra.n, ra.t});
   }
 }
 

@@ -110,10 +110,6 @@ Impulse bond_contact_part(const BondContact& c, const LocalVelocity& U);
 void bond_sweep(std::span<BondContact> bonds, std::span<SolverBody> bodies);
 
 // Quad sums of the bonds for a check pass (added to the contacts' sums).
-struct QuadSums {
-  double WR2 = 0.0, RWR = 0.0, dv2 = 0.0, dv2r2 = 0.0, rdv = 0.0;
-  int n = 0;
-};
 void bond_check(std::span<const BondContact> bonds, std::span<const SolverBody> bodies, QuadSums& sums);
 
 // Damage at the current iterate (end-of-step jumps from the bodies' velocities): for each intact bond,

@@ -62,4 +62,36 @@ inline Impulse signorini_coulomb(double b_n, double b_t, double W_nn, double W_n
   return {rn, sigma * mu * rn};
 }
 
+// Sums of LMGC90's Quad criterion over the contacts of a check pass (MODEL.md §3).
+struct QuadSums {
+  double WR2 = 0.0, RWR = 0.0, dv2 = 0.0, dv2r2 = 0.0, rdv = 0.0;
+  int n = 0;
+};
+
+// Adds one contact with stored impulse rb and new impulse ra, local operator W, to the Quad sums.
+inline void add_quad(QuadSums& q, double W_nn, double W_nt, double W_tt, const Impulse& rb, const Impulse& ra) {
+  if (ra.n == 0.0 && ra.t == 0.0 && rb.n == 0.0 && rb.t == 0.0) return;
+  ++q.n;
+  const double Wrb_n = W_nn * rb.n + W_nt * rb.t, Wrb_t = W_nt * rb.n + W_tt * rb.t;
+  const double Wra_n = W_nn * ra.n + W_nt * ra.t, Wra_t = W_nt * ra.n + W_tt * ra.t;
+  q.WR2 += 0.5 * (Wrb_n * Wrb_n + Wrb_t * Wrb_t + Wra_n * Wra_n + Wra_t * Wra_t);
+  q.RWR += 0.5 * (rb.n * Wrb_n + rb.t * Wrb_t + ra.n * Wra_n + ra.t * Wra_t);
+  const double dv_n = Wrb_n - Wra_n, dv_t = Wrb_t - Wra_t;
+  const double r_n = 0.5 * (ra.n + rb.n), r_t = 0.5 * (ra.t + rb.t);
+  const double dv2 = dv_n * dv_n + dv_t * dv_t;
+  q.dv2 += dv2;
+  q.dv2r2 += dv2 * (r_n * r_n + r_t * r_t);
+  q.rdv += r_n * dv_n + r_t * dv_t;
+}
+
+// Adds body `b`'s part H^T M^-1 H to the Delassus block (W_nn, W_nt, W_tt) of a contact with normal n and
+// lever-arm cross products (cn, ct) for that body.
+inline void add_delassus(double inv_mx, double inv_my, double inv_I, double nx, double ny, double cn, double ct,
+                         double& W_nn, double& W_nt, double& W_tt) {
+  const double tx = -ny, ty = nx;
+  W_nn += inv_mx * nx * nx + inv_my * ny * ny + inv_I * cn * cn;
+  W_nt += inv_mx * nx * tx + inv_my * ny * ty + inv_I * cn * ct;
+  W_tt += inv_mx * tx * tx + inv_my * ty * ty + inv_I * ct * ct;
+}
+
 }  // namespace tribo::core

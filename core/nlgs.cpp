@@ -67,19 +67,7 @@ QuadCheck nlgs_check(std::span<const Contact> contacts, std::span<const BondCont
   QuadSums q;
   for (const Contact& c : contacts) {
     const Impulse ra = solve_local(c, relative_velocity(c, bodies[c.i], bodies[c.j]));
-    const double rbn = c.R_n, rbt = c.R_t;
-    if (ra.n == 0.0 && ra.t == 0.0 && rbn == 0.0 && rbt == 0.0) continue;
-    ++q.n;
-    const double Wrb_n = c.W_nn * rbn + c.W_nt * rbt, Wrb_t = c.W_nt * rbn + c.W_tt * rbt;
-    const double Wra_n = c.W_nn * ra.n + c.W_nt * ra.t, Wra_t = c.W_nt * ra.n + c.W_tt * ra.t;
-    q.WR2 += 0.5 * (Wrb_n * Wrb_n + Wrb_t * Wrb_t + Wra_n * Wra_n + Wra_t * Wra_t);
-    q.RWR += 0.5 * (rbn * Wrb_n + rbt * Wrb_t + ra.n * Wra_n + ra.t * Wra_t);
-    const double dv_n = Wrb_n - Wra_n, dv_t = Wrb_t - Wra_t;
-    const double r_n = 0.5 * (ra.n + rbn), r_t = 0.5 * (ra.t + rbt);
-    const double dv2 = dv_n * dv_n + dv_t * dv_t;
-    q.dv2 += dv2;
-    q.dv2r2 += dv2 * (r_n * r_n + r_t * r_t);
-    q.rdv += r_n * dv_n + r_t * dv_t;
+    add_quad(q, c.W_nn, c.W_nt, c.W_tt, {c.R_n, c.R_t}, ra);
   }
   if (!bonds.empty()) bond_check(bonds, bodies, q);
   QuadCheck out;

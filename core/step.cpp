@@ -122,15 +122,10 @@ void narrow_phase(const Scene& scene, State& state, Workspace& ws) {
       c.cnj = ws.off_x[b] * c.ny - ws.off_y[b] * c.nx;
       c.ctj = ws.off_x[b] * c.nx + ws.off_y[b] * c.ny - scene.r[b];
       // W_aa = sum over the two bodies of H^T M^-1 H.
-      const double tx = -c.ny, ty = c.nx;
-      auto add_body = [&](Index body, double cn, double ct) {
-        const double mx = scene.inv_mx[body], my = scene.inv_my[body], mI = scene.inv_I[body];
-        c.W_nn += mx * c.nx * c.nx + my * c.ny * c.ny + mI * cn * cn;
-        c.W_nt += mx * c.nx * tx + my * c.ny * ty + mI * cn * ct;
-        c.W_tt += mx * tx * tx + my * ty * ty + mI * ct * ct;
-      };
-      add_body(c.i, c.cni, c.cti);
-      add_body(c.j, c.cnj, c.ctj);
+      add_delassus(scene.inv_mx[c.i], scene.inv_my[c.i], scene.inv_I[c.i], c.nx, c.ny, c.cni, c.cti, c.W_nn,
+                   c.W_nt, c.W_tt);
+      add_delassus(scene.inv_mx[c.j], scene.inv_my[c.j], scene.inv_I[c.j], c.nx, c.ny, c.cnj, c.ctj, c.W_nn,
+                   c.W_nt, c.W_tt);
       if (!(c.W_nn > 0.0)) {  // two immovable bodies: nothing to solve
         set.cand_R_n[k] = set.cand_R_t[k] = 0.0;
         set.contacts.pop_back();
