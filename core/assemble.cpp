@@ -22,6 +22,7 @@ void assemble(const SceneInput& in, Scene& scene, State& state) {
   scene.material = in.material;
   scene.h = in.h;
   scene.theta = in.theta;
+  scene.bond_theta = in.bond_theta;
   scene.n_steps = in.n_steps;
   scene.solver = in.solver;
   scene.laws.push_back(in.sample_law);

@@ -32,6 +32,7 @@ struct SceneInput {
   double gravity_x = 0.0, gravity_y = 0.0;  // m/s^2
   double h = 1.0e-8;                 // s
   double theta = 0.5;                // -
+  double bond_theta = 0.5;           // -, theta of the CZM bond springs
   std::int64_t n_steps = 0;
   double alert = 0.0;                // m; 0: 0.05 of the mean particle radius (or of the smallest disk)
   double skin = 0.0;                 // m; 0: 0.5 of the mean particle radius (or of the smallest disk)

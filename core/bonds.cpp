@@ -214,7 +214,7 @@ void build_bond_contacts(const Scene& scene, BondSet& bonds, std::span<const Bod
     c.R_n = R_n;
     c.R_t = R_t;
     const Law& law = scene.laws[static_cast<std::size_t>(bonds.law[k])];
-    set_bond_operator(c, geo, law, bonds.S[k], bonds.beta[k], h, scene.theta);
+    set_bond_operator(c, geo, law, bonds.S[k], bonds.beta[k], h, scene.bond_theta);
     // Bonds only ever break, so this step's records are a subset of the last step's, in the same order:
     // record `out` is never ahead of the old record `prev` of the same bond, and rewriting in place is safe.
     if (out < hot.size()) {
@@ -263,11 +263,11 @@ int update_damage(const Scene& scene, BondSet& bonds, std::span<const SolverBody
     const std::size_t k = static_cast<std::size_t>(bonds.hot_bond[q]);
     const Law& law = scene.laws[static_cast<std::size_t>(bonds.law[k])];
     const BondGeometry& geo = bonds.hot_geometry[q];
-    const Jumps e = end_jumps(c, geo, bodies[c.i], bodies[c.j], scene.h, scene.theta);
+    const Jumps e = end_jumps(c, geo, bodies[c.i], bodies[c.j], scene.h, scene.bond_theta);
     const double beta = damaged_beta(law, bonds.beta[k], e, scene.h);
     if (std::abs(beta - beta_iter[q]) > rel_change * beta_iter[q]) {
       beta_iter[q] = beta;
-      set_bond_operator(c, geo, law, bonds.S[k], beta, scene.h, scene.theta);
+      set_bond_operator(c, geo, law, bonds.S[k], beta, scene.h, scene.bond_theta);
       ++changed;
     }
   }
@@ -282,7 +282,7 @@ int finish_bonds(const Scene& scene, BondSet& bonds, std::span<const SolverBody>
     const std::size_t k = static_cast<std::size_t>(bonds.hot_bond[q]);
     const Law& law = scene.laws[static_cast<std::size_t>(bonds.law[k])];
     const BondGeometry& geo = bonds.hot_geometry[q];
-    const Jumps e = end_jumps(c, geo, bodies[c.i], bodies[c.j], scene.h, scene.theta);
+    const Jumps e = end_jumps(c, geo, bodies[c.i], bodies[c.j], scene.h, scene.bond_theta);
     const double open = std::max(0.0, e.n);
     const double Y = law.C_n * open * open + law.C_t * e.t * e.t;
     const double beta_old = bonds.beta[k], beta = beta_iter[q];

@@ -98,6 +98,7 @@ struct Scene {
   // --- time stepping and solver ---
   double h = 1.0e-8;                     // s, time step
   double theta = 0.5;                    // -, Moreau-Jean theta in [0.5, 1]
+  double bond_theta = 0.5;               // -, theta of the CZM bond springs (bonds.hpp), in [0.5, 1]
   std::int64_t n_steps = 0;              // steps to run
   double alert = 0.0;                    // m, a pair with predicted gap below this is a contact
   double skin = 0.0;                     // m, extra distance of the Verlet list (rebuild at skin/2)

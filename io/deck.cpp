@@ -807,6 +807,7 @@ class Loader {
     in.gravity_y = real("gravity.y");
     in.h = real("time.h");
     in.theta = real("time.theta");
+    in.bond_theta = real("time.bond_theta");
     in.n_steps = present("time.steps") ? integer("time.steps") : std::llround(real("time.duration") / in.h);
     if (present("time.duration")) {
       const double steps = real("time.duration") / in.h;

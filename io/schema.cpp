@@ -208,6 +208,13 @@ std::vector<KeySpec> build_schema() {
   at_least(b.add("time.steps", Type::integer, "number of steps; not with duration"), 1);
   KeySpec& theta = at_least(with_default(b.real("time.theta", dim::none, "", "Moreau-Jean theta"), "0.5"), 0.5);
   theta.max = 1;
+  KeySpec& bond_theta = at_least(
+      with_default(b.real("time.bond_theta", dim::none, "",
+                          "theta of the CZM bond springs: 0.5 conserves their energy (the budget closes), 1 is "
+                          "implicit Euler, which damps bond vibrations numerically and converges faster"),
+                   "0.5"),
+      0.5);
+  bond_theta.max = 1;
 
   // --- NLGS solver (MODEL.md §3) ---
   above(with_default(b.real("solver.tol", dim::none, "", "Quad convergence tolerance"), "1.666e-4"), 0);

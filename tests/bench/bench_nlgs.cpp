@@ -16,8 +16,9 @@ const bench::Cell& loaded_cell(int mu10) {
   auto& c = cells[mu10];
   if (!c) {
     c = std::make_unique<bench::Cell>();
-    // mu10 < 0: the paper's laws (CZM, cohesion)
-    bench::make_cell(*c, mu10 < 0 ? 0.0 : static_cast<double>(mu10) / 10.0, 500, 6360, 3e-3, mu10 < 0);
+    // mu10 < 0: the paper's laws (CZM, cohesion), -1 with bond_theta 0.5 (trapezoidal), -2 with 1 (implicit Euler)
+    bench::make_cell(*c, mu10 < 0 ? 0.0 : static_cast<double>(mu10) / 10.0, 500, 6360, 3e-3, mu10 < 0,
+                     mu10 == -2 ? 1.0 : 0.5);
   }
   return *c;
 }
@@ -70,6 +71,7 @@ void BM_step(benchmark::State& st) {
 
 }  // namespace
 
-// Argument: 10 mu (0: frictionless; 3: mu = 0.3 everywhere), or -1: the paper's laws (CZM bonds, cohesion).
+// Argument: 10 mu (0: frictionless; 3: mu = 0.3 everywhere), or the paper's laws (CZM bonds, cohesion) with
+// bond springs at theta 0.5 (-1) or 1 (-2).
 BENCHMARK(BM_nlgs_sweep)->Arg(0)->Arg(3)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_step)->Arg(0)->Arg(3)->Arg(-1)->Unit(benchmark::kMillisecond)->Iterations(200);
+BENCHMARK(BM_step)->Arg(0)->Arg(3)->Arg(-1)->Arg(-2)->Unit(benchmark::kMillisecond)->Iterations(200);

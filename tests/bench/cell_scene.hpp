@@ -35,7 +35,8 @@ inline void paper_laws(core::SceneInput& in) {
 
 // mu: friction of every law (0 is the paper's sample); warm: steps run before returning; czm: the paper's
 // laws instead (mu ignored).
-inline void make_cell(Cell& cell, double mu, int warm, int count = 6360, double size = 3e-3, bool czm = false) {
+inline void make_cell(Cell& cell, double mu, int warm, int count = 6360, double size = 3e-3, bool czm = false,
+                      double bond_theta = 0.5) {
   const double r = 0.019e-3, P = 10e6, V = 1.0, Lz = 1e-3;
   const int n_wall = static_cast<int>(std::lround(size / (2 * r)));
   core::SceneInput in;
@@ -64,6 +65,7 @@ inline void make_cell(Cell& cell, double mu, int warm, int count = 6360, double 
   in.depth = Lz;
   in.period_x = size;
   in.h = 1e-8;
+  in.bond_theta = bond_theta;
   in.solver.tol = 1.666e-4;
   in.solver.max_sweeps = 2000;
   core::assemble(in, cell.scene, cell.state);

@@ -126,7 +126,7 @@ TEST_CASE("czm: a bonded square lattice in uniaxial tension has the stiffness it
   spec.depth = depth;
   spec.rho = 1750.0;
   spec.h = 1e-6;      // implicit springs: any step is stable,
-  spec.theta = 1.0;   // and implicit Euler (theta = 1) damps the oscillations: the static answer remains
+  spec.bond_theta = 1.0;  // and implicit Euler springs damp the oscillations: the static answer remains
   spec.solver.tol = 1e-10;
   spec.solver.max_sweeps = 100000;
   core::Scene scene;

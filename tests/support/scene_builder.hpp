@@ -28,6 +28,7 @@ struct SceneSpec {
   double gx = 0.0, gy = 0.0; // m/s^2
   double h = 1.0e-4;         // s
   double theta = 0.5;
+  double bond_theta = 0.5;   // theta of the CZM bond springs
   double period_x = 0.0;     // m
   double alert = 0.0;        // m (0: default)
   double skin = 0.0;         // m (0: default)
@@ -62,6 +63,7 @@ inline void build(const SceneSpec& spec, core::Scene& scene, core::State& state)
   in.gravity_y = spec.gy;
   in.h = spec.h;
   in.theta = spec.theta;
+  in.bond_theta = spec.bond_theta;
   in.period_x = spec.period_x;
   in.alert = spec.alert;
   in.skin = spec.skin;
