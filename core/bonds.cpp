@@ -153,7 +153,9 @@ void set_bond_operator(BondContact& c, const BondGeometry& g, const Law& law, do
   c.Ku_t = k_t * us_t;
   c.hK_n = h * ks_n;
   c.hK_t = h * ks_t;
-  c.gap_rate = g.u_n / h;
+  // Unilateral part on the spring's own end-of-step opening, e^n+1 = u* ... >= 0:
+  // U_n^n+1 >= -(u_n + h (1 - theta) U^n_n) / (h theta), so the spring never pushes (MODEL.md §4.3).
+  c.gap_rate = std::max(0.0, g.u_n + h * (1.0 - theta) * g.U0_n) / (h * theta);
 }
 
 Impulse bond_contact_part(const BondContact& c, const LocalVelocity& U) {
