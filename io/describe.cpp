@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "core/measure.hpp"
 #include "io/schema.hpp"
 #include "io/units.hpp"
 
@@ -117,8 +118,16 @@ RunEstimate estimate_run(const RunConfig& config) {
   e.snapshots = output_count(config.output.snapshot_interval, t_end);
   const double disks = static_cast<double>(s.n_disks());
   e.memory_bytes = disks * 200.0 + 3.0 * disks * 200.0;
-  e.output_bytes = static_cast<double>(e.series_rows) * estimated_series_columns * 16.0 +
-                   static_cast<double>(e.snapshots) * disks * 8.0 * 8.0;
+  // Series: 12 columns always, 4 with an upper wall, 6 damage columns with bonds; about 14 B per value in
+  // series.csv and 8 B in run.h5. Snapshots: per disk x, y, r, vx, vy, omega, xyz (8 B each, xyz 3), kind
+  // and connectivity (4 + 8 B), beta_i with bonds; the contact network, about 2 contacts per disk of 36 B;
+  // 8 kB of HDF5 structure per file. (Seen: 614 kB estimated for decks/paper/cell-small.yaml's 680 kB, 1.33 MB for the quickstart's 1.40 MB.)
+  const bool bonds = !config.state.bonds.empty();
+  const bool upper = core::find_wall(s, "upper") >= 0;
+  const double columns = 12.0 + (upper ? 4.0 : 0.0) + (bonds ? 6.0 : 0.0);
+  const double per_disk = 8.0 * 9.0 + 12.0 + (bonds ? 8.0 : 0.0) + (config.output.contacts ? 2.0 * 36.0 : 0.0);
+  e.output_bytes = static_cast<double>(e.series_rows) * columns * 22.0 +
+                   static_cast<double>(e.snapshots) * (disks * per_disk + 8192.0);
   return e;
 }
 

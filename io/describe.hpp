@@ -14,9 +14,8 @@ struct RunEstimate {
   std::int64_t series_rows = 0;      // time-series rows (t = 0 included)
   std::int64_t snapshots = 0;        // snapshots (t = 0 included)
   double memory_bytes = 0;           // B, ~200 B per disk + 200 B per expected contact (3 per disk)
-  double output_bytes = 0;           // B, series rows * columns * 16 B + snapshots * disks * 8 fields * 8 B
+  double output_bytes = 0;           // B, see estimate_run
 };
-inline constexpr int estimated_series_columns = 16;  // columns assumed by the output-size estimate
 
 RunEstimate estimate_run(const RunConfig& config);
 

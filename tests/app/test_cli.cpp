@@ -733,6 +733,24 @@ TEST_CASE("cli: decks/paper/cell-small.yaml runs to the end with the damage meas
   const std::string json = run_json(out);
   CHECK(json_raw(json, "status") == "\"completed\"");
   CHECK(json_int(json, "steps_done") == 5000);
+
+  // `check`'s estimate of the output size is within 25 % of what the run wrote.
+  {
+    const Result c = tribosim(dir, {"check", deck});
+    REQUIRE(c.code == 0);
+    const std::string key = "estimated output size: ";
+    const std::size_t at = c.out.find(key);
+    REQUIRE(at != std::string::npos);
+    std::istringstream in(c.out.substr(at + key.size()));
+    double value = 0;
+    std::string unit;
+    in >> value >> unit;
+    const double scale = unit == "kB" ? 1e3 : unit == "MB" ? 1e6 : unit == "B" ? 1.0 : 1e9;
+    double written = 0;
+    for (const auto& f : fs::directory_iterator(out)) written += static_cast<double>(fs::file_size(f.path()));
+    INFO("estimated " << value << " " << unit << ", written " << written << " B");
+    CHECK(value * scale == Approx(written).epsilon(0.25));
+  }
   CHECK(json_int(json, "capped_steps") == 0);
 
   // The names scripts rely on (issue 3 item 8), in this order.
