@@ -26,8 +26,10 @@ struct BondImpulse {
 
 inline BondImpulse solve_bond(const BondContact& c, const LocalVelocity& U) {
   // Condensed free velocity b' = A U - W' R + d; the unilateral condition is on U_n + u_n / h.
-  const double bp_n = c.A_nn * U.n + c.A_nt * U.t - (c.Wp_nn * c.R_n + c.Wp_nt * c.R_t) + c.d_n;
-  const double bp_t = c.A_tn * U.n + c.A_tt * U.t - (c.Wp_nt * c.R_n + c.Wp_tt * c.R_t) + c.d_t;
+  // (A W K u* = W' K u*, so b' = A U + W' (K u* - R).)
+  const double q_n = c.Ku_n - c.R_n, q_t = c.Ku_t - c.R_t;
+  const double bp_n = c.A_nn * U.n + c.A_nt * U.t + (c.Wp_nn * q_n + c.Wp_nt * q_t);
+  const double bp_t = c.A_tn * U.n + c.A_tt * U.t + (c.Wp_nt * q_n + c.Wp_tt * q_t);
   const Impulse ru = signorini_coulomb(bp_n + c.gap_rate, bp_t, c.Wp_nn, c.Wp_nt, c.Wp_tt, c.inv_Wp_nn, c.mu);
   const double Un = bp_n + c.Wp_nn * ru.n + c.Wp_nt * ru.t;
   const double Ut = bp_t + c.Wp_nt * ru.n + c.Wp_tt * ru.t;
@@ -144,11 +146,6 @@ void set_bond_operator(BondContact& c, const BondGeometry& g, const Law& law, do
   c.Wp_tt = c.A_tn * g.W_nt + c.A_tt * g.W_tt;
   c.Wp_nt = 0.5 * ((c.A_nn * g.W_nt + c.A_nt * g.W_tt) + (c.A_tn * g.W_nn + c.A_tt * g.W_nt));
   c.inv_Wp_nn = 1.0 / c.Wp_nn;
-  // d = A W K u*.
-  const double wk_n = g.W_nn * k_n * us_n + g.W_nt * k_t * us_t;
-  const double wk_t = g.W_nt * k_n * us_n + g.W_tt * k_t * us_t;
-  c.d_n = c.A_nn * wk_n + c.A_nt * wk_t;
-  c.d_t = c.A_tn * wk_n + c.A_tt * wk_t;
   c.Ku_n = k_n * us_n;
   c.Ku_t = k_t * us_t;
   c.hK_n = h * ks_n;

@@ -32,9 +32,9 @@ namespace tribo::core {
 
 struct State;
 
-// One intact bond as the sweep sees it this step (hot data, 184 bytes: the sweep streams these).
+// One intact bond as the sweep sees it this step (hot data, 168 bytes: the sweep streams these).
 // In the sweep, with U the current relative velocity and R the stored total impulse:
-//   b' = A U - W' R + d   (= A (U - W R) + A W K u),   R_u = Signorini-Coulomb(b' + u_n/h e_n; W', mu),
+//   b' = A U + W' (K u - R)   (= A (U - W R) + A W K u),   R_u = Signorini-Coulomb(b' + u_n/h e_n; W', mu),
 //   U+ = b' + W' R_u,     R = K u + h K U+ + R_u.
 struct BondContact {
   Index i = 0, j = 0;                          // bodies
@@ -43,7 +43,6 @@ struct BondContact {
   double A_nn = 0.0, A_nt = 0.0, A_tn = 0.0, A_tt = 0.0;  // -, A = (I - h W K)^-1
   double Wp_nn = 0.0, Wp_nt = 0.0, Wp_tt = 0.0;  // 1/kg, condensed operator W' = A W
   double inv_Wp_nn = 0.0;                      // kg
-  double d_n = 0.0, d_t = 0.0;                 // m/s, A W K u
   double Ku_n = 0.0, Ku_t = 0.0;               // N s, K u (spring impulse of the start-of-step jumps)
   double hK_n = 0.0, hK_t = 0.0;               // kg, h K
   double gap_rate = 0.0;                       // m/s, u_n / h
