@@ -11,20 +11,9 @@
 namespace tribo::core {
 namespace {
 
-// The law between disks a and b (sample law, or the wall's law for a sample-wall pair).
-Index law_index(const Scene& scene, Index a, Index b) {
-  const Index wa = scene.wall_of[a], wb = scene.wall_of[b];
-  if (wa == sample_group && wb == sample_group) return scene.sample_law;
-  return scene.walls[wa == sample_group ? wb : wa].law;
-}
-
-// Unilateral part and spring of a bond from the frozen-others velocity b = U - W R_old.
-struct BondImpulse {
-  double n, t;    // N s, total
-  double un, ut;  // N s, unilateral part
-};
-
-inline BondImpulse solve_bond(const BondContact& c, const LocalVelocity& U) {
+// Total impulse (spring + unilateral part) of a bond with the other contacts frozen, U its current
+// relative velocity.
+inline Impulse solve_bond(const BondContact& c, const LocalVelocity& U) {
   // Condensed free velocity b' = A U - W' R + d; the unilateral condition is on U_n + u_n / h.
   // (A W K u* = W' K u*, so b' = A U + W' (K u* - R).)
   const double q_n = c.Ku_n - c.R_n, q_t = c.Ku_t - c.R_t;
@@ -33,7 +22,7 @@ inline BondImpulse solve_bond(const BondContact& c, const LocalVelocity& U) {
   const Impulse ru = signorini_coulomb(bp_n + c.gap_rate, bp_t, c.Wp_nn, c.Wp_nt, c.Wp_tt, c.inv_Wp_nn, c.mu);
   const double Un = bp_n + c.Wp_nn * ru.n + c.Wp_nt * ru.t;
   const double Ut = bp_t + c.Wp_nt * ru.n + c.Wp_tt * ru.t;
-  return {c.Ku_n + c.hK_n * Un + ru.n, c.Ku_t + c.hK_t * Ut + ru.t, ru.n, ru.t};
+  return {c.Ku_n + c.hK_n * Un + ru.n, c.Ku_t + c.hK_t * Ut + ru.t};
 }
 
 // End-of-step jumps of a bond at the bodies' current velocities.
@@ -94,7 +83,7 @@ void create_bonds(const Scene& scene, State& state) {
   for (std::size_t k = 0; k < probe.cand_a.size(); ++k) {
     Index a = probe.cand_a[k], b = probe.cand_b[k];
     if (a > b) std::swap(a, b);
-    const Index li = law_index(scene, a, b);
+    const Index li = scene.law_between(a, b);
     const Law& law = scene.laws[static_cast<std::size_t>(li)];
     if (law.kind != LawKind::czm) continue;
     const double dx = min_image(state.disk_x[b] - state.disk_x[a], scene.period_x);
@@ -235,20 +224,12 @@ void build_bond_contacts(const Scene& scene, BondSet& bonds, std::span<const Bod
 }
 
 void bond_sweep(std::span<BondContact> bonds, std::span<SolverBody> bodies) {
-  SolverBody* body = bodies.data();
-  for (BondContact& c : bonds) {
-    SolverBody& bi = body[c.i];
-    SolverBody& bj = body[c.j];
-    const BondImpulse R = solve_bond(c, relative_velocity(c, bi, bj));
-    apply_impulse(c, R.n - c.R_n, R.t - c.R_t, bi, bj);
-    c.R_n = R.n;
-    c.R_t = R.t;
-  }
+  gauss_seidel_sweep(bonds, bodies, [](const BondContact& c, const LocalVelocity& U) { return solve_bond(c, U); });
 }
 
 void bond_check(std::span<const BondContact> bonds, std::span<const SolverBody> bodies, QuadSums& q) {
   for (const BondContact& c : bonds) {
-    const BondImpulse ra = solve_bond(c, relative_velocity(c, bodies[c.i], bodies[c.j]));
+    const Impulse ra = solve_bond(c, relative_velocity(c, bodies[c.i], bodies[c.j]));
     // The bond's local operator is the condensed W' (the spring is part of the local problem).
     add_quad(q, c.Wp_nn, c.Wp_nt, c.Wp_tt, {c.R_n, c.R_t}, {ra.n, ra.t});
   }

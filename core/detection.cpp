@@ -19,8 +19,7 @@ bool verlet_list_stale(const Scene& scene, std::span<const double> x, std::span<
   const std::size_t n = x.size();
   bool stale = false;
   for (std::size_t d = 0; d < n; ++d) {
-    double dx = x[d] - set.ref_x[d];
-    dx -= L * std::nearbyint(dx * inv_L);
+    const double dx = min_image(x[d] - set.ref_x[d], L, inv_L);
     const double dy = y[d] - set.ref_y[d];
     stale |= dx * dx + dy * dy > limit2;  // no early exit: the loop vectorizes
   }

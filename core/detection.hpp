@@ -34,6 +34,9 @@ inline double min_image(double dx, double L) {
   return L > 0.0 ? dx - L * std::nearbyint(dx / L) : dx;
 }
 
+// The same with inv_L = 1/L (0 when not periodic), branch- and division-free for the per-step loops.
+inline double min_image(double dx, double L, double inv_L) { return dx - L * std::nearbyint(dx * inv_L); }
+
 // True when some disk moved more than skin/2 (minimum image) since the list was built.
 bool verlet_list_stale(const Scene& scene, std::span<const double> x, std::span<const double> y,
                        const ContactSet& set);

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 
 namespace tribo::core {
 
@@ -43,6 +44,29 @@ inline void apply_impulse(const C& c, double dRn, double dRt, SolverBody& bi, So
   bj.vx += bj.inv_mx * px;
   bj.vy += bj.inv_my * py;
   bj.omega += bj.inv_I * (c.cnj * dRn + c.ctj * dRt);
+}
+
+// One Gauss-Seidel pass over `records`: for each, `solve(record, U)` gives the new total impulse from the
+// current relative velocity U; the increment goes to both bodies at once, and the impulse is stored.
+template <class C, class Solve>
+inline void gauss_seidel_sweep(std::span<C> records, std::span<SolverBody> bodies, Solve solve) {
+  SolverBody* body = bodies.data();
+  for (C& c : records) {
+    SolverBody& bi = body[c.i];
+    SolverBody& bj = body[c.j];
+    const Impulse R = solve(c, relative_velocity(c, bi, bj));
+    apply_impulse(c, R.n - c.R_n, R.t - c.R_t, bi, bj);
+    c.R_n = R.n;
+    c.R_t = R.t;
+  }
+}
+
+// Apply the impulses stored in `records` to the bodies (warm start: v = v_free + M^-1 H R).
+template <class C>
+inline void apply_stored_impulses(std::span<const C> records, std::span<SolverBody> bodies) {
+  for (const C& c : records) {
+    if (c.R_n != 0.0 || c.R_t != 0.0) apply_impulse(c, c.R_n, c.R_t, bodies[c.i], bodies[c.j]);
+  }
 }
 
 // rho solving  u = b + W rho,  0 <= rho_n  perp  u_n >= 0,  |rho_t| <= mu rho_n, sliding opposed to u_t.

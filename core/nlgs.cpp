@@ -18,43 +18,19 @@ inline Impulse solve_local(const Contact& c, const LocalVelocity& U) {
   return {rho.n - c.shift, rho.t};
 }
 
-inline void apply(const Contact& c, double dRn, double dRt, SolverBody& bi, SolverBody& bj) {
-  apply_impulse(c, dRn, dRt, bi, bj);
-}
-
-}  // namespace
-
-namespace {
-inline void update_contact(Contact& c, SolverBody* body) {
-  SolverBody& bi = body[c.i];
-  SolverBody& bj = body[c.j];
-  const Impulse R = solve_local(c, relative_velocity(c, bi, bj));
-  apply(c, R.n - c.R_n, R.t - c.R_t, bi, bj);
-  c.R_n = R.n;
-  c.R_t = R.t;
-}
 }  // namespace
 
 void nlgs_sweep(std::span<Contact> contacts, std::span<SolverBody> bodies) {
-  SolverBody* body = bodies.data();
-  for (Contact& c : contacts) update_contact(c, body);
-}
-
-void nlgs_sweep_backward(std::span<Contact> contacts, std::span<SolverBody> bodies) {
-  SolverBody* body = bodies.data();
-  for (auto it = contacts.rbegin(); it != contacts.rend(); ++it) update_contact(*it, body);
+  // (a lambda, not a function pointer, so that the local solve inlines into the loop)
+  gauss_seidel_sweep(contacts, bodies, [](const Contact& c, const LocalVelocity& U) { return solve_local(c, U); });
 }
 
 void apply_impulses(std::span<const Contact> contacts, std::span<SolverBody> bodies) {
-  for (const Contact& c : contacts) {
-    if (c.R_n != 0.0 || c.R_t != 0.0) apply(c, c.R_n, c.R_t, bodies[c.i], bodies[c.j]);
-  }
+  apply_stored_impulses(contacts, bodies);
 }
 
 void apply_impulses(std::span<const BondContact> bonds, std::span<SolverBody> bodies) {
-  for (const BondContact& c : bonds) {
-    if (c.R_n != 0.0 || c.R_t != 0.0) apply_impulse(c, c.R_n, c.R_t, bodies[c.i], bodies[c.j]);
-  }
+  apply_stored_impulses(bonds, bodies);
 }
 
 // Quad criterion (MODEL.md §3): with dv = W (r_b - r_a), r = (r_a + r_b)/2 over the N contacts with r != 0,
@@ -115,10 +91,6 @@ StepStats nlgs_solve(std::span<Contact> contacts, std::span<BondContact> bonds, 
   }
   stats.hit_cap = true;
   return stats;
-}
-
-StepStats nlgs_solve(std::span<Contact> contacts, std::span<SolverBody> bodies, const SolverSettings& settings) {
-  return nlgs_solve(contacts, {}, bodies, settings);
 }
 
 }  // namespace tribo::core

@@ -31,9 +31,6 @@ struct QuadCheck {
 // One Gauss-Seidel sweep over `contacts`, updating impulses and body velocities in place.
 void nlgs_sweep(std::span<Contact> contacts, std::span<SolverBody> bodies);
 
-// The same sweep visiting the contacts in reverse order.
-void nlgs_sweep_backward(std::span<Contact> contacts, std::span<SolverBody> bodies);
-
 // Check pass: solve each contact (and bond) once more without updating; return the Quad residual.
 QuadCheck nlgs_check(std::span<const Contact> contacts, std::span<const BondContact> bonds,
                      std::span<const SolverBody> bodies);
@@ -44,7 +41,6 @@ QuadCheck nlgs_check(std::span<const Contact> contacts, std::span<const SolverBo
 // Each sweep visits the bonds first, then the contacts.
 StepStats nlgs_solve(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,
                      const SolverSettings& settings);
-StepStats nlgs_solve(std::span<Contact> contacts, std::span<SolverBody> bodies, const SolverSettings& settings);
 
 // Apply the impulses stored in `contacts` to the bodies (warm start: v = v_free + M^-1 H R).
 void apply_impulses(std::span<const Contact> contacts, std::span<SolverBody> bodies);

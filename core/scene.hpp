@@ -109,6 +109,12 @@ struct Scene {
   Index body_of(Index disk) const {
     return wall_of[disk] == sample_group ? disk : n_particles + wall_of[disk];
   }
+  // The law (index into laws) between disks a and b: the sample law, or the wall's for a sample-wall pair.
+  Index law_between(Index a, Index b) const {
+    const Index wa = wall_of[a], wb = wall_of[b];
+    if (wa == sample_group && wb == sample_group) return sample_law;
+    return walls[wa == sample_group ? wb : wa].law;
+  }
 };
 
 }  // namespace tribo::core

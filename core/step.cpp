@@ -82,8 +82,7 @@ void narrow_phase(const Scene& scene, State& state, Workspace& ws) {
       ++next_group;
     }
     const Index a = set.cand_a[k], b = set.cand_b[k];
-    double dx = ws.pred_x[b] - ws.pred_x[a];
-    dx -= L * std::nearbyint(dx * inv_L);  // minimum image (L = 0: no period, dx unchanged)
+    const double dx = min_image(ws.pred_x[b] - ws.pred_x[a], L, inv_L);
     const double dy = ws.pred_y[b] - ws.pred_y[a];
     const double reach = scene.r[a] + scene.r[b] + alert;
     const double d2 = dx * dx + dy * dy;
@@ -136,9 +135,7 @@ void narrow_phase(const Scene& scene, State& state, Workspace& ws) {
     c.gap_rate = std::max(0.0, g) * inv_h;
 
     // Law: Coulomb friction, plus the cohesive shift gamma h when within d_w (MODEL.md §4.2).
-    const Law& law = scene.laws[wa == sample_group && wb == sample_group
-                                    ? scene.sample_law
-                                    : scene.walls[wa == sample_group ? wb : wa].law];
+    const Law& law = scene.laws[static_cast<std::size_t>(scene.law_between(a, b))];
     c.mu = law.mu;
     // (a czm pair that is not, or no longer, bonded follows the cohesive law with the czm law's gamma.)
     c.shift = (law.kind != LawKind::coulomb && g <= law.d_w) ? law.gamma * h : 0.0;
@@ -253,24 +250,26 @@ EnergyBudget step_energy(const Scene& scene, const State& state, Workspace& ws) 
     ws.v_mid[b] = {0.5 * (v0.vx + v1.vx), 0.5 * (v0.vy + v1.vy), 0.5 * (v0.omega + v1.omega), 0.0, 0.0, 0.0};
   }
   double W_walls = 0.0, D_contact = 0.0, W_gravity = 0.0;
-  auto add = [&](const auto& c, double Rn, double Rt, double Rn_contact, double Rt_contact) {
-    // (Rn_contact, Rt_contact): the part of the impulse that is contact, not spring
-    double P_i, P_j;
-    impulse_powers(c, ws.v_mid[c.i], ws.v_mid[c.j], Rn, Rt, P_i, P_j);
+  // The walls' work is that of the whole impulse on the wall bodies.
+  auto add_wall_work = [&](const auto& c, double P_i, double P_j) {
     if (c.i >= np) W_walls += P_i;
     if (c.j >= np) W_walls -= P_j;
-    if (Rn_contact == Rn && Rt_contact == Rt) {
-      D_contact -= P_j - P_i;
-    } else {
-      double Q_i, Q_j;
-      impulse_powers(c, ws.v_mid[c.i], ws.v_mid[c.j], Rn_contact, Rt_contact, Q_i, Q_j);
-      D_contact -= Q_j - Q_i;
-    }
   };
-  for (const Contact& c : state.contacts.contacts) add(c, c.R_n, c.R_t, c.R_n, c.R_t);
+  for (const Contact& c : state.contacts.contacts) {
+    double P_i, P_j;
+    impulse_powers(c, ws.v_mid[c.i], ws.v_mid[c.j], c.R_n, c.R_t, P_i, P_j);
+    add_wall_work(c, P_i, P_j);
+    D_contact -= P_j - P_i;
+  }
+  // A bond's impulse works on the walls whole; only its unilateral part counts as contact dissipation
+  // (the spring part goes to stored energy and damage).
   for (const BondContact& c : state.bonds.hot) {
+    double P_i, P_j, Q_i, Q_j;
+    impulse_powers(c, ws.v_mid[c.i], ws.v_mid[c.j], c.R_n, c.R_t, P_i, P_j);
+    add_wall_work(c, P_i, P_j);
     const Impulse ru = bond_contact_part(c, relative_velocity(c, ws.bodies[c.i], ws.bodies[c.j]));
-    add(c, c.R_n, c.R_t, ru.n, ru.t);
+    impulse_powers(c, ws.v_mid[c.i], ws.v_mid[c.j], ru.n, ru.t, Q_i, Q_j);
+    D_contact -= Q_j - Q_i;
   }
   if (scene.gravity_x != 0.0 || scene.gravity_y != 0.0) {
     for (Index i = 0; i < np; ++i) {
