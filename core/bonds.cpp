@@ -223,8 +223,19 @@ void build_bond_contacts(const Scene& scene, BondSet& bonds, std::span<const Bod
   for (std::size_t q = 0; q < out; ++q) bonds.hot_beta[q] = bonds.beta[static_cast<std::size_t>(hot_bond[q])];
 }
 
-void bond_sweep(std::span<BondContact> bonds, std::span<SolverBody> bodies) {
-  gauss_seidel_sweep(bonds, bodies, [](const BondContact& c, const LocalVelocity& U) { return solve_bond(c, U); });
+void bond_sweep(std::span<BondContact> bonds, std::span<SolverBody> bodies, double omega) {
+  if (omega == 1.0) {
+    gauss_seidel_sweep(bonds, bodies, [](const BondContact& c, const LocalVelocity& U) { return solve_bond(c, U); });
+    return;
+  }
+  // Relaxed as a whole, unprojected: the spring part has no constraint, and projecting the unilateral part
+  // of the relaxed impulse back onto its cone costs 60 % more per bond than the sweeps it saves (measured
+  // on the paper's cell). An iterate may so leave the cone on the way; the converged one does not: the
+  // check pass judges the exact local solutions.
+  gauss_seidel_sweep(bonds, bodies, [omega](const BondContact& c, const LocalVelocity& U) {
+    const Impulse r = solve_bond(c, U);
+    return Impulse{c.R_n + omega * (r.n - c.R_n), c.R_t + omega * (r.t - c.R_t)};
+  });
 }
 
 void bond_check(std::span<const BondContact> bonds, std::span<const SolverBody> bodies, QuadSums& q) {

@@ -32,7 +32,7 @@ namespace tribo::core {
 
 struct State;
 
-// One intact bond as the sweep sees it this step (hot data, 168 bytes: the sweep streams these).
+// One intact bond as the sweep sees it this step (hot data, 184 bytes: the sweep streams these).
 // In the sweep, with U the current relative velocity and R the stored total impulse:
 //   b' = A U + W' (K u - R)   (= A (U - W R) + A W K u),   R_u = Signorini-Coulomb(b' + u_n/h e_n; W', mu),
 //   U+ = b' + W' R_u,     R = K u + h K U+ + R_u.
@@ -105,8 +105,9 @@ void set_bond_operator(BondContact& c, const BondGeometry& g, const Law& law, do
 // The unilateral part of a record's impulse at end-of-step velocities (U: relative velocity): R - K (u + h U).
 Impulse bond_contact_part(const BondContact& c, const LocalVelocity& U);
 
-// One Gauss-Seidel pass over the bond records (impulses and body velocities in place).
-void bond_sweep(std::span<BondContact> bonds, std::span<SolverBody> bodies);
+// One Gauss-Seidel pass over the bond records (impulses and body velocities in place), relaxed by omega
+// as nlgs_sweep (the spring part is unconstrained; the check pass judges the exact local solution).
+void bond_sweep(std::span<BondContact> bonds, std::span<SolverBody> bodies, double omega = 1.0);
 
 // Quad sums of the bonds for a check pass (added to the contacts' sums).
 void bond_check(std::span<const BondContact> bonds, std::span<const SolverBody> bodies, QuadSums& sums);

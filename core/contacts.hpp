@@ -32,6 +32,8 @@ struct Contact {
 // Figures of the last step's solve.
 struct StepStats {
   int sweeps = 0;              // NLGS sweeps done
+  int checks = 0;              // Quad check passes done
+  int damage_passes = 0;       // re-solves after a damage update (CZM bonds)
   double residual = 0.0;       // -, max over the Quad criteria of (value / tolerance-scaled bound) * tol
   bool converged = true;
   bool hit_cap = false;

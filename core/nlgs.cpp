@@ -20,9 +20,21 @@ inline Impulse solve_local(const Contact& c, const LocalVelocity& U) {
 
 }  // namespace
 
-void nlgs_sweep(std::span<Contact> contacts, std::span<SolverBody> bodies) {
+void nlgs_sweep(std::span<Contact> contacts, std::span<SolverBody> bodies, double omega) {
   // (a lambda, not a function pointer, so that the local solve inlines into the loop)
-  gauss_seidel_sweep(contacts, bodies, [](const Contact& c, const LocalVelocity& U) { return solve_local(c, U); });
+  if (omega == 1.0) {
+    gauss_seidel_sweep(contacts, bodies, [](const Contact& c, const LocalVelocity& U) { return solve_local(c, U); });
+    return;
+  }
+  // Relaxed: rho = R + shift moved omega of the way to the local solution, then projected back onto the
+  // cone (rho_n >= 0, |rho_t| <= mu rho_n), so that every iterate is admissible.
+  gauss_seidel_sweep(contacts, bodies, [omega](const Contact& c, const LocalVelocity& U) {
+    const Impulse r = solve_local(c, U);
+    const double rho_n = std::max(0.0, c.R_n + omega * (r.n - c.R_n) + c.shift);
+    const double lim = c.mu * rho_n;
+    const double rho_t = std::min(std::max(c.R_t + omega * (r.t - c.R_t), -lim), lim);
+    return Impulse{rho_n - c.shift, rho_t};
+  });
 }
 
 void apply_impulses(std::span<const Contact> contacts, std::span<SolverBody> bodies) {
@@ -77,11 +89,12 @@ StepStats nlgs_solve(std::span<Contact> contacts, std::span<BondContact> bonds, 
     return stats;
   }
   for (int sweep = 1; sweep <= settings.max_sweeps; ++sweep) {
-    if (!bonds.empty()) bond_sweep(bonds, bodies);
-    nlgs_sweep(contacts, bodies);
+    if (!bonds.empty()) bond_sweep(bonds, bodies, settings.relaxation);
+    nlgs_sweep(contacts, bodies, settings.relaxation);
     stats.sweeps = sweep;
     if (sweep % settings.check_every != 0 && sweep != settings.max_sweeps) continue;
     const QuadCheck q = nlgs_check(contacts, bonds, bodies);
+    ++stats.checks;
     stats.residual = q.residual;
     stats.n_active = q.n_active;
     if (q.residual < settings.tol) {

@@ -28,8 +28,10 @@ struct QuadCheck {
   double residual = 0.0;   // -, max of the three criteria scaled so that converged <=> residual < tol
 };
 
-// One Gauss-Seidel sweep over `contacts`, updating impulses and body velocities in place.
-void nlgs_sweep(std::span<Contact> contacts, std::span<SolverBody> bodies);
+// One Gauss-Seidel sweep over `contacts`, updating impulses and body velocities in place. With relaxation
+// omega != 1 each impulse moves omega of the way from its stored value to the local solution and is
+// projected back onto the admissible set (omega < 1 damps, 1 < omega < 2 over-relaxes).
+void nlgs_sweep(std::span<Contact> contacts, std::span<SolverBody> bodies, double omega = 1.0);
 
 // Check pass: solve each contact (and bond) once more without updating; return the Quad residual.
 QuadCheck nlgs_check(std::span<const Contact> contacts, std::span<const BondContact> bonds,

@@ -340,6 +340,8 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
       more.max_sweeps = scene.solver.max_sweeps - state.stats.sweeps;
       const StepStats s = nlgs_solve(state.contacts.contacts, bonds.hot, ws.bodies, more);
       state.stats.sweeps += s.sweeps;
+      state.stats.checks += s.checks;
+      ++state.stats.damage_passes;
       state.stats.residual = s.residual;
       state.stats.n_active = s.n_active;
       state.stats.converged = s.converged;

@@ -820,6 +820,7 @@ class Loader {
     in.solver.tol = real("solver.tol");
     in.solver.max_sweeps = static_cast<int>(integer("solver.max_sweeps"));
     in.solver.check_every = static_cast<int>(integer("solver.check_every"));
+    in.solver.relaxation = real("solver.relaxation");
     in.solver.cap_is_error = text("solver.on_cap") == "error";
 
     // the sample's disks, and the reference radius r_ref of the derived defaults

@@ -220,6 +220,14 @@ std::vector<KeySpec> build_schema() {
   above(with_default(b.real("solver.tol", dim::none, "", "Quad convergence tolerance"), "1.666e-4"), 0);
   at_least(with_default(b.add("solver.max_sweeps", Type::integer, "sweep cap per step"), "1000"), 1);
   at_least(with_default(b.add("solver.check_every", Type::integer, "sweeps between convergence checks"), "10"), 1);
+  KeySpec& relax = above(
+      with_default(b.real("solver.relaxation", dim::none, "",
+                          "relaxation omega of the Gauss-Seidel sweep (LMGC90's RELAX): each impulse moves omega of "
+                          "the way to its local solution; 1 < omega < 2 over-relaxes, which needs fewer sweeps on "
+                          "bonded samples; the converged solution and the Quad check do not depend on it"),
+                   "1"),
+      0);
+  relax.max = 2;
   KeySpec& on_cap = with_default(b.add("solver.on_cap", Type::choice, "what a step reaching the cap does"), "warn");
   on_cap.choices = {"warn", "error"};
 

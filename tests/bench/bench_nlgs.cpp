@@ -39,15 +39,35 @@ void BM_nlgs_sweep(benchmark::State& st) {
                                                           benchmark::Counter::kInvert);
 }
 
+// One sweep over the bonds of the paper's cell (bond springs at theta 0.5), relaxation omega = arg / 100.
+void BM_bond_sweep(benchmark::State& st) {
+  const bench::Cell& cell = loaded_cell(-1);
+  std::vector<core::BondContact> bonds = cell.state.bonds.hot;
+  std::vector<core::SolverBody> bodies = cell.ws.bodies;
+  const double omega = static_cast<double>(st.range(0)) / 100.0;
+  for (auto _ : st) {
+    core::bond_sweep(bonds, bodies, omega);
+    benchmark::ClobberMemory();
+  }
+  const double n = static_cast<double>(bonds.size());
+  st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations() * n));
+  st.counters["bonds"] = n;
+  st.counters["ns_per_bond"] = benchmark::Counter(n, benchmark::Counter::kIsIterationInvariantRate |
+                                                       benchmark::Counter::kInvert);
+}
+
 // A whole step; reports sweeps per step and everything but the solve in units of one sweep.
 void BM_step(benchmark::State& st) {
   bench::Cell cell = loaded_cell(static_cast<int>(st.range(0)));
+  cell.scene.solver.relaxation = static_cast<double>(st.range(1)) / 100.0;
   cell.ws.times = {};
-  double sweeps = 0.0;
+  double sweeps = 0.0, checks = 0.0, passes = 0.0;
   std::int64_t steps = 0;
   for (auto _ : st) {
     benchmark::DoNotOptimize(core::step(cell.scene, cell.state, cell.ws));
     sweeps += cell.state.stats.sweeps;
+    checks += cell.state.stats.checks;
+    passes += cell.state.stats.damage_passes;
     ++steps;
   }
   const auto& t = cell.ws.times.seconds;
@@ -58,6 +78,8 @@ void BM_step(benchmark::State& st) {
   st.counters["bonds"] = static_cast<double>(cell.state.bonds.hot.size());
   st.counters["candidates"] = static_cast<double>(cell.state.contacts.cand_a.size());
   st.counters["sweeps_per_step"] = sweeps / static_cast<double>(steps);
+  st.counters["checks_per_step"] = checks / static_cast<double>(steps);
+  st.counters["damage_passes_per_step"] = passes / static_cast<double>(steps);
   st.counters["ns_per_contact_sweep"] =
       1e9 * per_sweep / static_cast<double>(cell.state.contacts.contacts.size() + cell.state.bonds.hot.size());
   // Projected wall time of the paper's 10 ms run (1e6 steps of 1e-8 s) at this rate.
@@ -72,6 +94,11 @@ void BM_step(benchmark::State& st) {
 }  // namespace
 
 // Argument: 10 mu (0: frictionless; 3: mu = 0.3 everywhere), or the paper's laws (CZM bonds, cohesion) with
-// bond springs at theta 0.5 (-1) or 1 (-2).
+// bond springs at theta 0.5 (-1) or 1 (-2); BM_step's second argument is 100 x the relaxation omega.
 BENCHMARK(BM_nlgs_sweep)->Arg(0)->Arg(3)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_step)->Arg(0)->Arg(3)->Arg(-1)->Arg(-2)->Unit(benchmark::kMillisecond)->Iterations(200);
+BENCHMARK(BM_bond_sweep)->Arg(100)->Arg(160)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_step)
+    ->ArgsProduct({{0, 3, -1, -2}, {100}})
+    ->ArgsProduct({{0, 3, -1}, {130, 160}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(200);

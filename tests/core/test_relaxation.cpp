@@ -1,0 +1,122 @@
+// Over-relaxed NLGS (solver.relaxation, MODEL.md §3): the relaxation changes the path of the iteration, not
+// its fixed point. On a bonded lattice (a linear problem with one solution) plain and over-relaxed sweeps
+// reach the same state; relaxed contact impulses stay admissible at every sweep.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "core/nlgs.hpp"
+#include "core/step.hpp"
+#include "support/scene_builder.hpp"
+
+using namespace tribo;
+using Catch::Matchers::WithinAbs;
+
+namespace {
+
+constexpr double r = 1e-3;  // m
+
+// A bonded square lattice (8 x 6, periodic in x) between a fixed lower row and an upper row pressed down
+// at half the bonds' strength and sheared sideways by a tenth of it; trapezoidal springs, so it vibrates.
+struct Lattice {
+  core::Scene scene;
+  core::State state;
+  core::Workspace ws;
+  Lattice(double omega, double tol) {
+    const int cols = 8, rows = 6;
+    core::Law law;
+    law.kind = core::LawKind::czm;
+    law.C_n = law.C_t = 1e14;
+    law.w = 100.0;
+    law.bond_distance = 1e-9;
+    test::SceneSpec spec;
+    for (int j = 0; j < rows; ++j) {
+      for (int i = 0; i < cols; ++i) spec.particles.push_back({(2 * i + 1) * r, (2 * j + 2) * r, r});
+    }
+    test::WallSpec lower, upper;
+    for (int i = 0; i < cols; ++i) {
+      lower.disks.push_back({(2 * i + 1) * r, 0.0, r});
+      upper.disks.push_back({(2 * i + 1) * r, (2 * rows + 2) * r, r});
+    }
+    lower.law = upper.law = spec.sample_law = law;
+    const double strength = std::sqrt(law.w * law.C_n) * 1e-3 * r / 2.0 * cols;  // N
+    upper.dof[0] = {core::DofMode::force, 0.1 * strength};
+    upper.dof[1] = {core::DofMode::force, -0.5 * strength};
+    spec.walls = {lower, upper};
+    spec.period_x = 2 * r * cols;
+    spec.rho = 1750.0;
+    spec.h = 1e-6;
+    spec.solver.tol = tol;
+    spec.solver.max_sweeps = 100000;
+    spec.solver.check_every = 1;
+    spec.solver.relaxation = omega;
+    test::build(spec, scene, state);
+  }
+};
+
+}  // namespace
+
+TEST_CASE("nlgs: over-relaxed sweeps reach the same bonded-lattice state as plain sweeps",
+          "[nlgs][czm]") {
+  const double tol = 1e-6;
+  Lattice plain(1.0, tol), relaxed(1.6, tol);
+  REQUIRE(plain.state.bonds.size() == 8 * 6 * 2 + 8);
+  for (int k = 0; k < 100; ++k) {
+    REQUIRE(core::step(plain.scene, plain.state, plain.ws) == core::StepStatus::ok);
+    REQUIRE(core::step(relaxed.scene, relaxed.state, relaxed.ws) == core::StepStatus::ok);
+    INFO("step " << k << ": residual " << plain.state.stats.residual << " plain, " << relaxed.state.stats.residual
+                  << " relaxed");
+    REQUIRE(plain.state.stats.converged);
+    REQUIRE(relaxed.state.stats.converged);
+  }
+  // Displacement scale: the wall moves by ~F/K = 0.5 sqrt(w/C_n) (rows + 1) ~ 3.5 um; both runs agree to
+  // within 1e-4 of it on every body after 100 steps of vibration (measured: 4e-5).
+  const double scale = 3.5e-6;
+  double worst = 0.0;
+  for (std::size_t b = 0; b < plain.state.x.size(); ++b) {
+    worst = std::max({worst, std::abs(plain.state.x[b] - relaxed.state.x[b]),
+                      std::abs(plain.state.y[b] - relaxed.state.y[b])});
+  }
+  INFO("largest position difference " << worst << " m");
+  CHECK(worst < 1e-4 * scale);
+  // (How many sweeps relaxation saves depends on the size: none on this 48-disk lattice, 40 % on the
+  // paper's 6360-disk cell; that is a benchmark figure, tests/bench, not a property to test.)
+}
+
+TEST_CASE("nlgs: relaxed contact sweeps keep every impulse admissible (R_n + gamma h >= 0, |R_t| <= mu rho_n)",
+          "[nlgs]") {
+  // Three frictional disks in a column on a fixed wall disk, under gravity, with cohesion: after each
+  // relaxed sweep every impulse is inside the (shifted) Coulomb cone.
+  core::Law law;
+  law.kind = core::LawKind::cohesive;
+  law.mu = 0.3;
+  law.gamma = 1e-3;
+  law.d_w = 1e-5;
+  test::SceneSpec spec;
+  for (int k = 0; k < 3; ++k) spec.particles.push_back({0.1 * r * k, (2 * k + 2) * r - 1e-7, r, 0.01, -0.1, 0.0});
+  test::WallSpec wall;
+  wall.disks.push_back({0.0, 0.0, r});
+  wall.law = law;
+  spec.walls = {wall};
+  spec.sample_law = law;
+  spec.gy = -9.81;
+  spec.h = 1e-4;
+  core::Scene scene;
+  core::State state;
+  core::Workspace ws;
+  test::build(spec, scene, state);
+  REQUIRE(core::step(scene, state, ws) == core::StepStatus::ok);
+  std::vector<core::Contact> contacts = state.contacts.contacts;
+  REQUIRE(contacts.size() == 3);
+  std::vector<core::SolverBody> bodies = ws.bodies;
+  for (int sweep = 0; sweep < 50; ++sweep) {
+    core::nlgs_sweep(contacts, bodies, 1.7);
+    for (const core::Contact& c : contacts) {
+      const double rho_n = c.R_n + c.shift;
+      CHECK(rho_n >= 0.0);
+      CHECK(std::abs(c.R_t) <= c.mu * rho_n);
+    }
+  }
+  // And the relaxed iteration converges: the check pass agrees with the plain solve's verdict.
+  CHECK(core::nlgs_check(contacts, bodies).residual < 1e-6);
+}
