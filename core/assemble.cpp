@@ -2,6 +2,7 @@
 #include "core/assemble.hpp"
 
 #include "core/bonds.hpp"
+#include "core/thermal.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -25,6 +26,8 @@ void assemble(const SceneInput& in, Scene& scene, State& state) {
   scene.bond_theta = in.bond_theta;
   scene.n_steps = in.n_steps;
   scene.solver = in.solver;
+  scene.mechanics = in.mechanics;
+  scene.thermal = in.thermal;
   scene.laws.push_back(in.sample_law);
   scene.sample_law = 0;
   const double rho = in.material.rho, Lz = in.depth;
@@ -106,6 +109,7 @@ void assemble(const SceneInput& in, Scene& scene, State& state) {
   }
   init_state(scene, state);
   create_bonds(scene, state);  // CZM bonds at t = 0 (none without a czm law)
+  init_thermal(scene, state);  // nothing unless the scene has heat
 }
 
 }  // namespace tribo::core

@@ -7,6 +7,7 @@
 #include "core/detection.hpp"
 #include "core/local.hpp"
 #include "core/state.hpp"
+#include "core/thermal.hpp"
 
 namespace tribo::core {
 namespace {
@@ -265,7 +266,7 @@ int update_damage(const Scene& scene, BondSet& bonds, std::span<const SolverBody
   return changed;
 }
 
-int finish_bonds(const Scene& scene, BondSet& bonds, std::span<const SolverBody> bodies) {
+int finish_bonds(const Scene& scene, BondSet& bonds, std::span<const SolverBody> bodies, ThermalState* heat) {
   const std::vector<double>& beta_iter = bonds.hot_beta;
   int broken_now = 0;
   for (std::size_t q = 0; q < bonds.hot.size(); ++q) {
@@ -280,7 +281,7 @@ int finish_bonds(const Scene& scene, BondSet& bonds, std::span<const SolverBody>
     // Energy released by the drop of beta: the spring worked over the step with beta at t_n+1, so the
     // balance is exact with the drop taken at the start-of-step jumps.
     const double Y0 = law.C_n * geo.u_n * geo.u_n + law.C_t * geo.u_t * geo.u_t;
-    bonds.damage_dissipated += 0.5 * bonds.S[k] * (beta_old * beta_old - beta * beta) * Y0;
+    double released = 0.5 * bonds.S[k] * (beta_old * beta_old - beta * beta) * Y0;
     bonds.beta[k] = beta;
     bonds.u_t[k] = e.t;
     bonds.open_n[k] = e.n;
@@ -289,9 +290,11 @@ int finish_bonds(const Scene& scene, BondSet& bonds, std::span<const SolverBody>
       bonds.broken[k] = 1;
       ++bonds.n_broken;
       ++broken_now;
-      bonds.damage_dissipated += 0.5 * bonds.S[k] * beta * beta * Y;  // what was still stored
+      released += 0.5 * bonds.S[k] * beta * beta * Y;  // what was still stored
       bonds.beta[k] = 0.0;
     }
+    bonds.damage_dissipated += released;
+    if (heat != nullptr && released != 0.0) deposit_heat(scene, *heat, bonds.disk_a[k], bonds.disk_b[k], released);
   }
   if (broken_now > 0) {  // keep `hot` to the intact bonds, in order
     std::size_t out = 0;

@@ -31,6 +31,7 @@
 namespace tribo::core {
 
 struct State;
+struct ThermalState;
 
 // One intact bond as the sweep sees it this step (hot data, 184 bytes: the sweep streams these).
 // In the sweep, with U the current relative velocity and R the stored total impulse:
@@ -119,7 +120,9 @@ int update_damage(const Scene& scene, BondSet& bonds, std::span<const SolverBody
 
 // After the step's solve: accept beta, accumulate u_t, store the end-of-step jumps, break bonds whose
 // beta fell below beta_break (their stored energy goes to damage dissipation). Returns bonds broken now.
-int finish_bonds(const Scene& scene, BondSet& bonds, std::span<const SolverBody> bodies);
+// With `heat`, the damage dissipation of each bond is deposited as heat on its two disks.
+int finish_bonds(const Scene& scene, BondSet& bonds, std::span<const SolverBody> bodies,
+                 ThermalState* heat = nullptr);
 
 // Elastic energy stored in the intact bonds at the last step's end-of-step jumps, J.
 double stored_energy(const Scene& scene, const BondSet& bonds);

@@ -69,6 +69,20 @@ struct Material {
   double c = 1500.0;     // J/(kg K), specific heat
 };
 
+// Heat (MODEL.md §5, core/thermal.hpp); off unless the deck has a thermal section.
+enum class ThermalIntegrator : std::uint8_t { explicit_euler, implicit_euler };
+struct ThermalSettings {
+  bool enabled = false;
+  double T0 = 300.0;             // K, initial and reference temperature
+  double psi = 1.0;              // -, share of the dissipated energy that becomes heat
+  ThermalIntegrator integrator = ThermalIntegrator::explicit_euler;
+  int every = 100;               // mechanical steps per thermal step (dt_th = every h)
+  double nu = 0.0;               // -, coordination of H^c = pi k L_z / nu; 0: the sample's mean at t = 0
+  bool nu_pair = false;          // nu: the mean of the two particles' own bond counts at t = 0
+  int max_substeps = 1000;       // explicit: a thermal step split into more sub-steps than this stops the run
+  std::vector<double> wall_T;    // K, per wall: its disks held at this temperature; NaN: free
+};
+
 // Which disk group a disk belongs to: the sample (free particles) or a wall.
 inline constexpr Index sample_group = -1;
 
@@ -104,6 +118,8 @@ struct Scene {
   double alert = 0.0;                    // m, a pair with predicted gap below this is a contact
   double skin = 0.0;                     // m, extra distance of the Verlet list (rebuild at skin/2)
   SolverSettings solver;
+  bool mechanics = true;                 // false: bodies stay put, each step is one thermal step of h
+  ThermalSettings thermal;
 
   Index n_disks() const { return static_cast<Index>(r.size()); }
   Index n_bodies() const { return n_particles + static_cast<Index>(walls.size()); }

@@ -7,6 +7,7 @@
 #include "core/bonds.hpp"
 #include "core/contacts.hpp"
 #include "core/scene.hpp"
+#include "core/thermal.hpp"
 
 namespace tribo::core {
 
@@ -48,6 +49,9 @@ struct State {
   BondSet bonds;
 
   EnergyBudget energy;
+
+  // Heat (empty unless the scene has a thermal section).
+  ThermalState heat;
 };
 
 // Size the derived arrays and place the wall disks from the bodies' positions; call once after filling

@@ -241,7 +241,8 @@ inline void impulse_powers(const C& c, const SolverBody& vi, const SolverBody& v
   P_j = Rn * (c.nx * vj.vx + c.ny * vj.vy + c.cnj * vj.omega) + Rt * (tx * vj.vx + ty * vj.vy + c.ctj * vj.omega);
 }
 
-EnergyBudget step_energy(const Scene& scene, const State& state, Workspace& ws) {
+// With `heat`, each contact's dissipation is also deposited as heat on its two disks (MODEL.md §5).
+EnergyBudget step_energy(const Scene& scene, const State& state, Workspace& ws, ThermalState* heat) {
   const Index np = scene.n_particles, nb = scene.n_bodies();
   ws.v_mid.resize(static_cast<std::size_t>(nb));
   for (Index b = 0; b < nb; ++b) {
@@ -255,21 +256,29 @@ EnergyBudget step_energy(const Scene& scene, const State& state, Workspace& ws) 
     if (c.i >= np) W_walls += P_i;
     if (c.j >= np) W_walls -= P_j;
   };
-  for (const Contact& c : state.contacts.contacts) {
+  const ContactSet& set = state.contacts;
+  for (std::size_t k = 0; k < set.contacts.size(); ++k) {
+    const Contact& c = set.contacts[k];
     double P_i, P_j;
     impulse_powers(c, ws.v_mid[c.i], ws.v_mid[c.j], c.R_n, c.R_t, P_i, P_j);
     add_wall_work(c, P_i, P_j);
     D_contact -= P_j - P_i;
+    if (heat != nullptr) deposit_heat(scene, *heat, set.disk_a[k], set.disk_b[k], P_i - P_j);
   }
   // A bond's impulse works on the walls whole; only its unilateral part counts as contact dissipation
   // (the spring part goes to stored energy and damage).
-  for (const BondContact& c : state.bonds.hot) {
+  for (std::size_t q = 0; q < state.bonds.hot.size(); ++q) {
+    const BondContact& c = state.bonds.hot[q];
     double P_i, P_j, Q_i, Q_j;
     impulse_powers(c, ws.v_mid[c.i], ws.v_mid[c.j], c.R_n, c.R_t, P_i, P_j);
     add_wall_work(c, P_i, P_j);
     const Impulse ru = bond_contact_part(c, relative_velocity(c, ws.bodies[c.i], ws.bodies[c.j]));
     impulse_powers(c, ws.v_mid[c.i], ws.v_mid[c.j], ru.n, ru.t, Q_i, Q_j);
     D_contact -= Q_j - Q_i;
+    if (heat != nullptr) {
+      const std::size_t b = static_cast<std::size_t>(state.bonds.hot_bond[q]);
+      deposit_heat(scene, *heat, state.bonds.disk_a[b], state.bonds.disk_b[b], Q_i - Q_j);
+    }
   }
   if (scene.gravity_x != 0.0 || scene.gravity_y != 0.0) {
     for (Index i = 0; i < np; ++i) {
@@ -297,11 +306,21 @@ std::string_view describe(StepStatus s) {
     case StepStatus::non_finite: return "a velocity became NaN or infinite";
     case StepStatus::runaway: return "a particle moved more than half its radius in one step (unstable)";
     case StepStatus::sweep_cap: return "the NLGS solver reached its sweep cap (solver.on_cap = error)";
+    case StepStatus::thermal_bound:
+      return "an explicit thermal step would need more than thermal.max_substeps sub-steps to stay stable "
+             "(use thermal.integrator: implicit, or a smaller thermal.every)";
   }
   return "unknown";
 }
 
 StepStatus step(const Scene& scene, State& state, Workspace& ws) {
+  if (!scene.mechanics) {
+    PhaseTimer timer(ws.times, Phase::thermal);
+    if (state.heat.enabled() && !thermal_step(scene, state)) return StepStatus::thermal_bound;
+    ++state.step;
+    state.t = static_cast<double>(state.step) * scene.h;
+    return StepStatus::ok;
+  }
   {
     PhaseTimer timer(ws.times, Phase::predict);
     predict(scene, state, ws);
@@ -353,13 +372,19 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
   if (state.stats.hit_cap && scene.solver.cap_is_error) return StepStatus::sweep_cap;
   PhaseTimer timer(ws.times, Phase::update);
   // The step's energy terms before update() (which keeps the velocities in ws.bodies and ws.v_begin).
-  const EnergyBudget de = ws.track_energy ? step_energy(scene, state, ws) : EnergyBudget{};
+  ThermalState* heat = state.heat.enabled() ? &state.heat : nullptr;
+  const EnergyBudget de =
+      ws.track_energy || heat != nullptr ? step_energy(scene, state, ws, heat) : EnergyBudget{};
   const StepStatus status = update(scene, state, ws);
   if (status != StepStatus::ok) return status;
   state.energy.W_walls += de.W_walls;
   state.energy.D_contact += de.D_contact;
   state.energy.W_gravity += de.W_gravity;
-  if (!state.bonds.hot.empty()) state.stats.bonds_broken = finish_bonds(scene, state.bonds, ws.bodies);
+  if (!state.bonds.hot.empty()) state.stats.bonds_broken = finish_bonds(scene, state.bonds, ws.bodies, heat);
+  if (heat != nullptr) {
+    PhaseTimer thermal_timer(ws.times, Phase::thermal);
+    if (!thermal_step(scene, state)) return StepStatus::thermal_bound;
+  }
   return status;
 }
 

@@ -14,9 +14,9 @@
 namespace tribo::core {
 
 // The phases of a step, each timed under its name.
-enum class Phase : int { predict, broad_phase, narrow_phase, free_velocity, solve, update, count };
+enum class Phase : int { predict, broad_phase, narrow_phase, free_velocity, solve, update, thermal, count };
 inline constexpr std::array<std::string_view, static_cast<int>(Phase::count)> phase_names = {
-    "predict", "broad_phase", "narrow_phase", "free_velocity", "solve", "update"};
+    "predict", "broad_phase", "narrow_phase", "free_velocity", "solve", "update", "thermal"};
 
 // Wall-clock seconds spent in each phase, accumulated over steps.
 struct PhaseTimes {
@@ -43,11 +43,13 @@ enum class StepStatus : std::uint8_t {
   non_finite,      // a velocity became NaN or infinite
   runaway,         // a body moved more than half the smallest radius in one step
   sweep_cap,       // the solver hit its sweep cap and the scene says that is an error
+  thermal_bound,   // an explicit thermal step would need more than thermal.max_substeps sub-steps
 };
 
 std::string_view describe(StepStatus s);
 
 // Advance state from t_n to t_n+1 = t_n + h.
+// With scene.mechanics false the bodies stay put and the step is one thermal step of h.
 StepStatus step(const Scene& scene, State& state, Workspace& ws);
 
 }  // namespace tribo::core

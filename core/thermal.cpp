@@ -1,0 +1,246 @@
+// Heat: conductances, explicit and implicit Euler with sub-cycling, fixed-temperature walls, budget.
+#include "core/thermal.hpp"
+
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "core/state.hpp"
+
+namespace tribo::core {
+
+struct ThermalState::Solver {
+  Eigen::SparseMatrix<double> A;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt;
+  std::vector<Eigen::Triplet<double>> triplets;
+  Eigen::VectorXd rhs, x;
+};
+
+double conductance_hertz(double F_per_depth, double r_star, double E_star, double k) {
+  if (!(F_per_depth > 0.0)) return 0.0;
+  const double a = std::sqrt(4.0 * F_per_depth * r_star / (std::numbers::pi * E_star));
+  return 2.0 * k * a;
+}
+
+double conductance_bond(double H_c, double beta, bool tension, double H_d) {
+  return tension ? beta * H_c : beta * H_c + (1.0 - beta) * H_d;
+}
+
+void init_thermal(const Scene& scene, State& state) {
+  ThermalState& th = state.heat;
+  th = ThermalState{};
+  if (!scene.thermal.enabled) return;
+  const std::size_t n = scene.r.size();
+  const Material& m = scene.material;
+  th.T.assign(n, scene.thermal.T0);
+  th.C.resize(n);
+  th.pending.assign(n, 0.0);
+  th.fixed.assign(n, 0);
+  for (std::size_t d = 0; d < n; ++d) {
+    th.C[d] = m.rho * m.c * std::numbers::pi * scene.r[d] * scene.r[d] * scene.depth;
+    const Index w = scene.wall_of[d];
+    if (w != sample_group && w < static_cast<Index>(scene.thermal.wall_T.size()) &&
+        !std::isnan(scene.thermal.wall_T[static_cast<std::size_t>(w)])) {
+      th.fixed[d] = 1;
+      th.T[d] = scene.thermal.wall_T[static_cast<std::size_t>(w)];
+    }
+  }
+  // Coordination at t = 0 from the bonds (MODEL.md §5: LMGC90 takes the packing's mean).
+  th.nu.assign(n, 0.0);
+  for (std::size_t k = 0; k < state.bonds.size(); ++k) {
+    th.nu[static_cast<std::size_t>(state.bonds.disk_a[k])] += 1.0;
+    th.nu[static_cast<std::size_t>(state.bonds.disk_b[k])] += 1.0;
+  }
+  double sum = 0.0;
+  for (Index i = 0; i < scene.n_particles; ++i) sum += th.nu[static_cast<std::size_t>(i)];
+  th.nu_mean = scene.n_particles > 0 && sum > 0.0 ? sum / scene.n_particles : 4.0;
+  th.E_internal0 = internal_energy(scene, th);
+}
+
+double internal_energy(const Scene& scene, const ThermalState& th) {
+  double e = 0.0;
+  for (std::size_t d = 0; d < th.T.size(); ++d) {
+    if (!th.fixed[d]) e += th.C[d] * (th.T[d] - scene.thermal.T0) + th.pending[d];
+  }
+  return e;
+}
+
+double heat_residual(const Scene& scene, const ThermalState& th) {
+  const double dE = internal_energy(scene, th) - th.E_internal0;
+  // Scale: the heat that moved, or the heat content itself (a closed sample that only conducts).
+  double content = 0.0;
+  for (std::size_t d = 0; d < th.T.size(); ++d) {
+    if (!th.fixed[d]) content += th.C[d] * std::abs(th.T[d] - scene.thermal.T0);
+  }
+  const double scale = std::max({std::abs(th.Q_gen), std::abs(th.Q_out), std::abs(dE), content});
+  return scale > 0.0 ? (th.Q_gen - dE - th.Q_out) / scale : 0.0;
+}
+
+void build_conductances(const Scene& scene, State& state) {
+  ThermalState& th = state.heat;
+  th.ia.clear();
+  th.ib.clear();
+  th.H.clear();
+  const Material& m = scene.material;
+  const double k = m.k_th, Lz = scene.depth, h = scene.h;
+  const double E_star = m.E / (2.0 * (1.0 - m.nu * m.nu));  // two disks of one material
+  auto r_star = [&](Index a, Index b) {
+    const double ra = scene.r[static_cast<std::size_t>(a)], rb = scene.r[static_cast<std::size_t>(b)];
+    return ra * rb / (ra + rb);
+  };
+  auto add = [&](Index a, Index b, double H) {
+    if (!(H > 0.0)) return;
+    th.ia.push_back(a);
+    th.ib.push_back(b);
+    th.H.push_back(H);
+  };
+  // Contacts (third body, broken bonds, walls): H^d with the force per unit depth, cohesion included.
+  const ContactSet& set = state.contacts;
+  for (std::size_t c = 0; c < set.contacts.size(); ++c) {
+    const Contact& ct = set.contacts[c];
+    const double F = (ct.R_n + ct.shift) / h / Lz;
+    add(set.disk_a[c], set.disk_b[c], conductance_hertz(F, r_star(set.disk_a[c], set.disk_b[c]), E_star, k));
+  }
+  // Intact bonds: H^e from beta and the bond's normal impulse (this step's record, none with mechanics off).
+  const BondSet& bonds = state.bonds;
+  std::size_t q = 0;
+  for (std::size_t b = 0; b < bonds.size(); ++b) {
+    if (bonds.broken[b]) continue;
+    while (q < bonds.hot.size() && static_cast<std::size_t>(bonds.hot_bond[q]) < b) ++q;
+    const double R_n = q < bonds.hot.size() && static_cast<std::size_t>(bonds.hot_bond[q]) == b ? bonds.hot[q].R_n : 0.0;
+    const Index da = bonds.disk_a[b], db = bonds.disk_b[b];
+    double nu = scene.thermal.nu > 0.0 ? scene.thermal.nu : th.nu_mean;
+    if (scene.thermal.nu <= 0.0 && scene.thermal.nu_pair) {
+      const bool pa = da < scene.n_particles, pb = db < scene.n_particles;
+      const double na = th.nu[static_cast<std::size_t>(da)], nb = th.nu[static_cast<std::size_t>(db)];
+      nu = pa && pb ? 0.5 * (na + nb) : (pa ? na : nb);
+    }
+    const double H_c = std::numbers::pi * k * Lz / nu;
+    const double F = R_n / h / Lz;
+    const double H_d = conductance_hertz(F, r_star(da, db), E_star, k);
+    add(da, db, conductance_bond(H_c, bonds.beta[b], R_n < 0.0, H_d));
+  }
+}
+
+double explicit_bound(ThermalState& th) {
+  std::vector<double>& sum = th.scratch;  // sum_j H_ij per disk
+  sum.assign(th.T.size(), 0.0);
+  for (std::size_t p = 0; p < th.H.size(); ++p) {
+    sum[static_cast<std::size_t>(th.ia[p])] += th.H[p];
+    sum[static_cast<std::size_t>(th.ib[p])] += th.H[p];
+  }
+  double bound = std::numeric_limits<double>::infinity();
+  for (std::size_t d = 0; d < sum.size(); ++d) {
+    if (!th.fixed[d] && sum[d] > 0.0) bound = std::min(bound, th.C[d] / sum[d]);
+  }
+  return bound;
+}
+
+namespace {
+
+// Explicit Euler over dt with the pending heat deposited in the first sub-step.
+void explicit_steps(ThermalState& th, double dt, int n_sub) {
+  const double ds = dt / n_sub;
+  std::vector<double>& dQ = th.scratch;
+  dQ.resize(th.T.size());
+  for (int s = 0; s < n_sub; ++s) {
+    std::fill(dQ.begin(), dQ.end(), 0.0);
+    if (s == 0) std::copy(th.pending.begin(), th.pending.end(), dQ.begin());
+    for (std::size_t p = 0; p < th.H.size(); ++p) {
+      const std::size_t a = static_cast<std::size_t>(th.ia[p]), b = static_cast<std::size_t>(th.ib[p]);
+      const double q = ds * th.H[p] * (th.T[b] - th.T[a]);  // J, from b to a
+      dQ[a] += q;
+      dQ[b] -= q;
+    }
+    for (std::size_t d = 0; d < th.T.size(); ++d) {
+      if (th.fixed[d]) {
+        th.Q_out += dQ[d];  // what reached a held disk leaves the sample
+      } else {
+        th.T[d] += dQ[d] / th.C[d];
+      }
+    }
+  }
+  th.substeps += n_sub;
+}
+
+// Backward Euler over dt: (C/dt + L) T' = C/dt T + pending/dt on the free disks, held disks Dirichlet.
+void implicit_step(ThermalState& th, double dt) {
+  if (!th.solver) th.solver = std::make_shared<ThermalState::Solver>();
+  ThermalState::Solver& sv = *th.solver;
+  const Eigen::Index n = static_cast<Eigen::Index>(th.T.size());
+  sv.triplets.clear();
+  sv.rhs.resize(n);
+  for (Eigen::Index d = 0; d < n; ++d) {
+    const std::size_t u = static_cast<std::size_t>(d);
+    if (th.fixed[u]) {
+      sv.triplets.emplace_back(d, d, 1.0);
+      sv.rhs[d] = th.T[u];
+    } else {
+      sv.triplets.emplace_back(d, d, th.C[u]);
+      sv.rhs[d] = th.C[u] * th.T[u] + th.pending[u];
+    }
+  }
+  for (std::size_t p = 0; p < th.H.size(); ++p) {
+    const Eigen::Index a = th.ia[p], b = th.ib[p];
+    const bool fa = th.fixed[static_cast<std::size_t>(a)], fb = th.fixed[static_cast<std::size_t>(b)];
+    const double g = dt * th.H[p];
+    // Symmetric: a held disk's coupling moves to the free disk's right-hand side.
+    if (!fa) sv.triplets.emplace_back(a, a, g);
+    if (!fb) sv.triplets.emplace_back(b, b, g);
+    if (!fa && !fb) {
+      sv.triplets.emplace_back(a, b, -g);
+      sv.triplets.emplace_back(b, a, -g);
+    } else if (!fa) {
+      sv.rhs[a] += g * th.T[static_cast<std::size_t>(b)];
+    } else if (!fb) {
+      sv.rhs[b] += g * th.T[static_cast<std::size_t>(a)];
+    }
+  }
+  sv.A.resize(n, n);
+  sv.A.setFromTriplets(sv.triplets.begin(), sv.triplets.end());
+  sv.ldlt.compute(sv.A);
+  sv.x = sv.ldlt.solve(sv.rhs);
+  // Heat into the held disks over the step, from the new temperatures, and their own pending heat.
+  for (std::size_t p = 0; p < th.H.size(); ++p) {
+    const std::size_t a = static_cast<std::size_t>(th.ia[p]), b = static_cast<std::size_t>(th.ib[p]);
+    const double flow = dt * th.H[p] * (sv.x[static_cast<Eigen::Index>(b)] - sv.x[static_cast<Eigen::Index>(a)]);
+    if (th.fixed[a] && !th.fixed[b]) th.Q_out += flow;
+    if (th.fixed[b] && !th.fixed[a]) th.Q_out -= flow;
+  }
+  for (std::size_t d = 0; d < th.T.size(); ++d) {
+    if (th.fixed[d]) {
+      th.Q_out += th.pending[d];
+    } else {
+      th.T[d] = sv.x[static_cast<Eigen::Index>(d)];
+    }
+  }
+  th.substeps += 1;
+}
+
+}  // namespace
+
+bool thermal_step(const Scene& scene, State& state) {
+  ThermalState& th = state.heat;
+  const int every = scene.mechanics ? std::max(1, scene.thermal.every) : 1;
+  if (++th.since < every) return true;
+  th.since = 0;
+  const double dt = every * scene.h;
+  build_conductances(scene, state);
+  th.dt_bound = explicit_bound(th);
+  if (scene.thermal.integrator == ThermalIntegrator::implicit_euler) {
+    implicit_step(th, dt);
+  } else {
+    // Sub-cycled to 0.9 of the bound, so that the explicit scheme stays stable as conductances grow.
+    const double n = std::ceil(dt / (0.9 * th.dt_bound));
+    if (n > scene.thermal.max_substeps) return false;
+    explicit_steps(th, dt, std::max(1, static_cast<int>(n)));
+  }
+  std::fill(th.pending.begin(), th.pending.end(), 0.0);
+  ++th.thermal_steps;
+  return true;
+}
+
+}  // namespace tribo::core

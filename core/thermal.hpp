@@ -1,0 +1,97 @@
+// Heat (MODEL.md §5): per-disk temperature, generation from the energy each contact dissipates,
+// conduction through contacts (H^d), intact bonds (H^c) and damaged bonds (H^e), explicit or implicit Euler
+// with thermal sub-cycling, fixed-temperature walls, and the heat budget.
+//
+// Design note. Every disk (particles and wall disks) has a temperature and a heat capacity
+// C_i = rho c pi r_i^2 L_z. The mechanics deposits heat every step into `pending` (half of psi D_alpha to
+// each disk of contact alpha); every `every` mechanical steps a thermal step of dt = every h conducts and
+// takes the pending heat in. Conduction is evaluated on interaction lists built from the current contacts
+// and bonds, as (a, b, H) triplets, so the two integrators share them:
+//   explicit: T_i += (pending_i + dt sum_j H_ij (T_j - T_i)) / C_i, each pair's flux added to one disk and
+//             subtracted from the other (heat conserved to round-off); stable for dt <= min_i C_i / sum_j H_ij,
+//             otherwise the step is split into as many equal sub-steps as the bound needs;
+//   implicit: (C + dt L) T^n+1 = C T^n + pending, L the conductance Laplacian (Eigen SimplicialLDLT; a
+//             fixed disk is a Dirichlet row), unconditionally stable.
+// A scene without a thermal section has thermal.enabled false: nothing is allocated, no pass runs.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "core/scene.hpp"
+
+namespace tribo::core {
+
+struct State;
+struct SolverBody;
+
+// Discrete contact conductance H^d = 2 k a (MODEL.md §5, eq. 7-8), W/K, for a contact force per unit
+// depth F (N/m, cohesion included; <= 0: no contact). a = sqrt(4 F r* / (pi E*)) is the Hertz half-width of
+// a line contact; 2 k a is the point-contact formula the paper and LMGC90 use for it, so it does not scale
+// with L_z (the paper's value at L_z = 1 mm). Kept as written, on purpose.
+double conductance_hertz(double F_per_depth, double r_star, double E_star, double k);
+
+// Bond conductance (eq. 15-17): H^c = pi k L_z / nu intact; damaged to beta, H^e = beta H^c in tension
+// (R_n < 0) and beta H^c + (1 - beta) H^d in compression.
+double conductance_bond(double H_c, double beta, bool tension, double H_d);
+
+// Per-disk thermal state; empty unless scene.thermal.enabled.
+struct ThermalState {
+  std::vector<double> T;            // K, every disk
+  std::vector<double> C;            // J/K, heat capacity of every disk
+  std::vector<double> pending;      // J, generated since the last thermal step, per disk
+  std::vector<std::uint8_t> fixed;  // 1: held at its fixed temperature
+  std::vector<double> nu;           // -, per disk: bonds at t = 0 (for coordination: pair)
+  double nu_mean = 4.0;             // -, mean coordination of the sample at t = 0
+  int since = 0;                    // mechanical steps since the last thermal step
+  double Q_gen = 0.0;               // J, generated (psi x dissipated), accumulated
+  double Q_out = 0.0;               // J, heat that left through fixed-temperature disks (in: negative)
+  double E_internal0 = 0.0;         // J, internal energy at t = 0 (relative to T0)
+  double dt_bound = 0.0;            // s, explicit stability bound at the last thermal step
+  std::int64_t thermal_steps = 0;   // thermal steps done
+  std::int64_t substeps = 0;        // explicit sub-steps done (> thermal_steps when the bound split steps)
+  // interaction list of the current thermal step
+  std::vector<std::int32_t> ia, ib;
+  std::vector<double> H;            // W/K
+  std::vector<double> scratch;      // per disk, reused by the integrators
+  struct Solver;                    // implicit: the Eigen factorization, kept between thermal steps
+  std::shared_ptr<Solver> solver;
+
+  bool enabled() const { return !T.empty(); }
+};
+
+// Allocates and initializes the thermal state (T = T0, fixed disks at their temperature) when the scene
+// has heat; else leaves it empty. Call after the bonds are created.
+void init_thermal(const Scene& scene, State& state);
+
+// Internal energy of the free (non-fixed) disks relative to T0, including heat pending deposit, J.
+double internal_energy(const Scene& scene, const ThermalState& th);
+
+// Relative defect of the heat balance Q_gen = (E_internal - E_internal0) + Q_out (0 when nothing moved).
+double heat_residual(const Scene& scene, const ThermalState& th);
+
+// Deposit the heat `D` (J, dissipated at the interaction of disks a and b) as psi D / 2 on each.
+inline void deposit_heat(const Scene& scene, ThermalState& th, Index a, Index b, double D) {
+  const double q = 0.5 * scene.thermal.psi * D;
+  th.pending[static_cast<std::size_t>(a)] += q;
+  th.pending[static_cast<std::size_t>(b)] += q;
+  th.Q_gen += 2.0 * q;
+}
+
+// One thermal step of dt if `every` mechanical steps have passed since the last (call once per mechanical
+// step, after it; with mechanics off, call with every = 1 and dt = h). Builds the conductances from the
+// state's contacts and bonds, integrates, and updates the budget. Returns false when an explicit step
+// would need more than scene.thermal.max_substeps sub-steps (the caller stops with a clear message).
+bool thermal_step(const Scene& scene, State& state);
+
+// The explicit stability bound min_i C_i / sum_j H_ij over the free disks for the current interactions, s
+// (infinite when nothing conducts).
+double explicit_bound(ThermalState& th);
+
+// Builds th.ia/ib/H from the state's contacts and bonds (MODEL.md §5 conductances).
+void build_conductances(const Scene& scene, State& state);
+
+}  // namespace tribo::core
