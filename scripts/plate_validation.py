@@ -28,10 +28,15 @@ Choices
   on the random stack it is the upper wall's inner tangent. `--slab-length` overrides it.
 - Probe temperature T_sim = mean T of the sample's disks (kind != 2) whose centre is within one own
   radius of the probe height (|y_i - y_ref - p| <= r_i). On the square stack that is exactly one row
-  (79 disks: y = 0.760 mm for 0.75 mm, 2.242 mm for 2.25 mm).
+  (79 disks: y = 0.760 mm for 0.75 mm, 2.242 mm for 2.25 mm). When the snapshots carry the contact
+  network (output.contacts: true), disks without an intact bond at t = 0 (the random stack's rattlers:
+  they exchange no heat, so they stay at T_0) are left out; their number is printed.
 - The references are sampled the same way: T_exact = mean over the probe's disks of the exact solution at
   each disk's own centre (likewise T_fd), so the error measures the model, not the probe's offset from
   the nominal height. The nominal-height values are in the extra columns T_exact_nominal_K.
+- On a square stack the script also solves the stack's own particle network exactly, for the run's
+  integrator and step (T_net_K; see lattice_network): T_sim - T_net is then the implementation's error
+  (round-off), T_net - T_exact the model's (the 2r spacing, nu, the time step). NaN on a random stack.
 - Material (k_th, rho, c) and T_0, T_s are read from the resolved deck in run.h5 (/deck attributes) when
   present, else from the options (defaults: Table 1, 300 K, 1000 K).
 - error_K = T_sim_K - T_exact_K. The summary gives per run and probe the largest |error| over the
@@ -42,7 +47,7 @@ Choices
 Outputs (in --out)
 ------------------
   plate_validation.csv          the table: probe_mm, t_s, T_sim_K, T_exact_K, error_K, wall_s, then
-                                dt_s, integrator, T_fd_K, T_exact_nominal_K, y_probe_mm, n_probe
+                                dt_s, integrator, T_fd_K, T_net_K, T_exact_nominal_K, y_probe_mm, n_probe
   plate_validation_summary.csv  per run and probe: max |error|, RMS error, wall time, status
   plate_validation_error.png    max |error| at both probes against wall time, per integrator
   plate_validation_history.png  T(t) at both probes: every run, exact and FD
@@ -163,6 +168,76 @@ class SlabFD:
         return np.interp(np.clip(y, 0.0, self.L), self.y, grid_T)
 
 
+def lattice_network(snap, sample, heated, y_ref, params, nu_given, integrator, dt, times):
+    """The square stack's own particle network, solved exactly for the run's integrator and step: what a
+    correct tribosim must give to round-off (so T_sim - T_net is the implementation's error and T_net -
+    T_exact the model's). None unless the sample is a square lattice above a straight heated row, with
+    nu given (thermal.nu) or the packing's mean coordination (coordination: mean).
+    Every bond has H = pi k L_z / nu, so every column is the same 1D chain: rows j = 1..M at 2r j above
+    the heated row (j = 0, held at Ts), C dT_j/dt = H (T_j-1 - 2 T_j + T_j+1), the top row with one
+    neighbour. nu_mean = bonds counted on the particles (the sample and, with hold_below, the heated row;
+    bonds to walls included) / their number, as core::init_thermal. Explicit: ceil(dt / bound) equal
+    sub-steps, bound = C / (4 H); implicit: backward Euler; auto: explicit within the bound."""
+    from scipy.spatial import cKDTree
+    _, x, y, r, kind, _ = snap
+    rs = r[sample]
+    if not np.allclose(rs, rs[0], rtol=1e-9):
+        return None
+    r0 = float(rs[0])
+    j = (y[sample] - y_ref) / (2 * r0)
+    if not np.allclose(j, np.round(j), atol=1e-6) or np.any(np.abs(y[heated] - y_ref) > 1e-6 * r0):
+        return None
+    M = int(np.round(j).max())
+    if sorted(set(np.round(j).astype(int))) != list(range(1, M + 1)):
+        return None
+    if nu_given is None:
+        # neighbours at a gap below 0.1 r (bonded), counted on the particles
+        tree = cKDTree(np.c_[x, y])
+        pairs = tree.query_pairs(2.05 * r0, output_type="ndarray")
+        gap = np.hypot(*(np.c_[x, y][pairs[:, 0]] - np.c_[x, y][pairs[:, 1]]).T) - r[pairs[:, 0]] - r[pairs[:, 1]]
+        pairs = pairs[gap < 0.1 * r0]
+        deg = np.bincount(pairs.ravel(), minlength=len(x))
+        particles = kind != 2
+        nu = float(deg[particles].sum()) / particles.sum()
+    else:
+        nu = nu_given
+    a = params["k_th"] / (nu * params["rho"] * params["c"] * r0 ** 2)  # H / C, 1/s
+    A = np.zeros((M, M))
+    for i in range(M):
+        A[i, i] = -2.0 * a
+        if i > 0:
+            A[i, i - 1] = a
+        if i < M - 1:
+            A[i, i + 1] = a
+    A[M - 1, M - 1] = -a                 # the top row: one neighbour
+    b = np.zeros(M)
+    b[0] = a * params["Ts"]
+    bound = 1.0 / (4.0 * a)
+    if integrator == "auto":
+        integrator = "explicit" if dt <= bound * (1 + 1e-12) else "implicit"
+    if integrator == "explicit":
+        n_sub = max(1, math.ceil(dt / bound - 1e-9))
+        hs = dt / n_sub
+        P = np.eye(M) + hs * A
+        P = np.linalg.matrix_power(P, n_sub)
+        q = np.zeros(M)
+        for _ in range(n_sub):
+            q = q + hs * (A @ q + b)      # the affine part of n_sub sub-steps from 0
+    else:
+        inv = np.linalg.inv(np.eye(M) - dt * A)
+        P = inv
+        q = inv @ (dt * b)
+    T = np.full(M, params["T0"])
+    out, step = [], 0
+    for t in times:
+        n = int(round(t / dt))
+        while step < n:
+            T = P @ T + q
+            step += 1
+        out.append(np.concatenate([[params["Ts"]], T]))
+    return {"rows_T": np.array(out), "r": r0, "nu": nu, "bound": bound, "integrator": integrator}
+
+
 # ---------------------------------------------------------------------------------------------------------
 # Runs and their outputs
 # ---------------------------------------------------------------------------------------------------------
@@ -205,7 +280,7 @@ def read_params(run_dir, opts):
     """k_th, rho, c, T0, Ts from run.h5's /deck (resolved, SI) when there, else the options."""
     p = {"k_th": opts.k_th, "rho": opts.rho, "c": opts.c, "T0": opts.T0, "Ts": opts.Ts}
     keys = {"k_th": ["material.k_th"], "rho": ["material.rho"], "c": ["material.c"],
-            "T0": ["thermal.T0"], "Ts": ["thermal.fixed.lower", "thermal.hold_T"], "hold_below": ["thermal.hold_below"]}
+            "T0": ["thermal.T0"], "nu": ["thermal.nu"], "Ts": ["thermal.fixed.lower", "thermal.hold_T"], "hold_below": ["thermal.hold_below"]}
     path = os.path.join(run_dir, "run.h5")
     found = {}
     if os.path.exists(path):
@@ -228,9 +303,10 @@ def read_params(run_dir, opts):
 
 
 def read_snapshots(run_dir):
-    """[(t, x, y, r, kind, T)] of the run's snapshots, in time order."""
+    """[(t, x, y, r, kind, T)] of the run's snapshots in time order, and the disks with an intact bond in the
+    first snapshot's contact network (None when the snapshots carry no contacts)."""
     import h5py
-    snaps = []
+    snaps, bonded = [], None
     for path in sorted(glob.glob(os.path.join(run_dir, "snap_*.h5"))):
         name = os.path.splitext(os.path.basename(path))[0]
         with h5py.File(path, "r") as f:
@@ -238,8 +314,14 @@ def read_snapshots(run_dir):
             if "T" not in g:
                 raise RuntimeError(f"{path}: no dataset T (a build without the thermal model?)")
             snaps.append((float(g.attrs["t"]), g["x"][()], g["y"][()], g["r"][()], g["kind"][()], g["T"][()]))
-    snaps.sort(key=lambda s: s[0])
-    return snaps
+            if bonded is None and "contacts" in g and "law" in g["contacts"]:
+                c = g["contacts"]
+                intact = c["law"][()] == 2
+                bonded = np.zeros(len(g["x"]), dtype=bool)
+                bonded[c["i"][()][intact]] = True
+                bonded[c["j"][()][intact]] = True
+    order = sorted(range(len(snaps)), key=lambda k: snaps[k][0])
+    return [snaps[k] for k in order], bonded
 
 
 def read_wall_time(run_dir, fallback):
@@ -277,7 +359,7 @@ def geometry(snap, slab_length=None, hold_below=None):
 
 def analyse_run(run_dir, meta, opts, probes_m, fd_cache):
     """Rows of the table for one run, and the run's parameters."""
-    snaps = read_snapshots(run_dir)
+    snaps, bonded = read_snapshots(run_dir)
     if not snaps:
         raise RuntimeError(f"{run_dir}: no snapshots")
     params, from_deck = read_params(run_dir, opts)
@@ -289,28 +371,39 @@ def analyse_run(run_dir, meta, opts, probes_m, fd_cache):
         fd = SlabFD(L, alpha, params["T0"], params["Ts"], opts.fd_cells, opts.fd_dt)
         fd_cache[key] = (fd, fd.solve(times))
     fd, fd_T = fd_cache[key]
+    net = lattice_network(snaps[0], sample, lower, y_ref, params, params.get("nu"), meta["integrator"], meta["dt"],
+                          times)
+    # disks without an intact bond at t = 0 (rattlers of a random stack) never warm up: left out of the probes
+    isolated = sample & ~bonded if bonded is not None else np.zeros_like(sample)
+    probe_set = sample & ~isolated
     rows = []
     for k, (t, x, y, r, kind, T) in enumerate(snaps):
         h = y - y_ref
         for p in probes_m:
-            sel = sample & (np.abs(h - p) <= r)
+            sel = probe_set & (np.abs(h - p) <= r)
             if not sel.any():
                 raise RuntimeError(f"{run_dir}: no sample disk within one radius of {p * 1e3:g} mm")
             T_sim = float(np.mean(T[sel]))
             T_ex = float(np.mean(slab_exact(h[sel], t, L, alpha, params["T0"], params["Ts"])))
             T_fd = float(np.mean(fd.at(fd_T[k], h[sel])))
+            T_net = float(np.mean(net["rows_T"][k][np.round(h[sel] / (2 * net["r"])).astype(int)])) if net else float("nan")
             T_nom = float(slab_exact(np.array([p]), t, L, alpha, params["T0"], params["Ts"])[0])
             rows.append({
                 "probe_mm": p * 1e3, "t_s": t, "T_sim_K": T_sim, "T_exact_K": T_ex, "error_K": T_sim - T_ex,
                 "wall_s": meta["wall_s"], "dt_s": meta["dt"], "integrator": meta["integrator"], "T_fd_K": T_fd,
+                "T_net_K": T_net,
                 "T_exact_nominal_K": T_nom, "y_probe_mm": float(np.mean(h[sel])) * 1e3, "n_probe": int(sel.sum()),
             })
     # sanity: the heated row at Ts, everything at T0 at t = 0
     T_lower = snaps[-1][5][lower]
-    info = {"L_mm": L * 1e3, "alpha": alpha, "params": params, "from_deck": from_deck,
+    info = {"L_mm": L * 1e3, "alpha": alpha, "net": None if net is None else
+            f"lattice network: nu {net['nu']:.4f}, explicit bound {net['bound']:.4g} s, {net['integrator']}", "params": params, "from_deck": from_deck,
             "heated_row_K": (float(T_lower.min()), float(T_lower.max())),
             "t0_sample_K": (float(snaps[0][5][sample].min()), float(snaps[0][5][sample].max())),
-            "t0": snaps[0][0], "n_sample": int(sample.sum()), "n_lower": int(lower.sum())}
+            "t0": snaps[0][0], "n_sample": int(sample.sum()), "n_lower": int(lower.sum()),
+            "n_isolated": int(isolated.sum()) if bonded is not None else None,
+            "T_isolated_end_K": (float(snaps[-1][5][isolated].min()), float(snaps[-1][5][isolated].max()))
+            if bonded is not None and isolated.any() else None}
     return rows, info
 
 
@@ -319,10 +412,10 @@ def analyse_run(run_dir, meta, opts, probes_m, fd_cache):
 # ---------------------------------------------------------------------------------------------------------
 
 COLUMNS = ["probe_mm", "t_s", "T_sim_K", "T_exact_K", "error_K", "wall_s",
-           "dt_s", "integrator", "T_fd_K", "T_exact_nominal_K", "y_probe_mm", "n_probe"]
+           "dt_s", "integrator", "T_fd_K", "T_net_K", "T_exact_nominal_K", "y_probe_mm", "n_probe"]
 FORMATS = {"probe_mm": "{:.2f}", "t_s": "{:.4g}", "T_sim_K": "{:.3f}", "T_exact_K": "{:.3f}",
            "error_K": "{:+.3f}", "wall_s": "{:.3f}", "dt_s": "{:.3g}", "integrator": "{}",
-           "T_fd_K": "{:.3f}", "T_exact_nominal_K": "{:.3f}", "y_probe_mm": "{:.4f}", "n_probe": "{}"}
+           "T_fd_K": "{:.3f}", "T_net_K": "{:.3f}", "T_exact_nominal_K": "{:.3f}", "y_probe_mm": "{:.4f}", "n_probe": "{}"}
 
 
 def write_table(rows, path):
@@ -351,21 +444,25 @@ def summarize(rows, runs):
             if run["status"] != "ok" or not rs:
                 out.append({"integrator": run["integrator"], "dt_s": run["dt"], "probe_mm": p, "status": run["status"],
                             "wall_s": run.get("wall_s", float("nan")), "max_abs_error_K": float("nan"),
-                            "rms_error_K": float("nan"), "error_end_K": float("nan"), "max_fd_minus_exact_K": float("nan")})
+                            "rms_error_K": float("nan"), "error_end_K": float("nan"), "max_fd_minus_exact_K": float("nan"),
+                            "max_abs_sim_minus_net_K": float("nan"), "max_abs_net_minus_exact_K": float("nan")})
                 continue
             e = np.array([r["error_K"] for r in rs])
             out.append({"integrator": run["integrator"], "dt_s": run["dt"], "probe_mm": p, "status": "ok",
                         "wall_s": run["wall_s"], "max_abs_error_K": float(np.max(np.abs(e))),
                         "rms_error_K": float(np.sqrt(np.mean(e ** 2))), "error_end_K": float(e[-1]),
-                        "max_fd_minus_exact_K": float(max(abs(r["T_fd_K"] - r["T_exact_K"]) for r in rs))})
+                        "max_fd_minus_exact_K": float(max(abs(r["T_fd_K"] - r["T_exact_K"]) for r in rs)),
+                        "max_abs_sim_minus_net_K": float(max(abs(r["T_sim_K"] - r["T_net_K"]) for r in rs)),
+                        "max_abs_net_minus_exact_K": float(max(abs(r["T_net_K"] - r["T_exact_K"]) for r in rs))})
     return out
 
 
 SUMMARY_COLUMNS = ["integrator", "dt_s", "probe_mm", "status", "wall_s", "max_abs_error_K", "rms_error_K",
-                   "error_end_K", "max_fd_minus_exact_K"]
+                   "error_end_K", "max_fd_minus_exact_K", "max_abs_sim_minus_net_K", "max_abs_net_minus_exact_K"]
 SUMMARY_FORMATS = {"integrator": "{}", "dt_s": "{:.3g}", "probe_mm": "{:.2f}", "status": "{}", "wall_s": "{:.3f}",
                    "max_abs_error_K": "{:.3f}", "rms_error_K": "{:.3f}", "error_end_K": "{:+.3f}",
-                   "max_fd_minus_exact_K": "{:.4f}"}
+                   "max_fd_minus_exact_K": "{:.4f}", "max_abs_sim_minus_net_K": "{:.4f}",
+                   "max_abs_net_minus_exact_K": "{:.3f}"}
 
 
 def plot_error(summary, path, title):
@@ -532,8 +629,13 @@ def report(runs, opts, title):
             i = run["info"]
             print(f"{run['integrator']} dt {run['dt']:.3g} s: L = {i['L_mm']:.4f} mm, alpha = {i['alpha']:.4g} m^2/s, "
                   f"T0 {i['params']['T0']:g} K, Ts {i['params']['Ts']:g} K (from the deck: {', '.join(i['from_deck']) or 'none'}), "
+                  + (f"{i['net']}, " if i["net"] else "") +
                   f"{i['n_sample']} sample + {i['n_lower']} heated disks, heated row {i['heated_row_K'][0]:.2f}-"
-                  f"{i['heated_row_K'][1]:.2f} K, sample at t = {i['t0']:g} s: {i['t0_sample_K'][0]:.2f}-{i['t0_sample_K'][1]:.2f} K")
+                  f"{i['heated_row_K'][1]:.2f} K, sample at t = {i['t0']:g} s: {i['t0_sample_K'][0]:.2f}-{i['t0_sample_K'][1]:.2f} K, "
+                  + ("no contact network in the snapshots (every sample disk probed)" if i["n_isolated"] is None else
+                     f"{i['n_isolated']} sample disks without a bond left out of the probes"
+                     + (f" (at {i['T_isolated_end_K'][0]:.1f}-{i['T_isolated_end_K'][1]:.1f} K at the end)"
+                        if i["T_isolated_end_K"] else "")))
     print()
     print_table(summary, SUMMARY_COLUMNS, SUMMARY_FORMATS)
     with open(os.path.join(opts.out, "plate_validation_summary.csv"), "w", newline="") as f:
