@@ -51,7 +51,9 @@ class SeriesMeasure {
  public:
   SeriesMeasure(const core::Scene& scene, const core::State& state, core::DamageMeter& meter)
       : upper_(core::find_wall(scene, "upper")),
+        lower_(core::find_wall(scene, "lower")),
         bonds_(!state.bonds.empty()),
+        heat_(state.heat.enabled()),
         cell_(bonds_ && meter.has_cell()),
         meter_(meter),
         forces_(scene.walls.size()) {
@@ -66,6 +68,10 @@ class SeriesMeasure {
                                      {"D_contact", "J"}, {"energy_residual", "-"}, {"contacts", "-"},
                                      {"active_contacts", "-"}});
     if (upper_ >= 0) columns_.insert(columns_.end(), {{"F_t", "N"}, {"F_n", "N"}, {"upper_wall_y", "m"}});
+    if (heat_) {
+      columns_.insert(columns_.end(), {{"dT_max", "K"}, {"T_uw_minus_T_lw", "K"}, {"Q_gen", "J"}, {"Q_out", "J"},
+                                       {"E_internal", "J"}, {"heat_residual", "-"}});
+    }
     row_.reserve(columns_.size());
   }
   const std::vector<io::Column>& columns() const { return columns_; }
@@ -98,12 +104,27 @@ class SeriesMeasure {
     if (upper_ >= 0) {
       row_.insert(row_.end(), {unless_failed(f.fx), unless_failed(f.fy), state.y[scene.n_particles + upper_]});
     }
+    if (heat_) {
+      // dT_max over the sample's particles; T_uw - T_lw: mean temperature of the walls' disks (MODEL.md §7).
+      const core::ThermalState& th = state.heat;
+      double T_max = -HUGE_VAL;
+      for (core::Index i = 0; i < scene.n_particles; ++i) T_max = std::max(T_max, th.T[static_cast<std::size_t>(i)]);
+      auto wall_mean = [&](core::Index w) {
+        if (w < 0) return nan;
+        const core::Wall& wall = scene.walls[static_cast<std::size_t>(w)];
+        double sum = 0.0;
+        for (core::Index d = wall.first_disk; d < wall.first_disk + wall.disk_count; ++d) sum += th.T[static_cast<std::size_t>(d)];
+        return wall.disk_count > 0 ? sum / wall.disk_count : nan;
+      };
+      row_.insert(row_.end(), {T_max - scene.thermal.T0, wall_mean(upper_) - wall_mean(lower_), th.Q_gen, th.Q_out,
+                               core::internal_energy(scene, th) - th.E_internal0, core::heat_residual(scene, th)});
+    }
     return row_;
   }
 
  private:
-  core::Index upper_;
-  bool bonds_, cell_;
+  core::Index upper_, lower_;
+  bool bonds_, heat_, cell_;
   core::DamageMeter& meter_;
   std::vector<core::WallForce> forces_;
   std::vector<io::Column> columns_;
@@ -155,6 +176,7 @@ class SnapshotTaker {
       }
       extra.push_back({"beta_i", "-", beta_i_});
     }
+    if (state.heat.enabled()) extra.push_back({"T", "K", state.heat.T});
     io::SnapshotDisks disks{state.disk_x, state.disk_y, scene.r, vx_, vy_, omega_, kind_};
     if (!contacts_) {
       writer_.write(state.t, state.step, disks, extra);

@@ -76,11 +76,14 @@ struct ThermalSettings {
   double T0 = 300.0;             // K, initial and reference temperature
   double psi = 1.0;              // -, share of the dissipated energy that becomes heat
   ThermalIntegrator integrator = ThermalIntegrator::explicit_euler;
+  bool integrator_auto = false;  // pick at t = 0: explicit if its step is within the bound, else implicit
   int every = 100;               // mechanical steps per thermal step (dt_th = every h)
   double nu = 0.0;               // -, coordination of H^c = pi k L_z / nu; 0: the sample's mean at t = 0
   bool nu_pair = false;          // nu: the mean of the two particles' own bond counts at t = 0
   int max_substeps = 1000;       // explicit: a thermal step split into more sub-steps than this stops the run
   std::vector<double> wall_T;    // K, per wall: its disks held at this temperature; NaN: free
+  double hold_below = -1e300;    // m, disks with centre y below this are held at hold_T
+  double hold_T = 0.0;           // K
 };
 
 // Which disk group a disk belongs to: the sample (free particles) or a wall.

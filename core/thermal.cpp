@@ -29,7 +29,7 @@ double conductance_bond(double H_c, double beta, bool tension, double H_d) {
   return tension ? beta * H_c : beta * H_c + (1.0 - beta) * H_d;
 }
 
-void init_thermal(const Scene& scene, State& state) {
+void init_thermal(Scene& scene, State& state) {
   ThermalState& th = state.heat;
   th = ThermalState{};
   if (!scene.thermal.enabled) return;
@@ -47,6 +47,10 @@ void init_thermal(const Scene& scene, State& state) {
       th.fixed[d] = 1;
       th.T[d] = scene.thermal.wall_T[static_cast<std::size_t>(w)];
     }
+    if (state.disk_y[d] < scene.thermal.hold_below) {
+      th.fixed[d] = 1;
+      th.T[d] = scene.thermal.hold_T;
+    }
   }
   // Coordination at t = 0 from the bonds (MODEL.md §5: LMGC90 takes the packing's mean).
   th.nu.assign(n, 0.0);
@@ -58,6 +62,13 @@ void init_thermal(const Scene& scene, State& state) {
   for (Index i = 0; i < scene.n_particles; ++i) sum += th.nu[static_cast<std::size_t>(i)];
   th.nu_mean = scene.n_particles > 0 && sum > 0.0 ? sum / scene.n_particles : 4.0;
   th.E_internal0 = internal_energy(scene, th);
+  build_conductances(scene, state);
+  th.dt_bound = explicit_bound(th);
+  if (scene.thermal.integrator_auto) {
+    const double dt = (scene.mechanics ? std::max(1, scene.thermal.every) : 1) * scene.h;
+    scene.thermal.integrator =
+        dt <= 0.9 * th.dt_bound ? ThermalIntegrator::explicit_euler : ThermalIntegrator::implicit_euler;
+  }
 }
 
 double internal_energy(const Scene& scene, const ThermalState& th) {

@@ -64,8 +64,9 @@ struct ThermalState {
 };
 
 // Allocates and initializes the thermal state (T = T0, fixed disks at their temperature) when the scene
-// has heat; else leaves it empty. Call after the bonds are created.
-void init_thermal(const Scene& scene, State& state);
+// has heat; else leaves it empty. Call after the bonds are created. Resolves an automatic integrator
+// (scene.thermal.integrator_auto): explicit when the thermal step is within 0.9 of the bound at t = 0.
+void init_thermal(Scene& scene, State& state);
 
 // Internal energy of the free (non-fixed) disks relative to T0, including heat pending deposit, J.
 double internal_energy(const Scene& scene, const ThermalState& th);

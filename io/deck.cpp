@@ -822,6 +822,27 @@ class Loader {
     in.solver.check_every = static_cast<int>(integer("solver.check_every"));
     in.solver.relaxation = real("solver.relaxation");
     in.solver.cap_is_error = text("solver.on_cap") == "error";
+    in.mechanics = value("time.mechanics").boolean;
+    if (section_exists("thermal")) {
+      core::ThermalSettings& t = in.thermal;
+      t.enabled = true;
+      t.T0 = real("thermal.T0");
+      t.psi = real("thermal.psi");
+      const std::string integ = text("thermal.integrator");
+      t.integrator = integ == "implicit" ? core::ThermalIntegrator::implicit_euler : core::ThermalIntegrator::explicit_euler;
+      t.integrator_auto = integ == "auto";
+      t.every = static_cast<int>(integer("thermal.every"));
+      t.nu = present("thermal.nu") ? real("thermal.nu") : 0.0;
+      t.nu_pair = text("thermal.coordination") == "pair";
+      t.max_substeps = static_cast<int>(integer("thermal.max_substeps"));
+      if (present("thermal.hold_below") != present("thermal.hold_T")) {
+        error(mark_of_section("thermal"), present("thermal.hold_below") ? "thermal.hold_T" : "thermal.hold_below",
+              "thermal.hold_below and thermal.hold_T go together");
+      } else if (present("thermal.hold_below")) {
+        t.hold_below = real("thermal.hold_below");
+        t.hold_T = real("thermal.hold_T");
+      }
+    }
 
     // the sample's disks, and the reference radius r_ref of the derived defaults
     double r_ref = 0.0;

@@ -216,6 +216,34 @@ std::vector<KeySpec> build_schema() {
       0.5);
   bond_theta.max = 1;
 
+  with_default(b.add("time.mechanics", Type::boolean,
+                     "false: the bodies stay put and each step is one thermal step of time.h (a static thermal "
+                     "study pays nothing for the mechanics)"),
+               "true");
+
+  // --- heat (MODEL.md §5); the section's presence switches it on ---
+  with_default(b.real("thermal.T0", dim::temperature, "K", "initial and reference temperature"), "300 K");
+  KeySpec& psi = at_least(with_default(b.real("thermal.psi", dim::none, "", "share of the dissipated energy that becomes heat"), "1"), 0);
+  psi.max = 1;
+  KeySpec& integ = with_default(b.add("thermal.integrator", Type::choice,
+                                      "explicit Euler (the paper's), implicit backward Euler, or auto: explicit "
+                                      "when the thermal step is within the stability bound at t = 0, else implicit"),
+                                "auto");
+  integ.choices = {"auto", "explicit", "implicit"};
+  at_least(with_default(b.add("thermal.every", Type::integer, "mechanical steps per thermal step (dt_th = every h)"), "100"), 1);
+  above(b.real("thermal.nu", dim::none, "", "coordination of H^c = pi k L_z / nu (absent: thermal.coordination)"), 0);
+  KeySpec& coord = with_default(b.add("thermal.coordination", Type::choice,
+                                      "nu of H^c: mean (the sample's mean bond count at t = 0, LMGC90's) or pair "
+                                      "(the mean of the two particles' own counts)"),
+                                "mean");
+  coord.choices = {"mean", "pair"};
+  at_least(with_default(b.add("thermal.max_substeps", Type::integer,
+                              "explicit: a thermal step needing more sub-steps than this stops the run"),
+                        "1000"),
+           1);
+  b.real("thermal.hold_below", dim::length, "mm", "disks whose centre is below this height are held at hold_T");
+  above(b.real("thermal.hold_T", dim::temperature, "K", "temperature of the held disks"), 0);
+
   // --- NLGS solver (MODEL.md §3) ---
   above(with_default(b.real("solver.tol", dim::none, "", "Quad convergence tolerance"), "1.666e-4"), 0);
   at_least(with_default(b.add("solver.max_sweeps", Type::integer, "sweep cap per step"), "1000"), 1);

@@ -758,8 +758,19 @@ TEST_CASE("cli: decks/paper/cell-small.yaml runs to the end with the damage meas
   CHECK(csv.header ==
         "t[s],mu[-],beta[-],broken_bonds[-],third_body_particles[-],H_3c[m],H_3c_over_h[-],I[-],nlgs_sweeps[-],"
         "nlgs_residual[-],W_walls[J],W_gravity[J],E_kin[J],E_stored[J],D_damage[J],D_contact[J],"
-        "energy_residual[-],contacts[-],active_contacts[-],F_t[N],F_n[N],upper_wall_y[m]");
+        "energy_residual[-],contacts[-],active_contacts[-],F_t[N],F_n[N],upper_wall_y[m],"
+        "dT_max[K],T_uw_minus_T_lw[K],Q_gen[J],Q_out[J],E_internal[J],heat_residual[-]");
   REQUIRE(csv.rows.size() == 501);
+  // Heat (issue 4 item 4): the budget closes to 1 % (measured: 3e-13), and the heat generated is the
+  // energy the mechanics dissipated (psi = 1) to round-off.
+  {
+    const std::size_t n = csv.rows[0].size();
+    const std::size_t q_gen = n - 4, residual = n - 1, d_damage = 14, d_contact = 15;
+    for (const auto& row : csv.rows) {
+      CHECK(std::abs(row[residual]) < 0.01);
+      CHECK(row[q_gen] == Approx(row[d_damage] + row[d_contact]).epsilon(1e-9).margin(1e-18));
+    }
+  }
 
   // Regression against the stored reference (scripts/update-reference makes it with the test build):
   // bit for bit when this build is the reference's, else within tolerances that a bonded cell keeps

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "cell_scene.hpp"
+#include "core/thermal.hpp"
 
 using namespace tribo;
 
@@ -58,8 +59,14 @@ void BM_bond_sweep(benchmark::State& st) {
 
 // A whole step; reports sweeps per step and everything but the solve in units of one sweep.
 void BM_step(benchmark::State& st) {
-  bench::Cell cell = loaded_cell(static_cast<int>(st.range(0)));
+  // -3: the paper's laws (-1) with heat (MODEL.md §5, a thermal step every 100 steps, as decks/paper/cell.yaml)
+  bench::Cell cell = loaded_cell(st.range(0) == -3 ? -1 : static_cast<int>(st.range(0)));
   cell.scene.solver.relaxation = static_cast<double>(st.range(1)) / 100.0;
+  if (st.range(0) == -3) {
+    cell.scene.thermal.enabled = true;
+    cell.scene.thermal.every = 100;
+    core::init_thermal(cell.scene, cell.state);
+  }
   cell.ws.times = {};
   double sweeps = 0.0, checks = 0.0, passes = 0.0;
   std::int64_t steps = 0;
@@ -86,6 +93,10 @@ void BM_step(benchmark::State& st) {
   st.counters["projected_10ms_run_h"] = 1e6 * total / static_cast<double>(steps) / 3600.0;
   st.counters["rest_in_sweeps"] = (total - solve) / static_cast<double>(steps) / per_sweep;
   st.counters["steps_per_s"] = static_cast<double>(steps) / total;
+  if (cell.state.heat.enabled()) {
+    st.counters["thermal_substeps_per_thermal_step"] = static_cast<double>(cell.state.heat.substeps) / std::max<std::int64_t>(1, cell.state.heat.thermal_steps);
+    st.counters["thermal_bound_s"] = cell.state.heat.dt_bound;
+  }
   for (int p = 0; p < static_cast<int>(core::Phase::count); ++p) {
     st.counters[std::string("ms_") + std::string(core::phase_names[p])] = 1e3 * t[p] / static_cast<double>(steps);
   }
@@ -100,5 +111,6 @@ BENCHMARK(BM_bond_sweep)->Arg(100)->Arg(160)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_step)
     ->ArgsProduct({{0, 3, -1, -2}, {100}})
     ->ArgsProduct({{0, 3, -1}, {130, 160}})
+    ->ArgsProduct({{-3}, {160}})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(200);

@@ -93,7 +93,7 @@ TEST_CASE("deck: unknown key names the nearest valid one", "[deck]") {
 TEST_CASE("deck: unknown key without a close match lists the valid ones", "[deck]") {
   const auto errors = errors_of(deck_dir + "/lattice_good.yaml", {"time.zzzzzz=1"});
   REQUIRE(errors.size() == 1);
-  CHECK(errors[0] == "--set:1:6: time.zzzzzz: unknown key 'zzzzzz'; valid keys here: h, duration, steps, theta, bond_theta");
+  CHECK(errors[0] == "--set:1:6: time.zzzzzz: unknown key 'zzzzzz'; valid keys here: h, duration, steps, theta, bond_theta, mechanics");
 }
 
 TEST_CASE("deck: missing required key is reported at the parent map", "[deck]") {

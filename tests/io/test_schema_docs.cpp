@@ -38,7 +38,7 @@ TEST_CASE("schema: keys are unique, typed, and their defaults parse", "[deck]") 
   }
   CHECK(tribo::io::find_key("time.h") != nullptr);
   CHECK(tribo::io::is_section("walls.lower.law"));
-  CHECK(tribo::io::children_of("time") == std::vector<std::string>{"h", "duration", "steps", "theta", "bond_theta"});
+  CHECK(tribo::io::children_of("time") == std::vector<std::string>{"h", "duration", "steps", "theta", "bond_theta", "mechanics"});
   CHECK(tribo::io::range_text(*tribo::io::find_key("time.theta")) == "[0.5, 1]");
   CHECK(tribo::io::range_text(*tribo::io::find_key("material.nu")) == "[0, 0.5)");
   CHECK(tribo::io::range_text(*tribo::io::find_key("depth")) == "> 0");
