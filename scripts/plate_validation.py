@@ -41,8 +41,11 @@ Choices
   present, else from the options (defaults: Table 1, 300 K, 1000 K).
 - error_K = T_sim_K - T_exact_K. The summary gives per run and probe the largest |error| over the
   snapshots after t = 0 and its RMS; the plot shows the largest |error| against the run's wall time.
-- A run tribosim refuses (exit 2, e.g. explicit above its stability bound) is reported as refused and
-  skipped; the script goes on with the others.
+- A run tribosim refuses (exit 2: a bad deck or override) is reported as refused and skipped, and one
+  that fails (exit 3, e.g. an explicit step needing more than thermal.max_substeps sub-steps) as failed;
+  the script goes on with the others. tribosim does not refuse explicit steps above the stability bound:
+  it splits them into ceil(dt / (0.9 bound)) sub-steps, so an explicit run at a large time step is an
+  explicit run at 0.9 of the bound (on a square stack the run's info line gives the sub-steps).
 
 Outputs (in --out)
 ------------------
@@ -57,7 +60,7 @@ How to run
 ----------
   /usr/bin/python3 scripts/plate_validation.py decks/validation/plate-square.yaml
   /usr/bin/python3 scripts/plate_validation.py decks/validation/plate-random.yaml \\
-      --out results/plate-random --dt 2e-5,5e-5,5e-4 --integrators explicit,implicit
+      --out results/plate-random --dt 2e-5,5e-5,5e-4 --integrators explicit,implicit --jobs 2
   /usr/bin/python3 scripts/plate_validation.py decks/validation/plate-square.yaml --quick   # smoke test
   /usr/bin/python3 scripts/plate_validation.py --selftest   # reference solutions + table/plot, no tribosim
 Options: --tribosim PATH (default build/native/tribosim), --dt LIST (s), --integrators LIST,
@@ -176,8 +179,9 @@ def lattice_network(snap, sample, heated, y_ref, params, nu_given, integrator, d
     Every bond has H = pi k L_z / nu, so every column is the same 1D chain: rows j = 1..M at 2r j above
     the heated row (j = 0, held at Ts), C dT_j/dt = H (T_j-1 - 2 T_j + T_j+1), the top row with one
     neighbour. nu_mean = bonds counted on the particles (the sample and, with hold_below, the heated row;
-    bonds to walls included) / their number, as core::init_thermal. Explicit: ceil(dt / bound) equal
-    sub-steps, bound = C / (4 H); implicit: backward Euler; auto: explicit within the bound."""
+    bonds to walls included) / their number, as core::init_thermal. Explicit: ceil(dt / (0.9 bound)) equal
+    sub-steps, bound = C / (4 H), as core::thermal_step; implicit: backward Euler; auto: explicit when
+    dt <= 0.9 bound."""
     from scipy.spatial import cKDTree
     _, x, y, r, kind, _ = snap
     rs = r[sample]
@@ -214,16 +218,18 @@ def lattice_network(snap, sample, heated, y_ref, params, nu_given, integrator, d
     b[0] = a * params["Ts"]
     bound = 1.0 / (4.0 * a)
     if integrator == "auto":
-        integrator = "explicit" if dt <= bound * (1 + 1e-12) else "implicit"
+        integrator = "explicit" if dt <= 0.9 * bound else "implicit"
     if integrator == "explicit":
-        n_sub = max(1, math.ceil(dt / bound - 1e-9))
+        n_sub = max(1, math.ceil(dt / (0.9 * bound)))
         hs = dt / n_sub
         P = np.eye(M) + hs * A
         P = np.linalg.matrix_power(P, n_sub)
+        integrator = f"explicit, {n_sub} sub-steps per step"
         q = np.zeros(M)
         for _ in range(n_sub):
             q = q + hs * (A @ q + b)      # the affine part of n_sub sub-steps from 0
     else:
+        integrator = "implicit"
         inv = np.linalg.inv(np.eye(M) - dt * A)
         P = inv
         q = inv @ (dt * b)
@@ -663,7 +669,7 @@ def main(argv=None):
     ap.add_argument("--out", "-o", help="output directory (default results/<deck name>-validation)")
     ap.add_argument("--tribosim", default=os.path.join(REPO, "build", "native", "tribosim"), help="tribosim binary")
     ap.add_argument("--dt", type=float_list, help="thermal time steps in s, comma-separated "
-                    "(default 2e-5,5e-5,9e-5,5e-4,5e-3; --quick: 5e-5,1e-3)")
+                    "(default 5e-5,9e-5,1e-3,1e-2,2.5e-2; --quick: 5e-5,1e-3)")
     ap.add_argument("--integrators", default="explicit,implicit", help="comma-separated: explicit, implicit, auto")
     ap.add_argument("--duration", type=float, help="simulated time in s (default: the deck's; --quick: 0.05)")
     ap.add_argument("--snap-interval", type=float, help="time between snapshots in s (default duration / 20)")
@@ -691,7 +697,7 @@ def main(argv=None):
         ap.error("a deck is needed (or --selftest)")
     name = os.path.splitext(os.path.basename(opts.deck))[0]
     opts.out = opts.out or os.path.join("results", name + "-validation" + ("-quick" if opts.quick else ""))
-    dts = opts.dt or ([5e-5, 1e-3] if opts.quick else [2e-5, 5e-5, 9e-5, 5e-4, 5e-3])
+    dts = opts.dt or ([5e-5, 1e-3] if opts.quick else [5e-5, 9e-5, 1e-3, 1e-2, 2.5e-2])
     integrators = [s.strip() for s in opts.integrators.split(",") if s.strip()]
     duration = opts.duration if opts.duration is not None else (0.05 if opts.quick else None)
     snap = opts.snap_interval or ((duration if duration is not None else 0.5) / 20.0)
