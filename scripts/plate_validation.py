@@ -395,7 +395,7 @@ def analyse_run(run_dir, meta, opts, probes_m, fd_cache):
             T_net = float(np.mean(net["rows_T"][k][np.round(h[sel] / (2 * net["r"])).astype(int)])) if net else float("nan")
             T_nom = float(slab_exact(np.array([p]), t, L, alpha, params["T0"], params["Ts"])[0])
             rows.append({
-                "probe_mm": p * 1e3, "t_s": t, "T_sim_K": T_sim, "T_exact_K": T_ex, "error_K": T_sim - T_ex,
+                "probe_mm": round(p * 1e3, 9), "t_s": t, "T_sim_K": T_sim, "T_exact_K": T_ex, "error_K": T_sim - T_ex,
                 "wall_s": meta["wall_s"], "dt_s": meta["dt"], "integrator": meta["integrator"], "T_fd_K": T_fd,
                 "T_net_K": T_net,
                 "T_exact_nominal_K": T_nom, "y_probe_mm": float(np.mean(h[sel])) * 1e3, "n_probe": int(sel.sum()),
@@ -487,8 +487,10 @@ def plot_error(summary, path, title):
             w = [max(s["wall_s"], 1e-3) for s in ss]
             e = [max(s["max_abs_error_K"], 1e-6) for s in ss]
             ax.plot(w, e, marker=markers.get(integ, "^"), label=integ)
-            for s, wi, ei in zip(ss, w, e):
-                ax.annotate(f"{s['dt_s']:.2g} s", (wi, ei), textcoords="offset points", xytext=(4, 4), fontsize=7)
+            for n, (s, wi, ei) in enumerate(zip(ss, w, e)):
+                # alternate the labels above and below: sub-cycled explicit runs sit at about one wall time
+                ax.annotate(f"{s['dt_s']:.2g} s", (wi, ei), textcoords="offset points",
+                            xytext=(4, 4 + 9 * (n % 3)) if integ != "explicit" else (4, -10 - 9 * (n % 3)), fontsize=7)
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel("wall time of the run [s]")
