@@ -75,7 +75,7 @@ thermal:
   T0: 300 K                 # initial temperature of every disk
   integrator: auto          # explicit within its stability bound, implicit above it
   psi: 1
-  coordination: mean        # nu of H^c = pi k L_z / nu: the packing's mean coordination (4.42 here)
+  coordination: mean        # nu of H^c = pi k L_z / nu: the packing's mean coordination (about 4.4 here)
   hold_below: 0.01 mm       # the lower wall's disks (centres at y = 0; the sample's lowest is at 0.034 mm) ...
   hold_T: 1000 K            # ... held at T_s
 
