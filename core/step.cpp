@@ -370,22 +370,24 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
     store_impulses(state.contacts);
   }
   if (state.stats.hit_cap && scene.solver.cap_is_error) return StepStatus::sweep_cap;
-  PhaseTimer timer(ws.times, Phase::update);
-  // The step's energy terms before update() (which keeps the velocities in ws.bodies and ws.v_begin).
   ThermalState* heat = state.heat.enabled() ? &state.heat : nullptr;
-  const EnergyBudget de =
-      ws.track_energy || heat != nullptr ? step_energy(scene, state, ws, heat) : EnergyBudget{};
-  const StepStatus status = update(scene, state, ws);
-  if (status != StepStatus::ok) return status;
-  state.energy.W_walls += de.W_walls;
-  state.energy.D_contact += de.D_contact;
-  state.energy.W_gravity += de.W_gravity;
-  if (!state.bonds.hot.empty()) state.stats.bonds_broken = finish_bonds(scene, state.bonds, ws.bodies, heat);
+  {
+    PhaseTimer timer(ws.times, Phase::update);
+    // The step's energy terms before update() (which keeps the velocities in ws.bodies and ws.v_begin).
+    const EnergyBudget de =
+        ws.track_energy || heat != nullptr ? step_energy(scene, state, ws, heat) : EnergyBudget{};
+    const StepStatus status = update(scene, state, ws);
+    if (status != StepStatus::ok) return status;
+    state.energy.W_walls += de.W_walls;
+    state.energy.D_contact += de.D_contact;
+    state.energy.W_gravity += de.W_gravity;
+    if (!state.bonds.hot.empty()) state.stats.bonds_broken = finish_bonds(scene, state.bonds, ws.bodies, heat);
+  }
   if (heat != nullptr) {
-    PhaseTimer thermal_timer(ws.times, Phase::thermal);
+    PhaseTimer timer(ws.times, Phase::thermal);
     if (!thermal_step(scene, state)) return StepStatus::thermal_bound;
   }
-  return status;
+  return StepStatus::ok;
 }
 
 }  // namespace tribo::core

@@ -13,6 +13,7 @@
 namespace tribo::core {
 
 struct ThermalState::Solver {
+  bool stale = true;  // the matrix needs assembling and factorizing (conductances changed)
   Eigen::SparseMatrix<double> A;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt;
   std::vector<Eigen::Triplet<double>> triplets;
@@ -52,14 +53,9 @@ void init_thermal(Scene& scene, State& state) {
       th.T[d] = scene.thermal.hold_T;
     }
   }
-  // Coordination at t = 0 from the bonds (MODEL.md §5: LMGC90 takes the packing's mean).
-  th.nu.assign(n, 0.0);
-  for (std::size_t k = 0; k < state.bonds.size(); ++k) {
-    th.nu[static_cast<std::size_t>(state.bonds.disk_a[k])] += 1.0;
-    th.nu[static_cast<std::size_t>(state.bonds.disk_b[k])] += 1.0;
-  }
+  // Mean coordination at t = 0 from the particles' bond counts (MODEL.md §5: LMGC90 takes the packing's).
   double sum = 0.0;
-  for (Index i = 0; i < scene.n_particles; ++i) sum += th.nu[static_cast<std::size_t>(i)];
+  for (const std::int32_t n0 : state.bonds.n0) sum += n0;
   th.nu_mean = scene.n_particles > 0 && sum > 0.0 ? sum / scene.n_particles : 4.0;
   th.E_internal0 = internal_energy(scene, th);
   build_conductances(scene, state);
@@ -124,10 +120,9 @@ void build_conductances(const Scene& scene, State& state) {
     const double R_n = q < bonds.hot.size() && static_cast<std::size_t>(bonds.hot_bond[q]) == b ? bonds.hot[q].R_n : 0.0;
     const Index da = bonds.disk_a[b], db = bonds.disk_b[b];
     double nu = scene.thermal.nu > 0.0 ? scene.thermal.nu : th.nu_mean;
-    if (scene.thermal.nu <= 0.0 && scene.thermal.nu_pair) {
-      const bool pa = da < scene.n_particles, pb = db < scene.n_particles;
-      const double na = th.nu[static_cast<std::size_t>(da)], nb = th.nu[static_cast<std::size_t>(db)];
-      nu = pa && pb ? 0.5 * (na + nb) : (pa ? na : nb);
+    if (scene.thermal.nu <= 0.0 && scene.thermal.nu_pair) {  // the particles' own counts (a < b: a is one)
+      const double na = bonds.n0[static_cast<std::size_t>(da)];
+      nu = db < scene.n_particles ? 0.5 * (na + bonds.n0[static_cast<std::size_t>(db)]) : na;
     }
     const double H_c = std::numbers::pi * k * Lz / nu;
     const double F = R_n / h / Lz;
@@ -182,37 +177,41 @@ void implicit_step(ThermalState& th, double dt) {
   if (!th.solver) th.solver = std::make_shared<ThermalState::Solver>();
   ThermalState::Solver& sv = *th.solver;
   const Eigen::Index n = static_cast<Eigen::Index>(th.T.size());
-  sv.triplets.clear();
+  if (sv.stale) {  // C + dt L on the free disks, identity rows for the held ones
+    sv.triplets.clear();
+    for (Eigen::Index d = 0; d < n; ++d) {
+      const std::size_t u = static_cast<std::size_t>(d);
+      sv.triplets.emplace_back(d, d, th.fixed[u] ? 1.0 : th.C[u]);
+    }
+    for (std::size_t p = 0; p < th.H.size(); ++p) {
+      const Eigen::Index a = th.ia[p], b = th.ib[p];
+      const bool fa = th.fixed[static_cast<std::size_t>(a)], fb = th.fixed[static_cast<std::size_t>(b)];
+      const double g = dt * th.H[p];
+      if (!fa) sv.triplets.emplace_back(a, a, g);
+      if (!fb) sv.triplets.emplace_back(b, b, g);
+      if (!fa && !fb) {
+        sv.triplets.emplace_back(a, b, -g);
+        sv.triplets.emplace_back(b, a, -g);
+      }
+    }
+    sv.A.resize(n, n);
+    sv.A.setFromTriplets(sv.triplets.begin(), sv.triplets.end());
+    sv.ldlt.compute(sv.A);
+    sv.stale = false;
+  }
+  // Right-hand side; symmetric: a held disk's coupling moves to the free disk's side.
   sv.rhs.resize(n);
   for (Eigen::Index d = 0; d < n; ++d) {
     const std::size_t u = static_cast<std::size_t>(d);
-    if (th.fixed[u]) {
-      sv.triplets.emplace_back(d, d, 1.0);
-      sv.rhs[d] = th.T[u];
-    } else {
-      sv.triplets.emplace_back(d, d, th.C[u]);
-      sv.rhs[d] = th.C[u] * th.T[u] + th.pending[u];
-    }
+    sv.rhs[d] = th.fixed[u] ? th.T[u] : th.C[u] * th.T[u] + th.pending[u];
   }
   for (std::size_t p = 0; p < th.H.size(); ++p) {
     const Eigen::Index a = th.ia[p], b = th.ib[p];
     const bool fa = th.fixed[static_cast<std::size_t>(a)], fb = th.fixed[static_cast<std::size_t>(b)];
     const double g = dt * th.H[p];
-    // Symmetric: a held disk's coupling moves to the free disk's right-hand side.
-    if (!fa) sv.triplets.emplace_back(a, a, g);
-    if (!fb) sv.triplets.emplace_back(b, b, g);
-    if (!fa && !fb) {
-      sv.triplets.emplace_back(a, b, -g);
-      sv.triplets.emplace_back(b, a, -g);
-    } else if (!fa) {
-      sv.rhs[a] += g * th.T[static_cast<std::size_t>(b)];
-    } else if (!fb) {
-      sv.rhs[b] += g * th.T[static_cast<std::size_t>(a)];
-    }
+    if (fb && !fa) sv.rhs[a] += g * th.T[static_cast<std::size_t>(b)];
+    if (fa && !fb) sv.rhs[b] += g * th.T[static_cast<std::size_t>(a)];
   }
-  sv.A.resize(n, n);
-  sv.A.setFromTriplets(sv.triplets.begin(), sv.triplets.end());
-  sv.ldlt.compute(sv.A);
   sv.x = sv.ldlt.solve(sv.rhs);
   // Heat into the held disks over the step, from the new temperatures, and their own pending heat.
   for (std::size_t p = 0; p < th.H.size(); ++p) {
@@ -239,8 +238,13 @@ bool thermal_step(const Scene& scene, State& state) {
   if (++th.since < every) return true;
   th.since = 0;
   const double dt = every * scene.h;
-  build_conductances(scene, state);
-  th.dt_bound = explicit_bound(th);
+  // With mechanics off nothing a conductance depends on moves: init_thermal's list, bound and (implicit)
+  // factorization serve every step.
+  if (scene.mechanics) {
+    build_conductances(scene, state);
+    th.dt_bound = explicit_bound(th);
+    if (th.solver) th.solver->stale = true;
+  }
   if (scene.thermal.integrator == ThermalIntegrator::implicit_euler) {
     implicit_step(th, dt);
   } else {

@@ -44,8 +44,7 @@ struct ThermalState {
   std::vector<double> C;            // J/K, heat capacity of every disk
   std::vector<double> pending;      // J, generated since the last thermal step, per disk
   std::vector<std::uint8_t> fixed;  // 1: held at its fixed temperature
-  std::vector<double> nu;           // -, per disk: bonds at t = 0 (for coordination: pair)
-  double nu_mean = 4.0;             // -, mean coordination of the sample at t = 0
+  double nu_mean = 4.0;             // -, mean coordination of the sample at t = 0 (bonds.n0)
   int since = 0;                    // mechanical steps since the last thermal step
   double Q_gen = 0.0;               // J, generated (psi x dissipated), accumulated
   double Q_out = 0.0;               // J, heat that left through fixed-temperature disks (in: negative)

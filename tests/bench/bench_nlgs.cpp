@@ -24,37 +24,34 @@ const bench::Cell& loaded_cell(int mu10) {
   return *c;
 }
 
+// Times `sweep(records, bodies)` on copies of the cell's records: items per second and ns per record.
+template <class Record, class Sweep>
+void time_sweep(benchmark::State& st, std::vector<Record> records, std::vector<core::SolverBody> bodies,
+                const char* name, Sweep sweep) {
+  for (auto _ : st) {
+    sweep(records, bodies);
+    benchmark::ClobberMemory();
+  }
+  const double n = static_cast<double>(records.size());
+  st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations() * n));
+  st.counters[std::string(name) + "s"] = n;
+  st.counters[std::string("ns_per_") + name] =
+      benchmark::Counter(n, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
 // One NLGS sweep over the loaded cell's contacts: ns per contact update.
 void BM_nlgs_sweep(benchmark::State& st) {
   const bench::Cell& cell = loaded_cell(static_cast<int>(st.range(0)));
-  std::vector<core::Contact> contacts = cell.state.contacts.contacts;
-  std::vector<core::SolverBody> bodies = cell.ws.bodies;
-  for (auto _ : st) {
-    core::nlgs_sweep(contacts, bodies);
-    benchmark::ClobberMemory();
-  }
-  const double n = static_cast<double>(contacts.size());
-  st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations() * n));
-  st.counters["contacts"] = n;
-  st.counters["ns_per_contact"] = benchmark::Counter(n, benchmark::Counter::kIsIterationInvariantRate |
-                                                          benchmark::Counter::kInvert);
+  time_sweep(st, cell.state.contacts.contacts, cell.ws.bodies, "contact",
+             [](auto& contacts, auto& bodies) { core::nlgs_sweep(contacts, bodies); });
 }
 
 // One sweep over the bonds of the paper's cell (bond springs at theta 0.5), relaxation omega = arg / 100.
 void BM_bond_sweep(benchmark::State& st) {
-  const bench::Cell& cell = loaded_cell(-1);
-  std::vector<core::BondContact> bonds = cell.state.bonds.hot;
-  std::vector<core::SolverBody> bodies = cell.ws.bodies;
   const double omega = static_cast<double>(st.range(0)) / 100.0;
-  for (auto _ : st) {
-    core::bond_sweep(bonds, bodies, omega);
-    benchmark::ClobberMemory();
-  }
-  const double n = static_cast<double>(bonds.size());
-  st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations() * n));
-  st.counters["bonds"] = n;
-  st.counters["ns_per_bond"] = benchmark::Counter(n, benchmark::Counter::kIsIterationInvariantRate |
-                                                       benchmark::Counter::kInvert);
+  const bench::Cell& cell = loaded_cell(-1);
+  time_sweep(st, cell.state.bonds.hot, cell.ws.bodies, "bond",
+             [omega](auto& bonds, auto& bodies) { core::bond_sweep(bonds, bodies, omega); });
 }
 
 // A whole step; reports sweeps per step and everything but the solve in units of one sweep.

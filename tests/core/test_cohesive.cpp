@@ -97,32 +97,15 @@ TEST_CASE("czm: a bonded square lattice in uniaxial tension has the stiffness it
   // bonded everywhere (touching: gap 0). Vertical chains of 7 bonds in series, 8 chains in parallel;
   // horizontal bonds are perpendicular to the load and carry nothing.
   const int cols = 8, rows = 6;
-  const double C_n = 1e14, w = 100.0, depth = 1e-3;
-  core::Law law;
-  law.kind = core::LawKind::czm;
-  law.C_n = C_n;
-  law.C_t = C_n;
-  law.w = w;
-  law.bond_distance = 1e-9;
+  const core::Law law = test::paper_czm();
+  const double C_n = law.C_n, w = law.w, depth = 1e-3;
   test::SceneSpec spec;
-  for (int j = 0; j < rows; ++j) {
-    for (int i = 0; i < cols; ++i) spec.particles.push_back({(2 * i + 1) * r, (2 * j + 2) * r, r});
-  }
-  test::WallSpec lower, upper;
-  for (int i = 0; i < cols; ++i) {
-    lower.disks.push_back({(2 * i + 1) * r, 0.0, r});
-    upper.disks.push_back({(2 * i + 1) * r, (2 * rows + 2) * r, r});
-  }
-  lower.law = law;
-  upper.law = law;
+  test::lattice_between_walls(spec, cols, rows, r, law);
   const double S = depth * r / 2.0;
   const double k_bond = S * C_n;                       // N/m
   const double K = cols * k_bond / (rows + 1);         // N/m
   const double F = 0.2 * std::sqrt(w * C_n) * S * cols;  // 20 % of the bonds' strength: elastic
-  upper.dof[1] = {core::DofMode::force, F};
-  spec.walls = {lower, upper};
-  spec.sample_law = law;
-  spec.period_x = 2 * r * cols;
+  spec.walls[1].dof[1] = {core::DofMode::force, F};
   spec.depth = depth;
   spec.rho = 1750.0;
   spec.h = 1e-6;      // implicit springs: any step is stable,

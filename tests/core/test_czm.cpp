@@ -23,14 +23,10 @@ const double u_c = std::sqrt(w / C_n);         // 1 um
 const double sigma_c = std::sqrt(w * C_n);     // 100 MPa
 
 core::Law czm(double C_t, double b = 0.0) {
-  core::Law law;
-  law.kind = core::LawKind::czm;
-  law.C_n = C_n;
+  core::Law law = test::paper_czm();
   law.C_t = C_t;
-  law.w = w;
   law.b = b;
   law.beta_break = 0.01;
-  law.bond_distance = 1e-9;
   law.d_w = 0.0;
   return law;
 }

@@ -74,13 +74,8 @@ TEST_CASE("energy: a disk sliding down an incline: gravity's work = kinetic ener
 
 TEST_CASE("energy: a bond pulled to rupture by a moving wall: the walls' work is stored, then dissipated",
           "[energy][czm]") {
-  const double r = 1e-3, depth = 1e-3, C_n = 1e14, w = 100.0;
-  core::Law law;
-  law.kind = core::LawKind::czm;
-  law.C_n = C_n;
-  law.C_t = C_n;
-  law.w = w;
-  law.bond_distance = 1e-9;
+  const core::Law law = test::paper_czm();
+  const double r = 1e-3, depth = 1e-3, w = law.w;
   // Lower wall disk (fixed), a particle, an upper wall disk moving up at 0.1 m/s: two bonds in series.
   test::SceneSpec spec;
   spec.particles.push_back({0.0, 2 * r, r});

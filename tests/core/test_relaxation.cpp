@@ -24,26 +24,12 @@ struct Lattice {
   core::Workspace ws;
   Lattice(double omega, double tol) {
     const int cols = 8, rows = 6;
-    core::Law law;
-    law.kind = core::LawKind::czm;
-    law.C_n = law.C_t = 1e14;
-    law.w = 100.0;
-    law.bond_distance = 1e-9;
+    const core::Law law = test::paper_czm();
     test::SceneSpec spec;
-    for (int j = 0; j < rows; ++j) {
-      for (int i = 0; i < cols; ++i) spec.particles.push_back({(2 * i + 1) * r, (2 * j + 2) * r, r});
-    }
-    test::WallSpec lower, upper;
-    for (int i = 0; i < cols; ++i) {
-      lower.disks.push_back({(2 * i + 1) * r, 0.0, r});
-      upper.disks.push_back({(2 * i + 1) * r, (2 * rows + 2) * r, r});
-    }
-    lower.law = upper.law = spec.sample_law = law;
+    test::lattice_between_walls(spec, cols, rows, r, law);
     const double strength = std::sqrt(law.w * law.C_n) * 1e-3 * r / 2.0 * cols;  // N
-    upper.dof[0] = {core::DofMode::force, 0.1 * strength};
-    upper.dof[1] = {core::DofMode::force, -0.5 * strength};
-    spec.walls = {lower, upper};
-    spec.period_x = 2 * r * cols;
+    spec.walls[1].dof[0] = {core::DofMode::force, 0.1 * strength};
+    spec.walls[1].dof[1] = {core::DofMode::force, -0.5 * strength};
     spec.rho = 1750.0;
     spec.h = 1e-6;
     spec.solver.tol = tol;

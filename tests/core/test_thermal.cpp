@@ -18,15 +18,6 @@ namespace {
 
 constexpr double r = 1e-3, depth = 1e-3, rho = 1750.0, c_heat = 1500.0, k_th = 10.0;
 
-core::Law bonded() {
-  core::Law law;
-  law.kind = core::LawKind::czm;
-  law.C_n = law.C_t = 1e14;
-  law.w = 100.0;
-  law.bond_distance = 1e-9;
-  return law;
-}
-
 core::ThermalSettings heat(core::ThermalIntegrator integrator, double nu = 0.0) {
   core::ThermalSettings t;
   t.enabled = true;
@@ -79,7 +70,7 @@ TEST_CASE("heat: two bonded disks relax as exp(-H (1/C1 + 1/C2) t), explicit and
   auto error_at = [&](core::ThermalIntegrator integ, double dt, double t_end) {
     test::SceneSpec spec;
     spec.particles = {{0.0, 0.0, r}, {r + r2, 0.0, r2}};
-    spec.sample_law = bonded();
+    spec.sample_law = test::paper_czm();
     spec.h = dt;
     Scene s;
     s.build(spec, heat(integ, 1.0));
@@ -114,7 +105,7 @@ TEST_CASE("heat: a chain between two held temperatures carries the series-conduc
   test::WallSpec lower, upper;
   lower.disks = {{0.0, 0.0, r}};
   upper.disks = {{0.0, (2 * n + 2) * r, r}};
-  lower.law = upper.law = spec.sample_law = bonded();
+  lower.law = upper.law = spec.sample_law = test::paper_czm();
   spec.walls = {lower, upper};
   spec.h = 10.0;  // s: implicit, far beyond the explicit bound, to reach the steady state
   core::ThermalSettings t = heat(core::ThermalIntegrator::implicit_euler, 2.0);
@@ -140,7 +131,7 @@ TEST_CASE("heat: on a square lattice with nu = 4 the network is the 5-point fini
   for (int j = 0; j < ny; ++j) {
     for (int i = 0; i < nx; ++i) spec.particles.push_back({2 * r * i, 2 * r * j, r});
   }
-  spec.sample_law = bonded();
+  spec.sample_law = test::paper_czm();
   const double alpha = k_th / (rho * c_heat), dx = 2 * r;
   spec.h = 0.2 * dx * dx / alpha;  // below the 5-point bound dx^2 / (4 alpha)
   Scene s;
@@ -187,7 +178,7 @@ TEST_CASE("heat: an adiabatic impact stores exactly the heat it generates, the e
 TEST_CASE("heat: an explicit step beyond the bound is sub-cycled, or the run stops with thermal_bound", "[heat]") {
   test::SceneSpec spec;
   spec.particles = {{0.0, 0.0, r}, {2 * r, 0.0, r}};
-  spec.sample_law = bonded();
+  spec.sample_law = test::paper_czm();
   const double H = std::numbers::pi * k_th * depth;  // nu = 1
   const double bound = C_disk / H;
   spec.h = 5.5 * bound;

@@ -74,4 +74,33 @@ inline void build(const SceneSpec& spec, core::Scene& scene, core::State& state)
   }
 }
 
+// The paper's cohesive-zone law (Table 1: C_n = C_t = 1e14 Pa/m, w = 100 J/m^2, b = 0), bonding pairs
+// closer than 1 nm at t = 0.
+inline core::Law paper_czm() {
+  core::Law law;
+  law.kind = core::LawKind::czm;
+  law.C_n = 1e14;
+  law.C_t = 1e14;
+  law.w = 100.0;
+  law.bond_distance = 1e-9;
+  return law;
+}
+
+// A square lattice of cols x rows touching particles of radius r between a lower wall row at y = 0 and
+// an upper one at y = (2 rows + 2) r (walls[0], walls[1]; fixed until the caller drives them), periodic
+// in x, every pair under `law`.
+inline void lattice_between_walls(SceneSpec& spec, int cols, int rows, double r, const core::Law& law) {
+  for (int j = 0; j < rows; ++j) {
+    for (int i = 0; i < cols; ++i) spec.particles.push_back({(2 * i + 1) * r, (2 * j + 2) * r, r});
+  }
+  WallSpec lower, upper;
+  for (int i = 0; i < cols; ++i) {
+    lower.disks.push_back({(2 * i + 1) * r, 0.0, r});
+    upper.disks.push_back({(2 * i + 1) * r, (2 * rows + 2) * r, r});
+  }
+  lower.law = upper.law = spec.sample_law = law;
+  spec.walls = {lower, upper};
+  spec.period_x = 2 * r * cols;
+}
+
 }  // namespace tribo::test
