@@ -80,6 +80,13 @@ solver:
   on_cap: warn              # a step reaching max_sweeps is counted and reported
   relaxation: 1.6           # over-relaxed sweeps: on bonded samples ~40 % fewer sweeps at the same tol (README)
 
+# Heat (MODEL.md §5): generation from each contact's dissipation, conduction through bonds (H^c, H^e) and
+# contacts (H^d), explicit Euler every 100 steps (dt_th = 1 us, far below the ~5e-5 s stability bound).
+# Adiabatic: no boundary domains yet, so Q_out stays 0 and all heat generated is stored.
+thermal:
+  T0: 300 K
+  every: 100
+
 # What to write (into the run's output directory): mu, beta, broken bonds, H_3c, I, the energy budget...
 output:
   series:
