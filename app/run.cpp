@@ -176,7 +176,9 @@ class SnapshotTaker {
       }
       extra.push_back({"beta_i", "-", beta_i_});
     }
-    if (state.heat.enabled()) extra.push_back({"T", "K", state.heat.T});
+    if (state.heat.enabled()) {
+      extra.push_back({"T", "K", std::span<const double>(state.heat.T).first(static_cast<std::size_t>(state.heat.n_disks))});
+    }
     io::SnapshotDisks disks{state.disk_x, state.disk_y, scene.r, vx_, vy_, omega_, kind_};
     if (!contacts_) {
       writer_.write(state.t, state.step, disks, extra);

@@ -84,6 +84,12 @@ struct ThermalSettings {
   std::vector<double> wall_T;    // K, per wall: its disks held at this temperature; NaN: free
   double hold_below = -1e300;    // m, disks with centre y below this are held at hold_T
   double hold_T = 0.0;           // K
+  // Boundary domains (paper §4.4): continuum grids below wall "lower" and above wall "upper".
+  bool domains = false;
+  double domain_height = 0.0;    // m, H_dom: near edge (the wall's disk centres) to far edge (held at T0)
+  int domain_cells_x = 0;        // cells across the period (0: one per wall disk)
+  double domain_first_dy = 0.0;  // m, height of the row next to the wall (0: the wall disks' mean diameter)
+  double domain_growth = 1.0;    // -, each row this much taller than the one before it (>= 1)
 };
 
 // Which disk group a disk belongs to: the sample (free particles) or a wall.

@@ -8,6 +8,7 @@
 #include <limits>
 #include <numbers>
 
+#include "core/measure.hpp"
 #include "core/state.hpp"
 
 namespace tribo::core {
@@ -30,12 +31,100 @@ double conductance_bond(double H_c, double beta, bool tension, double H_d) {
   return tension ? beta * H_c : beta * H_c + (1.0 - beta) * H_d;
 }
 
+namespace {
+
+// Appends a node of capacity C at temperature T (held: a far edge).
+Index add_node(ThermalState& th, double C, double T, bool held) {
+  th.T.push_back(T);
+  th.C.push_back(C);
+  th.pending.push_back(0.0);
+  th.fixed.push_back(held ? 1 : 0);
+  return static_cast<Index>(th.T.size() - 1);
+}
+
+void add_link(ThermalState& th, Index a, Index b, double H) {
+  th.link_a.push_back(a);
+  th.link_b.push_back(b);
+  th.link_H.push_back(H);
+}
+
+// Length of [a0, a1] inside [b0, b1], the first interval shifted by whole periods L (0: not periodic).
+double overlap(double a0, double a1, double b0, double b1, double L) {
+  double sum = 0.0;
+  for (int shift = L > 0.0 ? -1 : 0; shift <= (L > 0.0 ? 1 : 0); ++shift) {
+    sum += std::max(0.0, std::min(a1 + shift * L, b1) - std::max(a0 + shift * L, b0));
+  }
+  return sum;
+}
+
+// The boundary domain of wall w on side +1 (above) or -1 (below); see the design note in thermal.hpp.
+// The grid is laid out in the wall's frame (disk offsets), so a sliding wall carries it; wall rotation
+// is not followed (the cell's walls do not rotate).
+void add_domain(const Scene& scene, Index w, double side, ThermalState& th) {
+  const ThermalSettings& ts = scene.thermal;
+  const Material& m = scene.material;
+  const Wall& wall = scene.walls[static_cast<std::size_t>(w)];
+  const double k = m.k_th, Lz = scene.depth, L = scene.period_x;
+  double lo = HUGE_VAL, hi = -HUGE_VAL, r_sum = 0.0;
+  for (Index d = wall.first_disk; d < wall.first_disk + wall.disk_count; ++d) {
+    const double u = scene.offset_x[static_cast<std::size_t>(d)], r = scene.r[static_cast<std::size_t>(d)];
+    lo = std::min(lo, u - r);
+    hi = std::max(hi, u + r);
+    r_sum += r;
+  }
+  if (wall.disk_count == 0) return;
+  ThermalDomain dom;
+  dom.wall = w;
+  dom.side = side;
+  dom.nx = ts.domain_cells_x > 0 ? ts.domain_cells_x : wall.disk_count;
+  dom.x0 = lo;
+  dom.dx = (L > 0.0 ? L : hi - lo) / dom.nx;
+  const double dy0 = ts.domain_first_dy > 0.0 ? ts.domain_first_dy : 2.0 * r_sum / wall.disk_count;
+  for (double total = 0.0, dy = dy0; total < ts.domain_height * (1.0 - 1e-12); dy *= ts.domain_growth) {
+    dom.dy.push_back(std::min(dy, ts.domain_height - total));
+    total += dom.dy.back();
+  }
+  dom.ny = static_cast<int>(dom.dy.size());
+  const double rho_c = m.rho * m.c;
+  dom.first = static_cast<Index>(th.T.size());
+  for (int j = 0; j < dom.ny; ++j) {
+    for (int i = 0; i < dom.nx; ++i) add_node(th, rho_c * dom.dx * dom.dy[static_cast<std::size_t>(j)] * Lz, ts.T0, false);
+  }
+  const Index far = add_node(th, 0.0, ts.T0, true);
+  auto cell = [&](int i, int j) { return dom.first + j * dom.nx + i; };
+  const bool periodic = L > 0.0;
+  for (int j = 0; j < dom.ny; ++j) {
+    const double dy = dom.dy[static_cast<std::size_t>(j)];
+    for (int i = 0; i < dom.nx; ++i) {
+      if (i + 1 < dom.nx || (periodic && dom.nx > 1)) add_link(th, cell(i, j), cell((i + 1) % dom.nx, j), k * Lz * dy / dom.dx);
+      if (j + 1 < dom.ny) {
+        add_link(th, cell(i, j), cell(i, j + 1), k * Lz * dom.dx / (0.5 * (dy + dom.dy[static_cast<std::size_t>(j) + 1])));
+      } else {
+        add_link(th, cell(i, j), far, k * Lz * dom.dx / (0.5 * dy));  // far edge at T0
+      }
+    }
+  }
+  // Near edge: each wall disk to the cells under its diameter, across half the first row.
+  for (Index d = wall.first_disk; d < wall.first_disk + wall.disk_count; ++d) {
+    const double u = scene.offset_x[static_cast<std::size_t>(d)], r = scene.r[static_cast<std::size_t>(d)];
+    for (int i = 0; i < dom.nx; ++i) {
+      const double c0 = dom.x0 + i * dom.dx;
+      const double w_ov = overlap(u - r, u + r, c0, c0 + dom.dx, L);
+      if (w_ov > 0.0) add_link(th, d, cell(i, 0), k * Lz * w_ov / (0.5 * dom.dy[0]));
+    }
+  }
+  th.domains.push_back(std::move(dom));
+}
+
+}  // namespace
+
 void init_thermal(Scene& scene, State& state) {
   ThermalState& th = state.heat;
   th = ThermalState{};
   if (!scene.thermal.enabled) return;
   const std::size_t n = scene.r.size();
   const Material& m = scene.material;
+  th.n_disks = static_cast<Index>(n);
   th.T.assign(n, scene.thermal.T0);
   th.C.resize(n);
   th.pending.assign(n, 0.0);
@@ -52,6 +141,11 @@ void init_thermal(Scene& scene, State& state) {
       th.fixed[d] = 1;
       th.T[d] = scene.thermal.hold_T;
     }
+  }
+  if (scene.thermal.domains) {
+    const Index lower = find_wall(scene, "lower"), upper = find_wall(scene, "upper");
+    if (lower >= 0) add_domain(scene, lower, -1.0, th);
+    if (upper >= 0) add_domain(scene, upper, +1.0, th);
   }
   // Mean coordination at t = 0 from the particles' bond counts (MODEL.md §5: LMGC90 takes the packing's).
   double sum = 0.0;
@@ -129,6 +223,10 @@ void build_conductances(const Scene& scene, State& state) {
     const double H_d = conductance_hertz(F, r_star(da, db), E_star, k);
     add(da, db, conductance_bond(H_c, bonds.beta[b], R_n < 0.0, H_d));
   }
+  // The boundary domains' links (constant: the grids move with their walls).
+  th.ia.insert(th.ia.end(), th.link_a.begin(), th.link_a.end());
+  th.ib.insert(th.ib.end(), th.link_b.begin(), th.link_b.end());
+  th.H.insert(th.H.end(), th.link_H.begin(), th.link_H.end());
 }
 
 double explicit_bound(ThermalState& th) {

@@ -12,6 +12,14 @@
 //             otherwise the step is split into as many equal sub-steps as the bound needs;
 //   implicit: (C + dt L) T^n+1 = C T^n + pending, L the conductance Laplacian (Eigen SimplicialLDLT; a
 //             fixed disk is a Dirichlet row), unconditionally stable.
+// Boundary domains (paper §4.4, MODEL.md §5) are more nodes of the same network: each is a periodic grid of
+// finite-volume cells (capacity rho c dx dy L_z, conductance k L_z (face) / (distance) to each neighbour),
+// attached to its wall's frame (the lower one moves with the lower wall), rows growing away from the wall.
+// The near row exchanges heat with the wall's disks, each disk with the cells under its diameter in
+// proportion to the overlap, across half a row (the wall disks' temperature is the near-edge condition);
+// the far row is linked across half a row to one held node at T0 (the far edge). So the heat a domain
+// takes is removed from the wall disks, what reaches the far edge is Q_out, and both integrators, the
+// bound and the budget need nothing of their own.
 // A scene without a thermal section has thermal.enabled false: nothing is allocated, no pass runs.
 #pragma once
 
@@ -38,11 +46,22 @@ double conductance_hertz(double F_per_depth, double r_star, double E_star, doubl
 // (R_n < 0) and beta H^c + (1 - beta) H^d in compression.
 double conductance_bond(double H_c, double beta, bool tension, double H_d);
 
-// Per-disk thermal state; empty unless scene.thermal.enabled.
+// One boundary domain's grid (cell (i, j) is node first + j nx + i; row 0 next to the wall).
+struct ThermalDomain {
+  Index wall = 0;
+  Index first = 0;                  // node of cell (0, 0)
+  int nx = 0, ny = 0;
+  double x0 = 0.0, dx = 0.0;        // m, cell columns in the wall's frame: [x0 + i dx, x0 + (i + 1) dx)
+  double side = 1.0;                // +1: above the wall (upper), -1: below (lower)
+  std::vector<double> dy;           // m, row heights, from the wall outwards
+};
+
+// Per-node thermal state (the disks, then the boundary domains' cells and far-edge nodes); empty unless
+// scene.thermal.enabled.
 struct ThermalState {
-  std::vector<double> T;            // K, every disk
-  std::vector<double> C;            // J/K, heat capacity of every disk
-  std::vector<double> pending;      // J, generated since the last thermal step, per disk
+  std::vector<double> T;            // K, every node
+  std::vector<double> C;            // J/K, heat capacity of every node
+  std::vector<double> pending;      // J, generated since the last thermal step, per node
   std::vector<std::uint8_t> fixed;  // 1: held at its fixed temperature
   double nu_mean = 4.0;             // -, mean coordination of the sample at t = 0 (bonds.n0)
   int since = 0;                    // mechanical steps since the last thermal step
@@ -52,6 +71,10 @@ struct ThermalState {
   double dt_bound = 0.0;            // s, explicit stability bound at the last thermal step
   std::int64_t thermal_steps = 0;   // thermal steps done
   std::int64_t substeps = 0;        // explicit sub-steps done (> thermal_steps when the bound split steps)
+  Index n_disks = 0;                // nodes [0, n_disks) are the disks
+  std::vector<ThermalDomain> domains;
+  std::vector<std::int32_t> link_a, link_b;  // the domains' links, constant (built at t = 0)
+  std::vector<double> link_H;       // W/K
   // interaction list of the current thermal step
   std::vector<std::int32_t> ia, ib;
   std::vector<double> H;            // W/K

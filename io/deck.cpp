@@ -842,6 +842,13 @@ class Loader {
         t.hold_below = real("thermal.hold_below");
         t.hold_T = real("thermal.hold_T");
       }
+      if (present("thermal.domains.height")) {
+        t.domains = true;
+        t.domain_height = real("thermal.domains.height");
+        t.domain_cells_x = present("thermal.domains.cells_x") ? static_cast<int>(integer("thermal.domains.cells_x")) : 0;
+        t.domain_first_dy = present("thermal.domains.first_dy") ? real("thermal.domains.first_dy") : 0.0;
+        t.domain_growth = real("thermal.domains.growth");
+      }
     }
 
     // the sample's disks, and the reference radius r_ref of the derived defaults
@@ -925,6 +932,20 @@ class Loader {
     const double skin = derived_length("detection.skin", 0.5 * r_ref);
     in.alert = alert;
     in.skin = skin;
+
+    // held walls (heat): thermal.fixed.<wall>
+    if (in.thermal.enabled) {
+      in.thermal.wall_T.assign(in.walls.size(), std::nan(""));
+      for (const std::string name : {"lower", "upper"}) {
+        if (!present("thermal.fixed." + name)) continue;
+        const auto it = std::find_if(in.walls.begin(), in.walls.end(), [&](const auto& w) { return w.name == name; });
+        if (it == in.walls.end()) {
+          error(value("thermal.fixed." + name).mark, "thermal.fixed." + name, "the deck has no wall " + name);
+        } else {
+          in.thermal.wall_T[static_cast<std::size_t>(it - in.walls.begin())] = real("thermal.fixed." + name);
+        }
+      }
+    }
 
     // bodies, masses, wall frames, initial state: core::assemble
     core::assemble(in, config.scene, config.state);

@@ -124,8 +124,10 @@ RunEstimate estimate_run(const RunConfig& config) {
   // 8 kB of HDF5 structure per file. (Seen: 614 kB estimated for decks/paper/cell-small.yaml's 680 kB, 1.33 MB for the quickstart's 1.40 MB.)
   const bool bonds = !config.state.bonds.empty();
   const bool upper = core::find_wall(s, "upper") >= 0;
-  const double columns = 12.0 + (upper ? 4.0 : 0.0) + (bonds ? 6.0 : 0.0);
-  const double per_disk = 8.0 * 9.0 + 12.0 + (bonds ? 8.0 : 0.0) + (config.output.contacts ? 2.0 * 36.0 : 0.0);
+  const bool heat = config.state.heat.enabled();  // 6 heat columns, T per disk
+  const double columns = 12.0 + (upper ? 4.0 : 0.0) + (bonds ? 6.0 : 0.0) + (heat ? 6.0 : 0.0);
+  const double per_disk = 8.0 * 9.0 + 12.0 + (bonds ? 8.0 : 0.0) + (heat ? 8.0 : 0.0) +
+                          (config.output.contacts ? 2.0 * 36.0 : 0.0);
   e.output_bytes = static_cast<double>(e.series_rows) * columns * 22.0 +
                    static_cast<double>(e.snapshots) * (disks * per_disk + 8192.0);
   return e;
@@ -189,6 +191,31 @@ std::string describe_scene(const RunConfig& config) {
       << s.solver.check_every << ", relaxation " << format_g(s.solver.relaxation) << ", on cap " << (s.solver.cap_is_error ? "error" : "warn") << "\n";
   out << "detection: alert " << format_si(s.alert, dim::length) << ", skin " << format_si(s.skin, dim::length)
       << "\n";
+
+  // heat
+  if (s.thermal.enabled) {
+    const core::ThermalState& th = config.state.heat;
+    const double dt = (s.mechanics ? s.thermal.every : 1) * s.h;
+    const bool expl = s.thermal.integrator == core::ThermalIntegrator::explicit_euler;
+    long held = 0;
+    for (core::Index d = 0; d < th.n_disks; ++d) held += th.fixed[static_cast<std::size_t>(d)];
+    out << "heat: T0 " << format_g(s.thermal.T0) << " K, psi " << format_g(s.thermal.psi) << ", "
+        << (expl ? "explicit" : "implicit") << (s.thermal.integrator_auto ? " (auto)" : "") << " Euler, thermal step "
+        << format_si(dt, dim::time) << (s.mechanics ? " (every " + std::to_string(s.thermal.every) + " steps)" : "")
+        << ", explicit bound at t = 0 " << format_si(th.dt_bound, dim::time);
+    if (expl && dt > 0.9 * th.dt_bound) out << " (" << std::ceil(dt / (0.9 * th.dt_bound)) << " sub-steps)";
+    out << ", nu " << (s.thermal.nu > 0.0 ? format_g(s.thermal.nu)
+                                          : (s.thermal.nu_pair ? std::string("per pair") : format_g(th.nu_mean)))
+        << ", " << held << " held disks\n";
+    for (const core::ThermalDomain& d : th.domains) {
+      double height = 0.0;
+      for (double dy : d.dy) height += dy;
+      out << "  boundary domain " << (d.side > 0 ? "above " : "below ") << s.walls[static_cast<std::size_t>(d.wall)].name
+          << ": " << d.nx << " x " << d.ny << " cells, " << format_si(height, dim::length) << " deep, rows "
+          << format_si(d.dy.front(), dim::length) << " to " << format_si(d.dy.back(), dim::length) << "\n";
+    }
+  }
+  if (!s.mechanics) out << "mechanics: off (each step is one thermal step)\n";
 
   // outputs and estimates
   const RunEstimate e = estimate_run(config);

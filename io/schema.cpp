@@ -243,6 +243,23 @@ std::vector<KeySpec> build_schema() {
            1);
   b.real("thermal.hold_below", dim::length, "mm", "disks whose centre is below this height are held at hold_T");
   above(b.real("thermal.hold_T", dim::temperature, "K", "temperature of the held disks"), 0);
+  for (const char* wall : {"lower", "upper"}) {
+    above(b.real(std::string("thermal.fixed.") + wall, dim::temperature, "K",
+                 std::string("hold the ") + wall + " wall's disks at this temperature (absent: free)"),
+          0);
+  }
+  above(b.real("thermal.domains.height", dim::length, "mm",
+               "boundary domains (paper §4.4): continuum grids below wall lower and above wall upper, this "
+               "high from the wall's disk centres to a far edge held at T0 (the paper: 10 h); absent: none"),
+        0);
+  at_least(b.add("thermal.domains.cells_x", Type::integer, "grid cells across the period (absent: one per wall disk)"), 1);
+  above(b.real("thermal.domains.first_dy", dim::length, "mm",
+               "height of the grid row next to the wall (absent: the wall disks' mean diameter)"),
+        0);
+  at_least(with_default(b.real("thermal.domains.growth", dim::none, "",
+                               "each grid row this much taller than the one before it"),
+                        "1.1"),
+           1);
 
   // --- NLGS solver (MODEL.md §3) ---
   above(with_default(b.real("solver.tol", dim::none, "", "Quad convergence tolerance"), "1.666e-4"), 0);

@@ -78,10 +78,13 @@ solver:
 
 # Heat (MODEL.md §5): generation from each contact's dissipation, conduction through bonds (H^c, H^e) and
 # contacts (H^d), explicit Euler every 100 steps (dt_th = 1 us, far below the ~1e-4 s stability bound).
-# Adiabatic: no boundary domains yet, so Q_out stays 0 and all heat generated is stored.
+# Boundary domains (paper §4.4): continuum grids below the lower and above the upper wall, H = 10 h deep,
+# rows from one wall-disk diameter growing by 1.1, far edges at T0 (Q_out: what reaches them).
 thermal:
   T0: 300 K
   every: 100
+  domains:
+    height: 6.6 mm
 
 # What to write (into the run's output directory): mu, beta, broken bonds, H_3c, I, the energy budget...
 output:

@@ -56,12 +56,16 @@ void BM_bond_sweep(benchmark::State& st) {
 
 // A whole step; reports sweeps per step and everything but the solve in units of one sweep.
 void BM_step(benchmark::State& st) {
-  // -3: the paper's laws (-1) with heat (MODEL.md §5, a thermal step every 100 steps, as decks/paper/cell.yaml)
+  // -3: the paper's laws (-1) with heat (MODEL.md §5, a thermal step every 100 steps and boundary domains, as
+  // decks/paper/cell.yaml)
   bench::Cell cell = loaded_cell(st.range(0) == -3 ? -1 : static_cast<int>(st.range(0)));
   cell.scene.solver.relaxation = static_cast<double>(st.range(1)) / 100.0;
   if (st.range(0) == -3) {
     cell.scene.thermal.enabled = true;
     cell.scene.thermal.every = 100;
+    cell.scene.thermal.domains = true;  // 10 h deep, rows growing by 1.1 (decks/paper/cell.yaml)
+    cell.scene.thermal.domain_height = 30e-3;
+    cell.scene.thermal.domain_growth = 1.1;
     core::init_thermal(cell.scene, cell.state);
   }
   cell.ws.times = {};

@@ -194,3 +194,52 @@ TEST_CASE("heat: an explicit step beyond the bound is sub-cycled, or the run sto
   s.scene.thermal.max_substeps = 6;
   CHECK(core::step(s.scene, s.state, s.ws) == core::StepStatus::thermal_bound);
 }
+
+TEST_CASE("heat: a boundary domain cooling a hot wall matches the semi-infinite erfc solution", "[heat]") {
+  // The lower wall (20 disks, periodic) held at T1 = 400 K over a domain at T0 = 300 K, 100 mm deep (far
+  // edge out of reach); one particle far above, alone. T(y, t) = T0 + (T1 - T0) erfc(y / (2 sqrt(alpha t)))
+  // below the wall's centre line, and the heat taken is 2 (T1 - T0) k L_z L sqrt(t / (pi alpha)).
+  const int n = 20;
+  const double L = 2 * r * n, dy0 = 0.5 * r, T1 = 400.0;
+  test::SceneSpec spec;
+  spec.particles = {{0.5 * L, 50 * r, r}};
+  test::WallSpec lower;
+  lower.name = "lower";
+  for (int i = 0; i < n; ++i) lower.disks.push_back({(2 * i + 1) * r, 0.0, r});
+  spec.walls = {lower};
+  spec.period_x = L;
+  spec.h = 5e-3;  // s, implicit
+  core::ThermalSettings t = heat(core::ThermalIntegrator::implicit_euler);
+  t.wall_T = {T1};
+  t.domains = true;
+  t.domain_height = 200 * dy0;
+  t.domain_first_dy = dy0;
+  t.domain_growth = 1.0;
+  Scene s;
+  s.build(spec, t);
+  const auto& th = s.state.heat;
+  REQUIRE(th.domains.size() == 1);
+  const core::ThermalDomain& dom = th.domains[0];
+  REQUIRE(dom.nx == n);
+  REQUIRE(dom.ny == 200);
+  const double t_end = 6.0;  // s: diffusion length sqrt(alpha t) = 4.8 mm, 9.6 rows; the far edge is 100 mm away
+  s.run(static_cast<int>(std::lround(t_end / spec.h)));
+  const double alpha = k_th / (rho * c_heat);
+  double worst = 0.0, stored = 0.0;
+  for (int j = 0; j < dom.ny; ++j) {
+    const double y = (j + 0.5) * dy0;
+    const double exact = 300.0 + (T1 - 300.0) * std::erfc(y / (2.0 * std::sqrt(alpha * t_end)));
+    for (int i = 0; i < dom.nx; ++i) {
+      const double T = th.T[static_cast<std::size_t>(dom.first + j * dom.nx + i)];
+      worst = std::max(worst, std::abs(T - exact));
+      stored += th.C[static_cast<std::size_t>(dom.first + j * dom.nx + i)] * (T - 300.0);
+    }
+  }
+  INFO("largest error " << worst << " K");
+  CHECK(worst < 0.5);  // 0.5 % of the 100 K step
+  const double taken = 2.0 * (T1 - 300.0) * k_th * depth * L * std::sqrt(t_end / (std::numbers::pi * alpha));
+  CHECK_THAT(stored, WithinRel(taken, 0.01));
+  CHECK_THAT(-th.Q_out, WithinRel(stored, 1e-9));  // what the held wall gave, nothing at the far edge yet
+  CHECK(std::abs(core::heat_residual(s.scene, th)) < 1e-9);
+  CHECK(th.T[0] == 300.0);  // the lone particle is not linked to anything
+}

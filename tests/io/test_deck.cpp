@@ -156,6 +156,11 @@ TEST_CASE("deck: walls with a lattice packing", "[deck]") {
   check_bad("lattice_walls.yaml", {"6:1: walls: walls are not allowed with a lattice packing"});
 }
 
+TEST_CASE("deck: heat held at a wall the deck lacks, and hold_below without hold_T", "[deck][heat]") {
+  check_bad("thermal_bad.yaml", {"7:3: thermal.hold_T: thermal.hold_below and thermal.hold_T go together",
+                                 "9:12: thermal.fixed.upper: the deck has no wall upper"});
+}
+
 TEST_CASE("deck: czm law without its parameters", "[deck]") {
   check_bad("czm_missing.yaml", {"8:5: laws.sample.C_t: missing required key 'C_t' (a czm law needs it)",
                                  "8:5: laws.sample.w: missing required key 'w' (a czm law needs it)"});

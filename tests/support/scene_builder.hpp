@@ -1,6 +1,7 @@
 // Small scenes in code for the physics tests: free disks with initial velocities, walls, laws.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "core/assemble.hpp"
@@ -17,6 +18,7 @@ struct WallSpec {
   std::array<core::WallDof, 3> dof{};       // default: all velocity-driven at 0 (fixed)
   double mass = 0.0;                        // kg (0: from the disks)
   core::Law law{};
+  std::string name;                         // "lower", "upper" for the measures and boundary domains
 };
 
 struct SceneSpec {
@@ -50,6 +52,7 @@ inline void build(const SceneSpec& spec, core::Scene& scene, core::State& state)
   in.particles = disk_set(spec.particles);
   for (const WallSpec& w : spec.walls) {
     core::WallInput wi;
+    wi.name = w.name;
     wi.disks = disk_set(w.disks);
     wi.dof = w.dof;
     wi.mass = w.mass;
