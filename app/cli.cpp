@@ -56,6 +56,13 @@ int main(int argc, char** argv) {
   run->add_option("--set", sets, "Override a deck key: --set key.path=value (repeatable)");
   run->add_flag("-q,--quiet", quiet, "No progress line");
 
+  CLI::App* prepare = app.add_subcommand(
+      "prepare", "Run only the deck's preparation and write the prepared sample to OUTDIR/prepared.h5");
+  prepare->add_option("deck", deck, "The YAML deck (with a preparation section)")->required();
+  prepare->add_option("-o,--output", out_dir, "Output directory (default: results/<deck name>-prepared)");
+  prepare->add_option("--set", sets, "Override a deck key: --set key.path=value (repeatable)");
+  prepare->add_flag("-q,--quiet", quiet, "No progress line");
+
   CLI::App* check = app.add_subcommand("check", "Validate a deck and print the resolved scene without running");
   check->add_option("deck", deck, "The YAML deck")->required();
   check->add_option("--set", sets, "Override a deck key: --set key.path=value (repeatable)");
@@ -81,8 +88,13 @@ int main(int argc, char** argv) {
     return exit_ok;
   }
   RunOptions options;
-  options.out_dir = out_dir.empty() ? std::filesystem::path("results") / std::filesystem::path(deck).stem()
-                                    : std::filesystem::path(out_dir);
+  options.prepare_only = prepare->parsed();
+  if (options.prepare_only && !config.preparation) {
+    std::fprintf(stderr, "tribosim: %s has no preparation section: nothing to prepare; nothing was run\n", deck.c_str());
+    return exit_bad_input;
+  }
+  const std::string stem = std::filesystem::path(deck).stem().string() + (options.prepare_only ? "-prepared" : "");
+  options.out_dir = out_dir.empty() ? std::filesystem::path("results") / stem : std::filesystem::path(out_dir);
   options.command_line = joined_command_line(argc, argv);
   options.progress = !quiet;
   try {

@@ -15,7 +15,9 @@
 
 #include "app/cli.hpp"
 #include "core/measure.hpp"
+#include "core/prepare.hpp"
 #include "core/step.hpp"
+#include "io/disk_file.hpp"
 #include "io/series.hpp"
 #include "io/snapshot.hpp"
 #include "io/summary.hpp"
@@ -268,19 +270,110 @@ std::string format_duration(double s) {
   return buf;
 }
 
+// The preparation stage (docs/model.md §6): compacts the deck's packing until it is at rest, writes the
+// prepared sample when asked, and replaces `config` with the shear stage built from that sample. Returns
+// exit_ok, or the exit code with summary.status and summary.message saying why not.
+int run_preparation(io::RunConfig& config, const RunOptions& options, io::RunSummary& summary) {
+  io::PreparationConfig& prep = *config.preparation;
+  const core::Scene& scene = prep.scene;
+  core::State& state = prep.state;
+  io::PreparationSummary& ps = summary.preparation;
+  const auto start = Clock::now();
+  const std::size_t lower = static_cast<std::size_t>(scene.n_particles + prep.lower);
+  const std::size_t upper = static_cast<std::size_t>(scene.n_particles + prep.upper);
+  ps.done = true;
+  ps.h = scene.h;
+  ps.rest_fraction = prep.rest.fraction;
+  ps.height_before = state.y[upper] - state.y[lower];
+
+  const bool tty = isatty(STDERR_FILENO) != 0;
+  auto last_report = start;
+  auto progress = [&](const core::State& s, double E_kin) {
+    const auto now = Clock::now();
+    if (!options.progress || std::chrono::duration<double>(now - last_report).count() < (tty ? 1.0 : 60.0)) return;
+    std::fprintf(stderr, "%spreparing: step %lld t = %.4g s  E_kin %.3g J (at rest below %.3g J)%s", tty ? "\r" : "",
+                 static_cast<long long>(s.step), s.t, E_kin, prep.rest.fraction * core::load_energy_scale(scene),
+                 tty ? "   " : "\n");
+    last_report = now;
+  };
+  core::Workspace ws;
+  const core::CompactionResult r = core::compact(scene, state, ws, prep.rest, &stop_signal, progress);
+  if (options.progress && tty) std::fprintf(stderr, "\n");
+  ps.at_rest = r.at_rest;
+  ps.steps = r.steps;
+  ps.t_end = state.t;
+  ps.E_kin = r.E_kin;
+  ps.E_ref = r.E_ref;
+  ps.height_after = state.y[upper] - state.y[lower];
+  ps.mean_sweeps = r.steps > 0 ? static_cast<double>(r.sweeps) / static_cast<double>(r.steps) : 0.0;
+  ps.capped_steps = r.capped_steps;
+  ps.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  if (r.status != core::StepStatus::ok) {
+    summary.status = io::RunStatus::preparation_failed;
+    summary.message = "preparation, step " + std::to_string(state.step + 1) + " (t = " +
+                      format_seconds(state.t + scene.h) + " s): " + std::string(core::describe(r.status));
+    return exit_numerical;
+  }
+  if (r.stopped) {
+    summary.status = io::RunStatus::interrupted;
+    summary.message = "interrupted by signal " + std::to_string(stop_signal.load()) + " while preparing, at step " +
+                      std::to_string(state.step);
+    return exit_interrupted;
+  }
+  if (!r.at_rest) {
+    summary.status = io::RunStatus::preparation_failed;
+    summary.message = "the preparation did not come to rest within preparation.max_time (" + format_seconds(state.t) +
+                      " s, " + std::to_string(r.steps) + " steps): kinetic energy " + format_seconds(r.E_kin) +
+                      " J, at rest below " + format_seconds(prep.rest.fraction * r.E_ref) + " J";
+    return exit_numerical;
+  }
+  if (options.progress) {
+    std::fprintf(stderr, "tribosim: prepared in %lld steps (%.4g s simulated, %.1f s): wall rows %.6g -> %.6g m apart\n",
+                 static_cast<long long>(r.steps), state.t, ps.wall_s, ps.height_before, ps.height_after);
+  }
+
+  const core::PreparedSample sample = core::prepared_sample(scene, state, prep.lower, prep.upper);
+  if (config.output.prepared || options.prepare_only) {
+    const io::PackingGeometry geometry{sample.width, sample.height,
+                                       std::string("tribosim ") + tribo::version + ", preparation of " + config.deck_path};
+    io::write_disk_file(options.out_dir / "prepared.h5", sample.particles, &geometry);
+  }
+  if (options.prepare_only) return exit_ok;
+  io::RunConfig shear = io::load_deck_text(config.deck_text, config.deck_path, config.overrides, &sample);
+  shear.output.prepared = config.output.prepared;
+  config = std::move(shear);
+  return exit_ok;
+}
+
 }  // namespace
 
 int run_deck(io::RunConfig& config, const RunOptions& options) {
-  const core::Scene& scene = config.scene;
-  core::State& state = config.state;
   const auto& out = options.out_dir;
   std::filesystem::create_directories(out);
+  io::RunSummary summary;
+  for (const auto& w : config.warnings) summary.warnings.push_back(w.str());
+  stop_signal.store(0);
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+  if (config.preparation) {
+    const int code = run_preparation(config, options, summary);
+    if (code != exit_ok || options.prepare_only) {
+      io::RunInfo info{tribo::version, config.deck_path, options.command_line, {}};
+      for (const auto& e : config.resolved) info.resolved.push_back({e.path, e.value_si, e.unit_si});
+      summary.wall_s = summary.preparation.wall_s;
+      io::write_run_json(out, info, summary);
+      std::signal(SIGINT, SIG_DFL);
+      std::signal(SIGTERM, SIG_DFL);
+      if (code != exit_ok) std::fprintf(stderr, "tribosim: %s\n", summary.message.c_str());
+      return code;
+    }
+  }
 
+  const core::Scene& scene = config.scene;
+  core::State& state = config.state;
   io::RunInfo info{tribo::version, config.deck_path, options.command_line, {}};
   for (const auto& e : config.resolved) info.resolved.push_back({e.path, e.value_si, e.unit_si});
-  io::RunSummary summary;
   summary.steps_planned = scene.n_steps;
-  for (const auto& w : config.warnings) summary.warnings.push_back(w.str());
 
   // Outputs the deck asked for.
   const std::int64_t series_every = every(config.output.series_interval, scene.h);
@@ -293,9 +386,6 @@ int run_deck(io::RunConfig& config, const RunOptions& options) {
   if (snap_every > 0) snaps.emplace(scene, state, meter, out, config.output.contacts);
   auto flush_run_file = [&] { io::write_run_h5(out, info, series ? &*series : nullptr); };
 
-  stop_signal.store(0);
-  std::signal(SIGINT, on_stop_signal);
-  std::signal(SIGTERM, on_stop_signal);
   const bool tty = isatty(STDERR_FILENO) != 0;
   const auto start = Clock::now();
   auto last_report = start, last_flush = start;

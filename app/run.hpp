@@ -12,9 +12,11 @@ struct RunOptions {
   std::filesystem::path out_dir;   // where the results go (created when the run starts)
   std::string command_line;        // for provenance in run.h5 and run.json
   bool progress = true;            // progress line on stderr
+  bool prepare_only = false;       // run the deck's preparation only and write prepared.h5 (tribosim prepare)
 };
 
-// Runs `config` to its end; returns the process exit code (0, 3 numerical failure, 130 interrupted).
+// Runs `config` to its end (first its preparation, if the deck has one); returns the process exit code
+// (0, 3 numerical failure or a preparation that did not come to rest, 130 interrupted).
 int run_deck(io::RunConfig& config, const RunOptions& options);
 
 }  // namespace tribo::app

@@ -95,9 +95,10 @@ void create_bonds(const Scene& scene, State& state) {
     bonds.disk_b.push_back(b);
     bonds.law.push_back(li);
     bonds.S.push_back(scene.depth * scene.r[a] * scene.r[b] / (scene.r[a] + scene.r[b]));
+    bonds.g0.push_back(std::max(0.0, g));
     bonds.beta.push_back(1.0);
     bonds.u_t.push_back(0.0);
-    bonds.open_n.push_back(std::max(0.0, g));
+    bonds.open_n.push_back(0.0);
     bonds.open_t.push_back(0.0);
     bonds.broken.push_back(0);
     if (a < scene.n_particles) ++bonds.n0[static_cast<std::size_t>(a)];
@@ -188,9 +189,10 @@ void build_bond_contacts(const Scene& scene, BondSet& bonds, std::span<const Bod
                  geo.W_nt, geo.W_tt);
     add_delassus(scene.inv_mx[c.j], scene.inv_my[c.j], scene.inv_I[c.j], c.nx, c.ny, c.cnj, c.ctj, geo.W_nn,
                  geo.W_nt, geo.W_tt);
-    // Opening at t_n, so that u_n + h U_n is the implicit-Euler opening at t_n+1 (as u_t + h U_t).
+    // Opening at t_n from the stress-free gap g0, so that u_n + h U_n is the implicit-Euler opening at t_n+1
+    // (as u_t + h U_t).
     const double dx_n = min_image(x_n[b] - x_n[a], L), dy_n = y_n[b] - y_n[a];
-    geo.u_n = std::max(0.0, std::sqrt(dx_n * dx_n + dy_n * dy_n) - scene.r[a] - scene.r[b]);
+    geo.u_n = std::max(0.0, std::sqrt(dx_n * dx_n + dy_n * dy_n) - scene.r[a] - scene.r[b] - bonds.g0[k]);
     geo.u_t = bonds.u_t[k];
     {
       const BodyVelocity& vi = v_n[static_cast<std::size_t>(c.i)];
@@ -286,7 +288,8 @@ int finish_bonds(const Scene& scene, BondSet& bonds, std::span<const SolverBody>
     bonds.u_t[k] = e.t;
     bonds.open_n[k] = e.n;
     bonds.open_t[k] = e.t;
-    if (beta < law.beta_break) {
+    // Broken: beta below beta_break, or (LMGC90's loss of a bond leaving the alert distance) opened past loss_gap.
+    if (beta < law.beta_break || e.n + bonds.g0[k] > law.loss_gap) {
       bonds.broken[k] = 1;
       ++bonds.n_broken;
       ++broken_now;

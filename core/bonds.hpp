@@ -63,6 +63,8 @@ struct BondSet {
   std::vector<Index> disk_a, disk_b;      // a < b
   std::vector<Index> law;                 // index into Scene::laws
   std::vector<double> S;                  // m^2, bond surface L_z r_a r_b / (r_a + r_b)
+  std::vector<double> g0;                 // m, max(0, gap) when bonded: the bond is stress-free there, and its
+                                          // normal opening is u_n = max(0, g - g0) (docs/model.md §4.3)
   std::vector<double> beta;               // -, 1 intact, damage 1 - beta
   std::vector<double> u_t;                // m, accumulated tangential jump
   std::vector<double> open_n, open_t;     // m, end-of-step jumps of the last step (energy, damage)
@@ -90,7 +92,7 @@ struct BondSet {
 void create_bonds(const Scene& scene, State& state);
 
 // Builds the hot records of the intact bonds: normal and lever arms at the predicted configuration
-// (pred_x/y, off_x/y as the narrow phase uses them), opening u_n = max(0, g) at t_n (disk centres
+// (pred_x/y, off_x/y as the narrow phase uses them), opening u_n = max(0, g - g0) at t_n (disk centres
 // x_n, y_n), relative velocity at t_n (body velocities v_n). Warm-started from the bond's last impulse.
 struct BodyVelocity;
 void build_bond_contacts(const Scene& scene, BondSet& bonds, std::span<const BodyVelocity> v_n,

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -19,6 +20,10 @@ enum class DofMode : std::uint8_t {
 struct WallDof {
   DofMode mode = DofMode::velocity;
   double value = 0.0;  // m/s | rad/s (velocity) or N | N m (force), see DofMode
+  double ramp = 0.0;   // s, force only: the force rises linearly from 0 to `value` over [0, ramp] (0: at once)
+
+  // The applied force at time t, N or N m (force mode): value min(1, t / ramp).
+  double force_at(double t) const { return ramp > 0.0 && t < ramp ? value * (t / ramp) : value; }
 };
 
 // Interaction laws (MODEL.md §4). Each contact group uses exactly one, fixed when the scene is built.
@@ -38,6 +43,8 @@ struct Law {
   double w = 0.0;             // J/m^2, decohesion energy
   double b = 0.0;             // N s/m (= J s/m^2), damage viscosity
   double beta_break = 0.01;   // -, a bond with beta below this is broken
+  double loss_gap = HUGE_VAL; // m, a bond whose gap exceeds this is lost (LMGC90's alert distance;
+                              // docs/model.md §4.3); infinite: bonds are persistent
   double bond_distance = 0.0; // m, pairs with gap below this are bonded at t = 0
 };
 

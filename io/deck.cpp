@@ -14,8 +14,10 @@
 #include <optional>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "core/assemble.hpp"
+#include "core/measure.hpp"
 #include "core/packing.hpp"
 #include "io/disk_file.hpp"
 #include "io/schema.hpp"
@@ -155,8 +157,8 @@ constexpr long long max_integer = 2147483647;
 
 class Loader {
  public:
-  Loader(std::string path, std::vector<std::string> overrides)
-      : path_(std::move(path)), overrides_(std::move(overrides)) {}
+  Loader(std::string path, std::vector<std::string> overrides, const core::PreparedSample* prepared)
+      : path_(std::move(path)), overrides_(std::move(overrides)), prepared_(prepared) {}
 
   RunConfig run(const std::string& text) {
     // Phase 1: the YAML into our tree.
@@ -169,6 +171,7 @@ class Loader {
     // Phase 5: rules between keys.
     check_requirements();
     check_walls();
+    check_preparation();
     check_laws();
     check_time_and_outputs();
     check_packing_fraction();
@@ -623,21 +626,46 @@ class Loader {
         }
       }
     }
-    if (kind == "file" && (wall_exists("lower") || wall_exists("upper"))) {
-      if (!present("packing.height")) missing("packing.height", "a file packing with walls needs it");
-      if (!present("packing.width")) missing("packing.width", "a file packing with walls needs it");
-    }
+    // (a file packing with walls needs packing.width and packing.height unless the file carries them:
+    // checked once the file is read, in build())
     for (const std::string name : {"lower", "upper"}) {
       if (!wall_exists(name)) continue;
       const std::string p = "walls." + name;
       for (const auto& [dof, drives] : dof_drives()) {
-        std::vector<std::string> given_drives;
-        for (const auto& d : drives) {
-          if (present(p + "." + dof + "." + d)) given_drives.push_back(d);
+        one_drive(p + "." + dof, drives);
+        if (present(p + "." + dof + ".ramp") && !present(p + "." + dof + ".force") &&
+            !(dof == "y" && present(p + ".y.pressure"))) {
+          warning(key_mark_of(p + "." + dof + ".ramp"), p + "." + dof + ".ramp",
+                  "ignored: a ramp applies to a force or a pressure");
         }
-        if (given_drives.size() > 1) {
-          error(mark_of_section(p + "." + dof), p + "." + dof, "give only one of " + join(drives));
-        }
+      }
+    }
+  }
+
+  // At most one of `drives` under the section `p`.
+  void one_drive(const std::string& p, const std::vector<std::string>& drives) {
+    std::vector<std::string> given_drives;
+    for (const auto& d : drives) {
+      if (present(p + "." + d)) given_drives.push_back(d);
+    }
+    if (given_drives.size() > 1) error(mark_of_section(p), p, "give only one of " + join(drives));
+  }
+
+  // Preparation (docs/model.md §6): a random or file packing between walls lower and upper; one y drive per
+  // wall; a shear-stage ramp would unload the prepared sample at t = 0.
+  void check_preparation() {
+    if (!section_exists("preparation") || prepared_ != nullptr) return;
+    const std::string kind = packing_kind();
+    if (kind != "random" && kind != "file") return;  // (kind-specific keys already warned about)
+    if (!wall_exists("lower") || !wall_exists("upper")) {
+      error(key_mark_of("preparation"), "preparation", "a preparation needs both walls, lower and upper");
+      return;
+    }
+    for (const std::string name : {"lower", "upper"}) {
+      one_drive("preparation.walls." + name + ".y", dof_drives()[1].second);
+      if (present("walls." + name + ".y.ramp")) {
+        warning(key_mark_of("walls." + name + ".y.ramp"), "walls." + name + ".y.ramp",
+                "with a preparation the sample is already under its load at t = 0; this ramp unloads it first");
       }
     }
   }
@@ -698,8 +726,10 @@ class Loader {
         }
       }
       std::vector<std::string> unused;
-      if (kind == "coulomb") unused = {"gamma", "eta", "d_w", "C_n", "C_t", "w", "b", "beta_break", "bond_distance"};
-      if (kind == "cohesive") unused = {"C_n", "C_t", "w", "b", "beta_break", "bond_distance"};
+      if (kind == "coulomb") {
+        unused = {"gamma", "eta", "d_w", "C_n", "C_t", "w", "b", "beta_break", "bond_distance", "loss_gap"};
+      }
+      if (kind == "cohesive") unused = {"C_n", "C_t", "w", "b", "beta_break", "bond_distance", "loss_gap"};
       for (const auto& k : unused) {
         if (present(p + "." + k)) {
           warning(key_mark_of(p + "." + k), p + "." + k, "ignored by a " + kind + " law");
@@ -851,17 +881,32 @@ class Loader {
       }
     }
 
-    // the sample's disks, and the reference radius r_ref of the derived defaults
+    // the sample's disks, and the reference radius r_ref of the derived defaults; the cell's width and the
+    // distance between the wall rows (a prepared sample or a prepared-sample file fixes them)
     double r_ref = 0.0;
-    if (kind == "lattice") {
+    double width = valid("packing.width") ? real("packing.width") : 0.0;
+    double height = valid("packing.height") ? real("packing.height") : 0.0;
+    bool file_is_prepared = false;  // a packing file with the cell it was prepared in (docs/model.md §6)
+    if (prepared_ != nullptr) {
+      in.particles = prepared_->particles;
+      double sum = 0.0;
+      for (double r : in.particles.r) sum += r;
+      r_ref = in.particles.size() > 0 ? sum / static_cast<double>(in.particles.size()) : 0.0;
+      if (std::abs(prepared_->width - width) > 1e-12 * width) {
+        error(mark_of_section("packing"), "packing.width", "the prepared sample's width differs from the deck's");
+        return config;
+      }
+      height = prepared_->height;
+    } else if (kind == "lattice") {
       const double r = real("packing.radius");
       in.particles = core::square_lattice(static_cast<int>(integer("packing.nx")),
                                           static_cast<int>(integer("packing.ny")), r, r, r);
       r_ref = r;
       config.area_fraction = std::numbers::pi / 4.0;
     } else if (kind == "file") {
+      PackingGeometry geometry;
       try {
-        in.particles = read_disk_file(packing_file_path());
+        in.particles = read_disk_file(packing_file_path(), &geometry);
       } catch (const std::exception& e) {
         error(value("packing.file").mark, "packing.file", e.what());
         return config;
@@ -869,13 +914,36 @@ class Loader {
       double sum = 0.0;
       for (double r : in.particles.r) sum += r;
       r_ref = in.particles.size() > 0 ? sum / static_cast<double>(in.particles.size()) : 0.0;
+      // A prepared-sample file fixes the cell it was compacted in.
+      for (auto [key, file_value, deck_value] :
+           {std::tuple{"packing.width", geometry.width, &width}, std::tuple{"packing.height", geometry.height, &height}}) {
+        if (file_value <= 0.0) continue;
+        if (present(key) && std::abs(*deck_value - file_value) > 1e-9 * file_value) {
+          warning(value(key).mark, key,
+                  "ignored: the packing file fixes it at " + format_si(file_value, dim::length) + " (" +
+                      (geometry.source.empty() ? std::string("a prepared sample") : geometry.source) + ")");
+        }
+        *deck_value = file_value;
+      }
+      // A prepared sample is not prepared again.
+      file_is_prepared = geometry.height > 0.0;
+      if (file_is_prepared && section_exists("preparation")) {
+        warning(key_mark_of("preparation"), "preparation",
+                "skipped: the packing file is a prepared sample (" +
+                    (geometry.source.empty() ? std::string("it carries its cell's height") : geometry.source) + ")");
+      }
+      if (wall_exists("lower") || wall_exists("upper")) {
+        if (width <= 0.0) missing("packing.width", "a file packing with walls needs it");
+        if (height <= 0.0) missing("packing.height", "a file packing with walls needs it");
+        if (width <= 0.0 || height <= 0.0) return config;
+      }
     } else {
       r_ref = real("packing.r_mean");
     }
 
     // walls: rows of disks at y = 0 (lower) and y = height (upper)
-    const double width = valid("packing.width") ? real("packing.width") : 0.0;
-    const bool periodic = kind == "random" ? value("packing.periodic").boolean : (kind == "file" && width > 0.0);
+    const bool periodic = kind == "random" ? value("packing.periodic").boolean
+                                           : (kind == "file" && width > 0.0) || prepared_ != nullptr;
     in.period_x = periodic ? width : 0.0;
     if (kind != "lattice") {
       for (const std::string name : {"lower", "upper"}) {
@@ -883,14 +951,14 @@ class Loader {
         const double r = wall_disk_radius(name, r_ref);
         const int count = wall_disk_count(width, r, name);
         if (count < 1) return config;
-        const double y0 = name == "lower" ? 0.0 : real("packing.height");
+        const double y0 = name == "lower" ? 0.0 : height;
         in.walls.push_back(build_wall(name, core::wall_row(count, r, width, y0), width, in.depth, in.material.rho));
         resolved_["walls." + name + ".disk_radius"] = {format_full(r), "m", !given("walls." + name + ".disk_radius")};
       }
     }
 
     // the random sample fills the band between the walls' inner tangents
-    if (kind == "random") {
+    if (kind == "random" && prepared_ == nullptr) {
       core::RandomPackingParams p;
       p.count = static_cast<int>(integer("packing.count"));
       p.r_mean = r_ref;
@@ -914,10 +982,10 @@ class Loader {
         return config;
       }
       config.area_fraction = report.area_fraction;
-    } else if (kind == "file" && !in.walls.empty()) {
+    } else if ((kind == "file" || prepared_ != nullptr) && !in.walls.empty()) {
       // the file's disks over the band between the walls' inner tangents
       const double y_min = wall_exists("lower") ? wall_disk_radius("lower", r_ref) : 0.0;
-      const double y_max = real("packing.height") - (wall_exists("upper") ? wall_disk_radius("upper", r_ref) : 0.0);
+      const double y_max = height - (wall_exists("upper") ? wall_disk_radius("upper", r_ref) : 0.0);
       double area = 0.0;
       for (double r : in.particles.r) area += std::numbers::pi * r * r;
       config.area_fraction = (width > 0.0 && y_max > y_min) ? area / (width * (y_max - y_min)) : 0.0;
@@ -951,14 +1019,90 @@ class Loader {
     core::assemble(in, config.scene, config.state);
     config.scene.alert = alert;
     config.scene.skin = skin;
+    if (prepared_ != nullptr) config.packing_kind = "prepared";
+    if (section_exists("preparation") && prepared_ == nullptr && !file_is_prepared && (kind == "random" || kind == "file")) {
+      config.preparation = build_preparation(in, width);
+      if (!config.preparation) return config;
+    }
 
     // outputs
     config.output.series_interval = valid("output.series.interval") ? real("output.series.interval") : 0.0;
     config.output.snapshot_interval = valid("output.snapshots.interval") ? real("output.snapshots.interval") : 0.0;
     config.output.contacts = value("output.contacts").boolean;
+    config.output.prepared = value("output.prepared").boolean;
+    if (config.output.prepared && !config.preparation && prepared_ == nullptr) {
+      warning(value("output.prepared").mark, "output.prepared", "ignored: nothing is prepared");
+      config.output.prepared = false;
+    }
 
     config.resolved = resolved_list();
     return config;
+  }
+
+  // The preparation stage (docs/model.md §6) from the shear stage's input `in`: the same disks and walls,
+  // Coulomb laws with the stage's mu, walls held in x and rotation and driven in y as the stage says (else by
+  // the shear stage's force or pressure, else at rest), its own time step, no bonds, no heat.
+  std::optional<PreparationConfig> build_preparation(const core::SceneInput& in, double width) {
+    core::SceneInput prep = in;
+    const auto coulomb = [&](const char* group) {
+      core::Law law;
+      law.kind = core::LawKind::coulomb;
+      law.mu = real(std::string("preparation.laws.") + group + ".mu");
+      return law;
+    };
+    prep.sample_law = coulomb("sample");
+    double ramp_end = 0.0;
+    for (core::WallInput& w : prep.walls) {
+      w.law = coulomb(w.name.c_str());
+      const core::WallDof shear_y = w.dof[1];
+      w.dof[0] = w.dof[2] = core::WallDof{};
+      const std::string q = "preparation.walls." + w.name + ".y";
+      if (present(q + ".force") || present(q + ".pressure") || present(q + ".velocity")) {
+        w.dof[1] = y_drive(q, w.name, width, in.depth);
+      } else {
+        w.dof[1] = shear_y.mode == core::DofMode::force ? core::WallDof{core::DofMode::force, shear_y.value}
+                                                         : core::WallDof{};
+      }
+      w.dof[1].ramp = w.dof[1].mode == core::DofMode::force && valid(q + ".ramp") ? real(q + ".ramp") : 0.0;
+      ramp_end = std::max(ramp_end, w.dof[1].ramp);
+    }
+    prep.h = valid("preparation.h") ? real("preparation.h") : in.h;
+    resolved_["preparation.h"] = {format_full(prep.h), "s", !given("preparation.h")};
+    const double max_time = real("preparation.max_time");
+    prep.n_steps = static_cast<std::int64_t>(std::ceil(max_time / prep.h * (1.0 - 1e-12)));
+    prep.thermal = core::ThermalSettings{};
+    prep.mechanics = true;
+
+    PreparationConfig out;
+    core::assemble(prep, out.scene, out.state);
+    out.scene.alert = in.alert;
+    out.scene.skin = in.skin;
+    out.rest.fraction = real("preparation.rest");
+    out.rest.not_before = ramp_end;
+    out.rest.max_steps = prep.n_steps;
+    out.lower = core::find_wall(out.scene, "lower");
+    out.upper = core::find_wall(out.scene, "upper");
+    if (core::load_energy_scale(out.scene) <= 0.0) {
+      error(key_mark_of("preparation"), "preparation",
+            "nothing compacts the sample: give a wall a y force or pressure (preparation.walls.<wall>.y)");
+      return std::nullopt;
+    }
+    if (ramp_end > max_time) {
+      error(key_mark_of("preparation.max_time"), "preparation.max_time", "shorter than the load ramp");
+      return std::nullopt;
+    }
+    return out;
+  }
+
+  // A y drive under the section `q` (q.force, q.pressure or q.velocity): pressure P is the force P width depth
+  // towards the sample.
+  core::WallDof y_drive(const std::string& q, const std::string& wall, double width, double depth) const {
+    if (present(q + ".force")) return {core::DofMode::force, real(q + ".force")};
+    if (present(q + ".pressure")) {
+      const double sign = wall == "upper" ? -1.0 : 1.0;
+      return {core::DofMode::force, sign * real(q + ".pressure") * width * depth};
+    }
+    return {core::DofMode::velocity, valid(q + ".velocity") ? real(q + ".velocity") : 0.0};
   }
 
   // One wall from its row of disks: mass (given, or the disks'; the inertia scales with it) and, per degree
@@ -993,12 +1137,12 @@ class Loader {
         w.dof[d] = {core::DofMode::force, real(q + ".force")};
         resolved_[q + ".velocity"] = {};
       } else if (present(q + ".pressure")) {
-        const double sign = name == "upper" ? -1.0 : 1.0;
-        w.dof[d] = {core::DofMode::force, sign * real(q + ".pressure") * width * depth};
+        w.dof[d] = y_drive(q, name, width, depth);
         resolved_[q + ".velocity"] = {};
       } else {
         w.dof[d] = {core::DofMode::velocity, real(q + ".velocity")};
       }
+      if (w.dof[d].mode == core::DofMode::force && valid(q + ".ramp")) w.dof[d].ramp = real(q + ".ramp");
     }
     return w;
   }
@@ -1036,6 +1180,7 @@ class Loader {
     law.w = valid(p + ".w") ? real(p + ".w") : 0.0;
     law.b = real(p + ".b");
     law.beta_break = real(p + ".beta_break");
+    law.loss_gap = valid(p + ".loss_gap") ? real(p + ".loss_gap") : HUGE_VAL;
     law.bond_distance = derived_length(p + ".bond_distance", 0.01 * r_ref);
     return law;
   }
@@ -1096,6 +1241,7 @@ class Loader {
 
   std::string path_;
   std::vector<std::string> overrides_;
+  const core::PreparedSample* prepared_ = nullptr;  // the shear stage of a prepared sample
   Node root_;
   std::vector<DeckError> errors_, warnings_;
   std::set<std::string> present_;        // keys and sections written in the deck or --set
@@ -1107,8 +1253,12 @@ class Loader {
 
 }  // namespace
 
-RunConfig load_deck_text(const std::string& text, const std::string& path, const std::vector<std::string>& overrides) {
-  return Loader(path, overrides).run(text);
+RunConfig load_deck_text(const std::string& text, const std::string& path, const std::vector<std::string>& overrides,
+                         const core::PreparedSample* prepared) {
+  RunConfig config = Loader(path, overrides, prepared).run(text);
+  config.deck_text = text;
+  config.overrides = overrides;
+  return config;
 }
 
 RunConfig load_deck(const std::string& path, const std::vector<std::string>& overrides) {

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/measure.hpp"
+#include "core/prepare.hpp"
 #include "io/schema.hpp"
 #include "io/units.hpp"
 
@@ -163,7 +164,11 @@ std::string describe_scene(const RunConfig& config) {
     out << "  " << w.name << ": " << w.disk_count << " disks of radius "
         << format_si(s.r[static_cast<std::size_t>(w.first_disk)], dim::length) << ", mass "
         << format_si(w.mass, dim::mass) << ", law " << w.law;
-    for (int d = 0; d < 3; ++d) out << "; " << dof_names[d] << ": " << describe_dof(w.dof[static_cast<std::size_t>(d)], d);
+    for (int d = 0; d < 3; ++d) {
+      const core::WallDof& dof = w.dof[static_cast<std::size_t>(d)];
+      out << "; " << dof_names[d] << ": " << describe_dof(dof, d);
+      if (dof.mode == core::DofMode::force && dof.ramp > 0.0) out << " (ramp " << format_si(dof.ramp, dim::time) << ")";
+    }
     out << "\n";
   }
 
@@ -216,6 +221,25 @@ std::string describe_scene(const RunConfig& config) {
     }
   }
   if (!s.mechanics) out << "mechanics: off (each step is one thermal step)\n";
+
+  // preparation (docs/model.md §6)
+  if (config.preparation) {
+    const PreparationConfig& p = *config.preparation;
+    const core::Scene& ps = p.scene;
+    const double E_ref = core::load_energy_scale(ps);
+    out << "preparation: compaction with bonds off, at rest when E_kin < " << format_g(p.rest.fraction) << " E_ref = "
+        << format_g(p.rest.fraction * E_ref) << " J" << ", within " << format_si(static_cast<double>(p.rest.max_steps) * ps.h, dim::time)
+        << " (" << p.rest.max_steps << " steps of " << format_si(ps.h, dim::time) << "); then bonds for the pairs "
+           "within bond_distance, then the shear\n";
+    out << "  laws: sample-sample mu " << format_g(ps.laws[static_cast<std::size_t>(ps.sample_law)].mu);
+    for (const auto& w : ps.walls) out << ", sample-" << w.name << " wall mu " << format_g(ps.laws[static_cast<std::size_t>(w.law)].mu);
+    out << " (Coulomb)\n";
+    for (const auto& w : ps.walls) {
+      out << "  " << w.name << ": x and rotation held; y: " << describe_dof(w.dof[1], 1);
+      if (w.dof[1].ramp > 0.0) out << ", ramp " << format_si(w.dof[1].ramp, dim::time);
+      out << "\n";
+    }
+  }
 
   // outputs and estimates
   const RunEstimate e = estimate_run(config);

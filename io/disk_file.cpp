@@ -152,9 +152,21 @@ core::DiskSet read_csv(const std::filesystem::path& path) {
 }
 
 // --- HDF5 ---
-core::DiskSet read_h5(const std::filesystem::path& path) {
+core::DiskSet read_h5(const std::filesystem::path& path, PackingGeometry* geometry) {
   const std::string file = path.string();
   const h5::File h5file = h5::File::open_read(path);
+  if (geometry != nullptr) {
+    *geometry = PackingGeometry{};
+    for (const char* key : {"width", "height"}) {
+      if (!h5file.has_attr(key)) continue;
+      const double v = h5file.attr_double(key);
+      if (!(std::isfinite(v) && v > 0.0)) {
+        throw std::runtime_error(file + ": attribute '" + key + "' must be a length > 0 in m, got " + std::to_string(v));
+      }
+      (std::string_view(key) == "width" ? geometry->width : geometry->height) = v;
+    }
+    if (h5file.has_attr("source")) geometry->source = h5file.attr_string("source");
+  }
   std::array<std::vector<double>, 3> values;
   for (std::size_t c = 0; c < required_columns.size(); ++c) {
     const std::string name = required_columns[c];
@@ -187,14 +199,17 @@ core::DiskSet read_h5(const std::filesystem::path& path) {
 
 }  // namespace
 
-core::DiskSet read_disk_file(const std::filesystem::path& path) {
-  if (h5::is_hdf5(path)) return read_h5(path);
+core::DiskSet read_disk_file(const std::filesystem::path& path, PackingGeometry* geometry) {
+  if (h5::is_hdf5(path)) return read_h5(path, geometry);
+  if (geometry != nullptr) *geometry = PackingGeometry{};
   return read_csv(path);
 }
 
-void write_disk_file(const std::filesystem::path& path, const core::DiskSet& disks) {
+void write_disk_file(const std::filesystem::path& path, const core::DiskSet& disks, const PackingGeometry* geometry) {
   if (disks.x.size() != disks.size() || disks.y.size() != disks.size())
     throw std::invalid_argument("write_disk_file: x, y, r differ in length");
+  if (geometry != nullptr && path.extension() == ".csv")
+    throw std::invalid_argument("write_disk_file: a packing with its cell geometry is written as HDF5, not CSV");
 
   // CSV in metres, %.17g.
   if (path.extension() == ".csv") {
@@ -209,11 +224,16 @@ void write_disk_file(const std::filesystem::path& path, const core::DiskSet& dis
   }
 
   // HDF5: root datasets with their unit.
-  replace_file_atomic(path, [&disks](const std::filesystem::path& tmp) {
+  replace_file_atomic(path, [&disks, geometry](const std::filesystem::path& tmp) {
     h5::File file = h5::File::create(tmp);
     file.write("x", disks.x).set_attr("unit", std::string_view("m"));
     file.write("y", disks.y).set_attr("unit", std::string_view("m"));
     file.write("r", disks.r).set_attr("unit", std::string_view("m"));
+    if (geometry != nullptr) {
+      file.set_attr("width", geometry->width);
+      file.set_attr("height", geometry->height);
+      file.set_attr("source", std::string_view(geometry->source));
+    }
     file.close();
   });
 }

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
 
 #include "core/packing.hpp"
 
@@ -15,10 +16,21 @@ namespace tribo::io {
 // Every row has as many values as the header. Values are converted to metres.
 // Errors (unreadable file, missing or duplicate column, bad unit, ragged row, non-number, NaN or
 // infinity, r <= 0, no disks) throw std::runtime_error "file:line: what is wrong" (HDF5: "file: r[3]: ...").
-core::DiskSet read_disk_file(const std::filesystem::path& path);
+//
+// The cell a packing was made for, when its file says so: a prepared sample (docs/model.md §6) is an HDF5
+// packing file with root attributes `width` and `height` (m): the period and the distance between the
+// centre lines of the two wall rows it was compacted between. 0 when the file does not say.
+struct PackingGeometry {
+  double width = 0.0;   // m
+  double height = 0.0;  // m
+  std::string source;   // root attribute `source`: what made the file (written; read back as found)
+};
+core::DiskSet read_disk_file(const std::filesystem::path& path, PackingGeometry* geometry = nullptr);
 
 // Writes a packing atomically: a ".csv" path as CSV `x[m],y[m],r[m]` with %.17g values (exact round
-// trip); any other path as HDF5 with datasets x, y, r (attribute unit = "m").
-void write_disk_file(const std::filesystem::path& path, const core::DiskSet& disks);
+// trip); any other path as HDF5 with datasets x, y, r (attribute unit = "m") and, with `geometry`, the root
+// attributes width, height and source (a CSV path with a geometry is refused: std::invalid_argument).
+void write_disk_file(const std::filesystem::path& path, const core::DiskSet& disks,
+                     const PackingGeometry* geometry = nullptr);
 
 }  // namespace tribo::io

@@ -84,6 +84,27 @@ void add_law(Builder& b, const std::string& prefix, const std::string& what) {
                                   "pairs with a gap below this are bonded at t = 0 (czm)"),
                            "0.01 r_mean"),
            0);
+  at_least(b.real(prefix + ".loss_gap", dim::length, "mm",
+                  "czm, LMGC90's behaviour: a bond whose gap exceeds this is lost (broken), as LMGC90 "
+                  "drops a bond whose pair leaves its alert distance (absent: bonds persist until beta_break)"),
+           0);
+}
+
+// The y drive of a wall: velocity, force or pressure, and the ramp of a force (MODEL.md §2).
+void add_y_drive(Builder& b, const std::string& p, const std::vector<std::string>& wall_kinds, bool velocity_default) {
+  KeySpec& v = b.real(p + ".y.velocity", dim::velocity, "m/s", "imposed y velocity (not with force or pressure)");
+  if (velocity_default) with_default(v, "0 m/s");
+  kinds(v, wall_kinds);
+  kinds(b.real(p + ".y.force", dim::force, "N", "applied y force, y free (not with velocity or pressure)"),
+        wall_kinds);
+  kinds(at_least(b.real(p + ".y.pressure", dim::pressure, "MPa",
+                        "pressure on the sample, y free: force P width depth towards the sample"),
+                 0),
+        wall_kinds);
+  kinds(at_least(b.real(p + ".y.ramp", dim::time, "ms",
+                        "the y force or pressure rises linearly from 0 over this time (absent: applied at once)"),
+                 0),
+        wall_kinds);
 }
 
 // One rough wall: its disks, mass, law and how each degree of freedom is driven (MODEL.md §2).
@@ -102,21 +123,20 @@ void add_wall(Builder& b, const std::string& name) {
                      "0 m/s"),
         wall_kinds);
   kinds(b.real(p + ".x.force", dim::force, "N", "applied x force, x free (not with velocity)"), wall_kinds);
-  kinds(with_default(b.real(p + ".y.velocity", dim::velocity, "m/s",
-                            "imposed y velocity (not with force or pressure)"),
-                     "0 m/s"),
-        wall_kinds);
-  kinds(b.real(p + ".y.force", dim::force, "N", "applied y force, y free (not with velocity or pressure)"),
-        wall_kinds);
-  kinds(at_least(b.real(p + ".y.pressure", dim::pressure, "MPa",
-                        "pressure on the sample, y free: force P width depth towards the sample"),
+  kinds(at_least(b.real(p + ".x.ramp", dim::time, "ms",
+                        "the x force rises linearly from 0 over this time (absent: applied at once)"),
                  0),
         wall_kinds);
+  add_y_drive(b, p, wall_kinds, true);
   kinds(with_default(b.real(p + ".rotation.velocity", dim::angular_velocity, "rad/s",
                             "imposed spin (not with force)"),
                      "0 rad/s"),
         wall_kinds);
   kinds(b.real(p + ".rotation.force", dim::torque, "N m", "applied torque, rotation free (not with velocity)"),
+        wall_kinds);
+  kinds(at_least(b.real(p + ".rotation.ramp", dim::time, "ms",
+                        "the torque rises linearly from 0 over this time (absent: applied at once)"),
+                 0),
         wall_kinds);
   const std::size_t first_law_key = b.keys.size();
   add_law(b, p + ".law", "sample-" + name + " wall contacts");
@@ -199,6 +219,37 @@ std::vector<KeySpec> build_schema() {
 
   // --- the sample-sample law ---
   add_law(b, "laws.sample", "sample-sample contacts");
+
+  // --- preparation (docs/model.md §6); the section's presence switches it on ---
+  {
+    const std::vector<std::string> prep_kinds{"random", "file"};
+    kinds(above(derived_default(b.real("preparation.h", dim::time, "s", "time step of the compaction"), "time.h"), 0),
+          prep_kinds);
+    kinds(above(with_default(b.real("preparation.max_time", dim::time, "ms",
+                                    "the compaction must come to rest within this simulated time, else the run "
+                                    "stops (exit 3)"),
+                             "1 ms"),
+                0),
+          prep_kinds);
+    kinds(above(with_default(b.real("preparation.rest", dim::none, "",
+                                    "at rest when the kinetic energy of the moving bodies is below rest x E_ref, "
+                                    "E_ref = the walls' applied load x the mean particle diameter"),
+                             "1e-10"),
+                0),
+          prep_kinds);
+    for (const char* group : {"sample", "lower", "upper"}) {
+      const std::string what = std::string(group) == "sample" ? "sample-sample" : std::string("sample-") + group + " wall";
+      kinds(at_least(with_default(b.real(std::string("preparation.laws.") + group + ".mu", dim::none, "",
+                                         "Coulomb friction of the " + what + " contacts while compacting (bonds off)"),
+                                  "0"),
+                     0),
+            prep_kinds);
+    }
+    for (const char* wall : {"lower", "upper"}) {
+      // y only: x and rotation are held while compacting; absent: the shear's force or pressure, else at rest
+      add_y_drive(b, std::string("preparation.walls.") + wall, prep_kinds, false);
+    }
+  }
 
   // --- time stepping (MODEL.md §3) ---
   KeySpec& h = above(b.real("time.h", dim::time, "s", "time step"), 0);
@@ -290,6 +341,10 @@ std::vector<KeySpec> build_schema() {
   above(b.real("output.series.interval", dim::time, "s", "time between time-series rows (absent: no series)"), 0);
   above(b.real("output.snapshots.interval", dim::time, "s", "time between snapshots (absent: no snapshots)"), 0);
   with_default(b.add("output.contacts", Type::boolean, "write the contact network in snapshots"), "false");
+  with_default(b.add("output.prepared", Type::boolean,
+                     "write the prepared sample (after the preparation, before bonding) to prepared.h5, a packing "
+                     "file that other runs can start from"),
+               "false");
 
   return std::move(b.keys);
 }

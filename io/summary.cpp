@@ -44,6 +44,7 @@ std::string_view to_string(RunStatus status) {
     case RunStatus::completed: return "completed";
     case RunStatus::interrupted: return "interrupted";
     case RunStatus::numerical_failure: return "numerical_failure";
+    case RunStatus::preparation_failed: return "preparation_failed";
   }
   return "unknown";
 }
@@ -141,6 +142,19 @@ void write_run_json(const std::filesystem::path& dir, const RunInfo& info, const
                     ", \"capped_steps\": " + json_int(summary.capped_steps) + "}");
   field("series_rows", json_int(summary.series_rows));
   field("snapshots", json_int(summary.snapshots));
+
+  if (summary.preparation.done) {
+    const PreparationSummary& p = summary.preparation;
+    field("preparation", std::string("{\"at_rest\": ") + (p.at_rest ? "true" : "false") +
+                             ", \"steps\": " + json_int(p.steps) + ", \"simulated_time_s\": " + json_number(p.t_end) +
+                             ", \"h_s\": " + json_number(p.h) + ", \"E_kin_J\": " + json_number(p.E_kin) +
+                             ", \"E_ref_J\": " + json_number(p.E_ref) + ", \"rest_fraction\": " +
+                             json_number(p.rest_fraction) + ", \"height_before_m\": " + json_number(p.height_before) +
+                             ", \"height_after_m\": " + json_number(p.height_after) +
+                             ", \"mean_sweeps\": " + json_number(p.mean_sweeps) +
+                             ", \"capped_steps\": " + json_int(p.capped_steps) +
+                             ", \"wall_time_s\": " + json_number(p.wall_s) + "}");
+  }
 
   // Warnings as an array of strings.
   std::string warnings = "[";

@@ -33,8 +33,25 @@ struct RunInfo {
 // Creates `dir` if missing. Call it again to refresh the file (the run does so at each flush).
 void write_run_h5(const std::filesystem::path& dir, const RunInfo& info, const SeriesWriter* series);
 
-enum class RunStatus { completed, interrupted, numerical_failure };
+enum class RunStatus { completed, interrupted, numerical_failure, preparation_failed };
 std::string_view to_string(RunStatus status);
+
+// The preparation stage's figures (docs/model.md §6), for run.json.
+struct PreparationSummary {
+  bool done = false;                  // false: the run had no preparation (no "preparation" object)
+  bool at_rest = false;
+  std::int64_t steps = 0;
+  double t_end = 0.0;                 // s, simulated time of the stage
+  double h = 0.0;                     // s, its time step
+  double E_kin = 0.0;                 // J, kinetic energy of the moving bodies at the end
+  double E_ref = 0.0;                 // J, the load's energy scale; at rest: E_kin < rest_fraction E_ref
+  double rest_fraction = 0.0;         // -
+  double height_before = 0.0;         // m, distance between the wall rows before
+  double height_after = 0.0;          // m, and after
+  double mean_sweeps = 0.0;           // -, NLGS sweeps per step
+  std::int64_t capped_steps = 0;
+  double wall_s = 0.0;                // s
+};
 
 // The figures of a run for run.json.
 struct RunSummary {
@@ -50,11 +67,14 @@ struct RunSummary {
   std::int64_t series_rows = 0;       // rows written to series.csv
   std::int64_t snapshots = 0;         // snapshot files written
   std::vector<std::string> warnings;  // deck and run warnings, as printed
+  PreparationSummary preparation;
 };
 
 // Writes `dir`/run.json atomically. Layout: {"status", "message", "version", "command_line", "deck",
 // "wall_time_s", "steps_done", "steps_planned", "simulated_time_s", "nlgs": {"mean_sweeps", "max_sweeps",
-// "capped_steps"}, "series_rows", "snapshots", "warnings": [...], "resolved": {"path": {"value", "unit"}}}.
+// "capped_steps"}, "series_rows", "snapshots", "warnings": [...], with a preparation "preparation": {"at_rest",
+// "steps", "simulated_time_s", "h_s", "E_kin_J", "E_ref_J", "rest_fraction", "height_before_m",
+// "height_after_m", "mean_sweeps", "capped_steps", "wall_time_s"}, and "resolved": {"path": {"value", "unit"}}}.
 // A resolved value is written as a JSON number when its text is a JSON number, as a boolean for
 // true/false, as a string otherwise. Non-finite numbers are written as null. Creates `dir` if missing.
 void write_run_json(const std::filesystem::path& dir, const RunInfo& info, const RunSummary& summary);

@@ -198,3 +198,25 @@ TEST_CASE("czm: a broken bond never re-forms; the pair is then a unilateral cont
   for (int k = 0; k < 100; ++k) b.step(v, 0.0);
   for (const auto& c : b.state.contacts.contacts) CHECK(c.R_n == 0.0);  // pulling away: no tension
 }
+
+TEST_CASE("czm: with loss_gap (LMGC90's alert distance) a bond is lost once its gap exceeds it", "[czm]") {
+  // Pure opening at u_c / 1000 per step; loss_gap = u_c / 2, below the damage threshold u_c: the bond is lost
+  // intact (beta 1) on the first step its end-of-step opening passes u_c / 2, and the energy it stored,
+  // S C_n u^2 / 2, is counted as damage dissipation.
+  core::Law law = czm(C_n);
+  law.loss_gap = 0.5 * u_c;
+  OneBond b(law, 1e-9);
+  int steps = 0;
+  double last_open = 0.0;
+  while (!b.bonds().broken[0] && steps < 2000) {
+    last_open = b.bonds().open_n[0];
+    b.step(1.0, 0.0);
+    ++steps;
+  }
+  REQUIRE(b.bonds().broken[0] == 1);
+  CHECK(steps == 501);               // the end-of-step opening passes u_c / 2 at step 501 (u = 0.501 u_c)
+  CHECK(last_open <= 0.5 * u_c);
+  CHECK(b.bonds().open_n[0] > 0.5 * u_c);
+  const double u = b.bonds().open_n[0];
+  CHECK(b.bonds().damage_dissipated == Approx(0.5 * S * C_n * u * u).epsilon(1e-9));
+}

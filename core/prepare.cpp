@@ -1,0 +1,84 @@
+// The preparation stage: compaction to rest and the prepared sample it leaves (docs/model.md §6).
+#include "core/prepare.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace tribo::core {
+
+double moving_kinetic_energy(const Scene& scene, const State& state) {
+  double e = 0.0;
+  for (Index i = 0; i < scene.n_particles; ++i) {
+    const BodyVelocity& v = state.v[i];
+    const double m = scene.mass[i];
+    e += 0.5 * m * (v.vx * v.vx + v.vy * v.vy) + 0.5 * v.omega * v.omega / scene.inv_I[i];
+  }
+  for (std::size_t w = 0; w < scene.walls.size(); ++w) {
+    const Wall& wall = scene.walls[w];
+    const BodyVelocity& v = state.v[static_cast<std::size_t>(scene.n_particles) + w];
+    if (wall.dof[0].mode == DofMode::force) e += 0.5 * wall.mass * v.vx * v.vx;
+    if (wall.dof[1].mode == DofMode::force) e += 0.5 * wall.mass * v.vy * v.vy;
+    if (wall.dof[2].mode == DofMode::force) e += 0.5 * wall.inertia * v.omega * v.omega;
+  }
+  return e;
+}
+
+double load_energy_scale(const Scene& scene) {
+  double r_sum = 0.0;
+  for (Index i = 0; i < scene.n_particles; ++i) r_sum += scene.r[i];
+  const double d_mean = scene.n_particles > 0 ? 2.0 * r_sum / scene.n_particles : 0.0;
+  double F = 0.0;
+  for (const Wall& wall : scene.walls) {
+    for (int k = 0; k < 2; ++k) {
+      if (wall.dof[k].mode == DofMode::force) F += std::abs(wall.dof[k].value);
+    }
+  }
+  return F * d_mean;
+}
+
+CompactionResult compact(const Scene& scene, State& state, Workspace& ws, const RestCriterion& rest,
+                         const std::atomic<int>* stop,
+                         const std::function<void(const State&, double E_kin)>& progress) {
+  CompactionResult out;
+  out.E_ref = load_energy_scale(scene);
+  const double bound = rest.fraction * out.E_ref;
+  out.E_kin = moving_kinetic_energy(scene, state);
+  while (out.steps < rest.max_steps) {
+    out.status = step(scene, state, ws);
+    if (out.status != StepStatus::ok) return out;
+    ++out.steps;
+    out.sweeps += state.stats.sweeps;
+    out.capped_steps += state.stats.hit_cap ? 1 : 0;
+    out.E_kin = moving_kinetic_energy(scene, state);
+    if (state.t >= rest.not_before && out.E_kin < bound) {
+      out.at_rest = true;
+      return out;
+    }
+    if ((out.steps & 63) == 0) {
+      if (progress) progress(state, out.E_kin);
+      if (stop != nullptr && stop->load() != 0) {
+        out.stopped = true;
+        return out;
+      }
+    }
+  }
+  return out;
+}
+
+PreparedSample prepared_sample(const Scene& scene, const State& state, Index lower, Index upper) {
+  if (lower < 0 || upper < 0) throw std::invalid_argument("prepared_sample: needs a lower and an upper wall");
+  const std::size_t bl = static_cast<std::size_t>(scene.n_particles + lower);
+  const std::size_t bu = static_cast<std::size_t>(scene.n_particles + upper);
+  PreparedSample s;
+  s.width = scene.period_x;
+  const double y0 = state.y[bl];
+  s.height = state.y[bu] - y0;
+  const auto n = static_cast<std::size_t>(scene.n_particles);
+  s.particles.x.assign(state.x.begin(), state.x.begin() + static_cast<std::ptrdiff_t>(n));
+  s.particles.r.assign(scene.r.begin(), scene.r.begin() + static_cast<std::ptrdiff_t>(n));
+  s.particles.y.resize(n);
+  for (std::size_t i = 0; i < n; ++i) s.particles.y[i] = state.y[i] - y0;
+  return s;
+}
+
+}  // namespace tribo::core

@@ -1,0 +1,100 @@
+# cell-medium.yaml: the tribological cell of the paper (decks/paper/cell.yaml) at a sixth of its size, for studies.
+#
+# The same physics as cell.yaml (Table 1, the same laws and law assignment, P = 10 MPa, V = 1 m/s,
+# gamma = 0.038 N, h = 1e-8 s) on 998 disks in L = h = 1.2 mm (the paper's area fraction, 0.82) for 2 ms.
+#
+# Every dimensional value needs its unit; dimensionless ones (mu, theta, r_spread) do not.
+
+title: mid-size tribological cell (998 disks, 2 ms; Table 1, P = 10 MPa, V = 1 m/s, gamma = 0.038 N)
+
+depth: 1 mm                 # L_z, thickness of the 2D slice: forces (gamma, P L L_z) are per this depth
+
+# Table 1 of the paper. c is 1500 J/(kg K), not J/(g K) (MODEL.md §1).
+material:
+  rho: 1750 kg/m^3
+  E: 3000 MPa
+  nu: 0.25
+  k_th: 10 W/(m K)
+  c: 1500 J/(kg K)
+
+# The first body: a dense random polydisperse packing, radii uniform in r_mean (1 +- r_spread).
+# L = h = 1.2 mm; area fraction 998 disks in 1.2 mm x 1.162 mm (the band between the walls' disks) = 0.82.
+packing:
+  kind: random
+  count: 998
+  r_mean: 0.019 mm
+  r_spread: 0.2
+  width: 1.2 mm             # L, the period in x
+  height: 1.2 mm            # h, distance between the centre lines of the two wall rows
+  seed: 1                   # same seed, same packing
+
+# Rough walls: rows of disks of radius r_mean (32 disks each), each a rigid body.
+walls:
+  lower:
+    x: {velocity: 1 m/s}    # V, the sliding (moving) wall; y and rotation held
+    # Sample-lower wall: the cohesive unilateral law (MODEL.md §4.2), never bonded.
+    law:
+      kind: cohesive
+      gamma: 0.038 N        # cohesion force on the 1 mm slice (eta = gamma / (P d L_z) = 0.1)
+      mu: 0.3
+  upper:
+    y: {pressure: 10 MPa}   # P: a force of 10 MPa * 1.2 mm * 1 mm = 12 N downwards; x and rotation held
+    # Sample-upper wall: bonded like the sample (CZM, then the cohesive law once broken).
+    law:
+      kind: czm
+      C_n: 1e5 MPa/mm       # normal stiffness per unit bond surface (1e14 Pa/m)
+      C_t: 1e5 MPa/mm       # tangential stiffness, = C_n in the paper
+      w: 0.1 mJ/mm^2        # decohesion energy (100 J/m^2): sigma_c = sqrt(w C_n) = 100 MPa at u_c = 1 um
+      b: 0 N ms/mm          # no damage viscosity: beta = min(beta, w / Y)
+      mu: 0.3               # friction of a damaged bond, mu (1 - beta), and of the pair once broken
+      gamma: 0.038 N        # cohesion once broken
+      bond_distance: 9.5 um # 0.5 r_mean: every wall disk is bonded to the sample it was compacted against
+
+# Sample-sample contacts: the cohesive zone model with damage (MODEL.md §4.3), bonds created at t = 0 for
+# every pair closer than bond_distance (default 0.01 r_mean); a bond breaks when beta < beta_break (0.01)
+# and the pair then follows the cohesive law with gamma for good.
+laws:
+  sample:
+    kind: czm
+    C_n: 1e5 MPa/mm
+    C_t: 1e5 MPa/mm
+    w: 0.1 mJ/mm^2
+    b: 0 N ms/mm
+    mu: 0.3
+    gamma: 0.038 N
+
+# Moreau-Jean time stepping: 200000 steps of 10 ns.
+time:
+  h: 1e-8 s
+  duration: 2 ms
+  theta: 0.5
+
+solver:
+  tol: 1.666e-4             # LMGC90's Quad tolerance
+  max_sweeps: 1000
+  on_cap: warn              # a step reaching max_sweeps is counted and reported
+  relaxation: 1.6           # over-relaxed sweeps: on bonded samples ~40 % fewer sweeps at the same tol (README)
+
+# Heat (MODEL.md §5): generation from each contact's dissipation, conduction through bonds (H^c, H^e) and
+# contacts (H^d), explicit Euler every 100 steps (dt_th = 1 us, far below the ~1e-4 s stability bound).
+# Boundary domains (paper §4.4): continuum grids below the lower and above the upper wall, H = 10 h deep,
+# rows from one wall-disk diameter growing by 1.1, far edges at T0 (Q_out: what reaches them).
+thermal:
+  T0: 300 K
+  every: 100
+  domains:
+    height: 12 mm
+
+# What to write (into the run's output directory): mu, beta, broken bonds, H_3c, I, the energy budget...
+output:
+  series:
+    interval: 1e-6 s        # one time-series row every 100 steps (2001 rows)
+  snapshots:
+    interval: 1e-4 s        # one snapshot every 10000 steps (21 snapshots), with beta_i, kind and T
+  contacts: false
+# Preparation (docs/model.md §6): before the shear, the packing is compacted under the upper wall's
+# pressure with bonds off (frictionless contacts, lower wall at rest) until its kinetic energy is below
+# 1e-10 of the load's energy scale; then the bonds are made and the shear starts from that state.
+preparation:
+  h: 1e-7 s
+  max_time: 3 ms
