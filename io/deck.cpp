@@ -933,8 +933,8 @@ class Loader {
                     (geometry.source.empty() ? std::string("it carries its cell's height") : geometry.source) + ")");
       }
       if (wall_exists("lower") || wall_exists("upper")) {
-        if (width <= 0.0) missing("packing.width", "a file packing with walls needs it");
         if (height <= 0.0) missing("packing.height", "a file packing with walls needs it");
+        if (width <= 0.0) missing("packing.width", "a file packing with walls needs it");
         if (width <= 0.0 || height <= 0.0) return config;
       }
     } else {

@@ -893,3 +893,118 @@ TEST_CASE("cli: decks/paper/cell-small.yaml runs to the end with the damage meas
   CHECK(std::system(("/usr/bin/python3 " + source_dir + "/scripts/check_xdmf.py " + out.string() + " > /dev/null")
                         .c_str()) == 0);
 }
+
+namespace {
+
+// A small cell that prepares its sample (docs/model.md §6): 52 disks of the paper's size between rows of 8
+// wall disks, bonded after a frictionless compaction under 10 MPa (the upper wall bonded within 0.5 r_mean),
+// sheared with heat for 2 us.
+const char* prepared_cell = R"(title: a prepared cell
+packing: {kind: random, count: 52, r_mean: 0.019 mm, width: 0.3 mm, height: 0.3 mm, seed: 3}
+walls:
+  lower:
+    x: {velocity: 1 m/s}
+    law: {kind: cohesive, gamma: 0.038 N, mu: 0.3}
+  upper:
+    y: {pressure: 10 MPa}
+    law: {kind: czm, C_n: 1e5 MPa/mm, C_t: 1e5 MPa/mm, w: 0.1 mJ/mm^2, gamma: 0.038 N, mu: 0.3, bond_distance: 9.5 um}
+laws:
+  sample: {kind: czm, C_n: 1e5 MPa/mm, C_t: 1e5 MPa/mm, w: 0.1 mJ/mm^2, gamma: 0.038 N, mu: 0.3}
+preparation: {h: 1e-7 s, max_time: 2 ms}
+time: {h: 1e-8 s, duration: 2 us}
+solver: {relaxation: 1.6}
+thermal: {T0: 300 K, every: 20}
+output:
+  series: {interval: 1e-7 s}
+  snapshots: {interval: 1e-6 s}
+  contacts: true
+)";
+
+}  // namespace
+
+TEST_CASE("cli: a prepared run starts from its compacted, bonded sample, the same as from its prepared file",
+          "[cli][prepare]") {
+  const fs::path dir = fresh_dir("prepared");
+  {
+    std::ofstream(dir / "cell.yaml") << prepared_cell;
+  }
+  // check describes the stage.
+  const Result c = tribosim(dir, {"check", "cell.yaml"});
+  REQUIRE(c.code == 0);
+  CHECK(contains(c.out, "preparation: compaction with bonds off, at rest when E_kin < 1e-10 E_ref"));
+  CHECK(contains(c.out, "upper: x and rotation held; y: force -3 N"));
+
+  // tribosim prepare: prepared.h5 and run.json only.
+  const Result p = tribosim(dir, {"prepare", "cell.yaml", "-o", "prep", "-q"});
+  INFO(p.err);
+  REQUIRE(p.code == 0);
+  CHECK(names_in(dir / "prep") == std::vector<std::string>{"prepared.h5", "run.json"});
+  const std::string pj = run_json(dir / "prep");
+  CHECK(json_raw(pj, "at_rest") == "true");
+  CHECK(json_number(pj, "E_kin_J") < 1e-10 * json_number(pj, "E_ref_J"));
+  const double height = json_number(pj, "height_after_m");
+  CHECK(height < json_number(pj, "height_before_m"));
+  {
+    const h5::File f = h5::File::open_read(dir / "prep" / "prepared.h5");
+    CHECK(f.attr_double("height") == height);
+    CHECK(f.attr_double("width") == 0.3e-3);
+    CHECK(f.open_dataset("x").read_doubles().size() == 52);
+  }
+
+  // A run that prepares, and a run from the prepared file (its preparation skipped): bit-identical.
+  const Result a = tribosim(dir, {"run", "cell.yaml", "-o", "a", "-q", "--set", "output.prepared=true"});
+  INFO(a.err);
+  REQUIRE(a.code == 0);
+  const Result b = tribosim(dir, {"run", "cell.yaml", "-o", "b", "-q", "--set", "packing.kind=file", "--set",
+                                  "packing.file=prep/prepared.h5"});
+  INFO(b.err);
+  REQUIRE(b.code == 0);
+  CHECK(contains(b.err, "preparation: skipped: the packing file is a prepared sample"));
+  CHECK(read_text(dir / "a" / "series.csv") == read_text(dir / "b" / "series.csv"));
+  CHECK(read_text(dir / "a" / "prepared.h5").size() > 0);
+  for (const char* snap : {"snap_000000.h5", "snap_000002.h5"}) {
+    const h5::File fa = h5::File::open_read(dir / "a" / snap), fb = h5::File::open_read(dir / "b" / snap);
+    const std::string g = std::string(snap).substr(0, 11);
+    for (const char* set : {"x", "y", "vx", "T", "beta_i"}) {
+      INFO(snap << " " << set);
+      CHECK(same_row(fa.open_group(g).open_dataset(set).read_doubles(), fb.open_group(g).open_dataset(set).read_doubles()));
+    }
+  }
+  const std::string aj = run_json(dir / "a");
+  CHECK(json_raw(aj, "status") == "\"completed\"");
+  CHECK(json_raw(aj, "at_rest") == "true");
+  CHECK(json_number(aj, "height_after_m") == height);
+
+  // snap_000000 is the prepared, bonded state: at rest, the upper row at the prepared height, every
+  // upper-wall disk bonded to the sample.
+  const Snapshot s0 = read_snapshot(dir / "a", 0);
+  CHECK(s0.t == 0.0);
+  for (std::size_t d = 0; d < 52; ++d) CHECK(s0.vx[d] == 0.0);
+  CHECK(s0.y[52 + 8] == Approx(height).margin(1e-15));
+  const h5::File f0 = h5::File::open_read(dir / "a" / "snap_000000.h5");
+  const h5::Group net = f0.open_group("snap_000000").open_group("contacts");
+  const std::vector<std::int32_t> i = net.open_dataset("i").read_int32(), j = net.open_dataset("j").read_int32(),
+                                  law = net.open_dataset("law").read_int32();
+  std::vector<int> upper_bonds(8, 0);
+  for (std::size_t k = 0; k < law.size(); ++k) {
+    if (law[k] != 2) continue;
+    for (const std::int32_t d : {i[k], j[k]}) {
+      if (d >= 60) ++upper_bonds[static_cast<std::size_t>(d - 60)];
+    }
+  }
+  for (std::size_t k = 0; k < 8; ++k) {
+    INFO("upper-wall disk " << k);
+    CHECK(upper_bonds[k] >= 1);
+  }
+
+  // A preparation that cannot come to rest in time stops with exit 3 and says so in run.json.
+  const Result late = tribosim(dir, {"run", "cell.yaml", "-o", "late", "-q", "--set", "preparation.max_time=5 us"});
+  CHECK(late.code == 3);
+  CHECK(contains(late.err, "the preparation did not come to rest within preparation.max_time"));
+  CHECK(json_raw(run_json(dir / "late"), "status") == "\"preparation_failed\"");
+  CHECK(names_in(dir / "late") == std::vector<std::string>{"run.json"});
+  // prepare on a deck without a preparation section is a usage error that writes nothing.
+  const Result none = tribosim(dir, {"prepare", quickstart, "-o", "none"});
+  CHECK(none.code == 2);
+  CHECK_FALSE(fs::exists(dir / "none"));
+}

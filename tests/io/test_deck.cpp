@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "io/deck.hpp"
+#include "io/disk_file.hpp"
 #include "io/describe.hpp"
 #include "io/schema.hpp"
 
@@ -173,6 +174,15 @@ TEST_CASE("deck: two drives for one wall degree of freedom", "[deck]") {
 TEST_CASE("deck: eta without a wall pressure", "[deck]") {
   check_bad("eta_without_pressure.yaml",
             {"9:5: laws.sample.eta: eta needs a wall with y.pressure (gamma = eta P d_mean depth)"});
+}
+
+TEST_CASE("deck: a preparation with a bad friction, two drives, a ramp longer than it, or no load", "[deck][prepare]") {
+  check_bad("preparation_bad.yaml", {"15:18: preparation.laws.sample.mu: must be >= 0, got -0.1",
+                                     "18:10: preparation.walls.upper.y: give only one of velocity, force, pressure"});
+  check_bad("preparation_no_load.yaml", {"13:3: preparation.max_time: shorter than the load ramp"});
+  check_bad("preparation_nothing_compacts.yaml",
+            {"12:1: preparation: nothing compacts the sample: give a wall a y force or pressure "
+             "(preparation.walls.<wall>.y)"});
 }
 
 TEST_CASE("deck: duration and steps together", "[deck]") {
@@ -408,6 +418,103 @@ time: {h: 1e-6 s, steps: 5}
     CHECK(e.errors[0].key == "packing.file");
     CHECK(e.errors[0].line == 1);
   }
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("deck: a preparation section builds the compaction stage, and a prepared sample the shear", "[deck][prepare]") {
+  const std::string deck = std::string(small_cell) + R"(preparation:
+  h: 1e-7 s
+  max_time: 0.5 ms
+  rest: 1e-9
+  laws: {lower: {mu: 0.25}}
+  walls: {upper: {y: {pressure: 5 MPa, ramp: 10 us}}}
+)";
+  const double width = 0.3e-3, depth = 1e-3, r = 0.019e-3;
+  const RunConfig c = load_deck_text(deck, "cell.yaml", {});
+  REQUIRE(c.preparation);
+  const tribo::io::PreparationConfig& p = *c.preparation;
+  using tribo::core::DofMode;
+  using tribo::core::LawKind;
+  // The same disks, Coulomb laws with the stage's friction (default 0), no bonds, no heat, its own step.
+  CHECK(p.scene.n_particles == c.scene.n_particles);
+  CHECK(p.state.x == c.state.x);
+  REQUIRE(p.scene.laws.size() == 3);
+  for (const auto& law : p.scene.laws) CHECK(law.kind == LawKind::coulomb);
+  CHECK(p.scene.laws[0].mu == 0.0);
+  CHECK(p.scene.laws[static_cast<std::size_t>(p.scene.walls[0].law)].mu == 0.25);
+  CHECK(p.state.bonds.empty());
+  CHECK_FALSE(p.state.heat.enabled());
+  CHECK(p.scene.h == 1e-7);
+  CHECK(p.rest.max_steps == 5000);
+  CHECK(p.rest.fraction == 1e-9);
+  CHECK(p.rest.not_before == 1e-5);
+  // Walls held in x and rotation (the lower wall's 1 m/s is the shear's), the upper one under the stage's P.
+  for (const auto& w : p.scene.walls) {
+    CHECK(w.dof[0].mode == DofMode::velocity);
+    CHECK(w.dof[0].value == 0.0);
+    CHECK(w.dof[2].value == 0.0);
+  }
+  CHECK(p.scene.walls[0].dof[1].mode == DofMode::velocity);
+  CHECK(p.scene.walls[1].dof[1].mode == DofMode::force);
+  CHECK(close(p.scene.walls[1].dof[1].value, -5e6 * width * depth));
+  CHECK(p.scene.walls[1].dof[1].ramp == 1e-5);
+  CHECK(c.scene.walls[0].dof[0].value == 1.0);  // the shear stage keeps its drives
+  CHECK(p.lower == 0);
+  CHECK(p.upper == 1);
+  CHECK(resolved(c, "preparation.h").value_si == "1e-07");
+  CHECK(resolved(c, "preparation.walls.upper.y.ramp").value_si == "1e-05");
+  // Without the stage's own drive, the shear's pressure compacts; without its own step, time.h.
+  const RunConfig d = load_deck_text(std::string(small_cell) + "preparation: {}\n", "cell.yaml", {});
+  REQUIRE(d.preparation);
+  CHECK(close(d.preparation->scene.walls[1].dof[1].value, -10e6 * width * depth));
+  CHECK(d.preparation->scene.h == 1e-8);
+  CHECK(resolved(d, "preparation.h").defaulted);
+
+  // The shear stage of a prepared sample: its disks, the upper row at its height, no preparation left.
+  tribo::core::PreparedSample sample;
+  sample.particles = tribo::core::DiskSet{{0.1e-3, 0.2e-3}, {0.1e-3, 0.1e-3}, {r, r}};
+  sample.width = width;
+  sample.height = 0.25e-3;
+  const RunConfig s = load_deck_text(deck, "cell.yaml", {}, &sample);
+  CHECK_FALSE(s.preparation);
+  CHECK(s.packing_kind == "prepared");
+  CHECK(s.scene.n_particles == 2);
+  CHECK(s.state.x[1] == 0.2e-3);
+  CHECK(s.state.y[static_cast<std::size_t>(s.scene.n_particles) + 1] == 0.25e-3);
+  CHECK(s.scene.period_x == width);
+}
+
+TEST_CASE("deck: a prepared-sample file fixes its cell and is not prepared again", "[deck][prepare]") {
+  const auto dir = std::filesystem::temp_directory_path() / ("tribo_prep_test_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const double r = 0.019e-3;
+  const tribo::core::DiskSet disks{{0.1e-3, 0.2e-3}, {0.05e-3, 0.05e-3}, {r, r}};
+  const tribo::io::PackingGeometry geometry{0.3e-3, 0.27e-3, "a test"};
+  tribo::io::write_disk_file(dir / "prepared.h5", disks, &geometry);
+  tribo::io::PackingGeometry back;
+  CHECK(tribo::io::read_disk_file(dir / "prepared.h5", &back).x == disks.x);
+  CHECK(back.width == geometry.width);
+  CHECK(back.height == geometry.height);
+  CHECK(back.source == "a test");
+  CHECK_THROWS_AS(tribo::io::write_disk_file(dir / "p.csv", disks, &geometry), std::invalid_argument);
+  // No width or height in the deck: the file's; a given height that differs is overridden, with a warning;
+  // the preparation section is skipped, with a warning.
+  const std::string deck = R"(packing: {kind: file, file: prepared.h5, height: 0.3 mm}
+walls:
+  lower: {x: {velocity: 1 m/s}}
+  upper: {y: {pressure: 10 MPa}}
+preparation: {max_time: 1 ms}
+time: {h: 1e-8 s, steps: 5}
+)";
+  const RunConfig c = load_deck_text(deck, (dir / "deck.yaml").string(), {});
+  CHECK_FALSE(c.preparation);
+  CHECK(c.scene.period_x == 0.3e-3);
+  CHECK(c.state.y[static_cast<std::size_t>(c.scene.n_particles) + 1] == 0.27e-3);
+  std::vector<std::string> w;
+  for (const auto& x : c.warnings) w.push_back(x.key + ": " + x.message);
+  CHECK(w == std::vector<std::string>{
+                 "packing.height: ignored: the packing file fixes it at 0.00027 m (a test)",
+                 "preparation: skipped: the packing file is a prepared sample (a test)"});
   std::filesystem::remove_all(dir);
 }
 
