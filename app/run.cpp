@@ -38,14 +38,14 @@ enum DiskKind : std::int32_t { first_body = 0, third_body = 1, wall_disk = 2 };
 // Law code of each interaction in the snapshots' contact network.
 enum LawCode : std::int32_t { law_coulomb = 0, law_cohesive = 1, law_bond = 2 };
 constexpr const char* law_codes =
-    "0 coulomb (MODEL.md 4.1), 1 cohesive (4.2; also czm pairs not bonded or broken), 2 intact czm bond (4.3)";
+    "0 coulomb (docs/model.md 4.1), 1 cohesive (4.2; also czm pairs not bonded or broken), 2 intact czm bond (4.3)";
 
 // Steps between two outputs at `interval` (0: never).
 std::int64_t every(double interval, double h) {
   return interval > 0.0 ? std::max<std::int64_t>(1, std::llround(interval / h)) : 0;
 }
 
-// The time-series columns this scene has, and their values for a state (MODEL.md §7-8, issue 3 item 8):
+// The time-series columns this scene has, and their values for a state (docs/model.md §7-8, issue 3 item 8):
 // t, mu (with an upper wall), the damage columns (with bonds; H_3c, H_3c_over_h and I also need walls
 // "lower" and "upper"), the solver's figures, the energy budget (always), then contact counts, the upper
 // wall's forces and height.
@@ -84,7 +84,7 @@ class SeriesMeasure {
   const std::vector<double>& row(const core::Scene& scene, const core::State& state, bool solved = true) {
     const double nan = std::nan("");
     auto unless_failed = [&](double v) { return solved ? v : nan; };
-    // mu = F_t / F_n on the upper wall (MODEL.md §7, eq. 20): the sample's force on it.
+    // mu = F_t / F_n on the upper wall (docs/model.md §7, eq. 20): the sample's force on it.
     core::WallForce f;
     if (upper_ >= 0 && solved) {
       core::wall_forces(scene, state, forces_);
@@ -107,7 +107,7 @@ class SeriesMeasure {
       row_.insert(row_.end(), {unless_failed(f.fx), unless_failed(f.fy), state.y[scene.n_particles + upper_]});
     }
     if (heat_) {
-      // dT_max over the sample's particles; T_uw - T_lw: mean temperature of the walls' disks (MODEL.md §7).
+      // dT_max over the sample's particles; T_uw - T_lw: mean temperature of the walls' disks (docs/model.md §7).
       const core::ThermalState& th = state.heat;
       double T_max = -HUGE_VAL;
       for (core::Index i = 0; i < scene.n_particles; ++i) T_max = std::max(T_max, th.T[static_cast<std::size_t>(i)]);
@@ -390,7 +390,7 @@ int run_deck(io::RunConfig& config, const RunOptions& options) {
   const auto start = Clock::now();
   auto last_report = start, last_flush = start;
   core::Workspace ws;
-  // The energy budget (MODEL.md §8) from t = 0: its initial terms now, its increments in every step when a
+  // The energy budget (docs/model.md §8) from t = 0: its initial terms now, its increments in every step when a
   // time series reports it.
   core::record_initial_energy(scene, state);
   ws.track_energy = series.has_value();

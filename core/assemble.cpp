@@ -32,7 +32,7 @@ void assemble(const SceneInput& in, Scene& scene, State& state) {
   scene.sample_law = 0;
   const double rho = in.material.rho, Lz = in.depth;
 
-  // Particles: m = rho pi r^2 L_z, I = m r^2 / 2 (MODEL.md §1-2).
+  // Particles: m = rho pi r^2 L_z, I = m r^2 / 2 (docs/model.md §1-2).
   double r_sum = 0.0, r_min = HUGE_VAL;
   for (std::size_t i = 0; i < in.particles.size(); ++i) {
     const double r = in.particles.r[i];

@@ -38,7 +38,7 @@ struct SceneInput {
   double skin = 0.0;                 // m; 0: 0.5 of the mean particle radius (or of the smallest disk)
   SolverSettings solver{};
   bool mechanics = true;             // false: bodies stay put, steps are thermal steps of h
-  ThermalSettings thermal{};         // heat (MODEL.md §5); wall_T indexed like walls
+  ThermalSettings thermal{};         // heat (docs/model.md §5); wall_T indexed like walls
 };
 
 // Builds the scene (bodies: particles then walls, each wall's reference point at its disks' centroid)

@@ -36,7 +36,7 @@ inline Jumps end_jumps(const BondContact& c, const BondGeometry& g, const Solver
   return {g.u_n + h * ((1.0 - theta) * g.U0_n + theta * U.n), g.u_t + h * ((1.0 - theta) * g.U0_t + theta * U.t)};
 }
 
-// Damage from beta at t_n (MODEL.md §4.3): b = 0: min(beta_n, w / Y); b > 0: implicit Euler of
+// Damage from beta at t_n (docs/model.md §4.3): b = 0: min(beta_n, w / Y); b > 0: implicit Euler of
 // b dbeta/dt = -(w - beta Y)_-, accepted when beta_n Y >= w and the result does not heal.
 inline double damaged_beta(const Law& law, double beta_n, const Jumps& e, double h) {
   const double open = std::max(0.0, e.n);
@@ -142,7 +142,7 @@ void set_bond_operator(BondContact& c, const BondGeometry& g, const Law& law, do
   c.hK_n = h * ks_n;
   c.hK_t = h * ks_t;
   // Unilateral part on the spring's own end-of-step opening, e^n+1 = u* ... >= 0:
-  // U_n^n+1 >= -(u_n + h (1 - theta) U^n_n) / (h theta), so the spring never pushes (MODEL.md §4.3).
+  // U_n^n+1 >= -(u_n + h (1 - theta) U^n_n) / (h theta), so the spring never pushes (docs/model.md §4.3).
   c.gap_rate = std::max(0.0, g.u_n + h * (1.0 - theta) * g.U0_n) / (h * theta);
 }
 

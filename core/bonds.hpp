@@ -1,4 +1,4 @@
-// Cohesive-zone bonds with damage (MODEL.md §4.3): the persistent bond set, the per-step bond records the
+// Cohesive-zone bonds with damage (docs/model.md §4.3): the persistent bond set, the per-step bond records the
 // NLGS sweep works on, and the damage update.
 //
 // Design note. Bonds are created once, at t = 0, for every pair whose law is `czm` and whose gap is below
@@ -8,10 +8,10 @@
 // cohesive law of §4.2 (the czm law's gamma, d_w, mu). A scene without czm laws has an empty bond set and
 // pays nothing: no records, no sweep, no damage pass.
 //
-// Local problem of a bond (implicit spring, MODEL.md §4.3). With U = b + W R the relative velocity, the
+// Local problem of a bond (implicit spring, docs/model.md §4.3). With U = b + W R the relative velocity, the
 // impulse is R = R_c + R_u: the spring impulse, integrated by the same theta-method as the bodies,
 //   R_c = h [(1 - theta) kappa e^n + theta kappa e^n+1],  e^n+1 = e^n + h [(1 - theta) U^n + theta U^n+1],
-// with kappa = -S beta^2 diag(C_n, C_t) and beta at t_n+1 (theta = 1 is MODEL.md's R_c = K (u + h U) with
+// with kappa = -S beta^2 diag(C_n, C_t) and beta at t_n+1 (theta = 1 is docs/model.md's R_c = K (u + h U) with
 // K = h kappa; the default theta = 1/2 is the trapezoidal rule, whose work equals the change of stored
 // energy exactly, so the energy budget closes), and the unilateral part R_u (Signorini on u_n + h U_n >= 0, Coulomb with
 // mu (1 - beta)). Writing R_c = K u* + h K* U^n+1 (K = h kappa, u* = e^n + h theta (1 - theta) U^n,
@@ -101,7 +101,7 @@ void build_bond_contacts(const Scene& scene, BondSet& bonds, std::span<const Bod
                          std::span<const double> pred_y, std::span<const double> off_x,
                          std::span<const double> off_y);
 
-// Sets the spring and condensed operator of a bond record for damage beta (MODEL.md §4.3).
+// Sets the spring and condensed operator of a bond record for damage beta (docs/model.md §4.3).
 void set_bond_operator(BondContact& c, const BondGeometry& g, const Law& law, double S, double beta, double h,
                        double theta);
 

@@ -1,4 +1,4 @@
-// Contacts: the persistent pair set (warm start) and the plain arrays the NLGS solver works on (MODEL.md §3).
+// Contacts: the persistent pair set (warm start) and the plain arrays the NLGS solver works on (docs/model.md §3).
 #pragma once
 
 #include <cstdint>

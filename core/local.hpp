@@ -1,4 +1,4 @@
-// The pieces every local problem shares (MODEL.md §2-4): the solver's body record, the relative velocity
+// The pieces every local problem shares (docs/model.md §2-4): the solver's body record, the relative velocity
 // at a contact, applying an impulse to the two bodies, and the exact 2x2 Signorini-Coulomb solve.
 // Templates over the record type (Contact, BondContact): no virtual call, everything inlines.
 #pragma once
@@ -24,7 +24,7 @@ struct Impulse {
   double n, t;  // N s
 };
 
-// Relative velocity (U_n, U_t) at a contact from the two bodies' current velocities (MODEL.md §2).
+// Relative velocity (U_n, U_t) at a contact from the two bodies' current velocities (docs/model.md §2).
 template <class C>
 inline LocalVelocity relative_velocity(const C& c, const SolverBody& bi, const SolverBody& bj) {
   const double tx = -c.ny, ty = c.nx;
@@ -86,7 +86,7 @@ inline Impulse signorini_coulomb(double b_n, double b_t, double W_nn, double W_n
   return {rn, sigma * mu * rn};
 }
 
-// Sums of LMGC90's Quad criterion over the contacts of a check pass (MODEL.md §3).
+// Sums of LMGC90's Quad criterion over the contacts of a check pass (docs/model.md §3).
 struct QuadSums {
   double WR2 = 0.0, RWR = 0.0, dv2 = 0.0, dv2r2 = 0.0, rdv = 0.0;
   int n = 0;

@@ -1,4 +1,4 @@
-// Measures of a state for the time series and snapshots (MODEL.md §7-8): energies, wall forces, contact
+// Measures of a state for the time series and snapshots (docs/model.md §7-8): energies, wall forces, contact
 // counts, and the damage measures of the tribological cell (beta_i, beta, third body, H_3c, I).
 #pragma once
 
@@ -25,7 +25,7 @@ void wall_forces(const Scene& scene, const State& state, std::span<WallForce> ou
 // Index of the wall named `name`, or -1.
 Index find_wall(const Scene& scene, const char* name);
 
-// --- energy budget (MODEL.md §8, mechanical part) ---
+// --- energy budget (docs/model.md §8, mechanical part) ---
 
 // The terms of W_walls + W_gravity = (E_kin - E_kin0) + (E_stored - E_stored0) + D_damage + D_contact.
 struct EnergyTerms {
@@ -47,7 +47,7 @@ EnergyTerms energy_terms(const Scene& scene, const State& state);
 // Records E_kin0 and E_stored0 of the balance into state.energy from the current state (call at t = 0).
 void record_initial_energy(const Scene& scene, State& state);
 
-// --- damage measures (MODEL.md §7, paper eqs. 18-21) ---
+// --- damage measures (docs/model.md §7, paper eqs. 18-21) ---
 
 // The cell's damage figures of one state.
 struct DamageMeasures {

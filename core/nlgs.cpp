@@ -7,7 +7,7 @@
 namespace tribo::core {
 namespace {
 
-// Local problem of a contact (MODEL.md §3, §4.1, §4.2). With the other contacts frozen, the auxiliary
+// Local problem of a contact (docs/model.md §3, §4.1, §4.2). With the other contacts frozen, the auxiliary
 // velocity is u = b + W rho, b = U - W rho_old + (max(0, g_TT)/h) e_n, rho = R + gamma h e_n (the
 // cohesive shift), and rho solves the Signorini-Coulomb problem.
 inline Impulse solve_local(const Contact& c, const LocalVelocity& U) {
@@ -45,7 +45,7 @@ void apply_impulses(std::span<const BondContact> bonds, std::span<SolverBody> bo
   apply_stored_impulses(bonds, bodies);
 }
 
-// Quad criterion (MODEL.md §3): with dv = W (r_b - r_a), r = (r_a + r_b)/2 over the N contacts with r != 0,
+// Quad criterion (docs/model.md §3): with dv = W (r_b - r_a), r = (r_a + r_b)/2 over the N contacts with r != 0,
 //   QuadWR  = sqrt(sum (|W r_b|^2 + |W r_a|^2)/2 / N),   MeanWRR = sum (r_b.W r_b + r_a.W r_a)/2 / N,
 //   converged <=> sqrt(sum|dv|^2/N) < tol QuadWR, sqrt(sum |dv|^2 |r|^2/N) < tol MeanWRR,
 //                 |sum r.dv| < tol N MeanWRR.

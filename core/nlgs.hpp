@@ -1,4 +1,4 @@
-// Nonlinear Gauss-Seidel solver of the contact problem of one time step (MODEL.md §3, §4.1-4.2).
+// Nonlinear Gauss-Seidel solver of the contact problem of one time step (docs/model.md §3, §4.1-4.2).
 //
 // Design note. The solver sees a plain view: an array of SolverBody records (velocity and inverse mass of
 // every body, 48 bytes each) and an array of Contact records (geometry, Delassus block W_aa, impulses).
@@ -9,7 +9,7 @@
 // graph colouring of the contact array (no two contacts of a colour sharing a body) gives independent
 // blocks that two threads can sweep without locks; the layout needs no change for that.
 //
-// Convergence uses LMGC90's `Quad` criterion (MODEL.md §3) in a check pass every `check_every` sweeps:
+// Convergence uses LMGC90's `Quad` criterion (docs/model.md §3) in a check pass every `check_every` sweeps:
 // each contact is solved once more without updating; r_b is the stored impulse, r_a the new one.
 #pragma once
 

@@ -1,4 +1,4 @@
-// The immutable scene the core consumes: particle constants, walls, laws, solver settings (MODEL.md §1-4).
+// The immutable scene the core consumes: particle constants, walls, laws, solver settings (docs/model.md §1-4).
 #pragma once
 
 #include <array>
@@ -11,7 +11,7 @@ namespace tribo::core {
 
 using Index = std::int32_t;
 
-// How one wall degree of freedom is driven (MODEL.md §2).
+// How one wall degree of freedom is driven (docs/model.md §2).
 enum class DofMode : std::uint8_t {
   velocity,  // imposed velocity: `value` in m/s (x, y) or rad/s (rotation)
   force,     // free under an applied force: `value` in N (x, y) or N m (rotation), plus gravity
@@ -26,7 +26,7 @@ struct WallDof {
   double force_at(double t) const { return ramp > 0.0 && t < ramp ? value * (t / ramp) : value; }
 };
 
-// Interaction laws (MODEL.md §4). Each contact group uses exactly one, fixed when the scene is built.
+// Interaction laws (docs/model.md §4). Each contact group uses exactly one, fixed when the scene is built.
 enum class LawKind : std::uint8_t {
   coulomb,   // §4.1 unilateral contact with Coulomb friction (IQS_CLB)
   cohesive,  // §4.2 cohesive unilateral law (IQS_WET_DS_CLB)
@@ -48,7 +48,7 @@ struct Law {
   double bond_distance = 0.0; // m, pairs with gap below this are bonded at t = 0
 };
 
-// A rigid wall: a cluster of glued disks moving as one body (MODEL.md §2, "rough walls").
+// A rigid wall: a cluster of glued disks moving as one body (docs/model.md §2, "rough walls").
 struct Wall {
   std::string name;                // deck name, e.g. "lower", "upper"
   std::array<WallDof, 3> dof{};    // x, y, rotation
@@ -59,7 +59,7 @@ struct Wall {
   Index law = 0;                   // index into Scene::laws for sample-wall contacts
 };
 
-// Nonlinear Gauss-Seidel settings (MODEL.md §3).
+// Nonlinear Gauss-Seidel settings (docs/model.md §3).
 struct SolverSettings {
   double tol = 1.666e-4;       // -, LMGC90 `Quad` tolerance
   int max_sweeps = 1000;       // sweep cap per step
@@ -76,7 +76,7 @@ struct Material {
   double c = 1500.0;     // J/(kg K), specific heat
 };
 
-// Heat (MODEL.md §5, core/thermal.hpp); off unless the deck has a thermal section.
+// Heat (docs/model.md §5, core/thermal.hpp); off unless the deck has a thermal section.
 enum class ThermalIntegrator : std::uint8_t { explicit_euler, implicit_euler };
 struct ThermalSettings {
   bool enabled = false;
@@ -121,7 +121,7 @@ struct Scene {
   Index sample_law = 0;                  // law for sample-sample contacts
 
   // --- geometry and fields ---
-  double depth = 1.0e-3;                 // m, L_z: the 2D slice's thickness (MODEL.md §1)
+  double depth = 1.0e-3;                 // m, L_z: the 2D slice's thickness (docs/model.md §1)
   double period_x = 0.0;                 // m, period L in x; 0 = not periodic
   double gravity_x = 0.0, gravity_y = 0.0; // m/s^2
   Material material;

@@ -1,4 +1,4 @@
-// The mutable state of a simulation: what evolves from step to step (MODEL.md §2-3).
+// The mutable state of a simulation: what evolves from step to step (docs/model.md §2-3).
 #pragma once
 
 #include <cstdint>
@@ -17,7 +17,7 @@ struct BodyVelocity {
   double omega = 0.0;         // rad/s
 };
 
-// Mechanical energy budget of the sample (MODEL.md §8), J, accumulated from t = 0 when the workspace's
+// Mechanical energy budget of the sample (docs/model.md §8), J, accumulated from t = 0 when the workspace's
 // track_energy is on. Balance: W_walls + W_gravity = (E_kin - E_kin0) + (E_stored - E_stored0)
 // + D_damage + D_contact, with E_kin = kinetic_energy(), E_stored = stored_energy(), D_damage =
 // bonds.damage_dissipated; energy_residual() is its relative defect.

@@ -1,4 +1,4 @@
-// The Moreau-Jean theta-method step (MODEL.md §3): predict, detect, build local problems, solve, update.
+// The Moreau-Jean theta-method step (docs/model.md §3): predict, detect, build local problems, solve, update.
 #include "core/step.hpp"
 
 #include <chrono>
@@ -134,7 +134,7 @@ void narrow_phase(const Scene& scene, State& state, Workspace& ws) {
     c.inv_W_nn = 1.0 / c.W_nn;
     c.gap_rate = std::max(0.0, g) * inv_h;
 
-    // Law: Coulomb friction, plus the cohesive shift gamma h when within d_w (MODEL.md §4.2).
+    // Law: Coulomb friction, plus the cohesive shift gamma h when within d_w (docs/model.md §4.2).
     const Law& law = scene.laws[static_cast<std::size_t>(scene.law_between(a, b))];
     c.mu = law.mu;
     // (a czm pair that is not, or no longer, bonded follows the cohesive law with the czm law's gamma.)
@@ -237,7 +237,7 @@ StepStatus update(const Scene& scene, State& state, Workspace& ws) {
   return StepStatus::ok;
 }
 
-// Energy of the step (MODEL.md §8), from v_mid = (v^n + v^n+1)/2: the exact identity
+// Energy of the step (docs/model.md §8), from v_mid = (v^n + v^n+1)/2: the exact identity
 // Delta E_kin = v_mid . M Delta v = W_gravity + sum over contacts of the impulses' power on the particles
 // splits into the walls' work and the contacts' R . U_mid (the bonds' spring part goes to stored energy and
 // damage, whose change the balance compares it with).
@@ -249,7 +249,7 @@ inline void impulse_powers(const C& c, const SolverBody& vi, const SolverBody& v
   P_j = Rn * (c.nx * vj.vx + c.ny * vj.vy + c.cnj * vj.omega) + Rt * (tx * vj.vx + ty * vj.vy + c.ctj * vj.omega);
 }
 
-// With `heat`, each contact's dissipation is also deposited as heat on its two disks (MODEL.md §5).
+// With `heat`, each contact's dissipation is also deposited as heat on its two disks (docs/model.md §5).
 EnergyBudget step_energy(const Scene& scene, const State& state, Workspace& ws, ThermalState* heat) {
   const Index np = scene.n_particles, nb = scene.n_bodies();
   ws.v_mid.resize(static_cast<std::size_t>(nb));
@@ -357,7 +357,7 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
     const bool rebuilt = state.stats.rebuilt;
     BondSet& bonds = state.bonds;
     state.stats = nlgs_solve(state.contacts.contacts, bonds.hot, ws.bodies, scene.solver);
-    // Damage is implicit (MODEL.md §4.3): re-evaluate beta at the converged iterate and solve again until
+    // Damage is implicit (docs/model.md §4.3): re-evaluate beta at the converged iterate and solve again until
     // no bond's beta moves by more than 1e-6 of itself.
     for (int pass = 0; pass < max_damage_passes && !bonds.hot.empty() && !state.stats.hit_cap &&
                        state.stats.sweeps < scene.solver.max_sweeps;

@@ -1,4 +1,4 @@
-// One Moreau-Jean time step as a list of named phases (MODEL.md §3), and the buffers it reuses.
+// One Moreau-Jean time step as a list of named phases (docs/model.md §3), and the buffers it reuses.
 #pragma once
 
 #include <array>

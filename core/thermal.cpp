@@ -147,7 +147,7 @@ void init_thermal(Scene& scene, State& state) {
     if (lower >= 0) add_domain(scene, lower, -1.0, th);
     if (upper >= 0) add_domain(scene, upper, +1.0, th);
   }
-  // Mean coordination at t = 0 from the particles' bond counts (MODEL.md §5: LMGC90 takes the packing's).
+  // Mean coordination at t = 0 from the particles' bond counts (docs/model.md §5: LMGC90 takes the packing's).
   double sum = 0.0;
   for (const std::int32_t n0 : state.bonds.n0) sum += n0;
   th.nu_mean = scene.n_particles > 0 && sum > 0.0 ? sum / scene.n_particles : 4.0;

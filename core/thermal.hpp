@@ -1,4 +1,4 @@
-// Heat (MODEL.md §5): per-disk temperature, generation from the energy each contact dissipates,
+// Heat (docs/model.md §5): per-disk temperature, generation from the energy each contact dissipates,
 // conduction through contacts (H^d), intact bonds (H^c) and damaged bonds (H^e), explicit or implicit Euler
 // with thermal sub-cycling, fixed-temperature walls, and the heat budget.
 //
@@ -12,7 +12,7 @@
 //             otherwise the step is split into as many equal sub-steps as the bound needs;
 //   implicit: (C + dt L) T^n+1 = C T^n + pending, L the conductance Laplacian (Eigen SimplicialLDLT; a
 //             fixed disk is a Dirichlet row), unconditionally stable.
-// Boundary domains (paper §4.4, MODEL.md §5) are more nodes of the same network: each is a periodic grid of
+// Boundary domains (paper §4.4, docs/model.md §5) are more nodes of the same network: each is a periodic grid of
 // finite-volume cells (capacity rho c dx dy L_z, conductance k L_z (face) / (distance) to each neighbour),
 // attached to its wall's frame (the lower one moves with the lower wall), rows growing away from the wall.
 // The near row exchanges heat with the wall's disks, each disk with the cells under its diameter in
@@ -36,7 +36,7 @@ namespace tribo::core {
 struct State;
 struct SolverBody;
 
-// Discrete contact conductance H^d = 2 k a (MODEL.md §5, eq. 7-8), W/K, for a contact force per unit
+// Discrete contact conductance H^d = 2 k a (docs/model.md §5, eq. 7-8), W/K, for a contact force per unit
 // depth F (N/m, cohesion included; <= 0: no contact). a = sqrt(4 F r* / (pi E*)) is the Hertz half-width of
 // a line contact; 2 k a is the point-contact formula the paper and LMGC90 use for it, so it does not scale
 // with L_z (the paper's value at L_z = 1 mm). Kept as written, on purpose.
@@ -114,7 +114,7 @@ bool thermal_step(const Scene& scene, State& state);
 // (infinite when nothing conducts).
 double explicit_bound(ThermalState& th);
 
-// Builds th.ia/ib/H from the state's contacts and bonds (MODEL.md §5 conductances).
+// Builds th.ia/ib/H from the state's contacts and bonds (docs/model.md §5 conductances).
 void build_conductances(const Scene& scene, State& state);
 
 }  // namespace tribo::core

@@ -37,14 +37,14 @@ walls:
   lower:
     disk_radius: 0.019 mm
     x: {velocity: 1 m/s}    # the sliding wall
-    law: {kind: cohesive, gamma: 0.038 N}   # third-body law on the moving wall (MODEL.md §4.3)
+    law: {kind: cohesive, gamma: 0.038 N}   # third-body law on the moving wall (docs/model.md §4.3)
   upper:
     disk_radius: 0.019 mm
     y: {pressure: 10 MPa}   # a force of 10 MPa * width * depth = 6 N downwards; x and rotation held
     law: {kind: czm, C_n: 1e5 MPa/mm, C_t: 1e5 MPa/mm, w: 0.1 mJ/mm^2, gamma: 0.038 N}
 
 # Sample-sample: cohesive-zone bonds with damage (C_n, C_t, w; b = 0, mu = 0 by default), and the
-# cohesive law (gamma) once a bond is broken (MODEL.md §4.2-4.3).
+# cohesive law (gamma) once a bond is broken (docs/model.md §4.2-4.3).
 laws:
   sample:
     kind: czm

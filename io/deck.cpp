@@ -1160,7 +1160,7 @@ class Loader {
     return v;
   }
 
-  // One law from its keys; gamma may come from eta = gamma / (P d_mean L_z) (MODEL.md §4.2).
+  // One law from its keys; gamma may come from eta = gamma / (P d_mean L_z) (docs/model.md §4.2).
   core::Law build_law(const std::string& p, double r_ref, double d_mean) {
     core::Law law;
     const std::string kind = text(p + ".kind");

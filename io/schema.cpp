@@ -51,9 +51,9 @@ KeySpec& kinds(KeySpec& k, std::vector<std::string> packing_kinds) {
   return k;
 }
 
-// The keys of an interaction law under `prefix` (laws.sample, walls.<name>.law): MODEL.md §4.
+// The keys of an interaction law under `prefix` (laws.sample, walls.<name>.law): docs/model.md §4.
 void add_law(Builder& b, const std::string& prefix, const std::string& what) {
-  KeySpec& kind = b.add(prefix + ".kind", Type::choice, "interaction law for " + what + " (MODEL.md §4)");
+  KeySpec& kind = b.add(prefix + ".kind", Type::choice, "interaction law for " + what + " (docs/model.md §4)");
   kind.choices = {"coulomb", "cohesive", "czm"};
   with_default(kind, "coulomb");
   at_least(with_default(b.real(prefix + ".mu", dim::none, "", "Coulomb friction coefficient"), "0"), 0);
@@ -90,7 +90,7 @@ void add_law(Builder& b, const std::string& prefix, const std::string& what) {
            0);
 }
 
-// The y drive of a wall: velocity, force or pressure, and the ramp of a force (MODEL.md §2).
+// The y drive of a wall: velocity, force or pressure, and the ramp of a force (docs/model.md §2).
 void add_y_drive(Builder& b, const std::string& p, const std::vector<std::string>& wall_kinds, bool velocity_default) {
   KeySpec& v = b.real(p + ".y.velocity", dim::velocity, "m/s", "imposed y velocity (not with force or pressure)");
   if (velocity_default) with_default(v, "0 m/s");
@@ -107,7 +107,7 @@ void add_y_drive(Builder& b, const std::string& p, const std::vector<std::string
         wall_kinds);
 }
 
-// One rough wall: its disks, mass, law and how each degree of freedom is driven (MODEL.md §2).
+// One rough wall: its disks, mass, law and how each degree of freedom is driven (docs/model.md §2).
 void add_wall(Builder& b, const std::string& name) {
   const std::string p = "walls." + name;
   const std::vector<std::string> wall_kinds{"random", "file"};
@@ -148,10 +148,10 @@ std::vector<KeySpec> build_schema() {
 
   // --- top level ---
   b.add("title", Type::string, "free text describing the deck");
-  above(with_default(b.real("depth", dim::length, "mm", "L_z, thickness of the 2D slice (MODEL.md §1)"), "1 mm"),
+  above(with_default(b.real("depth", dim::length, "mm", "L_z, thickness of the 2D slice (docs/model.md §1)"), "1 mm"),
         0);
 
-  // --- material (MODEL.md §1, Table 1) ---
+  // --- material (docs/model.md §1, Table 1) ---
   above(with_default(b.real("material.rho", dim::density, "kg/m^3", "density"), "1750 kg/m^3"), 0);
   above(with_default(b.real("material.E", dim::pressure, "MPa", "Young's modulus"), "3000 MPa"), 0);
   KeySpec& nu = at_least(with_default(b.real("material.nu", dim::none, "", "Poisson's ratio"), "0.25"), 0);
@@ -251,7 +251,7 @@ std::vector<KeySpec> build_schema() {
     }
   }
 
-  // --- time stepping (MODEL.md §3) ---
+  // --- time stepping (docs/model.md §3) ---
   KeySpec& h = above(b.real("time.h", dim::time, "s", "time step"), 0);
   h.required = true;
   above(b.real("time.duration", dim::time, "s", "simulated time, n_steps = round(duration / h); not with steps"),
@@ -272,7 +272,7 @@ std::vector<KeySpec> build_schema() {
                      "study pays nothing for the mechanics)"),
                "true");
 
-  // --- heat (MODEL.md §5); the section's presence switches it on ---
+  // --- heat (docs/model.md §5); the section's presence switches it on ---
   with_default(b.real("thermal.T0", dim::temperature, "K", "initial and reference temperature"), "300 K");
   KeySpec& psi = at_least(with_default(b.real("thermal.psi", dim::none, "", "share of the dissipated energy that becomes heat"), "1"), 0);
   psi.max = 1;
@@ -312,7 +312,7 @@ std::vector<KeySpec> build_schema() {
                         "1.1"),
            1);
 
-  // --- NLGS solver (MODEL.md §3) ---
+  // --- NLGS solver (docs/model.md §3) ---
   above(with_default(b.real("solver.tol", dim::none, "", "Quad convergence tolerance"), "1.666e-4"), 0);
   at_least(with_default(b.add("solver.max_sweeps", Type::integer, "sweep cap per step"), "1000"), 1);
   at_least(with_default(b.add("solver.check_every", Type::integer, "sweeps between convergence checks"), "10"), 1);

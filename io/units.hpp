@@ -33,7 +33,7 @@ inline constexpr Dimension density{-3, 1, 0, 0};
 inline constexpr Dimension stiffness_per_area{-2, 1, -2, 0};  // Pa/m
 inline constexpr Dimension energy_per_area{0, 1, -2, 0};      // J/m^2
 inline constexpr Dimension viscosity{-1, 1, -1, 0};           // Pa s
-inline constexpr Dimension damage_viscosity{0, 1, -1, 0};     // N s/m = J s/m^2 (CZM b, MODEL.md §4.3)
+inline constexpr Dimension damage_viscosity{0, 1, -1, 0};     // N s/m = J s/m^2 (CZM b, docs/model.md §4.3)
 inline constexpr Dimension conductivity{1, 1, -3, -1};        // W/(m K)
 inline constexpr Dimension specific_heat{2, 0, -2, -1};       // J/(kg K)
 }  // namespace dim

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""plate_validation.py: the paper's static thermal validation (§4.2, MODEL.md §6) as a report.
+"""plate_validation.py: the paper's static thermal validation (§4.2, docs/model.md §6) as a report.
 
 What it does
 ------------
@@ -84,7 +84,7 @@ import numpy as np
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
-# Table 1 (MODEL.md §1) and the plate's temperatures (§4.2), used when run.h5 does not say.
+# Table 1 (docs/model.md §1) and the plate's temperatures (§4.2), used when run.h5 does not say.
 DEFAULTS = {"k_th": 10.0, "rho": 1750.0, "c": 1500.0, "T0": 300.0, "Ts": 1000.0}  # W/(m K), kg/m^3, J/(kg K), K, K
 
 

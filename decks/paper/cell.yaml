@@ -1,13 +1,13 @@
 # cell.yaml: the tribological cell of the paper (Riviere, Renouf, Berthier, §5.1 and Table 1).
 #
-# A first body of 6360 polydisperse disks, bonded at t = 0 by a cohesive zone model with damage (MODEL.md
+# A first body of 6360 polydisperse disks, bonded at t = 0 by a cohesive zone model with damage (docs/model.md
 # §4.3), between two rough walls (rows of glued disks), periodic in x. The upper wall presses with
 # P = 10 MPa; the lower wall slides at V = 1 m/s. Under shear the bonds near the sliding wall damage and
-# break, and the freed particles form a third body governed by the cohesive law (MODEL.md §4.2).
+# break, and the freed particles form a third body governed by the cohesive law (docs/model.md §4.2).
 #
 # This is the full-size run: 1e6 steps of 10 ns (10 ms). decks/paper/cell-small.yaml has the same physics
 # on a few hundred disks for a quick look and for CI. `tribosim check decks/paper/cell.yaml` prints the
-# resolved scene; MODEL.md §1 explains the reading of Table 1's mm-g-ms units.
+# resolved scene; docs/model.md §1 explains the reading of Table 1's mm-g-ms units.
 #
 # Every dimensional value needs its unit; dimensionless ones (mu, theta, r_spread) do not.
 
@@ -15,7 +15,7 @@ title: tribological cell of the paper (Table 1; P = 10 MPa, V = 1 m/s, gamma = 0
 
 depth: 1 mm                 # L_z, thickness of the 2D slice: forces (gamma, P L L_z) are per this depth
 
-# Table 1 of the paper. c is 1500 J/(kg K), not J/(g K) (MODEL.md §1).
+# Table 1 of the paper. c is 1500 J/(kg K), not J/(g K) (docs/model.md §1).
 material:
   rho: 1750 kg/m^3
   E: 3000 MPa
@@ -38,7 +38,7 @@ packing:
 walls:
   lower:
     x: {velocity: 1 m/s}    # V, the sliding (moving) wall; y and rotation held
-    # Sample-lower wall: the cohesive unilateral law (MODEL.md §4.2), never bonded.
+    # Sample-lower wall: the cohesive unilateral law (docs/model.md §4.2), never bonded.
     law:
       kind: cohesive
       gamma: 0.038 N        # cohesion force on the 1 mm slice (eta = gamma / (P d L_z) = 0.1)
@@ -55,7 +55,7 @@ walls:
       mu: 0                 # friction of a damaged bond, mu (1 - beta); the third body is frictionless
       gamma: 0.038 N        # cohesion once broken
 
-# Sample-sample contacts: the cohesive zone model with damage (MODEL.md §4.3), bonds created at t = 0 for
+# Sample-sample contacts: the cohesive zone model with damage (docs/model.md §4.3), bonds created at t = 0 for
 # every pair closer than bond_distance (default 0.01 r_mean); a bond breaks when beta < beta_break (0.01)
 # and the pair then follows the cohesive law with gamma for good.
 laws:
@@ -80,7 +80,7 @@ solver:
   on_cap: warn              # a step reaching max_sweeps is counted and reported
   relaxation: 1.6           # over-relaxed sweeps: on bonded samples ~40 % fewer sweeps at the same tol (README)
 
-# Heat (MODEL.md §5): generation from each contact's dissipation, conduction through bonds (H^c, H^e) and
+# Heat (docs/model.md §5): generation from each contact's dissipation, conduction through bonds (H^c, H^e) and
 # contacts (H^d), explicit Euler every 100 steps (dt_th = 1 us, far below the ~5e-5 s stability bound).
 # Boundary domains (paper §4.4): continuum grids below the lower and above the upper wall, H = 10 h deep,
 # rows from one wall-disk diameter growing by 1.1, far edges at T0 (Q_out: what reaches them).

@@ -13,7 +13,7 @@ title: "stress test, time step 10 times larger (1e-7 s) (cell-small otherwise)"
 
 depth: 1 mm                 # L_z, thickness of the 2D slice: forces (gamma, P L L_z) are per this depth
 
-# Table 1 of the paper. c is 1500 J/(kg K), not J/(g K) (MODEL.md §1).
+# Table 1 of the paper. c is 1500 J/(kg K), not J/(g K) (docs/model.md §1).
 material:
   rho: 1750 kg/m^3
   E: 3000 MPa
@@ -36,7 +36,7 @@ packing:
 walls:
   lower:
     x: {velocity: 1 m/s}    # V, the sliding (moving) wall; y and rotation held
-    # Sample-lower wall: the cohesive unilateral law (MODEL.md §4.2), never bonded.
+    # Sample-lower wall: the cohesive unilateral law (docs/model.md §4.2), never bonded.
     law:
       kind: cohesive
       gamma: 0.038 N        # cohesion force on the 1 mm slice (eta = gamma / (P d L_z) = 0.1)
@@ -53,7 +53,7 @@ walls:
       mu: 0                 # friction of a damaged bond, mu (1 - beta); the third body is frictionless
       gamma: 0.038 N        # cohesion once broken
 
-# Sample-sample contacts: the cohesive zone model with damage (MODEL.md §4.3), bonds created at t = 0 for
+# Sample-sample contacts: the cohesive zone model with damage (docs/model.md §4.3), bonds created at t = 0 for
 # every pair closer than bond_distance (default 0.01 r_mean); a bond breaks when beta < beta_break (0.01)
 # and the pair then follows the cohesive law with gamma for good.
 laws:

@@ -1,4 +1,4 @@
-# plate-random.yaml: the paper's static thermal validation (§4.2, MODEL.md §6) on a random stack.
+# plate-random.yaml: the paper's static thermal validation (§4.2, docs/model.md §6) on a random stack.
 #
 # The plate of plate-square.yaml (3.002 mm x 3.002 mm, 6241 disks) as a dense random polydisperse stack:
 # the bottom row is the lower wall (79 disks of radius 0.019 mm, fixed: every degree of freedom at
@@ -21,7 +21,7 @@ title: static thermal validation, random stack (6241 disks, T_s = 1000 K on the 
 
 depth: 1 mm                 # L_z
 
-# Table 1 of the paper (c in J/(kg K), MODEL.md §1): alpha = k / (rho c) = 3.81e-6 m^2/s.
+# Table 1 of the paper (c in J/(kg K), docs/model.md §1): alpha = k / (rho c) = 3.81e-6 m^2/s.
 material:
   rho: 1750 kg/m^3
   E: 3000 MPa

@@ -1,4 +1,4 @@
-# plate-square.yaml: the paper's static thermal validation (§4.2, MODEL.md §6) on a square stack.
+# plate-square.yaml: the paper's static thermal validation (§4.2, docs/model.md §6) on a square stack.
 #
 # A 3 mm plate of 6241 disks of radius 0.019 mm stacked as a 79 x 79 square lattice (pitch 2r, bottom row
 # centres at y = r). The bottom row is the heat source: its 79 disks are held at T_s = 1000 K
@@ -22,7 +22,7 @@ title: static thermal validation, square stack (6241 disks, T_s = 1000 K on the 
 
 depth: 1 mm                 # L_z
 
-# Table 1 of the paper (c in J/(kg K), MODEL.md §1): alpha = k / (rho c) = 3.81e-6 m^2/s.
+# Table 1 of the paper (c in J/(kg K), docs/model.md §1): alpha = k / (rho c) = 3.81e-6 m^2/s.
 material:
   rho: 1750 kg/m^3
   E: 3000 MPa

@@ -56,7 +56,7 @@ void BM_bond_sweep(benchmark::State& st) {
 
 // A whole step; reports sweeps per step and everything but the solve in units of one sweep.
 void BM_step(benchmark::State& st) {
-  // -3: the paper's laws (-1) with heat (MODEL.md §5, a thermal step every 100 steps and boundary domains, as
+  // -3: the paper's laws (-1) with heat (docs/model.md §5, a thermal step every 100 steps and boundary domains, as
   // decks/paper/cell.yaml)
   bench::Cell cell = loaded_cell(st.range(0) == -3 ? -1 : static_cast<int>(st.range(0)));
   cell.scene.solver.relaxation = static_cast<double>(st.range(1)) / 100.0;

@@ -13,7 +13,7 @@ using tribo::core::RandomPackingParams;
 
 constexpr double mm = 1.0e-3;  // m
 
-// The paper's cell (MODEL.md §6): 3 mm x 3 mm, rough walls of 79 disks of 0.019 mm at y = 0 and y = 3 mm,
+// The paper's cell (docs/model.md §6): 3 mm x 3 mm, rough walls of 79 disks of 0.019 mm at y = 0 and y = 3 mm,
 // `count` disks of mean radius 0.019 mm, radii uniform within +/- 20 %, periodic in x.
 struct Cell {
   RandomPackingParams params;

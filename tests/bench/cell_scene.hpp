@@ -14,7 +14,7 @@ struct Cell {
   core::Workspace ws;
 };
 
-// The paper's laws (MODEL.md §4.3, Table 1): CZM sample-sample and sample-upper wall, cohesive law on the
+// The paper's laws (docs/model.md §4.3, Table 1): CZM sample-sample and sample-upper wall, cohesive law on the
 // moving lower wall, gamma = 0.038 N.
 inline void paper_laws(core::SceneInput& in) {
   core::Law czm;

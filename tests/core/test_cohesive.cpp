@@ -1,4 +1,4 @@
-// The cohesive unilateral law (MODEL.md §4.2) and a bonded lattice (§4.3) against closed forms.
+// The cohesive unilateral law (docs/model.md §4.2) and a bonded lattice (§4.3) against closed forms.
 #include <catch2/catch.hpp>
 
 #include <cmath>

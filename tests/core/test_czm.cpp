@@ -1,4 +1,4 @@
-// The cohesive-zone law with damage (MODEL.md §4.3) against its closed forms: one bond between a fixed wall
+// The cohesive-zone law with damage (docs/model.md §4.3) against its closed forms: one bond between a fixed wall
 // disk and a very heavy particle moving at an imposed speed (its velocity changes by less than 1e-9 over a
 // test, so the opening is imposed), in pure opening and pure shear.
 #include <catch2/catch.hpp>

@@ -1,4 +1,4 @@
-// The mechanical energy budget (MODEL.md §8): exact to round-off for impacts and friction (the Moreau-Jean
+// The mechanical energy budget (docs/model.md §8): exact to round-off for impacts and friction (the Moreau-Jean
 // identity Delta E_kin = v_mid . M Delta v), and within the implicit spring's discretization for bonds.
 #include <catch2/catch.hpp>
 

@@ -1,4 +1,4 @@
-// The measures of MODEL.md §7-8 on hand-made states with exact answers: a bonded square lattice between a
+// The measures of docs/model.md §7-8 on hand-made states with exact answers: a bonded square lattice between a
 // lower (sliding, cohesive) and an upper (bonded, pressed) wall, whose bonds are broken or damaged by hand.
 #include <catch2/catch.hpp>
 

@@ -162,7 +162,7 @@ TEST_CASE("on a dense packing under load the reported NLGS residual is below the
     if (s.n_active == 0) continue;
     ++steps_with_impulses;
     // The laws themselves at the solution (end-of-step velocities): an active frictionless contact has
-    // u_n = 0, an inactive one u_n >= 0 (MODEL.md §3-4.1). Their RMS violation, in units of the RMS
+    // u_n = 0, an inactive one u_n >= 0 (docs/model.md §3-4.1). Their RMS violation, in units of the RMS
     // velocity the impulses produce (Quad's QuadWR), is of the order of the tolerance.
     double violation2 = 0.0, wr2 = 0.0;
     for (const auto& ct : c.state.contacts.contacts) {

@@ -1,4 +1,4 @@
-// Over-relaxed NLGS (solver.relaxation, MODEL.md §3): the relaxation changes the path of the iteration, not
+// Over-relaxed NLGS (solver.relaxation, docs/model.md §3): the relaxation changes the path of the iteration, not
 // its fixed point. On a bonded lattice (a linear problem with one solution) plain and over-relaxed sweeps
 // reach the same state; relaxed contact impulses stay admissible at every sweep.
 #include <catch2/catch.hpp>

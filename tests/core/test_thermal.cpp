@@ -1,4 +1,4 @@
-// Heat (MODEL.md §5) against exact answers: conductances by hand, two disks relaxing exponentially, a
+// Heat (docs/model.md §5) against exact answers: conductances by hand, two disks relaxing exponentially, a
 // chain between two held temperatures, the square lattice as the 5-point scheme, an adiabatic impact
 // storing exactly the heat it generates, and the explicit bound.
 #include <catch2/catch.hpp>
