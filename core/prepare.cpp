@@ -4,15 +4,12 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/measure.hpp"
+
 namespace tribo::core {
 
 double moving_kinetic_energy(const Scene& scene, const State& state) {
-  double e = 0.0;
-  for (Index i = 0; i < scene.n_particles; ++i) {
-    const BodyVelocity& v = state.v[i];
-    const double m = scene.mass[i];
-    e += 0.5 * m * (v.vx * v.vx + v.vy * v.vy) + 0.5 * v.omega * v.omega / scene.inv_I[i];
-  }
+  double e = kinetic_energy(scene, state);  // the particles
   for (std::size_t w = 0; w < scene.walls.size(); ++w) {
     const Wall& wall = scene.walls[w];
     const BodyVelocity& v = state.v[static_cast<std::size_t>(scene.n_particles) + w];

@@ -90,6 +90,14 @@ void add_law(Builder& b, const std::string& prefix, const std::string& what) {
            0);
 }
 
+// The ramp of a force-driven wall dof `q` ("walls.upper.y"): `what` rises linearly from 0 over it.
+void add_ramp(Builder& b, const std::string& q, const std::string& what, const std::vector<std::string>& wall_kinds) {
+  kinds(at_least(b.real(q + ".ramp", dim::time, "ms",
+                        what + " rises linearly from 0 over this time (absent: applied at once)"),
+                 0),
+        wall_kinds);
+}
+
 // The y drive of a wall: velocity, force or pressure, and the ramp of a force (docs/model.md §2).
 void add_y_drive(Builder& b, const std::string& p, const std::vector<std::string>& wall_kinds, bool velocity_default) {
   KeySpec& v = b.real(p + ".y.velocity", dim::velocity, "m/s", "imposed y velocity (not with force or pressure)");
@@ -101,10 +109,7 @@ void add_y_drive(Builder& b, const std::string& p, const std::vector<std::string
                         "pressure on the sample, y free: force P width depth towards the sample"),
                  0),
         wall_kinds);
-  kinds(at_least(b.real(p + ".y.ramp", dim::time, "ms",
-                        "the y force or pressure rises linearly from 0 over this time (absent: applied at once)"),
-                 0),
-        wall_kinds);
+  add_ramp(b, p + ".y", "the y force or pressure", wall_kinds);
 }
 
 // One rough wall: its disks, mass, law and how each degree of freedom is driven (docs/model.md §2).
@@ -123,10 +128,7 @@ void add_wall(Builder& b, const std::string& name) {
                      "0 m/s"),
         wall_kinds);
   kinds(b.real(p + ".x.force", dim::force, "N", "applied x force, x free (not with velocity)"), wall_kinds);
-  kinds(at_least(b.real(p + ".x.ramp", dim::time, "ms",
-                        "the x force rises linearly from 0 over this time (absent: applied at once)"),
-                 0),
-        wall_kinds);
+  add_ramp(b, p + ".x", "the x force", wall_kinds);
   add_y_drive(b, p, wall_kinds, true);
   kinds(with_default(b.real(p + ".rotation.velocity", dim::angular_velocity, "rad/s",
                             "imposed spin (not with force)"),
@@ -134,10 +136,7 @@ void add_wall(Builder& b, const std::string& name) {
         wall_kinds);
   kinds(b.real(p + ".rotation.force", dim::torque, "N m", "applied torque, rotation free (not with velocity)"),
         wall_kinds);
-  kinds(at_least(b.real(p + ".rotation.ramp", dim::time, "ms",
-                        "the torque rises linearly from 0 over this time (absent: applied at once)"),
-                 0),
-        wall_kinds);
+  add_ramp(b, p + ".rotation", "the torque", wall_kinds);
   const std::size_t first_law_key = b.keys.size();
   add_law(b, p + ".law", "sample-" + name + " wall contacts");
   for (std::size_t k = first_law_key; k < b.keys.size(); ++k) b.keys[k].kinds = wall_kinds;

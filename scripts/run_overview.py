@@ -72,7 +72,11 @@ def snapshot_panels(axes, snap, T0=300.0):
     """Two panels: beta_i (eq. 18) and the temperature rise T - T0 (paper Fig. 6a, 6b)."""
     ax_b, ax_t = axes
     if "beta_i" in snap:
-        c = draw_disks(ax_b, snap, snap["beta_i"], "viridis", 0.0, 1.0)
+        # a first-body particle with beta_i = 0 was never bonded (a rattler): grey, not "broken"
+        beta = np.where((snap["kind"] == 0) & (snap["beta_i"] == 0.0), np.nan, snap["beta_i"])
+        cmap = matplotlib.colormaps["viridis"].copy()
+        cmap.set_bad("0.8")
+        c = draw_disks(ax_b, snap, beta, cmap, 0.0, 1.0)
         plt.colorbar(c, ax=ax_b, fraction=0.046, pad=0.02, label="beta_i [-]")
     ax_b.set_title("damage beta_i at t = %.3g ms" % (snap["t"] * 1e3))
     if "T" in snap:
