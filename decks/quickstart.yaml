@@ -1,11 +1,13 @@
 # quickstart.yaml: a small sheared tribological cell that runs in well under a minute.
 #
-# A dense random packing of disks between two rough walls (rows of glued disks), periodic in x. The upper
-# wall presses on the sample with 10 MPa; the lower wall slides at 1 m/s. The sample is a first body: its
-# touching disks are bonded at t = 0 by the cohesive-zone model with damage (Table 1 of the paper); a bond
-# that breaks becomes a third-body contact with cohesion gamma. Copy this deck to start your own:
-# `tribosim schema` (or docs/deck.md) lists every key with its unit, default and range, and
-# `tribosim check my.yaml` validates a deck and prints what it would run without running it.
+# A dense random packing of disks between two rough walls (rows of glued disks), periodic in x. First the
+# packing is compacted under the upper wall's 10 MPa with bonds off (the preparation, docs/model.md §6);
+# then its touching disks, and the disks touching the upper wall, are bonded by the cohesive-zone model with
+# damage (Table 1 of the paper), and the lower wall slides at 1 m/s. Its friction (mu = 0.5) drags the
+# sample: the bonds next to it break, and the freed particles form a third body (cohesive, gamma) within the
+# run. Copy this deck to start your own: `tribosim schema` (or docs/deck.md) lists every key with its unit,
+# default and range, and `tribosim check my.yaml` validates a deck and prints what it would run without
+# running it; scripts/run_overview.py RESULTS_DIR draws the run.
 #
 # Every dimensional value needs its unit ("3 mm", "10 MPa", "1e-8 s"); dimensionless ones (mu, theta) do not.
 
@@ -37,11 +39,12 @@ walls:
   lower:
     disk_radius: 0.019 mm
     x: {velocity: 1 m/s}    # the sliding wall
-    law: {kind: cohesive, gamma: 0.038 N}   # third-body law on the moving wall (docs/model.md §4.3)
+    law: {kind: cohesive, gamma: 0.038 N, mu: 0.5}   # the third-body law, with friction (docs/model.md §4.4)
   upper:
     disk_radius: 0.019 mm
     y: {pressure: 10 MPa}   # a force of 10 MPa * width * depth = 6 N downwards; x and rotation held
-    law: {kind: czm, C_n: 1e5 MPa/mm, C_t: 1e5 MPa/mm, w: 0.1 mJ/mm^2, gamma: 0.038 N}
+    # bonded to the sample it was compacted against, every wall disk (bond_distance 0.5 r_mean)
+    law: {kind: czm, C_n: 1e5 MPa/mm, C_t: 1e5 MPa/mm, w: 0.1 mJ/mm^2, gamma: 0.038 N, bond_distance: 9.5 um}
 
 # Sample-sample: cohesive-zone bonds with damage (C_n, C_t, w; b = 0, mu = 0 by default), and the
 # cohesive law (gamma) once a bond is broken (docs/model.md §4.2-4.3).
@@ -52,6 +55,11 @@ laws:
     C_t: 1e5 MPa/mm
     w: 0.1 mJ/mm^2
     gamma: 0.038 N
+
+# The preparation: compaction with bonds off, at 10 times the shear's time step, until at rest.
+preparation:
+  h: 1e-7 s
+  max_time: 2 ms
 
 # Moreau-Jean time stepping: 20000 steps of 10 ns.
 time:

@@ -610,6 +610,11 @@ class Loader {
 
   bool wall_exists(const std::string& name) const { return section_exists("walls." + name); }
 
+  // The deck prepares its sample (docs/model.md §6): a preparation section, not switched off.
+  bool preparing() const {
+    return section_exists("preparation") && !(valid("preparation.enabled") && !value("preparation.enabled").boolean);
+  }
+
   // Walls: only with random (both) and file (optional) packings; one drive per degree of freedom.
   void check_walls() {
     const std::string kind = packing_kind();
@@ -654,7 +659,7 @@ class Loader {
   // Preparation (docs/model.md §6): a random or file packing between walls lower and upper; one y drive per
   // wall; a shear-stage ramp would unload the prepared sample at t = 0.
   void check_preparation() {
-    if (!section_exists("preparation") || prepared_ != nullptr) return;
+    if (!preparing() || prepared_ != nullptr) return;
     const std::string kind = packing_kind();
     if (kind != "random" && kind != "file") return;  // (kind-specific keys already warned about)
     if (!wall_exists("lower") || !wall_exists("upper")) {
@@ -927,7 +932,7 @@ class Loader {
       }
       // A prepared sample is not prepared again.
       file_is_prepared = geometry.height > 0.0;
-      if (file_is_prepared && section_exists("preparation")) {
+      if (file_is_prepared && preparing()) {
         warning(key_mark_of("preparation"), "preparation",
                 "skipped: the packing file is a prepared sample (" +
                     (geometry.source.empty() ? std::string("it carries its cell's height") : geometry.source) + ")");
@@ -1020,7 +1025,7 @@ class Loader {
     config.scene.alert = alert;
     config.scene.skin = skin;
     if (prepared_ != nullptr) config.packing_kind = "prepared";
-    if (section_exists("preparation") && prepared_ == nullptr && !file_is_prepared && (kind == "random" || kind == "file")) {
+    if (preparing() && prepared_ == nullptr && !file_is_prepared && (kind == "random" || kind == "file")) {
       config.preparation = build_preparation(in, width);
       if (!config.preparation) return config;
     }

@@ -222,6 +222,11 @@ std::vector<KeySpec> build_schema() {
   // --- preparation (docs/model.md §6); the section's presence switches it on ---
   {
     const std::vector<std::string> prep_kinds{"random", "file"};
+    kinds(with_default(b.add("preparation.enabled", Type::boolean,
+                             "false: the section is ignored and the shear starts from the packing as generated "
+                             "(--set preparation.enabled=false compares the two)"),
+                       "true"),
+          prep_kinds);
     kinds(above(derived_default(b.real("preparation.h", dim::time, "s", "time step of the compaction"), "time.h"), 0),
           prep_kinds);
     kinds(above(with_default(b.real("preparation.max_time", dim::time, "ms",

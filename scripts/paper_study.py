@@ -17,7 +17,8 @@ The measures, with the paper's statement each one tests:
   (a) damage slows down: d(1 - beta)/dt over the last quarter of the run / over [0.1 ms, 0.5 ms] (< 1: slows)
   (b) the third body sits at the moving (lower) wall: the fraction of damaged particles (beta_i < 0.5) in the
       lowest quarter of the cell, last snapshot; H_3c > 0
-  (c) H_3c / h at the end (paper: about 4 % at 2 ms, 6 % at 10 ms); mean over the last 0.1 ms
+  (c) H_3c / h at the end (paper: about 4 % at 2 ms, 6 % at 10 ms of its 3 mm cell, i.e. 3.2 and 4.7 mean
+      diameters); mean over the last 0.1 ms, and H_3c in mean diameters
   (d) mu falls strongly at first, then rises slowly: mean mu over [0, 0.1] ms, [0.4, 0.8] ms, last quarter
   (e) the inertial number I after 2 ms (paper: 0.001 to 0.1 over the (P, V) couples); mean over the last 0.1 ms
   (f) T_uw - T_lw grows with time (its value at the end, and its slope over the second half); dT_max grows
@@ -28,7 +29,6 @@ import argparse
 import csv
 import json
 import os
-import re
 import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
@@ -41,6 +41,7 @@ import run_overview as ro  # noqa: E402
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 EXE = os.path.join(ROOT, "build", "native", "tribosim")
 DECK = os.path.join(ROOT, "decks", "paper", "cell-medium.yaml")
+R_MEAN = 19e-6  # m, the cells' mean particle radius (the bins of H_3c are one mean diameter)
 
 
 def mu_sets(mu_lower, mu_bonds):
@@ -48,65 +49,59 @@ def mu_sets(mu_lower, mu_bonds):
     return ["walls.lower.law.mu=%g" % mu_lower, "laws.sample.mu=%g" % mu_bonds, "walls.upper.law.mu=%g" % mu_bonds]
 
 
-# The variants: name, group, what it tests, --set overrides, deck edit (None or "no_preparation").
-REF = (0.3, 0.3)  # the reference friction couple (mu_lower_wall, mu_bonds) of the single-change variants
+# The variants: name, group, what it tests, --set overrides.
+NO_PREP = ["preparation.enabled=false"]
+REF = (0.5, 0.0)  # the reference friction couple (mu_lower_wall, mu_bonds) of the single-change variants
+REF_NAME = "B_lw0.5_b0"
+REF_TEXT = "lower wall mu = 0.5, bonds and third body frictionless"
 VARIANTS = []
-for mu in (0.0, 0.1, 0.3, 0.5, 0.8):
+for mu in (0.0, 0.1, 0.3, 0.4, 0.5, 0.8):
     VARIANTS.append(dict(name="A_mu%g" % mu, group="A", what="prepared; mu = %g on all three laws" % mu,
-                         sets=mu_sets(mu, mu), edit=None))
-for mu in (0.1, 0.3, 0.5, 0.8):
+                         sets=mu_sets(mu, mu)))
+for mu in (0.1, 0.3, 0.4, 0.5, 0.8):
     VARIANTS.append(dict(name="B_lw%g_b0" % mu, group="B",
                          what="prepared; sample-lower wall mu = %g, bonds and third body frictionless" % mu,
-                         sets=mu_sets(mu, 0.0), edit=None))
+                         sets=mu_sets(mu, 0.0)))
+for mu in (0.1, 0.3, 0.8):
+    VARIANTS.append(dict(name="C_lw0.5_b%g" % mu, group="C",
+                         what="prepared; sample-lower wall mu = 0.5, bonds and third body mu = %g" % mu,
+                         sets=mu_sets(0.5, mu)))
 VARIANTS += [
     dict(name="C_lw0_b0.5", group="C", what="prepared; frictionless lower wall, bonds and third body mu = 0.5",
-         sets=mu_sets(0.0, 0.5), edit=None),
-    dict(name="C_lw0.3_b0.8", group="C", what="prepared; lower wall mu = 0.3, bonds and third body mu = 0.8",
-         sets=mu_sets(0.3, 0.8), edit=None),
+         sets=mu_sets(0.0, 0.5)),
     dict(name="D_noprep_mu0", group="D",
          what="not prepared (the landed deck: random packing bonded where it touches, bond_distance 0.01 r); mu = 0",
-         sets=mu_sets(0.0, 0.0) + ["walls.upper.law.bond_distance=0.19 um"], edit="no_preparation"),
-    dict(name="D_noprep_mu0.3", group="D", what="not prepared (as D_noprep_mu0); mu = 0.3 on all three laws",
-         sets=mu_sets(*REF) + ["walls.upper.law.bond_distance=0.19 um"], edit="no_preparation"),
+         sets=mu_sets(0.0, 0.0) + ["walls.upper.law.bond_distance=0.19 um"] + NO_PREP),
+    dict(name="D_noprep_ref", group="D", what="not prepared (as D_noprep_mu0); the reference friction (%s)" % REF_TEXT,
+         sets=mu_sets(*REF) + ["walls.upper.law.bond_distance=0.19 um"] + NO_PREP),
     dict(name="E_noprep_ramp", group="E",
-         what="not prepared, upper wall bond_distance 0.5 r, pressure ramped over 0.1 ms; mu = 0.3",
-         sets=mu_sets(*REF) + ["walls.upper.y.ramp=0.1 ms"], edit="no_preparation"),
-    dict(name="F_dw10", group="F", what="as A_mu0.3 with d_w x 10 (0.05 r_mean)",
+         what="not prepared, upper wall bond_distance 0.5 r, pressure ramped over 0.1 ms; the reference friction",
+         sets=mu_sets(*REF) + ["walls.upper.y.ramp=0.1 ms"] + NO_PREP),
+    dict(name="F_dw10", group="F", what="as %s with d_w x 10 (0.05 r_mean)" % REF_NAME,
          sets=mu_sets(*REF) + ["laws.sample.d_w=0.95 um", "walls.upper.law.d_w=0.95 um",
-                               "walls.lower.law.d_w=0.95 um"], edit=None),
-    dict(name="G_w1000", group="G", what="as A_mu0.3 with w read as 0.1 J/mm^2 (1000 x: sigma_c x 31.6)",
-         sets=mu_sets(*REF) + ["laws.sample.w=0.1 J/mm^2", "walls.upper.law.w=0.1 J/mm^2"], edit=None),
+                               "walls.lower.law.d_w=0.95 um"]),
+    dict(name="G_w1000", group="G", what="as %s with w read as 0.1 J/mm^2 (1000 x: sigma_c x 31.6)" % REF_NAME,
+         sets=mu_sets(*REF) + ["laws.sample.w=0.1 J/mm^2", "walls.upper.law.w=0.1 J/mm^2"]),
     dict(name="H_lmgc_loss", group="H",
-         what="as A_mu0.3, bonds lost when their gap exceeds the alert distance (0.05 r_mean), as in LMGC90",
-         sets=mu_sets(*REF) + ["laws.sample.loss_gap=0.95 um", "walls.upper.law.loss_gap=0.95 um"], edit=None),
+         what="as %s, bonds lost when their gap exceeds the alert distance (0.05 r_mean), as in LMGC90" % REF_NAME,
+         sets=mu_sets(*REF) + ["laws.sample.loss_gap=0.95 um", "walls.upper.law.loss_gap=0.95 um"]),
 ]
+for ref_name, ref in ((REF_NAME, REF), ("A_mu0.5", (0.5, 0.5))):
+    for seed in (2, 3):
+        VARIANTS.append(dict(name="S_%s_seed%d" % (ref_name, seed), group="S",
+                             what="as %s with packing seed %d (another sample)" % (ref_name, seed),
+                             sets=mu_sets(*ref) + ["packing.seed=%d" % seed]))
 GROUPS = {
     "A": "friction on all three laws (prepared sample)",
     "B": "friction of the sample-lower wall law only",
-    "C": "friction of the bonds and third body",
+    "C": "friction of the bonds and third body (lower wall mu = 0.5)",
     "D": "without the preparation stage",
     "E": "without preparation, pressure ramp",
     "F": "attraction distance d_w",
     "G": "reading of w",
     "H": "LMGC90's loss of a bond leaving the alert distance",
+    "S": "other samples (packing seeds) of the reference and of A_mu0.5",
 }
-
-
-def without_preparation(text):
-    """The deck text with its top-level `preparation:` section (and the comment block above it) removed."""
-    lines = text.splitlines(keepends=True)
-    out, skip = [], False
-    for line in lines:
-        if re.match(r"^preparation:", line):
-            skip = True
-            while out and out[-1].startswith("#"):
-                out.pop()
-            continue
-        if skip and (re.match(r"^[A-Za-z#]", line)):
-            skip = False
-        if not skip:
-            out.append(line)
-    return "".join(out)
 
 
 def status_of(run_dir):
@@ -121,13 +116,7 @@ def run_variant(v, out, deck, extra_sets, exe=EXE):
     run_dir = os.path.join(out, v["name"])
     if status_of(run_dir) == "completed":
         return v["name"], "kept"
-    deck_path = deck
-    if v["edit"] == "no_preparation":
-        os.makedirs(os.path.join(out, "decks"), exist_ok=True)
-        deck_path = os.path.join(out, "decks", v["name"] + ".yaml")
-        with open(deck) as f, open(deck_path, "w") as g:
-            g.write(without_preparation(f.read()))
-    cmd = [exe, "run", deck_path, "-o", run_dir, "-q"]
+    cmd = [exe, "run", deck, "-o", run_dir, "-q"]
     for s in v["sets"] + extra_sets:
         cmd += ["--set", s]
     os.makedirs(run_dir, exist_ok=True)
@@ -187,6 +176,7 @@ def measures(run_dir, T0=300.0):
     m["broken"] = float(s["broken_bonds"][-1])
     m["third_body"] = float(s["third_body_particles"][-1])
     m["c_H_over_h_end"] = window_mean(t, s["H_3c_over_h"], T - 0.1, T)
+    m["c_H_diameters_end"] = window_mean(t, s["H_3c"], T - 0.1, T) / (2.0 * R_MEAN)
     m["c_H_over_h_1ms"] = window_mean(t, s["H_3c_over_h"], 0.95, 1.05)
     m["d_mu_0_0.1"] = window_mean(t, s["mu"], 0.0, 0.1)
     m["d_mu_0.4_0.8"] = window_mean(t, s["mu"], 0.4, 0.8)
@@ -196,7 +186,8 @@ def measures(run_dir, T0=300.0):
         m["f_Tuw_Tlw_end_K"] = float(s["T_uw_minus_T_lw"][-1])
         m["f_Tuw_Tlw_slope_K_per_ms"] = slope(t, s["T_uw_minus_T_lw"], T / 2, T)
         m["f_dTmax_end_K"] = float(s["dT_max"][-1])
-        m["f_corr_dTmax_damage"] = spearman(D, s["dT_max"])
+        # (meaningless while nothing is damaged)
+        m["f_corr_dTmax_damage"] = spearman(D, s["dT_max"]) if D[-1] > 1e-3 else float("nan")
     m["energy_residual_max"] = float(np.nanmax(np.abs(s["energy_residual"])))
     snaps = ro.snapshot_files(run_dir)
     if snaps:
@@ -226,6 +217,7 @@ TABLE = [  # column, header, format
     ("third_body", "third-body particles", "%.0f"),
     ("b_damaged_in_lowest_quarter", "(b) damaged in lowest 1/4", "%.2f"),
     ("c_H_over_h_1ms", "(c) H_3c/h 1 ms", "%.3f"), ("c_H_over_h_end", "(c) H_3c/h end", "%.3f"),
+    ("c_H_diameters_end", "(c) H_3c end [d]", "%.1f"),
     ("d_mu_0_0.1", "(d) mu 0-0.1 ms", "%.3f"), ("d_mu_0.4_0.8", "(d) mu 0.4-0.8 ms", "%.3f"),
     ("d_mu_last_quarter", "(d) mu last 1/4", "%.3f"),
     ("e_I_end", "(e) I end", "%.3g"),
@@ -250,7 +242,7 @@ def report(out, docs, extra_runs):
     rows = []
     for v in VARIANTS:
         d = os.path.join(out, v["name"])
-        if not os.path.exists(os.path.join(d, "series.csv")):
+        if not os.path.exists(os.path.join(d, "run.json")):  # not run, or still running
             continue
         rows.append((v["name"], v["group"], v["what"], d))
     for d in extra_runs:
@@ -282,10 +274,10 @@ def report(out, docs, extra_runs):
     for name, group, what, d in rows:
         by_group.setdefault(group, []).append((name, d))
     for group, members in by_group.items():
-        if group in "DEFGH":
-            members = [(n, d) for n, d in by_group.get("A", []) if n == "A_mu%g" % REF[0]] + members
+        if group in "DEFGHS":
+            members = [(n, d) for g in "AB" for n, d in by_group.get(g, []) if n in (REF_NAME, "A_mu0.5")] + members
         fig, axes = plt.subplots(1, 4, figsize=(17, 3.8))
-        ro.series_panels(axes, [(n, ro.load_series(d)) for n, d in members])
+        ro.series_panels(axes, [(n, ro.load_series(d)) for n, d in members], mu_window=0.15)
         axes[0].legend(fontsize=7)
         fig.suptitle(GROUPS.get(group, group))
         fig.tight_layout()
@@ -325,7 +317,11 @@ def main():
             print("%-16s %s" % (v["name"], v["what"]))
         return
     if a.command == "run":
-        todo = [v for v in VARIANTS if a.only is None or v["name"] in a.only]
+        by_name = {v["name"]: v for v in VARIANTS}
+        unknown = [n for n in (a.only or []) if n not in by_name]
+        if unknown:
+            sys.exit("unknown variants: " + " ".join(unknown))
+        todo = VARIANTS if a.only is None else [by_name[n] for n in a.only]  # in the order given
         os.makedirs(a.out, exist_ok=True)
         with ThreadPoolExecutor(max_workers=a.jobs) as pool:
             for name, what in pool.map(lambda v: run_variant(v, a.out, a.deck, a.sets, a.exe), todo):

@@ -93,21 +93,29 @@ SERIES_PANELS = [("mu", "mu [-]"), ("beta", "global beta [-]"), ("H_3c_over_h", 
                  ("dT_max", "dT_max [K]")]
 
 
-def series_panels(axes, runs, every=1):
-    """mu, beta, H_3c/h, dT_max against time for each (label, series) of `runs` on four axes."""
+def running_mean(t, v, window):
+    """The mean of v over the last `window` (in t's unit) at each t (over what there is before t[0] + window)."""
+    dt = np.median(np.diff(t)) if len(t) > 1 else 1.0
+    k = max(1, int(round(window / dt)))
+    c = np.cumsum(np.insert(v, 0, 0.0))
+    i = np.arange(1, len(v) + 1)
+    lo = np.maximum(0, i - k)
+    return t, (c[i] - c[lo]) / (i - lo)
+
+
+def series_panels(axes, runs, every=1, mu_window=0.01):
+    """mu (its running mean over mu_window ms: the wall-disk period makes it jagged), beta, H_3c/h and
+    dT_max against time for each (label, series) of `runs` on four axes."""
     for ax, (key, label) in zip(axes, SERIES_PANELS):
         for name, s in runs:
             if key not in s:
                 continue
-            t = s["t"] * 1e3
-            v = s[key]
-            if key == "mu" and len(v) > 50:  # the wall-disk period makes mu jagged: a 10 us running mean
-                dt = np.median(np.diff(t)) if len(t) > 1 else 1.0
-                k = max(1, int(round(0.01 / dt)))
-                v = np.convolve(v, np.ones(k) / k, mode="same")
+            t, v = s["t"] * 1e3, s[key]
+            if key == "mu":
+                t, v = running_mean(t, v, mu_window)
             ax.plot(t[::every], v[::every], label=name, lw=1.0)
         ax.set_xlabel("t [ms]")
-        ax.set_ylabel(label)
+        ax.set_ylabel(label if key != "mu" else "%s, mean over %g ms" % (label, mu_window))
         ax.grid(alpha=0.3)
 
 

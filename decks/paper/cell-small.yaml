@@ -1,9 +1,10 @@
 # cell-small.yaml: the tribological cell of the paper (decks/paper/cell.yaml) scaled down for a quick look and CI.
 #
-# The same physics as cell.yaml (Table 1, the same laws and law assignment, P = 10 MPa, V = 1 m/s,
-# gamma = 0.038 N, h = 1e-8 s) on 294 disks in L = h = 0.66 mm (the paper's area fraction, 0.82) for
-# 5000 steps (50 us): the lower wall slides by 50 um, 1.3 disk diameters. Long enough to see the bonds
-# next to the sliding wall damage and break, short enough for CI (a few seconds in Release).
+# The same physics as cell.yaml (Table 1, the same laws, frictions and law assignment, the preparation,
+# P = 10 MPa, V = 1 m/s, gamma = 0.038 N, h = 1e-8 s) on 294 disks in L = h = 0.66 mm (the paper's area
+# fraction, 0.82) for 5000 steps (50 us) after the preparation: the lower wall slides by 50 um, 1.3 disk
+# diameters. Long enough to see the bonds next to the sliding wall damage and break, short enough for CI
+# (a few seconds in Release).
 #
 # Every dimensional value needs its unit; dimensionless ones (mu, theta, r_spread) do not.
 
@@ -34,11 +35,12 @@ packing:
 walls:
   lower:
     x: {velocity: 1 m/s}    # V, the sliding (moving) wall; y and rotation held
-    # Sample-lower wall: the cohesive unilateral law (docs/model.md §4.2), never bonded.
+    # Sample-lower wall: the cohesive unilateral law (docs/model.md §4.2), never bonded. Its friction is
+    # what drags the sample: the paper gives none, the study of docs/paper-reproduction.md chose it (§4.4).
     law:
       kind: cohesive
       gamma: 0.038 N        # cohesion force on the 1 mm slice (eta = gamma / (P d L_z) = 0.1)
-      mu: 0
+      mu: 0.5
   upper:
     y: {pressure: 10 MPa}   # P: a force of 10 MPa * 0.66 mm * 1 mm = 6.6 N downwards; x and rotation held
     # Sample-upper wall: bonded like the sample (CZM, then the cohesive law once broken).
@@ -48,12 +50,13 @@ walls:
       C_t: 1e5 MPa/mm       # tangential stiffness, = C_n in the paper
       w: 0.1 mJ/mm^2        # decohesion energy (100 J/m^2): sigma_c = sqrt(w C_n) = 100 MPa at u_c = 1 um
       b: 0 N ms/mm          # no damage viscosity: beta = min(beta, w / Y)
-      mu: 0                 # friction of a damaged bond, mu (1 - beta); the third body is frictionless
+      mu: 0                 # friction of a damaged bond, mu (1 - beta), and of the pair once broken
       gamma: 0.038 N        # cohesion once broken
+      bond_distance: 9.5 um # 0.5 r_mean: every upper-wall disk is bonded to the sample compacted against it
 
-# Sample-sample contacts: the cohesive zone model with damage (docs/model.md §4.3), bonds created at t = 0 for
-# every pair closer than bond_distance (default 0.01 r_mean); a bond breaks when beta < beta_break (0.01)
-# and the pair then follows the cohesive law with gamma for good.
+# Sample-sample contacts: the cohesive zone model with damage (docs/model.md §4.3), bonds created at t = 0
+# (after the preparation) for every pair closer than bond_distance (default 0.01 r_mean), stress-free; a bond
+# breaks when beta < beta_break (0.01) and the pair then follows the cohesive law with gamma for good.
 laws:
   sample:
     kind: czm
@@ -61,8 +64,15 @@ laws:
     C_t: 1e5 MPa/mm
     w: 0.1 mJ/mm^2
     b: 0 N ms/mm
-    mu: 0
+    mu: 0                   # friction of a damaged bond, mu (1 - beta), and of the third body
     gamma: 0.038 N
+
+# Preparation (docs/model.md §6): before the shear, the packing is compacted under the upper wall's
+# pressure with bonds off (frictionless contacts, lower wall at rest) until its kinetic energy is below
+# 1e-10 of the load's energy scale; then the bonds are made and the shear starts from that state.
+preparation:
+  h: 1e-7 s
+  max_time: 2 ms
 
 # Moreau-Jean time stepping: 5000 steps of 10 ns.
 time:

@@ -1,13 +1,16 @@
 # cell.yaml: the tribological cell of the paper (Riviere, Renouf, Berthier, §5.1 and Table 1).
 #
-# A first body of 6360 polydisperse disks, bonded at t = 0 by a cohesive zone model with damage (docs/model.md
-# §4.3), between two rough walls (rows of glued disks), periodic in x. The upper wall presses with
-# P = 10 MPa; the lower wall slides at V = 1 m/s. Under shear the bonds near the sliding wall damage and
-# break, and the freed particles form a third body governed by the cohesive law (docs/model.md §4.2).
+# A first body of 6360 polydisperse disks between two rough walls (rows of glued disks), periodic in x. The
+# packing is first compacted under the upper wall's pressure P = 10 MPa with bonds off (the preparation,
+# docs/model.md §6), then bonded by a cohesive zone model with damage (docs/model.md §4.3), to the upper wall
+# too; then the lower wall slides at V = 1 m/s. The sliding wall drags the sample by friction (mu = 0.5, the
+# choice of docs/paper-reproduction.md; bonds and third body frictionless, as the paper says): the bonds next
+# to it damage and break, and the freed particles form a third body governed by the cohesive law
+# (docs/model.md §4.2) between the bulk and the sliding wall.
 #
-# This is the full-size run: 1e6 steps of 10 ns (10 ms). decks/paper/cell-small.yaml has the same physics
-# on a few hundred disks for a quick look and for CI. `tribosim check decks/paper/cell.yaml` prints the
-# resolved scene; docs/model.md §1 explains the reading of Table 1's mm-g-ms units.
+# This is the full-size run: 1e6 steps of 10 ns (10 ms). decks/paper/cell-medium.yaml (998 disks) and
+# cell-small.yaml (294) have the same physics for studies and for CI. `tribosim check decks/paper/cell.yaml`
+# prints the resolved scene; docs/model.md §1 explains the reading of Table 1's mm-g-ms units.
 #
 # Every dimensional value needs its unit; dimensionless ones (mu, theta, r_spread) do not.
 
@@ -38,11 +41,12 @@ packing:
 walls:
   lower:
     x: {velocity: 1 m/s}    # V, the sliding (moving) wall; y and rotation held
-    # Sample-lower wall: the cohesive unilateral law (docs/model.md §4.2), never bonded.
+    # Sample-lower wall: the cohesive unilateral law (docs/model.md §4.2), never bonded. Its friction is
+    # what drags the sample: the paper gives none, the study of docs/paper-reproduction.md chose it (§4.4).
     law:
       kind: cohesive
       gamma: 0.038 N        # cohesion force on the 1 mm slice (eta = gamma / (P d L_z) = 0.1)
-      mu: 0
+      mu: 0.5
   upper:
     y: {pressure: 10 MPa}   # P: a force of 10 MPa * 3 mm * 1 mm = 30 N downwards; x and rotation held
     # Sample-upper wall: bonded like the sample (CZM, then the cohesive law once broken).
@@ -52,12 +56,13 @@ walls:
       C_t: 1e5 MPa/mm       # tangential stiffness, = C_n in the paper
       w: 0.1 mJ/mm^2        # decohesion energy (100 J/m^2): sigma_c = sqrt(w C_n) = 100 MPa at u_c = 1 um
       b: 0 N ms/mm          # no damage viscosity: beta = min(beta, w / Y)
-      mu: 0                 # friction of a damaged bond, mu (1 - beta); the third body is frictionless
+      mu: 0                 # friction of a damaged bond, mu (1 - beta), and of the pair once broken
       gamma: 0.038 N        # cohesion once broken
+      bond_distance: 9.5 um # 0.5 r_mean: every upper-wall disk is bonded to the sample compacted against it
 
-# Sample-sample contacts: the cohesive zone model with damage (docs/model.md §4.3), bonds created at t = 0 for
-# every pair closer than bond_distance (default 0.01 r_mean); a bond breaks when beta < beta_break (0.01)
-# and the pair then follows the cohesive law with gamma for good.
+# Sample-sample contacts: the cohesive zone model with damage (docs/model.md §4.3), bonds created at t = 0
+# (after the preparation) for every pair closer than bond_distance (default 0.01 r_mean), stress-free; a bond
+# breaks when beta < beta_break (0.01) and the pair then follows the cohesive law with gamma for good.
 laws:
   sample:
     kind: czm
@@ -65,8 +70,15 @@ laws:
     C_t: 1e5 MPa/mm
     w: 0.1 mJ/mm^2
     b: 0 N ms/mm
-    mu: 0
+    mu: 0                   # friction of a damaged bond, mu (1 - beta), and of the third body
     gamma: 0.038 N
+
+# Preparation (docs/model.md §6): before the shear, the packing is compacted under the upper wall's
+# pressure with bonds off (frictionless contacts, lower wall at rest) until its kinetic energy is below
+# 1e-10 of the load's energy scale; then the bonds are made and the shear starts from that state.
+preparation:
+  h: 1e-7 s
+  max_time: 5 ms
 
 # Moreau-Jean time stepping: 1e6 steps of 10 ns.
 time:

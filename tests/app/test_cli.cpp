@@ -554,11 +554,13 @@ TEST_CASE("cli: schema lists the keys with units, and --markdown prints docs/dec
 }
 
 TEST_CASE("cli: the solver cap as an error exits 3 and keeps the initial state", "[cli]") {
-  // One NLGS sweep cannot solve the first step of a dense packing.
+  // One NLGS sweep cannot solve the first step of a dense packing (the quickstart's own, not prepared:
+  // the preparation would stop on its first step).
   const fs::path dir = fresh_dir("fail_cap");
   const fs::path out = dir / "out";
   const Result r = tribosim(dir, {"run", quickstart, "-o", out.string(), "-q", "--set", "time.duration=2e-6 s",
-                                  "--set", "solver.on_cap=error", "--set", "solver.max_sweeps=1"});
+                                  "--set", "solver.on_cap=error", "--set", "solver.max_sweeps=1", "--set",
+                                  "preparation.enabled=false"});
   INFO(r.err);
   CHECK(r.code == 3);
   CHECK(contains(r.err, "tribosim: numerical failure: step 1 (t = "));
@@ -580,7 +582,9 @@ TEST_CASE("cli: a runaway exits 3 and keeps the last good state", "[cli]") {
   // (0.5 r / h ~ 950 m/s, so near step 95) -- well before the 200 planned steps.
   const fs::path dir = fresh_dir("fail_runaway");
   const fs::path out = dir / "out";
-  const std::vector<std::string> deck = {"--set", "gravity.x=1e9 m/s^2", "--set", "output.snapshots.interval=1 us"};
+  // (Not prepared: the gravity would drag the preparation away first.)
+  const std::vector<std::string> deck = {"--set", "gravity.x=1e9 m/s^2", "--set", "output.snapshots.interval=1 us",
+                                         "--set", "preparation.enabled=false"};
   std::vector<std::string> args = {"run", quickstart, "-o", out.string(), "-q", "--set", "time.duration=2e-6 s"};
   args.insert(args.end(), deck.begin(), deck.end());
   const Result r = tribosim(dir, args);
@@ -751,7 +755,9 @@ TEST_CASE("cli: decks/paper/cell-small.yaml runs to the end with the damage meas
     INFO("estimated " << value << " " << unit << ", written " << written << " B");
     CHECK(value * scale == Approx(written).epsilon(0.25));
   }
-  CHECK(json_int(json, "capped_steps") == 0);
+  // The sweep cap: with the sliding wall's friction a step of the wearing cell may reach it (1 of the 5000
+  // seen, at 30 tol); more than 0.1 % of the steps would be a solver regression.
+  CHECK(json_int(json, "capped_steps") <= 5);
 
   // The names scripts rely on (issue 3 item 8), in this order.
   const Csv csv = read_csv(out / "series.csv");
@@ -772,9 +778,12 @@ TEST_CASE("cli: decks/paper/cell-small.yaml runs to the end with the damage meas
     }
   }
 
-  // Regression against the stored reference (scripts/update-reference makes it with the test build):
-  // bit for bit when this build is the reference's, else within tolerances that a bonded cell keeps
-  // over its 5000 steps (native vs sanitized builds differ by about 1e-8 in mu there).
+  // Regression against the stored reference (scripts/update-reference makes it with the test build): bit
+  // for bit when this build is the reference's. Another build's rounding (FMA, vectorization) makes another
+  // sample: the preparation is 7000 steps of granular flow, which amplifies round-off to 0.5 um in the
+  // compacted height (native against sanitized), and the wearing shear then follows another trajectory. So
+  // against another build only the sample-to-sample figures are compared, with margins of a few times the
+  // spread seen between builds (in brackets).
   {
     const fs::path ref_dir = fs::path(source_dir) / "decks/paper/reference/cell-small";
     std::string ref_build = read_text(ref_dir / "build.txt");
@@ -789,29 +798,16 @@ TEST_CASE("cli: decks/paper/cell-small.yaml runs to the end with the damage meas
         CHECK(same_row(csv.rows[k], ref.rows[k]));
       }
     } else {
-      // The trajectory of another build drifts off the reference's (granular dynamics amplify round-off:
-      // native vs sanitized differ by 0.009 in mu at worst over the run), so compare what does not drift:
-      // the damage row by row, the wall's height, and the run means of mu and of the stored energy.
-      const std::size_t mu_c = column(csv, "mu"), beta_c = column(csv, "beta"), broken_c = column(csv, "broken_bonds"),
-                        stored_c = column(csv, "E_stored"), y_c = column(csv, "upper_wall_y"),
-                        res_c = column(csv, "energy_residual");
-      double mu_a = 0, mu_b = 0, es_a = 0, es_b = 0;
+      const std::size_t mu_c = column(csv, "mu"), beta_c = column(csv, "beta"), y_c = column(csv, "upper_wall_y");
+      double mu_a = 0, mu_b = 0;
       for (std::size_t k = 0; k < csv.rows.size(); ++k) {
-        INFO("row " << k);
-        const auto& a = csv.rows[k];
-        const auto& b = ref.rows[k];
-        CHECK(a[beta_c] == Approx(b[beta_c]).margin(1e-6));        // seen: 1.4e-8
-        CHECK(std::abs(a[broken_c] - b[broken_c]) <= 1.0);          // seen: 0
-        CHECK(a[y_c] == Approx(b[y_c]).margin(2e-7));              // m; seen: 2.4e-8
-        CHECK(a[res_c] == Approx(b[res_c]).margin(1e-3));          // seen: 3.6e-5
-        mu_a += a[mu_c];
-        mu_b += b[mu_c];
-        es_a += a[stored_c];
-        es_b += b[stored_c];
+        mu_a += csv.rows[k][mu_c];
+        mu_b += ref.rows[k][mu_c];
       }
       const double n = static_cast<double>(csv.rows.size());
-      CHECK(mu_a / n == Approx(mu_b / n).margin(0.005));           // seen: 4e-5
-      CHECK(es_a / n == Approx(es_b / n).epsilon(0.01));           // seen: 3e-4
+      CHECK(csv.rows[0][y_c] == Approx(ref.rows[0][y_c]).epsilon(2e-3));             // compacted height [8e-4]
+      CHECK(mu_a / n == Approx(mu_b / n).margin(0.1));                                 // mean mu [0.03]
+      CHECK(csv.rows.back()[beta_c] == Approx(ref.rows.back()[beta_c]).margin(0.02));  // final beta [0.003]
     }
   }
 
@@ -997,6 +993,12 @@ TEST_CASE("cli: a prepared run starts from its compacted, bonded sample, the sam
     CHECK(upper_bonds[k] >= 1);
   }
 
+  // preparation.enabled=false: the shear starts from the packing as generated (no "preparation" in run.json).
+  const Result raw = tribosim(dir, {"run", "cell.yaml", "-o", "raw", "-q", "--set", "preparation.enabled=false"});
+  REQUIRE(raw.code == 0);
+  CHECK_FALSE(contains(run_json(dir / "raw"), "\"preparation\""));
+  CHECK(read_snapshot(dir / "raw", 0).y[52 + 8] == Approx(0.3e-3).margin(1e-15));
+
   // A preparation that cannot come to rest in time stops with exit 3 and says so in run.json.
   const Result late = tribosim(dir, {"run", "cell.yaml", "-o", "late", "-q", "--set", "preparation.max_time=5 us"});
   CHECK(late.code == 3);
@@ -1004,7 +1006,7 @@ TEST_CASE("cli: a prepared run starts from its compacted, bonded sample, the sam
   CHECK(json_raw(run_json(dir / "late"), "status") == "\"preparation_failed\"");
   CHECK(names_in(dir / "late") == std::vector<std::string>{"run.json"});
   // prepare on a deck without a preparation section is a usage error that writes nothing.
-  const Result none = tribosim(dir, {"prepare", quickstart, "-o", "none"});
+  const Result none = tribosim(dir, {"prepare", source_dir + "/tests/io/lattice_good.yaml", "-o", "none"});
   CHECK(none.code == 2);
   CHECK_FALSE(fs::exists(dir / "none"));
 }
