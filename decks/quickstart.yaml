@@ -59,7 +59,7 @@ laws:
 # The preparation: compaction with bonds off, at 10 times the shear's time step, until at rest.
 preparation:
   h: 1e-7 s
-  max_time: 2 ms
+  max_time: 5 ms
 
 # Moreau-Jean time stepping: 20000 steps of 10 ns.
 time:

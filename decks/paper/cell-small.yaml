@@ -72,7 +72,7 @@ laws:
 # 1e-10 of the load's energy scale; then the bonds are made and the shear starts from that state.
 preparation:
   h: 1e-7 s
-  max_time: 2 ms
+  max_time: 5 ms
 
 # Moreau-Jean time stepping: 5000 steps of 10 ns.
 time:
