@@ -86,7 +86,11 @@ def snapshot_panels(axes, snap, T0=300.0):
         hi = max(np.nanmax(dT[sample]), 1e-9)
         c = draw_disks(ax_t, snap, dT, "inferno", 0.0, hi)
         plt.colorbar(c, ax=ax_t, fraction=0.046, pad=0.02, label="T - T0 [K]")
-    ax_t.set_title("temperature at t = %.3g ms" % (snap["t"] * 1e3))
+        ax_t.set_title("temperature at t = %.3g ms" % (snap["t"] * 1e3))
+    else:
+        ax_t.set_axis_off()
+        ax_t.text(0.5, 0.5, "no heat in this run (no thermal section)", ha="center", va="center",
+                  transform=ax_t.transAxes)
 
 
 SERIES_PANELS = [("mu", "mu [-]"), ("beta", "global beta [-]"), ("H_3c_over_h", "H_3c / h [-]"),
@@ -107,6 +111,10 @@ def series_panels(axes, runs, every=1, mu_window=0.01):
     """mu (its running mean over mu_window ms: the wall-disk period makes it jagged), beta, H_3c/h and
     dT_max against time for each (label, series) of `runs` on four axes."""
     for ax, (key, label) in zip(axes, SERIES_PANELS):
+        if not any(key in s for _, s in runs):
+            ax.set_axis_off()
+            ax.text(0.5, 0.5, "no %s column in this run" % key, ha="center", va="center", transform=ax.transAxes)
+            continue
         for name, s in runs:
             if key not in s:
                 continue
