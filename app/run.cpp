@@ -251,8 +251,9 @@ class SnapshotTaker {
   std::vector<double> c_Rn_, c_Rt_, c_beta_;
 };
 
-// A time in seconds for messages: 6 significant digits ("2.7e-07", not std::to_string's "0.000000").
-std::string format_seconds(double t) {
+// A number for messages (a time in s, an energy in J): 6 significant digits ("2.7e-07", not
+// std::to_string's "0.000000").
+std::string format_6g(double t) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.6g", t);
   return buf;
@@ -311,7 +312,7 @@ int run_preparation(io::RunConfig& config, const RunOptions& options, io::RunSum
   if (r.status != core::StepStatus::ok) {
     summary.status = io::RunStatus::preparation_failed;
     summary.message = "preparation, step " + std::to_string(state.step + 1) + " (t = " +
-                      format_seconds(state.t + scene.h) + " s): " + std::string(core::describe(r.status));
+                      format_6g(state.t + scene.h) + " s): " + std::string(core::describe(r.status));
     return exit_numerical;
   }
   if (r.stopped) {
@@ -322,9 +323,9 @@ int run_preparation(io::RunConfig& config, const RunOptions& options, io::RunSum
   }
   if (!r.at_rest) {
     summary.status = io::RunStatus::preparation_failed;
-    summary.message = "the preparation did not come to rest within preparation.max_time (" + format_seconds(state.t) +
-                      " s, " + std::to_string(r.steps) + " steps): kinetic energy " + format_seconds(r.E_kin) +
-                      " J, at rest below " + format_seconds(prep.rest.fraction * r.E_ref) + " J";
+    summary.message = "the preparation did not come to rest within preparation.max_time (" + format_6g(state.t) +
+                      " s, " + std::to_string(r.steps) + " steps): kinetic energy " + format_6g(r.E_kin) +
+                      " J, at rest below " + format_6g(prep.rest.fraction * r.E_ref) + " J";
     return exit_numerical;
   }
   if (options.progress) {
@@ -339,10 +340,29 @@ int run_preparation(io::RunConfig& config, const RunOptions& options, io::RunSum
     io::write_disk_file(options.out_dir / "prepared.h5", sample.particles, &geometry);
   }
   if (options.prepare_only) return exit_ok;
-  io::RunConfig shear = io::load_deck_text(config.deck_text, config.deck_path, config.overrides, &sample);
-  shear.output.prepared = config.output.prepared;
-  config = std::move(shear);
+  config = io::load_deck_text(config.deck_text, config.deck_path, config.overrides, &sample);
   return exit_ok;
+}
+
+// SIGINT and SIGTERM raise stop_signal while a run lives (the loop stops cleanly at the next step).
+struct StopSignals {
+  StopSignals() {
+    stop_signal.store(0);
+    std::signal(SIGINT, on_stop_signal);
+    std::signal(SIGTERM, on_stop_signal);
+  }
+  ~StopSignals() {
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+};
+
+io::RunInfo run_info(const io::RunConfig& config, const RunOptions& options) {
+  io::RunInfo info{tribo::version, config.deck_path, options.command_line, {}};
+  for (const auto& e : config.resolved) info.resolved.push_back({e.path, e.value_si, e.unit_si});
+  return info;
 }
 
 }  // namespace
@@ -352,18 +372,12 @@ int run_deck(io::RunConfig& config, const RunOptions& options) {
   std::filesystem::create_directories(out);
   io::RunSummary summary;
   for (const auto& w : config.warnings) summary.warnings.push_back(w.str());
-  stop_signal.store(0);
-  std::signal(SIGINT, on_stop_signal);
-  std::signal(SIGTERM, on_stop_signal);
+  const StopSignals signals;
   if (config.preparation) {
     const int code = run_preparation(config, options, summary);
     if (code != exit_ok || options.prepare_only) {
-      io::RunInfo info{tribo::version, config.deck_path, options.command_line, {}};
-      for (const auto& e : config.resolved) info.resolved.push_back({e.path, e.value_si, e.unit_si});
       summary.wall_s = summary.preparation.wall_s;
-      io::write_run_json(out, info, summary);
-      std::signal(SIGINT, SIG_DFL);
-      std::signal(SIGTERM, SIG_DFL);
+      io::write_run_json(out, run_info(config, options), summary);
       if (code != exit_ok) std::fprintf(stderr, "tribosim: %s\n", summary.message.c_str());
       return code;
     }
@@ -371,8 +385,7 @@ int run_deck(io::RunConfig& config, const RunOptions& options) {
 
   const core::Scene& scene = config.scene;
   core::State& state = config.state;
-  io::RunInfo info{tribo::version, config.deck_path, options.command_line, {}};
-  for (const auto& e : config.resolved) info.resolved.push_back({e.path, e.value_si, e.unit_si});
+  const io::RunInfo info = run_info(config, options);
   summary.steps_planned = scene.n_steps;
 
   // Outputs the deck asked for.
@@ -416,9 +429,9 @@ int run_deck(io::RunConfig& config, const RunOptions& options) {
     if (status != core::StepStatus::ok) {
       // The state is still the last good one (t_n): keep it on disk, say why, stop.
       summary.status = io::RunStatus::numerical_failure;
-      summary.message = "step " + std::to_string(state.step + 1) + " (t = " + format_seconds(state.t + scene.h) +
+      summary.message = "step " + std::to_string(state.step + 1) + " (t = " + format_6g(state.t + scene.h) +
                         " s): " + std::string(core::describe(status)) + "; the last good state (step " +
-                        std::to_string(state.step) + ", t = " + format_seconds(state.t) + " s) is saved";
+                        std::to_string(state.step) + ", t = " + format_6g(state.t) + " s) is saved";
       if (!snaps) snaps.emplace(scene, state, meter, out, config.output.contacts);
       write_outputs(true, false);
       code = exit_numerical;
@@ -474,8 +487,6 @@ int run_deck(io::RunConfig& config, const RunOptions& options) {
   summary.snapshots = snaps ? static_cast<std::int64_t>(snaps->count()) : 0;
   flush_run_file();
   io::write_run_json(out, info, summary);
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
   if (code == exit_numerical) std::fprintf(stderr, "tribosim: numerical failure: %s\n", summary.message.c_str());
   if (code == exit_interrupted) std::fprintf(stderr, "tribosim: %s; outputs kept\n", summary.message.c_str());
   std::fprintf(stderr, "tribosim: %lld steps in %.2f s (%.0f steps/s), NLGS sweeps/step mean %.1f max %d, capped %lld\n",
