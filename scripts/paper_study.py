@@ -88,7 +88,7 @@ VARIANTS += [
          sets=mu_sets(*REF) + ["laws.sample.loss_gap=0.95 um", "walls.upper.law.loss_gap=0.95 um"]),
 ]
 for ref_name, ref in ((REF_NAME, REF), ("A_mu0.5", (0.5, 0.5))):
-    for seed in (2, 3):
+    for seed in (2, 4):  # (seed 3 makes a packing of 998 disks too dense to generate: 0.833)
         VARIANTS.append(dict(name="S_%s_seed%d" % (ref_name, seed), group="S",
                              what="as %s with packing seed %d (another sample)" % (ref_name, seed),
                              sets=mu_sets(*ref) + ["packing.seed=%d" % seed]))
@@ -102,6 +102,7 @@ GROUPS = {
     "G": "reading of w",
     "H": "LMGC90's loss of a bond leaving the alert distance",
     "S": "other samples (packing seeds) of the reference and of A_mu0.5",
+    "full": "the full-size cell (decks/paper/cell.yaml) against the mid-size one",
 }
 
 
@@ -291,7 +292,7 @@ def report(out, docs, extra_runs):
     for name, group, what, d in rows:
         by_group.setdefault(group, []).append((name, d))
     for group, members in by_group.items():
-        if group in "DEFGHS":
+        if group in ("D", "E", "F", "G", "H", "S", "full"):
             members = [(n, d) for g in "AB" for n, d in by_group.get(g, []) if n in (REF_NAME, "A_mu0.5")] + members
         fig, axes = plt.subplots(1, 4, figsize=(17, 3.8))
         ro.series_panels(axes, [(n, ro.load_series(d)) for n, d in members], mu_window=0.15)
