@@ -877,7 +877,17 @@ TEST_CASE("cli: decks/paper/cell-small.yaml runs to the end with the damage meas
         CHECK(c_beta[c] == 0.0);
       }
     }
-    if (k == 0) CHECK(std::count(law.begin(), law.end(), 1) == 0);  // before the first step: bonds only
+    if (k == 0) {
+      CHECK(std::count(law.begin(), law.end(), 1) == 0);  // before the first step: bonds only
+      // The prepared sample is bonded to every upper-wall disk (disks 311 to 327; docs/model.md §6).
+      std::vector<int> upper_bonds(17, 0);
+      for (std::size_t c = 0; c < law.size(); ++c) {
+        for (const std::int32_t d : {i[c], j[c]}) {
+          if (law[c] == 2 && d >= 311) ++upper_bonds[static_cast<std::size_t>(d - 311)];
+        }
+      }
+      CHECK(std::count(upper_bonds.begin(), upper_bonds.end(), 0) == 0);
+    }
     // Intact bonds + broken bonds (the series row at this snapshot's time) is the same at every snapshot.
     const std::int64_t broken_now = static_cast<std::int64_t>(csv.rows[static_cast<std::size_t>(k) * 100][broken]);
     if (bonds_total < 0) bonds_total = intact + broken_now;
