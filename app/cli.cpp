@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "app/run.hpp"
+#include "core/stop.hpp"
 #include "io/deck.hpp"
 #include "io/describe.hpp"
 #include "tribo/version.hpp"
@@ -16,22 +17,40 @@
 namespace tribo::app {
 namespace {
 
+// The command line as a shell would read it back: each argument quoted when it needs to be, so that
+// run.json's command can be pasted ("--set" "time.duration=2 ms" keeps its space).
 std::string joined_command_line(int argc, char** argv) {
   std::string s;
   for (int k = 0; k < argc; ++k) {
+    const std::string_view a = argv[k];
     if (k > 0) s += ' ';
-    s += argv[k];
+    const bool plain = !a.empty() && a.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                                         "0123456789_-+=.,/:@%^") == std::string_view::npos;
+    if (plain) {
+      s += a;
+      continue;
+    }
+    s += '\'';
+    for (const char c : a) s += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    s += '\'';
   }
   return s;
 }
+
+// At most this many errors are printed; the rest are counted.
+constexpr std::size_t max_printed_errors = 50;
 
 // Loads a deck, printing every warning; on errors prints them all and returns false.
 bool load(const std::string& deck, const std::vector<std::string>& sets, io::RunConfig& config) {
   try {
     config = io::load_deck(deck, sets);
   } catch (const io::DeckErrors& e) {
-    for (const auto& w : e.warnings) std::fprintf(stderr, "%s (warning)\n", w.str().c_str());
-    for (const auto& err : e.errors) std::fprintf(stderr, "%s\n", err.str().c_str());
+    for (std::size_t k = 0; k < e.warnings.size() && k < max_printed_errors; ++k)
+      std::fprintf(stderr, "%s (warning)\n", e.warnings[k].str().c_str());
+    for (std::size_t k = 0; k < e.errors.size() && k < max_printed_errors; ++k)
+      std::fprintf(stderr, "%s\n", e.errors[k].str().c_str());
+    if (e.errors.size() > max_printed_errors)
+      std::fprintf(stderr, "tribosim: ... and %zu more errors\n", e.errors.size() - max_printed_errors);
     std::fprintf(stderr, "tribosim: %zu error%s in %s; nothing was run\n", e.errors.size(),
                  e.errors.size() == 1 ? "" : "s", deck.c_str());
     return false;
@@ -43,6 +62,7 @@ bool load(const std::string& deck, const std::vector<std::string>& sets, io::Run
 }  // namespace
 
 int main(int argc, char** argv) {
+  install_stop_signals();
   CLI::App app{"tribosim: NSCD thermo-mechanical DEM of dry sliding contacts"};
   app.set_version_flag("--version", std::string("tribosim ") + tribo::version);
   app.require_subcommand(1);
@@ -82,7 +102,16 @@ int main(int argc, char** argv) {
     return exit_ok;
   }
   io::RunConfig config;
-  if (!load(deck, sets, config)) return exit_bad_input;
+  try {
+    if (!load(deck, sets, config)) return exit_bad_input;
+  } catch (const core::Interrupted& e) {
+    std::fprintf(stderr, "tribosim: %s; nothing was written\n", e.what());
+    return exit_interrupted;
+  }
+  if (const int sig = core::stop_request.load(); sig != 0) {
+    std::fprintf(stderr, "tribosim: interrupted by signal %d while reading the deck; nothing was written\n", sig);
+    return exit_interrupted;
+  }
   if (check->parsed()) {
     std::cout << io::describe_scene(config);
     return exit_ok;
@@ -97,12 +126,7 @@ int main(int argc, char** argv) {
   options.out_dir = out_dir.empty() ? std::filesystem::path("results") / stem : std::filesystem::path(out_dir);
   options.command_line = joined_command_line(argc, argv);
   options.progress = !quiet;
-  try {
-    return run_deck(config, options);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "tribosim: error: %s\n", e.what());
-    return exit_bad_input;
-  }
+  return run_deck(config, options);
 }
 
 }  // namespace tribo::app

@@ -17,7 +17,9 @@
 #include "core/measure.hpp"
 #include "core/prepare.hpp"
 #include "core/step.hpp"
+#include "core/stop.hpp"
 #include "io/disk_file.hpp"
+#include "io/output_dir.hpp"
 #include "io/series.hpp"
 #include "io/snapshot.hpp"
 #include "io/summary.hpp"
@@ -28,8 +30,8 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-std::atomic<int> stop_signal{0};
-extern "C" void on_stop_signal(int sig) { stop_signal.store(sig); }
+std::atomic<int>& stop_signal = core::stop_request;
+extern "C" void on_stop_signal(int sig) { core::stop_request.store(sig); }
 
 // Kind flag of each disk in snapshots: 0 first body (a sample particle, bonded or never bonded), 1 third
 // body (a particle whose bonds are all broken, core::DamageMeter), 2 wall.
@@ -40,10 +42,6 @@ enum LawCode : std::int32_t { law_coulomb = 0, law_cohesive = 1, law_bond = 2 };
 constexpr const char* law_codes =
     "0 coulomb (docs/model.md 4.1), 1 cohesive (4.2; also czm pairs not bonded or broken), 2 intact czm bond (4.3)";
 
-// Steps between two outputs at `interval` (0: never).
-std::int64_t every(double interval, double h) {
-  return interval > 0.0 ? std::max<std::int64_t>(1, std::llround(interval / h)) : 0;
-}
 
 // The time-series columns this scene has, and their values for a state (docs/model.md §7-8, issue 3 item 8):
 // t, mu (with an upper wall), the damage columns (with bonds; H_3c, H_3c_over_h and I also need walls
@@ -344,39 +342,76 @@ int run_preparation(io::RunConfig& config, const RunOptions& options, io::RunSum
   return exit_ok;
 }
 
-// SIGINT and SIGTERM raise stop_signal while a run lives (the loop stops cleanly at the next step).
-struct StopSignals {
-  StopSignals() {
-    stop_signal.store(0);
-    std::signal(SIGINT, on_stop_signal);
-    std::signal(SIGTERM, on_stop_signal);
-  }
-  ~StopSignals() {
-    std::signal(SIGINT, SIG_DFL);
-    std::signal(SIGTERM, SIG_DFL);
-  }
-  StopSignals(const StopSignals&) = delete;
-  StopSignals& operator=(const StopSignals&) = delete;
-};
-
 io::RunInfo run_info(const io::RunConfig& config, const RunOptions& options) {
   io::RunInfo info{tribo::version, config.deck_path, options.command_line, {}};
   for (const auto& e : config.resolved) info.resolved.push_back({e.path, e.value_si, e.unit_si});
   return info;
 }
 
+int run_stages(io::RunConfig& config, const RunOptions& options, const io::OutputDir& dir, io::RunSummary& summary);
+
 }  // namespace
+
+// SIGINT, SIGTERM and SIGHUP raise stop_signal for the whole process (installed by main before the deck is
+// read): the packing generator, the preparation and the run loop stop cleanly at their next check.
+void install_stop_signals() {
+  stop_signal.store(0);
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP}) sigaction(sig, &sa, nullptr);
+  // A file-size limit (ulimit -f) makes write(2) fail with EFBIG, reported like a full disk, instead of
+  // killing the process.
+  std::signal(SIGXFSZ, SIG_IGN);
+}
 
 int run_deck(io::RunConfig& config, const RunOptions& options) {
   const auto& out = options.out_dir;
-  std::filesystem::create_directories(out);
+  // The directory is this run's (created, locked) before anything is written in it.
+  std::optional<io::OutputDir> dir;
+  try {
+    dir.emplace(out, options.command_line);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "tribosim: %s; nothing was run\n", e.what());
+    return exit_bad_input;
+  }
   io::RunSummary summary;
   for (const auto& w : config.warnings) summary.warnings.push_back(w.str());
-  const StopSignals signals;
+  if (stop_signal.load() != 0) {
+    std::fprintf(stderr, "tribosim: interrupted by signal %d before the run started; nothing was run\n", stop_signal.load());
+    return exit_interrupted;
+  }
+  try {
+    return run_stages(config, options, *dir, summary);
+  } catch (const std::exception& e) {
+    // An output could not be written (a full disk, the directory removed): what is on disk stays as
+    // written (every file is whole), run.json says why when the directory is still there.
+    summary.status = io::RunStatus::output_failure;
+    summary.message = e.what();
+    std::fprintf(stderr, "tribosim: output failure: %s; the run stopped at step %lld\n", e.what(),
+                 static_cast<long long>(config.state.step));
+    if (dir->alive()) {
+      try {
+        summary.steps_done = config.state.step;
+        summary.t_end = config.state.t;
+        io::write_run_json(out, run_info(config, options), summary);
+      } catch (const std::exception& again) {
+        std::fprintf(stderr, "tribosim: run.json not written either: %s\n", again.what());
+      }
+    }
+    return exit_output;
+  }
+}
+
+namespace {
+
+int run_stages(io::RunConfig& config, const RunOptions& options, const io::OutputDir& dir, io::RunSummary& summary) {
+  const auto& out = options.out_dir;
   if (config.preparation) {
     const int code = run_preparation(config, options, summary);
     if (code != exit_ok || options.prepare_only) {
       summary.wall_s = summary.preparation.wall_s;
+      dir.check();
       io::write_run_json(out, run_info(config, options), summary);
       if (code != exit_ok) std::fprintf(stderr, "tribosim: %s\n", summary.message.c_str());
       return code;
@@ -389,15 +424,18 @@ int run_deck(io::RunConfig& config, const RunOptions& options) {
   summary.steps_planned = scene.n_steps;
 
   // Outputs the deck asked for.
-  const std::int64_t series_every = every(config.output.series_interval, scene.h);
-  const std::int64_t snap_every = every(config.output.snapshot_interval, scene.h);
+  const std::int64_t series_every = io::output_every_steps(config.output.series_interval, scene.h);
+  const std::int64_t snap_every = io::output_every_steps(config.output.snapshot_interval, scene.h);
   core::DamageMeter meter(scene);
   SeriesMeasure measure(scene, state, meter);
   std::optional<io::SeriesWriter> series;
   if (series_every > 0) series.emplace(out, measure.columns());
   std::optional<SnapshotTaker> snaps;
   if (snap_every > 0) snaps.emplace(scene, state, meter, out, config.output.contacts);
-  auto flush_run_file = [&] { io::write_run_h5(out, info, series ? &*series : nullptr); };
+  auto flush_run_file = [&] {
+    dir.check();
+    io::write_run_h5(out, info, series ? &*series : nullptr);
+  };
 
   const bool tty = isatty(STDERR_FILENO) != 0;
   const auto start = Clock::now();
@@ -412,28 +450,40 @@ int run_deck(io::RunConfig& config, const RunOptions& options) {
 
   auto write_outputs = [&](bool force, bool solved = true) {
     if (series && (force || state.step % series_every == 0) && last_series != state.step) {
+      dir.check();
       series->append(measure.row(scene, state, solved));
+      summary.series_rows = static_cast<std::int64_t>(series->rows());
       last_series = state.step;
     }
     if (snaps && (force || state.step % snap_every == 0) && last_snap != state.step) {
+      dir.check();
       snaps->take(scene, state);
+      summary.snapshots = static_cast<std::int64_t>(snaps->count());
       last_snap = state.step;
-      flush_run_file();
     }
   };
   write_outputs(false);
+  // run.h5 from the start, then every minute and at the end (it is rebuilt from series.csv each time).
+  flush_run_file();
 
   int code = exit_ok;
   while (state.step < scene.n_steps) {
     const core::StepStatus status = core::step(scene, state, ws);
     if (status != core::StepStatus::ok) {
-      // The state is still the last good one (t_n): keep it on disk, say why, stop.
       summary.status = io::RunStatus::numerical_failure;
-      summary.message = "step " + std::to_string(state.step + 1) + " (t = " + format_6g(state.t + scene.h) +
-                        " s): " + std::string(core::describe(status)) + "; the last good state (step " +
-                        std::to_string(state.step) + ", t = " + format_6g(state.t) + " s) is saved";
+      if (status == core::StepStatus::thermal_bound && scene.mechanics) {
+        // The thermal step comes last: the step's mechanics are done and good, its conduction is not.
+        summary.message = "step " + std::to_string(state.step) + " (t = " + format_6g(state.t) +
+                          " s): " + std::string(core::describe(status)) +
+                          "; the state after its mechanics, temperatures not conducted over its thermal step, is saved";
+      } else {
+        // The state is still the last good one (t_n): keep it on disk, say why, stop.
+        summary.message = "step " + std::to_string(state.step + 1) + " (t = " + format_6g(state.t + scene.h) +
+                          " s): " + std::string(core::describe(status)) + "; the last good state (step " +
+                          std::to_string(state.step) + ", t = " + format_6g(state.t) + " s) is saved";
+      }
       if (!snaps) snaps.emplace(scene, state, meter, out, config.output.contacts);
-      write_outputs(true, false);
+      write_outputs(true, status == core::StepStatus::thermal_bound);
       code = exit_numerical;
       break;
     }
@@ -486,6 +536,7 @@ int run_deck(io::RunConfig& config, const RunOptions& options) {
   summary.series_rows = series ? static_cast<std::int64_t>(series->rows()) : 0;
   summary.snapshots = snaps ? static_cast<std::int64_t>(snaps->count()) : 0;
   flush_run_file();
+  dir.check();
   io::write_run_json(out, info, summary);
   if (code == exit_numerical) std::fprintf(stderr, "tribosim: numerical failure: %s\n", summary.message.c_str());
   if (code == exit_interrupted) std::fprintf(stderr, "tribosim: %s; outputs kept\n", summary.message.c_str());
@@ -496,4 +547,5 @@ int run_deck(io::RunConfig& config, const RunOptions& options) {
   return code;
 }
 
+}  // namespace
 }  // namespace tribo::app

@@ -19,4 +19,8 @@ struct RunOptions {
 // (0, 3 numerical failure or a preparation that did not come to rest, 130 interrupted).
 int run_deck(io::RunConfig& config, const RunOptions& options);
 
+// SIGINT, SIGTERM and SIGHUP set core::stop_request from now on (call once, before reading the deck);
+// SIGXFSZ is ignored, so a file-size limit is an error of the write, not a kill.
+void install_stop_signals();
+
 }  // namespace tribo::app

@@ -57,11 +57,22 @@ void build_verlet_list(const Scene& scene, std::span<const double> x, std::span<
   } else if (L < 2.0 * cell) {
     throw std::invalid_argument("detection: the period must be at least twice the cell size 2 r_max + alert + skin");
   }
+  // Cells of at least `cell`, and no more cells than a few per disk: a sparse scene (disks spread over a
+  // huge box) gets larger cells, not billions of empty ones (the stencil stays correct with larger cells).
+  const double yspan = *ymax_it - y0;
+  double fx = std::max(1.0, std::floor(xspan / cell)), fy = std::max(1.0, std::floor(yspan / cell) + 1.0);
+  const double max_cells = std::max(64.0, 4.0 * static_cast<double>(n));
+  if (fx * fy > max_cells) {
+    const double shrink = std::sqrt(fx * fy / max_cells);
+    fx = std::max(1.0, std::floor(fx / shrink));
+    fy = std::max(1.0, std::floor(fy / shrink));
+  }
   // Periodic rows need at least 3 cells so the half stencil never visits a cell twice.
-  Index nx = std::max<Index>(1, static_cast<Index>(std::floor(xspan / cell)));
+  Index nx = static_cast<Index>(fx);
   if (L > 0.0 && nx < 3) nx = 1;
   const double cw = (L > 0.0) ? L / nx : std::max(cell, xspan / nx + 1e-300);
-  const Index ny = std::max<Index>(1, static_cast<Index>(std::floor((*ymax_it - y0) / cell)) + 1);
+  const Index ny = static_cast<Index>(fy);
+  const double ch = std::max(cell, yspan / ny + 1e-300);  // cell height: (ny - 1) ch <= yspan < ny ch
   const std::size_t n_cells = static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
 
   // Bin disks (counting sort into CSR arrays).
@@ -72,7 +83,7 @@ void build_verlet_list(const Scene& scene, std::span<const double> x, std::span<
     double xr = x[d] - x0;
     if (L > 0.0) xr -= L * std::floor(xr / L);
     const Index cx = std::min<Index>(nx - 1, std::max<Index>(0, static_cast<Index>(xr / cw)));
-    const Index cy = std::min<Index>(ny - 1, static_cast<Index>((y[d] - y0) / cell));
+    const Index cy = std::min<Index>(ny - 1, static_cast<Index>((y[d] - y0) / ch));
     grid.disk_cell[d] = cy * nx + cx;
     ++grid.cell_start[grid.disk_cell[d] + 1];
   }

@@ -1,6 +1,8 @@
 // Disk packings: square lattices, wall rows and dense random polydisperse packings relaxed with FIRE.
 #include "core/packing.hpp"
 
+#include "core/stop.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -123,8 +125,16 @@ class Relaxation {
       grid_y0_ = std::min(grid_y0_, oy_[k]);
       grid_y1 = std::max(grid_y1, oy_[k]);
     }
-    ncx_ = std::max(1, static_cast<int>(std::floor(p.width / cut)));
-    ncy_ = std::max(1, static_cast<int>(std::floor((grid_y1 - grid_y0_) / cut)));
+    // At least `cut` wide, and at most a few cells per disk (a sparse packing gets larger cells).
+    double fx = std::max(1.0, std::floor(p.width / cut)), fy = std::max(1.0, std::floor((grid_y1 - grid_y0_) / cut));
+    const double max_cells = std::max(64.0, 4.0 * static_cast<double>(n_ + oy_.size()));
+    if (fx * fy > max_cells) {
+      const double shrink = std::sqrt(fx * fy / max_cells);
+      fx = std::max(std::min(fx, 3.0), std::floor(fx / shrink));  // keep 3 columns when there were
+      fy = std::max(1.0, std::floor(fy / shrink));
+    }
+    ncx_ = static_cast<int>(fx);
+    ncy_ = static_cast<int>(fy);
     cell_w_ = p.width / ncx_;
     cell_h_ = (grid_y1 - grid_y0_) / ncy_;
     cell_start_.assign(static_cast<std::size_t>(ncx_) * ncy_ + 1, 0);
@@ -182,6 +192,7 @@ class Relaxation {
     while (used < p_.max_iterations) {
       ++used;
       ++iterations;
+      if ((used & 255) == 0) throw_if_stop_requested("while generating the random packing");
       if (needs_rebuild()) build_neighbours();
       const Forces f = compute_forces();
       if (f.max_relative_overlap <= target) return true;

@@ -1,6 +1,9 @@
 // Atomic file replacement through a temporary file and rename(2).
 #include "io/atomic_file.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -20,6 +23,10 @@ std::filesystem::path temp_path(const std::filesystem::path& path) {
 void replace_file_atomic(const std::filesystem::path& path,
                          const std::function<void(const std::filesystem::path& tmp)>& write) {
   const std::filesystem::path tmp = temp_path(path);
+  // A leftover temporary (or a link someone put there) is removed, so that the writer creates a new file
+  // and never writes through a link; rename(2) below replaces a link at `path` itself, not its target.
+  std::error_code gone;
+  std::filesystem::remove(tmp, gone);
   // Produce the temporary file; on any failure leave no temporary behind.
   try {
     write(tmp);
@@ -41,7 +48,9 @@ void replace_file_atomic(const std::filesystem::path& path,
 void write_file_atomic(const std::filesystem::path& path, std::string_view contents) {
   replace_file_atomic(path, [contents](const std::filesystem::path& tmp) {
     // Write every byte, then close and check that the close succeeded too (it flushes).
-    std::FILE* raw = std::fopen(tmp.c_str(), "wb");
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+    std::FILE* raw = fd >= 0 ? ::fdopen(fd, "wb") : nullptr;
+    if (raw == nullptr && fd >= 0) ::close(fd);
     if (raw == nullptr)
       throw std::runtime_error("cannot create " + tmp.string() + ": " + std::strerror(errno));
     std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(raw, std::fclose);

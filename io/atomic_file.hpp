@@ -11,7 +11,8 @@ namespace tribo::io {
 // rename stays on one file system and is atomic).
 std::filesystem::path temp_path(const std::filesystem::path& path);
 
-// Calls write(temp_path(path)) to produce the new contents, then renames it over `path`. A reader sees
+// Removes a leftover temp_path(path) (file or link), calls write(temp_path(path)) to create the new
+// contents (the writer must create the file, not open an existing one), then renames it over `path`. A reader sees
 // either the old file or the new one, never a half-written one. If `write` throws, the temporary file is
 // removed and the exception propagates; the old file is left untouched. Protects against interrupted
 // processes, not against power loss (no fsync).

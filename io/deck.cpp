@@ -2,7 +2,14 @@
 // cross-field checks -> Scene and initial State. Every error is collected and thrown once.
 #include "io/deck.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <yaml-cpp/yaml.h>
+
+#include <cerrno>
+#include <cstring>
+#include <unordered_map>
 
 #include <algorithm>
 #include <charconv>
@@ -19,9 +26,11 @@
 #include "core/assemble.hpp"
 #include "core/measure.hpp"
 #include "core/packing.hpp"
+#include "core/stop.hpp"
 #include "io/disk_file.hpp"
 #include "io/schema.hpp"
 #include "io/units.hpp"
+#include "io/utf8.hpp"
 
 namespace tribo::io {
 
@@ -232,6 +241,16 @@ class Loader {
 
   void convert(const YAML::Node& in, Node& out, const std::string& path, const Mark& fallback, int depth) {
     out.mark = in.Mark().line < 0 ? fallback : yaml_mark(in.Mark());
+    // Aliases are expanded here: a few hundred bytes of nested aliases ("billion laughs") would be
+    // billions of nodes, so the walk stops at max_deck_nodes.
+    if (++nodes_ > max_deck_nodes) {
+      if (nodes_ == max_deck_nodes + 1) {
+        error(out.mark, path, "more than " + std::to_string(max_deck_nodes) +
+                                  " YAML nodes (aliases expanded): too large for a deck");
+      }
+      out.kind = Node::Kind::null;
+      return;
+    }
     switch (in.Type()) {
       case YAML::NodeType::Null:
       case YAML::NodeType::Undefined:
@@ -256,7 +275,8 @@ class Loader {
       return;
     }
     // Map entries; the first of duplicated keys wins (as in yaml-cpp), the others are errors.
-    for (auto it = in.begin(); it != in.end(); ++it) {
+    std::unordered_map<std::string, int> first_line;  // key -> line of its first occurrence
+    for (auto it = in.begin(); it != in.end() && nodes_ <= max_deck_nodes; ++it) {
       const Mark key_mark = yaml_mark(it->first.Mark());
       if (!it->first.IsScalar()) {
         error(key_mark, path, "keys must be plain names");
@@ -264,13 +284,8 @@ class Loader {
       }
       const std::string key = it->first.Scalar();
       const std::string full = path.empty() ? key : path + "." + key;
-      const Entry* first = nullptr;
-      for (const auto& e : out.entries) {
-        if (e.key == key) first = &e;
-      }
-      if (first != nullptr) {
-        error(key_mark, full,
-              "duplicate key '" + key + "' (first at line " + std::to_string(first->key_mark.line) + ")");
+      if (const auto [first, fresh] = first_line.try_emplace(key, key_mark.line); !fresh) {
+        error(key_mark, full, "duplicate key '" + key + "' (first at line " + std::to_string(first->second) + ")");
         continue;
       }
       Entry entry;
@@ -471,6 +486,12 @@ class Loader {
           return {"expected " + dimension_phrase(spec.dim) + ", got " + dimension_phrase(q.dim)};
         }
         v.real = q.value_si;
+        // Far outside any physical scale of the model, a value only overflows or underflows the products it
+        // enters (a mass r^2 rho L_z, an energy C T0): refused whatever the key's own range.
+        if (v.real != 0.0 && !(std::fabs(v.real) >= min_magnitude_si && std::fabs(v.real) <= max_magnitude_si)) {
+          return {"'" + t + "' is " + format_si(v.real, spec.dim) + ": outside what tribosim computes with (a magnitude in SI from " +
+                  format_g(min_magnitude_si) + " to " + format_g(max_magnitude_si) + ")"};
+        }
         return {range_error(spec, v.real, t)};
       }
       case Type::integer: {
@@ -904,6 +925,10 @@ class Loader {
       height = prepared_->height;
     } else if (kind == "lattice") {
       const double r = real("packing.radius");
+      if (!check_size(static_cast<std::size_t>(integer("packing.nx")) * static_cast<std::size_t>(integer("packing.ny")),
+                      "packing.nx")) {
+        return config;
+      }
       in.particles = core::square_lattice(static_cast<int>(integer("packing.nx")),
                                           static_cast<int>(integer("packing.ny")), r, r, r);
       r_ref = r;
@@ -945,6 +970,7 @@ class Loader {
     } else {
       r_ref = real("packing.r_mean");
     }
+    if (kind == "file" && in.particles.size() > 0 && !check_size(in.particles.size(), "packing.file")) return config;
 
     // walls: rows of disks at y = 0 (lower) and y = height (upper)
     const bool periodic = kind == "random" ? value("packing.periodic").boolean
@@ -964,6 +990,9 @@ class Loader {
 
     // the random sample fills the band between the walls' inner tangents
     if (kind == "random" && prepared_ == nullptr) {
+      std::size_t wall_disks = 0;
+      for (const auto& w : in.walls) wall_disks += w.disks.size();
+      if (!check_size(static_cast<std::size_t>(integer("packing.count")) + wall_disks, "packing.count")) return config;
       core::RandomPackingParams p;
       p.count = static_cast<int>(integer("packing.count"));
       p.r_mean = r_ref;
@@ -982,12 +1011,17 @@ class Loader {
       core::PackingReport report;
       try {
         in.particles = core::dense_random_packing(p, obstacles, &report);
+      } catch (const core::Interrupted&) {
+        throw;
       } catch (const std::exception& e) {
         error(value("packing.count").mark, "packing.count", std::string("the random packing failed: ") + e.what());
         return config;
       }
       config.area_fraction = report.area_fraction;
-    } else if ((kind == "file" || prepared_ != nullptr) && !in.walls.empty()) {
+    } else if (kind == "file" && prepared_ == nullptr && !check_file_disks(in, width, height, periodic)) {
+      return config;
+    }
+    if ((kind == "file" || prepared_ != nullptr) && !in.walls.empty()) {
       // the file's disks over the band between the walls' inner tangents
       const double y_min = wall_exists("lower") ? wall_disk_radius("lower", r_ref) : 0.0;
       const double y_max = height - (wall_exists("upper") ? wall_disk_radius("upper", r_ref) : 0.0);
@@ -1020,8 +1054,29 @@ class Loader {
       }
     }
 
+    // the contact detection's cell: a period must hold two cells of 2 r_max + alert + skin
+    if (periodic) {
+      double r_max = 0.0;
+      for (double r : in.particles.r) r_max = std::max(r_max, r);
+      for (const auto& w : in.walls)
+        for (double r : w.disks.r) r_max = std::max(r_max, r);
+      const double cell = 2.0 * r_max + alert + skin;
+      if (width < 2.0 * cell) {
+        error(present("packing.width") ? value("packing.width").mark : mark_of_section("packing"), "packing.width",
+              "the periodic width " + format_si(width, dim::length) + " is less than twice the detection cell 2 r_max + alert + skin = " +
+                  format_si(cell, dim::length) + " (r_max " + format_si(r_max, dim::length) + ")");
+        return config;
+      }
+    }
+
     // bodies, masses, wall frames, initial state: core::assemble
-    core::assemble(in, config.scene, config.state);
+    try {
+      core::assemble(in, config.scene, config.state);
+    } catch (const std::invalid_argument& e) {
+      error(mark_of_section("packing"), "packing", e.what());
+      return config;
+    }
+    if (!check_finite_scene(config.scene)) return config;
     config.scene.alert = alert;
     config.scene.skin = skin;
     if (prepared_ != nullptr) config.packing_kind = "prepared";
@@ -1158,6 +1213,134 @@ class Loader {
     return std::filesystem::path(path_).parent_path() / file;
   }
 
+  // The memory a scene of `n_disks` needs, against limits.memory (docs/deck.md): false, with an error at
+  // `key`, when it is larger. Called before the disks are generated (random, lattice) or assembled (file).
+  bool check_size(std::size_t n_disks, const std::string& key) {
+    const double bytes = estimated_memory_bytes(static_cast<double>(n_disks), present("thermal"));
+    const double limit_gib = memory_limit_gib();
+    if (bytes <= limit_gib * 1073741824.0) return true;
+    const Mark m = valid(key) ? value(key).mark : mark_of_section("packing");
+    error(m, key, "the scene would have " + std::to_string(n_disks) + " disks and need about " +
+                      format_g(bytes / 1073741824.0, 3) + " GiB, more than limits.memory = " +
+                      format_g(limit_gib, 3) + " GiB" +
+                      (given("limits.memory") ? std::string() : " (half of this machine's memory)") +
+                      "; make the scene smaller or raise limits.memory");
+    return false;
+  }
+
+  // limits.memory in GiB: given, or half the machine's physical memory (recorded in `resolved`).
+  double memory_limit_gib() {
+    double gib = 0.0;
+    if (valid("limits.memory")) {
+      gib = real("limits.memory");
+    } else {
+      const double pages = static_cast<double>(sysconf(_SC_PHYS_PAGES)), page = static_cast<double>(sysconf(_SC_PAGESIZE));
+      gib = pages > 0 && page > 0 ? 0.5 * pages * page / 1073741824.0 : 4.0;
+    }
+    resolved_["limits.memory"] = {format_full(gib), "", !given("limits.memory")};
+    return gib;
+  }
+
+  // A packing file's disks (packing.file): radii in range; with walls, inside the cell and not larger than
+  // it; no two overlapping by more than max_file_overlap of the smaller radius (wall disks included). False
+  // with an error at packing.file when not.
+  bool check_file_disks(const core::SceneInput& in, double width, double height, bool periodic) {
+    const Mark m = value("packing.file").mark;
+    const core::DiskSet& d = in.particles;
+    const std::size_t n = d.size();
+    double r_max = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double r = d.r[i];
+      if (!(r >= min_magnitude_si && r <= max_magnitude_si)) {
+        error(m, "packing.file", "disk " + std::to_string(i) + ": r = " + format_si(r, dim::length) +
+                                     " is outside what tribosim computes with (from " + format_g(min_magnitude_si) +
+                                     " to " + format_g(max_magnitude_si) + " m)");
+        return false;
+      }
+      if (height > 0.0 && (2.0 * r > height || (width > 0.0 && 2.0 * r > width))) {
+        error(m, "packing.file", "disk " + std::to_string(i) + " (r = " + format_si(r, dim::length) +
+                                     ") is larger than the cell (" + format_si(width, dim::length) + " x " +
+                                     format_si(height, dim::length) + ")");
+        return false;
+      }
+      const bool x_out = periodic ? !(d.x[i] >= 0.0 && d.x[i] < width) : !(d.x[i] >= 0.0 && d.x[i] <= width);
+      if (!in.walls.empty() && (x_out || !(d.y[i] > 0.0 && d.y[i] < height))) {
+        error(m, "packing.file", "disk " + std::to_string(i) + " at (" + format_si(d.x[i], dim::length) + ", " +
+                                     format_si(d.y[i], dim::length) + ") is outside the cell [0, " +
+                                     format_si(width, dim::length) + "] x [0, " + format_si(height, dim::length) + "]");
+        return false;
+      }
+      r_max = std::max(r_max, r);
+    }
+    // Every disk, the walls' after the file's, on a grid of cells of 2 r_max.
+    std::vector<double> x(d.x), y(d.y), r(d.r);
+    for (const auto& w : in.walls) {
+      x.insert(x.end(), w.disks.x.begin(), w.disks.x.end());
+      y.insert(y.end(), w.disks.y.begin(), w.disks.y.end());
+      r.insert(r.end(), w.disks.r.begin(), w.disks.r.end());
+      for (double rw : w.disks.r) r_max = std::max(r_max, rw);
+    }
+    const double cell = 2.0 * r_max;
+    const double x0 = *std::min_element(x.begin(), x.end()), y0 = *std::min_element(y.begin(), y.end());
+    std::unordered_map<std::int64_t, std::vector<std::size_t>> grid;
+    auto key_of = [](std::int64_t cx, std::int64_t cy) { return cx * 4000037 + cy; };
+    const std::int64_t ncx = periodic ? std::max<std::int64_t>(1, static_cast<std::int64_t>(width / cell)) : 0;
+    auto cell_x = [&](double xv) {
+      const auto c = static_cast<std::int64_t>(std::floor((xv - x0) / cell));
+      return periodic ? ((c % ncx) + ncx) % ncx : c;
+    };
+    for (std::size_t i = 0; i < x.size(); ++i)
+      grid[key_of(cell_x(x[i]), static_cast<std::int64_t>(std::floor((y[i] - y0) / cell)))].push_back(i);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::int64_t cx = cell_x(x[i]), cy = static_cast<std::int64_t>(std::floor((y[i] - y0) / cell));
+      for (std::int64_t ox = -1; ox <= 1; ++ox) {
+        for (std::int64_t oy = -1; oy <= 1; ++oy) {
+          std::int64_t nx = cx + ox;
+          if (periodic) nx = ((nx % ncx) + ncx) % ncx;
+          const auto it = grid.find(key_of(nx, cy + oy));
+          if (it == grid.end()) continue;
+          for (const std::size_t j : it->second) {
+            if (j <= i && j < n) continue;  // each sample pair once; sample-wall pairs from the sample disk
+            double dx = x[j] - x[i];
+            if (periodic) dx -= width * std::round(dx / width);
+            const double dy = y[j] - y[i];
+            const double dist = std::sqrt(dx * dx + dy * dy);
+            const double overlap = r[i] + r[j] - dist;
+            if (overlap > max_file_overlap * std::min(r[i], r[j])) {
+              const std::string other = j < n ? "disk " + std::to_string(j) : "a wall disk";
+              error(m, "packing.file",
+                    dist < 1e-9 * std::min(r[i], r[j])
+                        ? "disk " + std::to_string(i) + " and " + other + " coincide"
+                        : "disk " + std::to_string(i) + " and " + other + " overlap by " +
+                              format_g(100.0 * overlap / std::min(r[i], r[j]), 3) + " % of the smaller radius (at most " +
+                              format_g(100.0 * max_file_overlap, 3) + " %)");
+              return false;
+            }
+          }
+        }
+      }
+    }
+    return true;
+  }
+
+  // The assembled scene's derived numbers are finite: the masses and inertias of the bodies. A deck can
+  // pass every key's range and still overflow a product (r^2 rho L_z).
+  bool check_finite_scene(const core::Scene& s) {
+    for (core::Index b = 0; b < s.n_bodies(); ++b) {
+      const auto k = static_cast<std::size_t>(b);
+      const double m = s.mass[k], inv_I = s.inv_I[k];
+      if (!(std::isfinite(m) && m > 0.0 && std::isfinite(inv_I) && std::isfinite(s.inv_mx[k]) && std::isfinite(s.inv_my[k]) &&
+            (inv_I > 0.0 || b >= s.n_particles))) {
+        error(mark_of_section("material"), "material.rho",
+              std::string(b < s.n_particles ? "particle " : "wall ") + std::to_string(b) + ": mass " + format_g(m) +
+                  " kg, inverse inertia " + format_g(inv_I) +
+                  " 1/(kg m^2): not finite positive numbers (from material.rho, depth and the radii)");
+        return false;
+      }
+    }
+    return true;
+  }
+
   // A length key with a default derived from the reference radius; recorded in `resolved`.
   double derived_length(const std::string& p, double fallback) {
     const double v = valid(p) ? real(p) : fallback;
@@ -1254,26 +1437,136 @@ class Loader {
   std::set<std::string> misspelled_;     // sections an unknown key probably meant
   std::map<std::string, Value> values_;  // checked values, given or defaulted
   std::map<std::string, Resolved> resolved_;  // derived values computed while building
+  std::size_t nodes_ = 0;  // YAML nodes converted so far (convert)
 };
 
 }  // namespace
 
+namespace {
+
+[[noreturn]] void deck_file_error(const std::string& path, int line, int column, const std::string& message) {
+  throw DeckErrors({DeckError{path, line, column, "", message}}, {});
+}
+
+// 1-based line and column (in bytes) of offset `at` in `text`.
+std::pair<int, int> line_column(std::string_view text, std::size_t at) {
+  int line = 1;
+  std::size_t line_start = 0;
+  for (std::size_t k = 0; k < at && k < text.size(); ++k) {
+    if (text[k] == '\n') {
+      ++line;
+      line_start = k + 1;
+    }
+  }
+  return {line, static_cast<int>(at - line_start) + 1};
+}
+
+// The deepest bracket nesting of a flow collection ({...} or [...]) outside quotes and comments, and where
+// it first passes `limit` (npos when it does not): yaml-cpp recurses per level and gives up past ~2000
+// with a bare "bad file", so deeper texts are refused here with a location.
+std::size_t flow_nesting_past(std::string_view text, int limit) {
+  int depth = 0;
+  char quote = 0;
+  bool comment = false;
+  for (std::size_t k = 0; k < text.size(); ++k) {
+    const char c = text[k];
+    if (comment) {
+      comment = c != '\n';
+    } else if (quote != 0) {
+      if (c == '\\' && quote == '"') ++k;
+      else if (c == quote) quote = 0;
+    } else if (c == '"' || c == '\'') {
+      quote = c;
+    } else if (c == '#' && (k == 0 || text[k - 1] == ' ' || text[k - 1] == '\t' || text[k - 1] == '\n')) {
+      comment = true;
+    } else if (c == '{' || c == '[') {
+      if (++depth > limit) return k;
+    } else if (c == '}' || c == ']') {
+      depth = std::max(0, depth - 1);
+    }
+  }
+  return std::string_view::npos;
+}
+
+}  // namespace
+
+void check_deck_text(const std::string& text, const std::string& path) {
+  if (text.size() > max_deck_bytes) {
+    deck_file_error(path, 0, 0, "the deck is " + std::to_string(text.size()) + " bytes, more than a deck can be (" +
+                                    std::to_string(max_deck_bytes) + " bytes): not a deck?");
+  }
+  if (const std::size_t nul = text.find('\0'); nul != std::string::npos) {
+    const auto [line, column] = line_column(text, nul);
+    deck_file_error(path, line, column, "a NUL byte: the deck must be a YAML text file");
+  }
+  if (const std::size_t bad = invalid_utf8_at(text); bad != std::string_view::npos) {
+    const auto [line, column] = line_column(text, bad);
+    deck_file_error(path, line, column, "not valid UTF-8 (a YAML deck is UTF-8 text)");
+  }
+  if (const std::size_t deep = flow_nesting_past(text, max_deck_depth); deep != std::string_view::npos) {
+    const auto [line, column] = line_column(text, deep);
+    deck_file_error(path, line, column, "nesting deeper than " + std::to_string(max_deck_depth) + " levels");
+  }
+}
+
+std::string read_deck_file(const std::string& path) {
+  // Only a regular file is a deck: a directory, a FIFO (which would block) or a device (/dev/zero, never
+  // ending) is refused before it is opened for reading; O_NONBLOCK so that a FIFO swapped in meanwhile
+  // does not block the open either.
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) deck_file_error(path, 0, 0, std::string("cannot open the deck: ") + std::strerror(errno));
+  if (S_ISDIR(st.st_mode)) deck_file_error(path, 0, 0, "is a directory, not a deck file");
+  if (!S_ISREG(st.st_mode)) deck_file_error(path, 0, 0, "is not a regular file (a FIFO, socket or device): not a deck");
+  if (static_cast<std::uintmax_t>(st.st_size) > max_deck_bytes) {
+    deck_file_error(path, 0, 0, "the deck is " + std::to_string(st.st_size) + " bytes, more than a deck can be (" +
+                                    std::to_string(max_deck_bytes) + " bytes): not a deck?");
+  }
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) deck_file_error(path, 0, 0, std::string("cannot open the deck: ") + std::strerror(errno));
+  std::string text;
+  char buf[65536];
+  for (;;) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int err = errno;
+      ::close(fd);
+      deck_file_error(path, 0, 0, std::string("cannot read the deck: ") + std::strerror(err));
+    }
+    if (n == 0) break;
+    text.append(buf, static_cast<std::size_t>(n));
+    if (text.size() > max_deck_bytes) break;  // check_deck_text says so
+  }
+  ::close(fd);
+  return text;
+}
+
 RunConfig load_deck_text(const std::string& text, const std::string& path, const std::vector<std::string>& overrides,
                          const core::PreparedSample* prepared) {
+  check_deck_text(text, path);
   RunConfig config = Loader(path, overrides, prepared).run(text);
   config.deck_text = text;
   config.overrides = overrides;
   return config;
 }
 
+double estimated_memory_bytes(double n_disks, bool heat) {
+  // Measured peaks (VmHWM) of `tribosim run`, per disk: see the note of the issue on hostile input.
+  return 4.0e6 + n_disks * (per_disk_bytes + (heat ? per_disk_heat_bytes : 0.0));
+}
+
+std::int64_t output_every_steps(double interval, double h) {
+  if (!(interval > 0.0) || !(h > 0.0)) return 0;
+  return static_cast<std::int64_t>(std::clamp(std::round(interval / h), 1.0, 4.0 * max_steps));
+}
+
+std::int64_t output_count(std::int64_t every, std::int64_t n_steps) {
+  if (every <= 0) return 0;
+  return n_steps / every + 1 + (n_steps % every != 0 ? 1 : 0);
+}
+
 RunConfig load_deck(const std::string& path, const std::vector<std::string>& overrides) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw DeckErrors({DeckError{path, 0, 0, "", "cannot open the deck"}}, {});
-  }
-  std::ostringstream text;
-  text << in.rdbuf();
-  return load_deck_text(text.str(), path, overrides);
+  return load_deck_text(read_deck_file(path), path, overrides);
 }
 
 }  // namespace tribo::io

@@ -1,6 +1,7 @@
 // Deck loading: YAML deck + --set overrides -> validated, SI, immutable Scene and initial State.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -73,6 +74,39 @@ struct RunConfig {
   std::string deck_text;
   std::vector<std::string> overrides;
 };
+
+// What a deck can be: at most this many bytes, flow collections nested at most this deep, at most this many
+// YAML nodes once aliases are expanded (a "billion laughs" deck is refused before it is walked).
+inline constexpr std::size_t max_deck_bytes = 4u << 20;
+inline constexpr int max_deck_depth = 32;
+inline constexpr std::size_t max_deck_nodes = 200000;
+// Every real value of a deck, in SI, is 0 or has a magnitude in [min_magnitude_si, max_magnitude_si].
+inline constexpr double min_magnitude_si = 1e-60, max_magnitude_si = 1e60;
+// At most this many time steps in a run (a run of more would take centuries).
+inline constexpr double max_steps = 1e13;
+
+// The deck file's text: a regular file (not a directory, FIFO or device) of at most max_deck_bytes (one
+// byte more is read to say it is larger). Throws DeckErrors naming the file.
+std::string read_deck_file(const std::string& path);
+
+// Refuses (DeckErrors, located) a text that cannot be a deck: larger than max_deck_bytes, a NUL byte,
+// invalid UTF-8, flow collections nested deeper than max_deck_depth.
+void check_deck_text(const std::string& text, const std::string& path);
+
+// The memory a run of a scene of `n_disks` disks needs at its peak, in bytes (state, workspace, contact
+// lists, the packing generator, snapshot buffers; `heat`: the thermal network and its factorization).
+// `check` prints it; a deck whose estimate exceeds limits.memory is refused before anything is allocated.
+inline constexpr double per_disk_bytes = 2000.0, per_disk_heat_bytes = 1000.0;
+double estimated_memory_bytes(double n_disks, bool heat);
+// A packing file's disks may overlap by at most this fraction of the smaller radius (a compacted sample
+// has overlaps of a few % up to ~16 % of a radius here; more than half a radius is a broken file).
+inline constexpr double max_file_overlap = 0.5;
+
+// Steps between two outputs at `interval` (0: never): round(interval / h), at least 1, and clamped so
+// that an interval longer than any run never overflows. run and check count outputs with it.
+std::int64_t output_every_steps(double interval, double h);
+// Outputs of a run of `n_steps`: at step 0, every `every` steps, and at the end when it is not one of those.
+std::int64_t output_count(std::int64_t every, std::int64_t n_steps);
 
 // Read, validate and build a deck. `overrides` are "key.path=value" texts (the --set arguments), applied
 // before validation; values are YAML scalars. Reads only the deck and its packing file; writes nothing.

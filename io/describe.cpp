@@ -31,12 +31,6 @@ std::string format_bytes(double bytes) {
   return format_g(bytes, 3) + " " + units[k];
 }
 
-// Outputs at t = 0 and every interval up to the end.
-std::int64_t output_count(double interval, double t_end) {
-  if (interval <= 0.0) return 0;
-  return static_cast<std::int64_t>(std::floor(t_end / interval * (1.0 + 1e-12))) + 1;
-}
-
 const char* law_name(core::LawKind k) {
   switch (k) {
     case core::LawKind::coulomb: return "coulomb";
@@ -113,12 +107,11 @@ std::vector<std::pair<std::string, std::vector<const KeySpec*>>> sections() {
 
 RunEstimate estimate_run(const RunConfig& config) {
   const core::Scene& s = config.scene;
-  const double t_end = static_cast<double>(s.n_steps) * s.h;
   RunEstimate e;
-  e.series_rows = output_count(config.output.series_interval, t_end);
-  e.snapshots = output_count(config.output.snapshot_interval, t_end);
+  e.series_rows = output_count(output_every_steps(config.output.series_interval, s.h), s.n_steps);
+  e.snapshots = output_count(output_every_steps(config.output.snapshot_interval, s.h), s.n_steps);
   const double disks = static_cast<double>(s.n_disks());
-  e.memory_bytes = disks * 200.0 + 3.0 * disks * 200.0;
+  e.memory_bytes = estimated_memory_bytes(disks, config.state.heat.enabled());
   // Series: 12 columns always, 4 with an upper wall, 6 damage columns with bonds; about 14 B per value in
   // series.csv and 8 B in run.h5. Snapshots: per disk x, y, r, vx, vy, omega, xyz (8 B each, xyz 3), kind
   // and connectivity (4 + 8 B), beta_i with bonds; the contact network, about 2 contacts per disk of 36 B;
@@ -256,7 +249,11 @@ std::string describe_scene(const RunConfig& config) {
   } else {
     out << "  snapshots: none\n";
   }
-  out << "estimated memory: " << format_bytes(e.memory_bytes) << "\n";
+  out << "estimated memory: " << format_bytes(e.memory_bytes);
+  for (const auto& r : config.resolved) {
+    if (r.path == "limits.memory") out << " (limits.memory: " << r.value_si << " GiB)";
+  }
+  out << "\n";
   out << "estimated output size: " << format_bytes(e.output_bytes) << "\n";
 
   // warnings

@@ -70,8 +70,14 @@ bool parse_number(std::string_view field, double& value, std::string& error) {
     error = "'" + text + "' is not a number";
     return false;
   }
-  if (!std::isfinite(value) || errno == ERANGE) {
+  if (!std::isfinite(value)) {
     error = "'" + text + "' is not a finite number";
+    return false;
+  }
+  if (errno == ERANGE) {
+    // Finite but out of the double's normal range: an overflow is infinite (above), so this is an
+    // underflow: a value too small to compute with (a subnormal, or rounded to 0).
+    error = "'" + text + "' is too small to compute with (below the smallest normal double, 2.2e-308)";
     return false;
   }
   return true;

@@ -1,6 +1,8 @@
 // RAII wrapper over the HDF5 C API: every negative return becomes a std::runtime_error naming call and object.
 #include "io/h5.hpp"
 
+#include <algorithm>
+
 #include <cfenv>
 #include <cstring>
 #include <stdexcept>
@@ -90,6 +92,10 @@ void init() {
     // caller (the tests) enabled them: mask every trap around H5open, then restore the caller's set.
     const int saved = fegetexcept();
     fedisableexcept(FE_ALL_EXCEPT);
+    // No HDF5 clean-up at exit: after a failed close (a full disk) HDF5 keeps the broken file in its tables
+    // and its exit handler then crashes on it (H5F__close_cb, HDF5 1.10). Every file is closed explicitly
+    // (strong close degree), so there is nothing for the handler to do.
+    H5dont_atexit();
     const herr_t status = H5open();
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
     feclearexcept(FE_ALL_EXCEPT);
@@ -317,6 +323,33 @@ Dataset Group::write_2d(const std::string& key, std::span<const double> values, 
   return Dataset(write_dataset(id(), key, H5T_NATIVE_DOUBLE, dims, values.data(), values.empty(), where), where);
 }
 
+Dataset Group::create_growing(const std::string& key, hsize_t chunk) {
+  const std::string where = child_name(name_, key);
+  const hsize_t dims[1] = {0}, max_dims[1] = {H5S_UNLIMITED}, chunk_dims[1] = {std::max<hsize_t>(1, chunk)};
+  Handle space(check_id(H5Screate_simple(1, dims, max_dims), "H5Screate_simple", where), H5Sclose);
+  Handle dcpl(check_id(H5Pcreate(H5P_DATASET_CREATE), "H5Pcreate", where), H5Pclose);
+  check(H5Pset_chunk(dcpl.id(), 1, chunk_dims), "H5Pset_chunk", where);
+  return Dataset(Handle(check_id(H5Dcreate2(id(), key.c_str(), H5T_NATIVE_DOUBLE, space.id(), H5P_DEFAULT, dcpl.id(),
+                                            H5P_DEFAULT),
+                                 "H5Dcreate2", where),
+                        H5Dclose),
+                 where);
+}
+
+void Dataset::append(std::span<const double> values) {
+  if (values.empty()) return;
+  const std::vector<hsize_t> old = dims();
+  if (old.size() != 1) throw std::invalid_argument("h5 append " + name_ + ": not a 1D dataset");
+  const hsize_t size[1] = {old[0] + values.size()}, start[1] = {old[0]}, count[1] = {values.size()};
+  check(H5Dset_extent(id(), size), "H5Dset_extent", name_);
+  Handle file_space(check_id(H5Dget_space(id()), "H5Dget_space", name_), H5Sclose);
+  check(H5Sselect_hyperslab(file_space.id(), H5S_SELECT_SET, start, nullptr, count, nullptr), "H5Sselect_hyperslab",
+        name_);
+  Handle mem_space(check_id(H5Screate_simple(1, count, nullptr), "H5Screate_simple", name_), H5Sclose);
+  check(H5Dwrite(id(), H5T_NATIVE_DOUBLE, mem_space.id(), file_space.id(), H5P_DEFAULT, values.data()), "H5Dwrite",
+        name_);
+}
+
 // --- files ---
 namespace {
 // File access with the "strong" close degree: closing the file closes whatever is still open in it, so
@@ -332,7 +365,7 @@ File File::create(const std::filesystem::path& path) {
   init();
   Handle fapl = strong_close_access();
   const std::string where = path.string() + ":/";
-  return File(Handle(check_id(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id()), "H5Fcreate",
+  return File(Handle(check_id(H5Fcreate(path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, fapl.id()), "H5Fcreate",
                               where),
                      H5Fclose),
               where);

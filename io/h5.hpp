@@ -75,6 +75,8 @@ class Dataset : public Object {
   // The whole dataset converted to double / int32 (HDF5 converts from the stored type).
   std::vector<double> read_doubles() const;
   std::vector<std::int32_t> read_int32() const;
+  // Appends to a 1D dataset made by Group::create_growing.
+  void append(std::span<const double> values);
 
  private:
   friend class Group;
@@ -93,6 +95,8 @@ class Group : public Object {
   Dataset write(const std::string& key, std::span<const double> values);
   Dataset write(const std::string& key, std::span<const std::int32_t> values);
   Dataset write_2d(const std::string& key, std::span<const double> values, hsize_t rows, hsize_t cols);
+  // An empty 1D double dataset that grows by Dataset::append, stored in chunks of `chunk` values.
+  Dataset create_growing(const std::string& key, hsize_t chunk);
 
  protected:
   Group(Handle handle, std::string name) : Object(std::move(handle), std::move(name)) {}
@@ -101,7 +105,7 @@ class Group : public Object {
 // A file is also its root group ("/"): groups, datasets and attributes can be created on it directly.
 class File : public Group {
  public:
-  static File create(const std::filesystem::path& path);  // truncates an existing file
+  static File create(const std::filesystem::path& path);  // a new file: fails if `path` exists (or is a link)
   static File open_read(const std::filesystem::path& path);
   // Closes the file now, reporting failure; use before renaming a file just written.
   void close();

@@ -277,7 +277,8 @@ std::vector<KeySpec> build_schema() {
                "true");
 
   // --- heat (docs/model.md §5); the section's presence switches it on ---
-  with_default(b.real("thermal.T0", dim::temperature, "K", "initial and reference temperature"), "300 K");
+  KeySpec& T0 = above(with_default(b.real("thermal.T0", dim::temperature, "K", "initial and reference temperature"), "300 K"), 0);
+  T0.max = 1e5;
   KeySpec& psi = at_least(with_default(b.real("thermal.psi", dim::none, "", "share of the dissipated energy that becomes heat"), "1"), 0);
   psi.max = 1;
   KeySpec& integ = with_default(b.add("thermal.integrator", Type::choice,
@@ -349,6 +350,13 @@ std::vector<KeySpec> build_schema() {
                      "write the prepared sample (after the preparation, before bonding) to prepared.h5, a packing "
                      "file that other runs can start from"),
                "false");
+
+  // --- limits ---
+  above(derived_default(b.real("limits.memory", dim::none, "",
+                               "memory a run may use, in GiB; a scene whose estimate (check prints it) is larger is "
+                               "refused before anything is allocated"),
+                        "half the machine's physical memory"),
+        0);
 
   return std::move(b.keys);
 }

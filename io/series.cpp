@@ -1,7 +1,15 @@
 // Time-series writer: CSV with units in the header, one flushed row per output.
 #include "io/series.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <cerrno>
+#include <charconv>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <cstring>
 #include <set>
 #include <stdexcept>
@@ -27,7 +35,7 @@ bool valid_unit(const std::string& unit) {
 }  // namespace
 
 SeriesWriter::SeriesWriter(std::filesystem::path dir, std::vector<Column> columns)
-    : dir_(std::move(dir)), columns_(std::move(columns)), values_(columns_.size()) {
+    : dir_(std::move(dir)), columns_(std::move(columns)) {
   // Every column must be usable as a CSV header entry and an HDF5 dataset name.
   if (columns_.empty()) throw std::invalid_argument("time series: no columns");
   std::set<std::string> seen;
@@ -41,39 +49,104 @@ SeriesWriter::SeriesWriter(std::filesystem::path dir, std::vector<Column> column
   }
 }
 
+SeriesWriter::~SeriesWriter() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void SeriesWriter::write_whole(const std::string& text) {
+  std::size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd_, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int err = n < 0 ? errno : ENOSPC;
+      // Keep the file whole: cut a partial line.
+      if (done > 0 && ::ftruncate(fd_, static_cast<off_t>(size_)) == 0) ::lseek(fd_, size_, SEEK_SET);
+      throw std::runtime_error("cannot write " + csv_path().string() + ": " + std::strerror(err));
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  size_ += static_cast<std::int64_t>(text.size());
+}
+
 void SeriesWriter::open() {
-  // Create the file and write the header `name[unit],...`.
-  std::filesystem::create_directories(dir_);
+  // A new file: whatever is at the path (an old series, a link) is removed first, and O_EXCL|O_NOFOLLOW
+  // make sure the file opened is the one created here.
   const std::filesystem::path path = csv_path();
-  file_.reset(std::fopen(path.c_str(), "w"));
-  if (!file_) throw std::runtime_error("cannot create " + path.string() + ": " + std::strerror(errno));
+  if (::unlink(path.c_str()) != 0 && errno != ENOENT)
+    throw std::runtime_error("cannot replace " + path.string() + ": " + std::strerror(errno));
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC | O_APPEND, 0644);
+  if (fd_ < 0) throw std::runtime_error("cannot create " + path.string() + ": " + std::strerror(errno));
   std::string header;
   for (std::size_t k = 0; k < columns_.size(); ++k) {
     if (k > 0) header += ',';
     header += columns_[k].name + "[" + columns_[k].unit + "]";
   }
   header += '\n';
-  if (std::fputs(header.c_str(), file_.get()) < 0)
-    throw std::runtime_error("cannot write " + path.string() + ": " + std::strerror(errno));
+  write_whole(header);
 }
 
 void SeriesWriter::append(std::span<const double> row) {
   if (row.size() != columns_.size())
     throw std::invalid_argument("time series: row of " + std::to_string(row.size()) + " values for " +
                                 std::to_string(columns_.size()) + " columns");
-  if (!file_) open();
-
-  // Write the row, %.17g round-trips every double exactly; then flush so it is on disk already.
+  if (fd_ < 0) open();
+  // %.17g round-trips every double exactly.
+  line_.clear();
+  char buf[40];
   for (std::size_t k = 0; k < row.size(); ++k) {
-    if (std::fprintf(file_.get(), k == 0 ? "%.17g" : ",%.17g", row[k]) < 0)
-      throw std::runtime_error("cannot write " + csv_path().string() + ": " + std::strerror(errno));
+    const int n = std::snprintf(buf, sizeof buf, k == 0 ? "%.17g" : ",%.17g", row[k]);
+    line_.append(buf, static_cast<std::size_t>(n));
   }
-  if (std::fputc('\n', file_.get()) == EOF || std::fflush(file_.get()) != 0)
-    throw std::runtime_error("cannot write " + csv_path().string() + ": " + std::strerror(errno));
-
-  // Keep the values for run.h5.
-  for (std::size_t k = 0; k < row.size(); ++k) values_[k].push_back(row[k]);
+  line_ += '\n';
+  write_whole(line_);
   ++rows_;
+}
+
+void read_series_blocks(const std::filesystem::path& csv, std::size_t block_rows, std::vector<Column>& columns,
+                        const std::function<void(const std::vector<std::vector<double>>& values)>& block) {
+  std::ifstream in(csv, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot open " + csv.string());
+  std::string line;
+  if (!std::getline(in, line)) throw std::runtime_error(csv.string() + ": no header");
+  columns.clear();
+  for (std::size_t start = 0; start <= line.size();) {
+    const std::size_t comma = std::min(line.find(',', start), line.size());
+    const std::string field = line.substr(start, comma - start);
+    const std::size_t open = field.find('[');
+    if (open == std::string::npos || field.back() != ']')
+      throw std::runtime_error(csv.string() + ":1: header field '" + field + "' is not name[unit]");
+    columns.push_back({field.substr(0, open), field.substr(open + 1, field.size() - open - 2)});
+    start = comma + 1;
+  }
+  std::vector<std::vector<double>> values(columns.size());
+  for (auto& v : values) v.reserve(std::min<std::size_t>(block_rows, 4096));
+  auto flush = [&] {
+    if (!values.front().empty()) block(values);
+    for (auto& v : values) v.clear();
+  };
+  std::size_t line_no = 1;
+  while (std::getline(in, line)) {
+    ++line_no;
+    const char* p = line.data();
+    const char* end = line.data() + line.size();
+    for (std::size_t k = 0; k < columns.size(); ++k) {
+      double v = 0.0;
+      auto r = std::from_chars(p, end, v);
+      if (r.ec == std::errc::result_out_of_range) {
+        // A subnormal (%.17g writes them exactly): from_chars leaves v alone, strtod gives it.
+        const std::string token(p, r.ptr);
+        v = std::strtod(token.c_str(), nullptr);
+        r.ec = std::errc();
+      }
+      if (r.ec != std::errc() || (k + 1 < columns.size() ? (r.ptr == end || *r.ptr != ',') : r.ptr != end))
+        throw std::runtime_error(csv.string() + ":" + std::to_string(line_no) + ": malformed row");
+      values[k].push_back(v);
+      p = r.ptr + 1;
+    }
+    if (values.front().size() >= block_rows) flush();
+  }
+  flush();
 }
 
 }  // namespace tribo::io

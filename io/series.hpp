@@ -1,7 +1,9 @@
-// The run's time series: series.csv written and flushed row by row, values kept for run.h5's /series group.
+// The run's time series: series.csv, streamed to disk row by row (nothing kept in memory); run.h5's
+// /series group is built from the file (read_series_blocks).
 #pragma once
 
-#include <cstdio>
+#include <cstdint>
+#include <functional>
 #include <filesystem>
 #include <memory>
 #include <span>
@@ -20,27 +22,39 @@ struct Column {
 class SeriesWriter {
  public:
   // Checks the columns (valid names, unique, a unit each; std::invalid_argument otherwise). Touches no
-  // file: series.csv (and `dir` if missing) is created when the first row comes.
+  // file: series.csv is created when the first row comes (the directory must exist).
   SeriesWriter(std::filesystem::path dir, std::vector<Column> columns);
+  ~SeriesWriter();
+  SeriesWriter(const SeriesWriter&) = delete;
+  SeriesWriter& operator=(const SeriesWriter&) = delete;
 
-  // Appends one row (one value per column): written as `%.17g` and flushed (fflush) before returning, so
-  // the row survives an interrupted run. Throws std::invalid_argument on a size mismatch,
-  // std::runtime_error when the file cannot be written.
+  // Appends one row (one value per column, `%.17g`, exact) with one write(2), so the row is in the file
+  // (the kernel's) before this returns and survives the process. A row is all or nothing: when the write
+  // fails (a full disk), the file is cut back to its last whole row and std::runtime_error says why.
+  // Throws std::invalid_argument on a size mismatch. The file is created new: an existing series.csv,
+  // or a link of that name, is replaced, never written through.
   void append(std::span<const double> row);
 
   const std::vector<Column>& columns() const { return columns_; }
   std::size_t rows() const { return rows_; }
-  std::span<const double> column(std::size_t k) const { return values_.at(k); }  // values so far
   std::filesystem::path csv_path() const { return dir_ / "series.csv"; }
 
  private:
   void open();
+  void write_whole(const std::string& text);
 
   std::filesystem::path dir_;
   std::vector<Column> columns_;
-  std::vector<std::vector<double>> values_;  // per column, one value per row
   std::size_t rows_ = 0;
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> file_{nullptr, std::fclose};
+  int fd_ = -1;
+  std::int64_t size_ = 0;  // bytes of whole lines in the file
+  std::string line_;       // the row being formatted (its capacity reused)
 };
+
+// Reads a series.csv written by SeriesWriter in blocks of at most `block_rows` rows: `columns` gets the
+// header's names and units, then `block(values)` is called per block with values[k] the block's values
+// of column k. Memory: one block. Throws std::runtime_error naming the file and line on a malformed file.
+void read_series_blocks(const std::filesystem::path& csv, std::size_t block_rows, std::vector<Column>& columns,
+                        const std::function<void(const std::vector<std::vector<double>>& values)>& block);
 
 }  // namespace tribo::io

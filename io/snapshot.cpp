@@ -107,7 +107,6 @@ void SnapshotWriter::write(double t, std::int64_t step, const SnapshotDisks& dis
 
   // The snapshot file, written atomically.
   const std::string name = snapshot_name(entries_.size());
-  std::filesystem::create_directories(dir_);
   replace_file_atomic(dir_ / (name + ".h5"), [&](const std::filesystem::path& tmp) {
     h5::File file = h5::File::create(tmp);
     h5::Group group = file.create_group(name);

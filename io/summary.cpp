@@ -1,18 +1,19 @@
 // run.h5 (provenance, resolved deck, time series) and run.json (summary), both written atomically.
 #include "io/summary.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 
 #include "io/atomic_file.hpp"
 #include "io/h5.hpp"
+#include "io/utf8.hpp"
 
 namespace tribo::io {
 
 // --- run.h5 ---
 void write_run_h5(const std::filesystem::path& dir, const RunInfo& info, const SeriesWriter* series) {
-  std::filesystem::create_directories(dir);
   replace_file_atomic(dir / "run.h5", [&](const std::filesystem::path& tmp) {
     h5::File file = h5::File::create(tmp);
 
@@ -26,12 +27,24 @@ void write_run_h5(const std::filesystem::path& dir, const RunInfo& info, const S
     for (const ResolvedValue& entry : info.resolved)
       deck.set_attr(entry.path, entry.unit.empty() ? entry.value : entry.value + " " + entry.unit);
 
-    // The time series, one dataset per column.
+    // The time series, one dataset per column, streamed from series.csv in blocks (the series is never
+    // whole in memory).
     if (series != nullptr) {
       h5::Group group = file.create_group("series");
-      for (std::size_t k = 0; k < series->columns().size(); ++k) {
-        h5::Dataset set = group.write(series->columns()[k].name, series->column(k));
-        set.set_attr("unit", series->columns()[k].unit);
+      std::vector<h5::Dataset> sets;
+      // Chunks of up to 4096 rows, no larger than the series (a chunk is allocated whole).
+      const hsize_t chunk = std::clamp<hsize_t>(series->rows(), 1, 4096);
+      for (const Column& c : series->columns()) {
+        sets.push_back(group.create_growing(c.name, chunk));
+        sets.back().set_attr("unit", c.unit);
+      }
+      if (series->rows() > 0) {
+        std::vector<Column> columns;
+        read_series_blocks(series->csv_path(), 4096, columns, [&](const std::vector<std::vector<double>>& values) {
+          if (values.size() != sets.size())
+            throw std::runtime_error(series->csv_path().string() + ": not the run's columns");
+          for (std::size_t k = 0; k < sets.size(); ++k) sets[k].append(values[k]);
+        });
       }
     }
     file.close();
@@ -45,15 +58,28 @@ std::string_view to_string(RunStatus status) {
     case RunStatus::interrupted: return "interrupted";
     case RunStatus::numerical_failure: return "numerical_failure";
     case RunStatus::preparation_failed: return "preparation_failed";
+    case RunStatus::output_failure: return "output_failure";
   }
   return "unknown";
 }
 
 std::string json_string(std::string_view text) {
-  // Escape quotes, backslashes and control characters; other bytes (UTF-8) pass through.
+  // Escape quotes, backslashes and control characters; valid UTF-8 passes through, and a byte that is not
+  // (a deck title or a command line is whatever bytes the user gave) becomes U+FFFD, so the file stays JSON.
   std::string out = "\"";
-  for (const char ch : text) {
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char ch = text[i];
     const auto c = static_cast<unsigned char>(ch);
+    if (c >= 0x80) {
+      const std::size_t n = utf8_sequence_at(text, i);
+      if (n == 0) {
+        out += "\\ufffd";
+      } else {
+        out.append(text.substr(i, n));
+        i += n - 1;
+      }
+      continue;
+    }
     switch (c) {
       case '"': out += "\\\""; break;
       case '\\': out += "\\\\"; break;
@@ -171,7 +197,6 @@ void write_run_json(const std::filesystem::path& dir, const RunInfo& info, const
   }
   out += info.resolved.empty() ? "}\n}\n" : "\n  }\n}\n";
 
-  std::filesystem::create_directories(dir);
   write_file_atomic(dir / "run.json", out);
 }
 

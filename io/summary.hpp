@@ -33,7 +33,7 @@ struct RunInfo {
 // Creates `dir` if missing. Call it again to refresh the file (the run does so at each flush).
 void write_run_h5(const std::filesystem::path& dir, const RunInfo& info, const SeriesWriter* series);
 
-enum class RunStatus { completed, interrupted, numerical_failure, preparation_failed };
+enum class RunStatus { completed, interrupted, numerical_failure, preparation_failed, output_failure };
 std::string_view to_string(RunStatus status);
 
 // The preparation stage's figures (docs/model.md §6), for run.json.

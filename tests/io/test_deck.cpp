@@ -197,7 +197,7 @@ TEST_CASE("deck: a deck with 3 errors reports all 3", "[deck]") {
 
 TEST_CASE("deck: a missing deck file", "[deck]") {
   CHECK(errors_of(bad_dir + "/no_such_deck.yaml") ==
-        std::vector<std::string>{bad_dir + "/no_such_deck.yaml: cannot open the deck"});
+        std::vector<std::string>{bad_dir + "/no_such_deck.yaml: cannot open the deck: No such file or directory"});
 }
 
 TEST_CASE("deck: random packing needs both walls", "[deck]") {
@@ -529,5 +529,5 @@ TEST_CASE("deck: the quickstart deck loads and describes itself", "[deck]") {
   CHECK_THAT(text, Catch::Contains("estimated memory"));
   const auto e = tribo::io::estimate_run(c);
   CHECK(e.series_rows == std::llround(static_cast<double>(c.scene.n_steps) * c.scene.h / 1e-7) + 1);
-  CHECK(e.memory_bytes == 800.0 * c.scene.n_disks());
+  CHECK(e.memory_bytes == tribo::io::estimated_memory_bytes(static_cast<double>(c.scene.n_disks()), c.state.heat.enabled()));
 }

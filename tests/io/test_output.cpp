@@ -192,7 +192,7 @@ TEST_CASE("write_file_atomic replaces the whole file and leaves no temporary", "
 }
 
 TEST_CASE("series.csv: exact header, exact values, each row on disk while the writer lives", "[output]") {
-  const fs::path dir = fresh_dir("series") / "out";  // created by the writer at the first row
+  const fs::path dir = fresh_dir("series");
   SeriesWriter series(dir, {{"t", "s"}, {"mu", "-"}, {"E_kin", "J"}});
   CHECK_FALSE(fs::exists(series.csv_path()));  // nothing before the first row
 
@@ -210,8 +210,20 @@ TEST_CASE("series.csv: exact header, exact values, each row on disk while the wr
     for (std::size_t row = 0; row <= k; ++row) CHECK(parse_row(lines[row + 1]) == rows[row]);  // bit-exact
   }
   CHECK(series.rows() == 3);
-  CHECK(series.column(1)[0] == 1.0 / 3.0);
-  CHECK(series.column(2)[1] == 6.02214076e23);
+  // Read back in blocks of 2 rows (what run.h5 is built from): the same doubles, bit for bit.
+  std::vector<Column> columns;
+  std::vector<std::vector<double>> back(3);
+  std::vector<std::size_t> block_sizes;
+  read_series_blocks(series.csv_path(), 2, columns, [&](const std::vector<std::vector<double>>& values) {
+    block_sizes.push_back(values[0].size());
+    for (std::size_t c = 0; c < 3; ++c) back[c].insert(back[c].end(), values[c].begin(), values[c].end());
+  });
+  CHECK(block_sizes == std::vector<std::size_t>{2, 1});
+  REQUIRE(columns.size() == 3);
+  CHECK(columns[2].name == "E_kin");
+  CHECK(columns[2].unit == "J");
+  for (std::size_t row = 0; row < 3; ++row)
+    for (std::size_t c = 0; c < 3; ++c) CHECK(back[c][row] == rows[row][c]);
 
   // Rows of the wrong size, bad column sets.
   const std::vector<double> short_row = {1.0};
