@@ -1551,8 +1551,7 @@ RunConfig load_deck_text(const std::string& text, const std::string& path, const
 }
 
 double estimated_memory_bytes(double n_disks, bool heat) {
-  // Measured peaks (VmHWM) of `tribosim run`, per disk: see the note of the issue on hostile input.
-  return 4.0e6 + n_disks * (per_disk_bytes + (heat ? per_disk_heat_bytes : 0.0));
+  return base_bytes + n_disks * (per_disk_bytes + (heat ? per_disk_heat_bytes : 0.0));
 }
 
 std::int64_t output_every_steps(double interval, double h) {

@@ -96,7 +96,10 @@ void check_deck_text(const std::string& text, const std::string& path);
 // The memory a run of a scene of `n_disks` disks needs at its peak, in bytes (state, workspace, contact
 // lists, the packing generator, snapshot buffers; `heat`: the thermal network and its factorization).
 // `check` prints it; a deck whose estimate exceeds limits.memory is refused before anything is allocated.
-inline constexpr double per_disk_bytes = 2000.0, per_disk_heat_bytes = 1000.0;
+// Measured peaks (VmHWM, build/native, 2 us runs): 18.5 MB for the quickstart (232 disks), 27 MB for cell.yaml
+// (6518 disks, heat), 78 MB for a 300 x 300 lattice, 112 MB for the 300 x 300 plate (implicit heat): the
+// estimate is 1.2-1.8 times these.
+inline constexpr double base_bytes = 20e6, per_disk_bytes = 1200.0, per_disk_heat_bytes = 800.0;
 double estimated_memory_bytes(double n_disks, bool heat);
 // A packing file's disks may overlap by at most this fraction of the smaller radius (a compacted sample
 // has overlaps of a few % up to ~16 % of a radius here; more than half a radius is a broken file).

@@ -329,8 +329,11 @@ Dataset Group::create_growing(const std::string& key, hsize_t chunk) {
   Handle space(check_id(H5Screate_simple(1, dims, max_dims), "H5Screate_simple", where), H5Sclose);
   Handle dcpl(check_id(H5Pcreate(H5P_DATASET_CREATE), "H5Pcreate", where), H5Pclose);
   check(H5Pset_chunk(dcpl.id(), 1, chunk_dims), "H5Pset_chunk", where);
+  // A chunk cache of two chunks (HDF5's default is 1 MiB per dataset): appending only touches the last.
+  Handle dapl(check_id(H5Pcreate(H5P_DATASET_ACCESS), "H5Pcreate", where), H5Pclose);
+  check(H5Pset_chunk_cache(dapl.id(), 101, 2 * chunk_dims[0] * sizeof(double), 1.0), "H5Pset_chunk_cache", where);
   return Dataset(Handle(check_id(H5Dcreate2(id(), key.c_str(), H5T_NATIVE_DOUBLE, space.id(), H5P_DEFAULT, dcpl.id(),
-                                            H5P_DEFAULT),
+                                            dapl.id()),
                                  "H5Dcreate2", where),
                         H5Dclose),
                  where);

@@ -155,8 +155,9 @@ TEST_CASE("fuzz: thousands of mutated shipped decks load or are refused with loc
   const fs::path failures = fs::path(TRIBO_BINARY_DIR) / "fuzz_failures";
   fs::remove_all(failures);
 
-  // A small memory limit for every mutant: a mutated size is refused by the estimate, not allocated.
-  const std::vector<std::string> overrides = {"limits.memory=0.006"};
+  // A small memory limit for every mutant (0.022 GiB: 1,800 to 3,000 disks): a mutated size is refused by the
+  // estimate, not allocated, and no mutant spends seconds generating its packing.
+  const std::vector<std::string> overrides = {"limits.memory=0.022"};
   Rng rng{20261215};
   const int n_decks = 6000;
   int loaded = 0, refused = 0;
