@@ -251,7 +251,7 @@ std::string describe_scene(const RunConfig& config) {
   }
   out << "estimated memory: " << format_bytes(e.memory_bytes);
   for (const auto& r : config.resolved) {
-    if (r.path == "limits.memory") out << " (limits.memory: " << r.value_si << " GiB)";
+    if (r.path == "limits.memory") out << " (limits.memory: " << format_g(std::stod(r.value_si), 3) << " GiB)";
   }
   out << "\n";
   out << "estimated output size: " << format_bytes(e.output_bytes) << "\n";

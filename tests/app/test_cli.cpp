@@ -373,47 +373,14 @@ TEST_CASE("cli: SIGINT stops a run with exit 130 and keeps its outputs", "[cli]"
   // A run of 200000 steps, far longer than the test: interrupted once it has written a few series rows.
   const fs::path dir = fresh_dir("sigint");
   const fs::path out = dir / "out";
-  const std::vector<std::string> args = {exe, "run", quickstart, "-o", out.string(), "-q", "--set",
-                                         "time.duration=2e-3 s"};
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t files;
-  posix_spawn_file_actions_init(&files);
-  const std::string out_txt = (dir / "stdout.txt").string(), err_txt = (dir / "stderr.txt").string();
-  posix_spawn_file_actions_addopen(&files, STDOUT_FILENO, out_txt.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&files, STDERR_FILENO, err_txt.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  pid_t pid = 0;
-  const int spawned = posix_spawn(&pid, exe.c_str(), &files, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&files);
-  REQUIRE(spawned == 0);
-
+  const Spawned p = spawn_tribosim(dir, {"run", quickstart, "-o", out.string(), "-q", "--set", "time.duration=2e-3 s"});
   // Wait for the header and 3 rows (t = 0, 1e-7, 2e-7 s): the run loop, with its handler, is running.
-  using namespace std::chrono_literals;
-  const auto deadline = std::chrono::steady_clock::now() + 120s;
-  int status = 0;
-  bool exited = false;
-  while (lines_of(read_text(out / "series.csv")).size() < 4 && std::chrono::steady_clock::now() < deadline) {
-    if (waitpid(pid, &status, WNOHANG) == pid) {
-      exited = true;
-      break;
-    }
-    std::this_thread::sleep_for(20ms);
-  }
-  REQUIRE_FALSE(exited);
-  kill(pid, SIGINT);
-  while (waitpid(pid, &status, WNOHANG) != pid) {
-    if (std::chrono::steady_clock::now() > deadline) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &status, 0);
-      FAIL("tribosim did not stop after SIGINT");
-    }
-    std::this_thread::sleep_for(20ms);
-  }
-  const std::string err = read_text(err_txt);
+  REQUIRE(wait_until(p, [&] { return lines_of(read_text(out / "series.csv")).size() >= 4; }));
+  kill(p.pid, SIGINT);
+  const int code = exit_code(p);
+  const std::string err = p.err();
   INFO(err);
-  REQUIRE(WIFEXITED(status));
-  CHECK(WEXITSTATUS(status) == 130);
+  CHECK(code == 130);
   CHECK(contains(err, "tribosim: interrupted by signal 2 at step "));
   CHECK(contains(err, "; outputs kept\n"));
 

@@ -20,20 +20,6 @@ void write_text(const fs::path& path, const std::string& text) {
   out << text;
 }
 
-// Runs tribosim through `bash -c` with a shell prefix (e.g. "ulimit -f 100;").
-Result tribosim_sh(const fs::path& dir, const std::string& prefix, const std::vector<std::string>& args) {
-  std::string command = "cd " + cli_test::quoted(dir.string()) + " && " + prefix + " exec " + cli_test::quoted(exe);
-  for (const auto& a : args) command += " " + cli_test::quoted(a);
-  command += " > " + cli_test::quoted((dir / "stdout.txt").string()) + " 2> " + cli_test::quoted((dir / "stderr.txt").string());
-  const std::string sh = "bash -c " + cli_test::quoted(command);  // bash: ulimit -f in KiB
-  const int status = std::system(sh.c_str());
-  Result r;
-  r.code = status != -1 && WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = read_text(dir / "stdout.txt");
-  r.err = read_text(dir / "stderr.txt");
-  return r;
-}
-
 // A deck error printed by tribosim: "file:line:col: ..." (located) followed by the count line.
 bool located(const std::string& err, const std::string& file) {
   for (const auto& line : lines_of(err)) {
@@ -309,7 +295,7 @@ TEST_CASE("faults: a full disk stops the run (exit 74) with whole files and run.
   const fs::path dir = fresh_dir("faults_full");
   const std::vector<std::string> args = {"run", quickstart, "-o", "out", "-q", "--set", "preparation.enabled=false",
                                          "--set", "time.duration=2e-3 s", "--set", "output.snapshots.interval=1 s"};
-  const Result r = tribosim_sh(dir, "ulimit -f 100;", args);
+  const Result r = tribosim(dir, args, {}, "ulimit -f 100; ");  // bash: KiB
   INFO(r.err);
   CHECK(r.code == 74);  // not 139: no crash in HDF5's exit handler after its failed close
   CHECK(contains(r.err, "tribosim: output failure: cannot write out/series.csv: File too large; the run stopped at step "));
@@ -328,8 +314,9 @@ TEST_CASE("faults: a full disk stops the run (exit 74) with whole files and run.
   check_no_temporaries(dir / "out");
 
   // Failing on the first run.h5: the error, no crash, nothing half-written.
-  const Result first = tribosim_sh(dir, "ulimit -f 40;", {"run", quickstart, "-o", "out2", "-q", "--set",
-                                                          "preparation.enabled=false", "--set", "time.duration=2e-4 s"});
+  const Result first = tribosim(dir, {"run", quickstart, "-o", "out2", "-q", "--set", "preparation.enabled=false",
+                                       "--set", "time.duration=2e-4 s"},
+                                 {}, "ulimit -f 40; ");
   INFO(first.err);
   CHECK(first.code == 74);
   CHECK(contains(first.err, "run.h5.tmp"));

@@ -72,18 +72,20 @@ struct Result {
   std::string out, err;
 };
 
-// Runs tribosim with `args` in the working directory `cwd`; stdout and stderr go to files in `dir`.
-inline Result tribosim(const fs::path& dir, const std::vector<std::string>& args, const fs::path& cwd = {}) {
-  std::string command = "cd ";
+// Runs tribosim with `args` in the working directory `cwd`; stdout and stderr go to files in `dir`. With a
+// `shell_prefix` (e.g. "ulimit -f 100;") the command runs through bash after it.
+inline Result tribosim(const fs::path& dir, const std::vector<std::string>& args, const fs::path& cwd = {},
+                       const std::string& shell_prefix = "") {
+  std::string command = shell_prefix + "cd ";
   command += quoted((cwd.empty() ? dir : cwd).string());
-  command += " && ";
+  command += " && exec ";
   command += quoted(exe);
   for (const auto& a : args) {
     command += ' ';
     command += quoted(a);
   }
   command += " > " + quoted((dir / "stdout.txt").string()) + " 2> " + quoted((dir / "stderr.txt").string());
-  const int status = std::system(command.c_str());
+  const int status = std::system(shell_prefix.empty() ? command.c_str() : ("bash -c " + cli_test::quoted(command)).c_str());
   Result r;
   r.code = status != -1 && WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.out = read_text(dir / "stdout.txt");
