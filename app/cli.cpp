@@ -75,6 +75,10 @@ int main(int argc, char** argv) {
   run->add_option("-o,--output", out_dir, "Output directory (default: results/<deck name>)");
   run->add_option("--set", sets, "Override a deck key: --set key.path=value (repeatable)");
   run->add_flag("-q,--quiet", quiet, "No progress line");
+  std::string restart_dir;
+  run->add_option("--restart", restart_dir,
+                  "Continue the run in this output directory from its newest checkpoint (checkpoint.h5); "
+                  "--set time.duration=... extends a completed run");
 
   CLI::App* prepare = app.add_subcommand(
       "prepare", "Run only the deck's preparation and write the prepared sample to OUTDIR/prepared.h5");
@@ -124,6 +128,19 @@ int main(int argc, char** argv) {
   }
   const std::string stem = std::filesystem::path(deck).stem().string() + (options.prepare_only ? "-prepared" : "");
   options.out_dir = out_dir.empty() ? std::filesystem::path("results") / stem : std::filesystem::path(out_dir);
+  if (!restart_dir.empty()) {
+    if (!out_dir.empty() && std::filesystem::path(out_dir) != std::filesystem::path(restart_dir)) {
+      std::fprintf(stderr, "tribosim: --restart %s continues that directory; -o %s names another; nothing was run\n",
+                   restart_dir.c_str(), out_dir.c_str());
+      return exit_bad_input;
+    }
+    if (!std::filesystem::is_directory(restart_dir)) {
+      std::fprintf(stderr, "tribosim: --restart %s: no such output directory; nothing was run\n", restart_dir.c_str());
+      return exit_bad_input;
+    }
+    options.out_dir = restart_dir;
+    options.restart = true;
+  }
   options.command_line = joined_command_line(argc, argv);
   options.progress = !quiet;
   return run_deck(config, options);

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <string>
 #include <optional>
+#include <sstream>
 #include <vector>
 
 #include "app/cli.hpp"
@@ -18,6 +19,7 @@
 #include "core/prepare.hpp"
 #include "core/step.hpp"
 #include "core/stop.hpp"
+#include "io/checkpoint.hpp"
 #include "io/disk_file.hpp"
 #include "io/output_dir.hpp"
 #include "io/series.hpp"
@@ -190,6 +192,8 @@ class SnapshotTaker {
     writer_.write(state.t, state.step, disks, extra, &net);
   }
   std::size_t count() const { return writer_.count(); }
+  const std::vector<io::SnapshotWriter::Entry>& entries() const { return writer_.entries(); }
+  void resume(std::vector<io::SnapshotWriter::Entry> entries) { writer_.resume(std::move(entries)); }
 
  private:
   // The contact network of the last step: the contacts of the local problem (pairs within the alert
@@ -272,7 +276,8 @@ std::string format_duration(double s) {
 // The preparation stage (docs/model.md §6): compacts the deck's packing until it is at rest, writes the
 // prepared sample when asked, and replaces `config` with the shear stage built from that sample. Returns
 // exit_ok, or the exit code with summary.status and summary.message saying why not.
-int run_preparation(io::RunConfig& config, const RunOptions& options, io::RunSummary& summary) {
+int run_preparation(io::RunConfig& config, const RunOptions& options, io::RunSummary& summary,
+                    std::optional<core::PreparedSample>& prepared) {
   io::PreparationConfig& prep = *config.preparation;
   const core::Scene& scene = prep.scene;
   core::State& state = prep.state;
@@ -316,8 +321,8 @@ int run_preparation(io::RunConfig& config, const RunOptions& options, io::RunSum
   if (r.stopped) {
     summary.status = io::RunStatus::interrupted;
     summary.message = "interrupted by signal " + std::to_string(stop_signal.load()) + " while preparing, at step " +
-                      std::to_string(state.step);
-    return exit_interrupted;
+                      std::to_string(state.step) + " (no checkpoint: a restart prepares again)";
+    return exit_restart;
   }
   if (!r.at_rest) {
     summary.status = io::RunStatus::preparation_failed;
@@ -338,7 +343,8 @@ int run_preparation(io::RunConfig& config, const RunOptions& options, io::RunSum
     io::write_disk_file(options.out_dir / "prepared.h5", sample.particles, &geometry);
   }
   if (options.prepare_only) return exit_ok;
-  config = io::load_deck_text(config.deck_text, config.deck_path, config.overrides, &sample);
+  prepared = sample;
+  config = io::load_deck_text(config.deck_text, config.deck_path, config.overrides, &*prepared);
   return exit_ok;
 }
 
@@ -348,7 +354,16 @@ io::RunInfo run_info(const io::RunConfig& config, const RunOptions& options) {
   return info;
 }
 
-int run_stages(io::RunConfig& config, const RunOptions& options, const io::OutputDir& dir, io::RunSummary& summary);
+int run_stages(io::RunConfig& config, const RunOptions& options, const io::OutputDir& dir, io::RunSummary& summary,
+               const io::DeckIdentity& identity, const std::optional<io::LoadedCheckpoint>& resume);
+
+// One segment of a run, for run.json's "segments" and the checkpoints.
+std::string segment_json(const RunOptions& options, std::int64_t first, std::int64_t last, double wall_s,
+                         std::string_view status) {
+  return "{\"command_line\": " + io::json_string(options.command_line) + ", \"first_step\": " + std::to_string(first) +
+         ", \"last_step\": " + std::to_string(last) + ", \"wall_time_s\": " + io::json_number(wall_s) +
+         ", \"status\": " + io::json_string(status) + "}";
+}
 
 }  // namespace
 
@@ -359,7 +374,7 @@ void install_stop_signals() {
   struct sigaction sa {};
   sa.sa_handler = on_stop_signal;
   sigemptyset(&sa.sa_mask);
-  for (const int sig : {SIGINT, SIGTERM, SIGHUP}) sigaction(sig, &sa, nullptr);
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP, SIGUSR1}) sigaction(sig, &sa, nullptr);
   // A file-size limit (ulimit -f) makes write(2) fail with EFBIG, reported like a full disk, instead of
   // killing the process.
   std::signal(SIGXFSZ, SIG_IGN);
@@ -381,8 +396,38 @@ int run_deck(io::RunConfig& config, const RunOptions& options) {
     std::fprintf(stderr, "tribosim: interrupted by signal %d before the run started; nothing was run\n", stop_signal.load());
     return exit_interrupted;
   }
+  // A restart continues from the directory's newest checkpoint, if it is this deck's.
+  const io::DeckIdentity identity = io::deck_identity(config);
+  std::optional<io::LoadedCheckpoint> resume;
+  if (options.restart) {
+    try {
+      resume = io::find_checkpoint(out);
+      if (resume && resume->info.deck.hash != identity.hash) {
+        // Name the first key that differs.
+        std::istringstream a(resume->info.deck.text), b(identity.text);
+        std::string la, lb;
+        while (std::getline(a, la) && std::getline(b, lb) && la == lb) {
+        }
+        throw std::runtime_error(resume->path.string() + " is the checkpoint of another deck (it has " +
+                                 (la.empty() ? std::string("?") : la) + ", this deck " + (lb.empty() ? std::string("?") : lb) +
+                                 "); only time.duration, time.steps, output.* and limits.* may change on a restart");
+      }
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "tribosim: cannot restart: %s; nothing was run\n", e.what());
+      return exit_bad_input;
+    }
+    if (!resume) {
+      std::fprintf(stderr, "tribosim: warning: no checkpoint in %s: the run starts from the beginning\n",
+                   out.string().c_str());
+    } else if (resume->step >= config.scene.n_steps) {
+      std::fprintf(stderr, "tribosim: the checkpoint is at step %lld, the deck's end is step %lld: nothing to do "
+                           "(extend the run with --set time.duration=...)\n",
+                   static_cast<long long>(resume->step), static_cast<long long>(config.scene.n_steps));
+      return exit_ok;
+    }
+  }
   try {
-    return run_stages(config, options, *dir, summary);
+    return run_stages(config, options, *dir, summary, identity, resume);
   } catch (const std::exception& e) {
     // An output could not be written (a full disk, the directory removed): what is on disk stays as
     // written (every file is whole), run.json says why when the directory is still there.
@@ -405,10 +450,17 @@ int run_deck(io::RunConfig& config, const RunOptions& options) {
 
 namespace {
 
-int run_stages(io::RunConfig& config, const RunOptions& options, const io::OutputDir& dir, io::RunSummary& summary) {
+int run_stages(io::RunConfig& config, const RunOptions& options, const io::OutputDir& dir, io::RunSummary& summary,
+               const io::DeckIdentity& identity, const std::optional<io::LoadedCheckpoint>& resume) {
   const auto& out = options.out_dir;
-  if (config.preparation) {
-    const int code = run_preparation(config, options, summary);
+  // The sample the shear stage starts from: the checkpoint's (a restart does not prepare again), or the
+  // preparation's.
+  std::optional<core::PreparedSample> prepared;
+  if (resume && resume->info.prepared) {
+    prepared = resume->info.prepared;
+    config = io::load_deck_text(config.deck_text, config.deck_path, config.overrides, &*prepared);
+  } else if (config.preparation) {
+    const int code = run_preparation(config, options, summary, prepared);
     if (code != exit_ok || options.prepare_only) {
       summary.wall_s = summary.preparation.wall_s;
       dir.check();
@@ -439,14 +491,65 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
 
   const bool tty = isatty(STDERR_FILENO) != 0;
   const auto start = Clock::now();
-  auto last_report = start, last_flush = start;
+  auto last_report = start, last_flush = start, last_checkpoint = start;
   core::Workspace ws;
-  // The energy budget (docs/model.md §8) from t = 0: its initial terms now, its increments in every step when a
-  // time series reports it.
-  core::record_initial_energy(scene, state);
   ws.track_energy = series.has_value();
   std::int64_t sweeps_total = 0;
   std::int64_t last_series = -1, last_snap = -1;
+  double earlier_wall = 0.0;  // s, the earlier segments'
+  std::vector<std::string> segments;
+  if (resume) {
+    // The state and the outputs as they stood at the checkpoint: rows and snapshots after it are dropped.
+    io::restore_state(resume->path, scene, state);
+    const io::RunProgress& p = resume->info.progress;
+    if (series) series->resume(static_cast<std::size_t>(p.series_rows), p.series_bytes);
+    if (snaps) snaps->resume(p.snapshots);
+    last_series = p.last_series;
+    last_snap = p.last_snap;
+    sweeps_total = p.sweeps_total;
+    summary.max_sweeps = static_cast<int>(p.max_sweeps);
+    summary.capped_steps = p.capped_steps;
+    summary.series_rows = p.series_rows;
+    summary.snapshots = static_cast<std::int64_t>(p.snapshots.size());
+    earlier_wall = p.wall_s;
+    segments = p.segments;
+    if (options.progress) {
+      std::fprintf(stderr, "tribosim: restarting from %s at step %lld (t = %s s)\n", resume->path.string().c_str(),
+                   static_cast<long long>(state.step), format_6g(state.t).c_str());
+    }
+  } else {
+    // The energy budget (docs/model.md §8) from t = 0: its initial terms now, its increments in every step
+    // when a time series reports it.
+    core::record_initial_energy(scene, state);
+  }
+  const std::int64_t first_step = state.step;
+  auto wall_now = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
+
+  // Checkpoints (io/checkpoint.hpp): every output.checkpoint.interval of simulated time or wall_interval of
+  // wall time, at the end when the deck has output.checkpoint, and on a stop signal whatever the deck says.
+  const std::int64_t checkpoint_every = io::output_every_steps(config.output.checkpoint_interval, scene.h);
+  auto write_checkpoint = [&](std::string_view status) {
+    dir.check();
+    io::CheckpointInfo ci;
+    ci.version = tribo::version;
+    ci.deck = identity;
+    ci.prepared = prepared;
+    io::RunProgress& p = ci.progress;
+    p.series_rows = series ? static_cast<std::int64_t>(series->rows()) : 0;
+    p.series_bytes = series ? series->bytes() : 0;
+    p.last_series = last_series;
+    p.last_snap = last_snap;
+    if (snaps) p.snapshots = snaps->entries();
+    p.sweeps_total = sweeps_total;
+    p.max_sweeps = summary.max_sweeps;
+    p.capped_steps = summary.capped_steps;
+    p.wall_s = earlier_wall + wall_now();
+    p.segments = segments;
+    p.segments.push_back(segment_json(options, first_step, state.step, wall_now(), status));
+    io::write_checkpoint(out, state, ci);
+    summary.checkpoint = true;
+    last_checkpoint = Clock::now();
+  };
 
   auto write_outputs = [&](bool force, bool solved = true) {
     if (series && (force || state.step % series_every == 0) && last_series != state.step) {
@@ -497,13 +600,16 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
       ++summary.capped_steps;
     }
     write_outputs(false);
+    if (checkpoint_every > 0 && state.step % checkpoint_every == 0) write_checkpoint("running");
 
     if (stop_signal.load() != 0) {
       summary.status = io::RunStatus::interrupted;
       summary.message = std::string("interrupted by signal ") + std::to_string(stop_signal.load()) + " at step " +
-                        std::to_string(state.step);
+                        std::to_string(state.step) + "; checkpoint written: continue with tribosim run " +
+                        config.deck_path + " --restart " + out.string();
       write_outputs(true);
-      code = exit_interrupted;
+      write_checkpoint("interrupted");
+      code = exit_restart;
       break;
     }
     // Progress and periodic flush of run.h5, checked every 64 steps.
@@ -524,12 +630,21 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
         flush_run_file();
         last_flush = now;
       }
+      if (config.output.checkpoint_wall_interval > 0.0 &&
+          std::chrono::duration<double>(now - last_checkpoint).count() >= config.output.checkpoint_wall_interval) {
+        write_checkpoint("running");
+      }
     }
   }
   if (options.progress && tty) std::fprintf(stderr, "\n");
-  if (code == exit_ok) write_outputs(true);
+  if (code == exit_ok) {
+    write_outputs(true);
+    if (config.output.checkpoint) write_checkpoint("completed");
+  }
 
-  summary.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  summary.wall_s = earlier_wall + wall_now();
+  segments.push_back(segment_json(options, first_step, state.step, wall_now(), io::to_string(summary.status)));
+  if (resume) summary.segments = segments;
   summary.steps_done = state.step;
   summary.t_end = state.t;
   summary.mean_sweeps = state.step > 0 ? static_cast<double>(sweeps_total) / static_cast<double>(state.step) : 0.0;
@@ -539,7 +654,7 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
   dir.check();
   io::write_run_json(out, info, summary);
   if (code == exit_numerical) std::fprintf(stderr, "tribosim: numerical failure: %s\n", summary.message.c_str());
-  if (code == exit_interrupted) std::fprintf(stderr, "tribosim: %s; outputs kept\n", summary.message.c_str());
+  if (code == exit_restart) std::fprintf(stderr, "tribosim: %s\n", summary.message.c_str());
   std::fprintf(stderr, "tribosim: %lld steps in %.2f s (%.0f steps/s), NLGS sweeps/step mean %.1f max %d, capped %lld\n",
                static_cast<long long>(state.step), summary.wall_s,
                summary.wall_s > 0 ? static_cast<double>(state.step) / summary.wall_s : 0.0, summary.mean_sweeps,

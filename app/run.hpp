@@ -13,6 +13,7 @@ struct RunOptions {
   std::string command_line;        // for provenance in run.h5 and run.json
   bool progress = true;            // progress line on stderr
   bool prepare_only = false;       // run the deck's preparation only and write prepared.h5 (tribosim prepare)
+  bool restart = false;            // continue the run in out_dir from its newest checkpoint (run --restart)
 };
 
 // Runs `config` to its end (first its preparation, if the deck has one); returns the process exit code

@@ -1090,6 +1090,10 @@ class Loader {
     config.output.snapshot_interval = valid("output.snapshots.interval") ? real("output.snapshots.interval") : 0.0;
     config.output.contacts = value("output.contacts").boolean;
     config.output.prepared = value("output.prepared").boolean;
+    config.output.checkpoint = present("output.checkpoint");
+    config.output.checkpoint_interval = valid("output.checkpoint.interval") ? real("output.checkpoint.interval") : 0.0;
+    config.output.checkpoint_wall_interval =
+        valid("output.checkpoint.wall_interval") ? real("output.checkpoint.wall_interval") : 0.0;
     if (config.output.prepared && !config.preparation && prepared_ == nullptr) {
       warning(value("output.prepared").mark, "output.prepared", "ignored: nothing is prepared");
       config.output.prepared = false;

@@ -38,6 +38,9 @@ struct OutputConfig {
   double snapshot_interval = 0;  // s, 0 = no snapshots
   bool contacts = false;         // contact network in snapshots
   bool prepared = false;         // write the prepared sample to prepared.h5
+  bool checkpoint = false;       // the deck asked for checkpoints (output.checkpoint)
+  double checkpoint_interval = 0;       // s of simulated time, 0 = none
+  double checkpoint_wall_interval = 0;  // s of wall time, 0 = none
 };
 
 // The preparation stage of a deck (docs/model.md §6): its own scene (the deck's packing and walls, the

@@ -351,6 +351,14 @@ std::vector<KeySpec> build_schema() {
                      "file that other runs can start from"),
                "false");
 
+  above(b.real("output.checkpoint.interval", dim::time, "s",
+               "simulated time between checkpoints (OUT/checkpoint.h5, for tribosim run --restart); the section's "
+               "presence also writes one at the end of the run"),
+        0);
+  above(b.real("output.checkpoint.wall_interval", dim::time, "s",
+               "wall-clock time between checkpoints (e.g. 10 min)"),
+        0);
+
   // --- limits ---
   above(derived_default(b.real("limits.memory", dim::none, "",
                                "memory a run may use, in GiB; a scene whose estimate (check prints it) is larger is "

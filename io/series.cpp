@@ -2,6 +2,7 @@
 #include "io/series.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -84,6 +85,27 @@ void SeriesWriter::open() {
   }
   header += '\n';
   write_whole(header);
+}
+
+void SeriesWriter::resume(std::size_t rows, std::int64_t bytes) {
+  const std::filesystem::path path = csv_path();
+  fd_ = ::open(path.c_str(), O_RDWR | O_NOFOLLOW | O_CLOEXEC | O_APPEND);
+  if (fd_ < 0) throw std::runtime_error("cannot reopen " + path.string() + " to continue it: " + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd_, &st) != 0 || st.st_size < bytes) {
+    throw std::runtime_error(path.string() + " is shorter than at the checkpoint (" + std::to_string(bytes) +
+                             " bytes): it cannot be continued");
+  }
+  std::string header;
+  for (std::size_t k = 0; k < columns_.size(); ++k) header += (k > 0 ? "," : "") + columns_[k].name + "[" + columns_[k].unit + "]";
+  header += '\n';
+  std::string head(header.size(), '\0');
+  if (::pread(fd_, head.data(), head.size(), 0) != static_cast<ssize_t>(head.size()) || head != header)
+    throw std::runtime_error(path.string() + ": its columns are not this run's: it cannot be continued");
+  if (::ftruncate(fd_, bytes) != 0)
+    throw std::runtime_error("cannot cut " + path.string() + " back to the checkpoint: " + std::strerror(errno));
+  size_ = bytes;
+  rows_ = rows;
 }
 
 void SeriesWriter::append(std::span<const double> row) {

@@ -35,8 +35,14 @@ class SeriesWriter {
   // or a link of that name, is replaced, never written through.
   void append(std::span<const double> row);
 
+  // Continues the series.csv of a restarted run: cut back to its first `bytes` bytes (`rows` rows, the
+  // checkpoint's), then appended to. Throws std::runtime_error when the file is shorter or its header
+  // is not these columns'.
+  void resume(std::size_t rows, std::int64_t bytes);
+
   const std::vector<Column>& columns() const { return columns_; }
   std::size_t rows() const { return rows_; }
+  std::int64_t bytes() const { return size_; }  // whole lines in the file
   std::filesystem::path csv_path() const { return dir_ / "series.csv"; }
 
  private:

@@ -148,6 +148,15 @@ void SnapshotWriter::write(double t, std::int64_t step, const SnapshotDisks& dis
   write_xdmf();
 }
 
+void SnapshotWriter::resume(std::vector<Entry> entries) {
+  entries_ = std::move(entries);
+  for (std::size_t k = entries_.size();; ++k) {
+    std::error_code ec;
+    if (!std::filesystem::remove(dir_ / (snapshot_name(k) + ".h5"), ec)) break;
+  }
+  if (!entries_.empty()) write_xdmf();
+}
+
 void SnapshotWriter::write_xdmf() const {
   // One Uniform grid per snapshot in a temporal collection; every DataItem's Dimensions is exactly the
   // dataset's shape (ParaView's Xdmf3 reader crashes otherwise).

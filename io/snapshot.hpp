@@ -53,18 +53,22 @@ class SnapshotWriter {
              const SnapshotContacts* contacts = nullptr);
 
   std::size_t count() const { return entries_.size(); }
-  std::filesystem::path xdmf_path() const { return dir_ / "snapshots.xdmf"; }
-  // Snapshot k's file name and group name: "snap_000007.h5", "snap_000007".
-  static std::string snapshot_name(std::size_t k);
 
- private:
-  // What the XDMF index needs to know of a written snapshot.
+  // What the XDMF index knows of a written snapshot.
   struct Entry {
     double t = 0.0;  // s
     std::size_t n = 0;
     std::vector<std::pair<std::string, bool>> fields;  // name, is int32
   };
+  const std::vector<Entry>& entries() const { return entries_; }
+  // Continues a writer whose first `entries.size()` snapshots are on disk (a restart): the next write is
+  // snapshot entries.size(); snapshot files of higher numbers (of the run after its checkpoint) are removed.
+  void resume(std::vector<Entry> entries);
+  std::filesystem::path xdmf_path() const { return dir_ / "snapshots.xdmf"; }
+  // Snapshot k's file name and group name: "snap_000007.h5", "snap_000007".
+  static std::string snapshot_name(std::size_t k);
 
+ private:
   void write_xdmf() const;
 
   std::filesystem::path dir_;

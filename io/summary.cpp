@@ -187,6 +187,10 @@ void write_run_json(const std::filesystem::path& dir, const RunInfo& info, const
   for (std::size_t k = 0; k < summary.warnings.size(); ++k)
     warnings += (k > 0 ? ", " : "") + json_string(summary.warnings[k]);
   field("warnings", warnings + "]");
+  field("checkpoint", summary.checkpoint ? "true" : "false");
+  std::string segments = "[";
+  for (std::size_t k = 0; k < summary.segments.size(); ++k) segments += (k > 0 ? ", " : "") + summary.segments[k];
+  field("segments", segments + "]");
 
   // The resolved deck, one key per line.
   out += "  \"resolved\": {";

@@ -68,13 +68,18 @@ struct RunSummary {
   std::int64_t snapshots = 0;         // snapshot files written
   std::vector<std::string> warnings;  // deck and run warnings, as printed
   PreparationSummary preparation;
+  // The segments of a restarted run, oldest first, each a JSON object {"command_line", "first_step",
+  // "last_step", "wall_time_s", "status"}; empty for a run of one segment.
+  std::vector<std::string> segments;
+  bool checkpoint = false;            // a checkpoint of the last state is in the output directory
 };
 
 // Writes `dir`/run.json atomically. Layout: {"status", "message", "version", "command_line", "deck",
 // "wall_time_s", "steps_done", "steps_planned", "simulated_time_s", "nlgs": {"mean_sweeps", "max_sweeps",
 // "capped_steps"}, "series_rows", "snapshots", "warnings": [...], with a preparation "preparation": {"at_rest",
 // "steps", "simulated_time_s", "h_s", "E_kin_J", "E_ref_J", "rest_fraction", "height_before_m",
-// "height_after_m", "mean_sweeps", "capped_steps", "wall_time_s"}, and "resolved": {"path": {"value", "unit"}}}.
+// "height_after_m", "mean_sweeps", "capped_steps", "wall_time_s"}, "checkpoint" (bool), "segments": [...],
+// and "resolved": {"path": {"value", "unit"}}}.
 // A resolved value is written as a JSON number when its text is a JSON number, as a boolean for
 // true/false, as a string otherwise. Non-finite numbers are written as null. Creates `dir` if missing.
 void write_run_json(const std::filesystem::path& dir, const RunInfo& info, const RunSummary& summary);

@@ -1,0 +1,351 @@
+// Checkpoints: write, find, restore (layout in checkpoint.hpp's comments and docs in the README).
+#include "io/checkpoint.hpp"
+
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+#include <system_error>
+
+#include "io/atomic_file.hpp"
+#include "io/h5.hpp"
+
+namespace tribo::io {
+namespace {
+
+constexpr const char* format_name = "tribosim checkpoint";
+
+std::vector<std::int32_t> as_int32(std::span<const std::uint8_t> v) { return {v.begin(), v.end()}; }
+
+std::string joined(const std::vector<std::string>& lines) {
+  std::string out;
+  for (const auto& l : lines) out += l + "\n";
+  return out;
+}
+
+std::vector<std::string> split_lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+// A dataset read back with the size it must have.
+std::vector<double> doubles(const h5::Group& g, const std::string& key, std::size_t n) {
+  std::vector<double> v = g.open_dataset(key).read_doubles();
+  if (v.size() != n) {
+    throw std::runtime_error("checkpoint " + g.name() + "/" + key + ": " + std::to_string(v.size()) +
+                             " values, the scene has " + std::to_string(n) + ": not this deck's checkpoint");
+  }
+  return v;
+}
+std::vector<std::int32_t> ints(const h5::Group& g, const std::string& key, std::size_t n) {
+  std::vector<std::int32_t> v = g.open_dataset(key).read_int32();
+  if (n != static_cast<std::size_t>(-1) && v.size() != n) {
+    throw std::runtime_error("checkpoint " + g.name() + "/" + key + ": " + std::to_string(v.size()) +
+                             " values, the scene has " + std::to_string(n) + ": not this deck's checkpoint");
+  }
+  return v;
+}
+constexpr std::size_t any_size = static_cast<std::size_t>(-1);
+
+std::uint64_t fnv1a(const std::string& text) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (const char c : text) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+}  // namespace
+
+DeckIdentity deck_identity(const RunConfig& config) {
+  DeckIdentity id;
+  for (const auto& e : config.resolved) {
+    const std::string& p = e.path;
+    if (p == "time.duration" || p == "time.steps" || p.rfind("output.", 0) == 0 || p.rfind("limits.", 0) == 0) continue;
+    id.text += p + " = " + e.value_si + (e.unit_si.empty() ? "" : " " + e.unit_si) + "\n";
+  }
+  id.hash = fnv1a(id.text);
+  return id;
+}
+
+void write_checkpoint(const std::filesystem::path& dir, const core::State& state, const CheckpointInfo& info) {
+  const std::filesystem::path path = dir / "checkpoint.h5", prev = dir / "checkpoint.prev.h5";
+  const std::filesystem::path tmp_final = dir / "checkpoint.h5.new";
+  // Write the new one beside the current, then: current -> prev, new -> current (each a rename).
+  replace_file_atomic(tmp_final, [&](const std::filesystem::path& tmp) {
+    h5::File f = h5::File::create(tmp);
+    f.set_attr("format", std::string_view(format_name));
+    f.set_attr("format_version", checkpoint_format_version);
+    f.set_attr("version", info.version);
+    f.set_attr("deck_hash", std::to_string(info.deck.hash));
+    f.set_attr("deck", info.deck.text);
+    f.set_attr("t", state.t);
+    f.set_attr("step", state.step);
+
+    h5::Group b = f.create_group("bodies");
+    std::vector<double> vx, vy, om;
+    for (const auto& v : state.v) {
+      vx.push_back(v.vx);
+      vy.push_back(v.vy);
+      om.push_back(v.omega);
+    }
+    b.write("x", state.x);
+    b.write("y", state.y);
+    b.write("phi", state.phi);
+    b.write("vx", vx);
+    b.write("vy", vy);
+    b.write("omega", om);
+    b.write("disk_x", state.disk_x);
+    b.write("disk_y", state.disk_y);
+
+    h5::Group e = f.create_group("energy");
+    e.set_attr("W_walls", state.energy.W_walls);
+    e.set_attr("W_gravity", state.energy.W_gravity);
+    e.set_attr("D_contact", state.energy.D_contact);
+    e.set_attr("E_kin0", state.energy.E_kin0);
+    e.set_attr("E_stored0", state.energy.E_stored0);
+
+    // The Verlet list as it stands (its order is the sweep order: a rebuilt list would differ bitwise).
+    const core::ContactSet& cs = state.contacts;
+    h5::Group c = f.create_group("contacts");
+    c.set_attr("valid", static_cast<std::int64_t>(cs.valid ? 1 : 0));
+    c.write("cand_a", std::span<const std::int32_t>(cs.cand_a));
+    c.write("cand_b", std::span<const std::int32_t>(cs.cand_b));
+    c.write("cand_R_n", cs.cand_R_n);
+    c.write("cand_R_t", cs.cand_R_t);
+    c.write("cand_group", std::span<const std::int32_t>(cs.cand_group));
+    c.write("cand_bond", std::span<const std::int32_t>(cs.cand_bond));
+    c.write("ref_x", cs.ref_x);
+    c.write("ref_y", cs.ref_y);
+
+    if (!state.bonds.empty()) {
+      const core::BondSet& bs = state.bonds;
+      h5::Group g = f.create_group("bonds");
+      g.write("disk_a", std::span<const std::int32_t>(bs.disk_a));
+      g.write("disk_b", std::span<const std::int32_t>(bs.disk_b));
+      g.write("beta", bs.beta);
+      g.write("u_t", bs.u_t);
+      g.write("open_n", bs.open_n);
+      g.write("open_t", bs.open_t);
+      g.write("broken", std::span<const std::int32_t>(as_int32(bs.broken)));
+      // The warm start of the bonds' impulses: last step's records (bond, R_n, R_t).
+      std::vector<double> warm_n, warm_t;
+      for (const auto& c : bs.hot) {
+        warm_n.push_back(c.R_n);
+        warm_t.push_back(c.R_t);
+      }
+      g.write("warm_bond", std::span<const std::int32_t>(bs.hot_bond));
+      g.write("warm_R_n", warm_n);
+      g.write("warm_R_t", warm_t);
+      g.set_attr("n_broken", static_cast<std::int64_t>(bs.n_broken));
+      g.set_attr("damage_dissipated", bs.damage_dissipated);
+    }
+    if (state.heat.enabled()) {
+      const core::ThermalState& th = state.heat;
+      h5::Group g = f.create_group("heat");
+      g.write("T", th.T);
+      g.write("pending", th.pending);
+      g.set_attr("since", static_cast<std::int64_t>(th.since));
+      g.set_attr("Q_gen", th.Q_gen);
+      g.set_attr("Q_out", th.Q_out);
+      g.set_attr("E_internal0", th.E_internal0);
+      g.set_attr("dt_bound", th.dt_bound);
+      g.set_attr("thermal_steps", th.thermal_steps);
+      g.set_attr("substeps", th.substeps);
+    }
+    if (info.prepared) {
+      h5::Group g = f.create_group("prepared");
+      g.write("x", info.prepared->particles.x);
+      g.write("y", info.prepared->particles.y);
+      g.write("r", info.prepared->particles.r);
+      g.set_attr("width", info.prepared->width);
+      g.set_attr("height", info.prepared->height);
+    }
+
+    const RunProgress& p = info.progress;
+    h5::Group g = f.create_group("progress");
+    g.set_attr("series_rows", p.series_rows);
+    g.set_attr("series_bytes", p.series_bytes);
+    g.set_attr("last_series", p.last_series);
+    g.set_attr("last_snap", p.last_snap);
+    g.set_attr("sweeps_total", p.sweeps_total);
+    g.set_attr("max_sweeps", p.max_sweeps);
+    g.set_attr("capped_steps", p.capped_steps);
+    g.set_attr("wall_s", p.wall_s);
+    g.set_attr("segments", joined(p.segments));
+    std::vector<double> snap_t;
+    std::vector<std::string> snap_lines;
+    for (const auto& s : p.snapshots) {
+      snap_t.push_back(s.t);
+      std::string line = std::to_string(s.n);
+      for (const auto& [name, is_int] : s.fields) line += " " + name + (is_int ? ":i" : ":d");
+      snap_lines.push_back(line);
+    }
+    g.write("snapshot_t", snap_t);
+    g.set_attr("snapshot_fields", joined(snap_lines));
+    f.close();
+  });
+  std::error_code ec;
+  if (std::filesystem::exists(path)) {
+    std::filesystem::rename(path, prev, ec);
+    if (ec) throw std::runtime_error("cannot rename " + path.string() + " to " + prev.string() + ": " + ec.message());
+  }
+  std::filesystem::rename(tmp_final, path, ec);
+  if (ec) throw std::runtime_error("cannot rename " + tmp_final.string() + " to " + path.string() + ": " + ec.message());
+}
+
+namespace {
+
+LoadedCheckpoint read_info(const std::filesystem::path& path) {
+  const h5::File f = h5::File::open_read(path);
+  if (!f.has_attr("format") || f.attr_string("format") != format_name)
+    throw std::runtime_error(path.string() + " is not a tribosim checkpoint");
+  const std::int64_t version = f.attr_int64("format_version");
+  if (version != checkpoint_format_version) {
+    throw std::runtime_error(path.string() + " is a checkpoint of format version " + std::to_string(version) +
+                             " (tribosim " + f.attr_string("version") + "); this tribosim reads version " +
+                             std::to_string(checkpoint_format_version));
+  }
+  LoadedCheckpoint c;
+  c.path = path;
+  c.step = f.attr_int64("step");
+  c.info.version = f.attr_string("version");
+  c.info.deck.hash = std::stoull(f.attr_string("deck_hash"));
+  c.info.deck.text = f.attr_string("deck");
+  if (f.has("prepared")) {
+    const h5::Group g = f.open_group("prepared");
+    core::PreparedSample s;
+    s.particles.x = g.open_dataset("x").read_doubles();
+    s.particles.y = g.open_dataset("y").read_doubles();
+    s.particles.r = g.open_dataset("r").read_doubles();
+    s.width = g.attr_double("width");
+    s.height = g.attr_double("height");
+    c.info.prepared = std::move(s);
+  }
+  const h5::Group g = f.open_group("progress");
+  RunProgress& p = c.info.progress;
+  p.series_rows = g.attr_int64("series_rows");
+  p.series_bytes = g.attr_int64("series_bytes");
+  p.last_series = g.attr_int64("last_series");
+  p.last_snap = g.attr_int64("last_snap");
+  p.sweeps_total = g.attr_int64("sweeps_total");
+  p.max_sweeps = g.attr_int64("max_sweeps");
+  p.capped_steps = g.attr_int64("capped_steps");
+  p.wall_s = g.attr_double("wall_s");
+  p.segments = split_lines(g.attr_string("segments"));
+  const std::vector<double> snap_t = g.open_dataset("snapshot_t").read_doubles();
+  const std::vector<std::string> snap_lines = split_lines(g.attr_string("snapshot_fields"));
+  if (snap_lines.size() != snap_t.size()) throw std::runtime_error(path.string() + ": inconsistent snapshot list");
+  for (std::size_t k = 0; k < snap_t.size(); ++k) {
+    std::istringstream in(snap_lines[k]);
+    SnapshotWriter::Entry e;
+    e.t = snap_t[k];
+    in >> e.n;
+    for (std::string field; in >> field;) {
+      e.fields.emplace_back(field.substr(0, field.size() - 2), field.back() == 'i');
+    }
+    p.snapshots.push_back(std::move(e));
+  }
+  return c;
+}
+
+}  // namespace
+
+std::optional<LoadedCheckpoint> find_checkpoint(const std::filesystem::path& dir) {
+  std::string first_error;
+  for (const char* name : {"checkpoint.h5", "checkpoint.prev.h5"}) {
+    const std::filesystem::path path = dir / name;
+    if (!std::filesystem::exists(path)) continue;
+    try {
+      return read_info(path);
+    } catch (const std::exception& e) {
+      // A version mismatch is an answer, not damage: say so. A damaged file: try the one before.
+      if (std::string(e.what()).find("format version") != std::string::npos) throw;
+      if (first_error.empty()) first_error = e.what();
+    }
+  }
+  if (!first_error.empty()) throw std::runtime_error("no readable checkpoint: " + first_error);
+  return std::nullopt;
+}
+
+void restore_state(const std::filesystem::path& checkpoint, const core::Scene& scene, core::State& state) {
+  const h5::File f = h5::File::open_read(checkpoint);
+  state.t = f.attr_double("t");
+  state.step = f.attr_int64("step");
+  const auto nb = static_cast<std::size_t>(scene.n_bodies()), nd = static_cast<std::size_t>(scene.n_disks());
+  const h5::Group b = f.open_group("bodies");
+  state.x = doubles(b, "x", nb);
+  state.y = doubles(b, "y", nb);
+  state.phi = doubles(b, "phi", nb);
+  const std::vector<double> vx = doubles(b, "vx", nb), vy = doubles(b, "vy", nb), om = doubles(b, "omega", nb);
+  for (std::size_t k = 0; k < nb; ++k) state.v[k] = core::BodyVelocity{vx[k], vy[k], om[k]};
+  state.disk_x = doubles(b, "disk_x", nd);
+  state.disk_y = doubles(b, "disk_y", nd);
+
+  const h5::Group e = f.open_group("energy");
+  state.energy.W_walls = e.attr_double("W_walls");
+  state.energy.W_gravity = e.attr_double("W_gravity");
+  state.energy.D_contact = e.attr_double("D_contact");
+  state.energy.E_kin0 = e.attr_double("E_kin0");
+  state.energy.E_stored0 = e.attr_double("E_stored0");
+
+  core::ContactSet& cs = state.contacts;
+  const h5::Group c = f.open_group("contacts");
+  cs.valid = c.attr_int64("valid") != 0;
+  cs.cand_a = ints(c, "cand_a", any_size);
+  const std::size_t nc = cs.cand_a.size();
+  cs.cand_b = ints(c, "cand_b", nc);
+  cs.cand_R_n = doubles(c, "cand_R_n", nc);
+  cs.cand_R_t = doubles(c, "cand_R_t", nc);
+  cs.cand_group = ints(c, "cand_group", any_size);
+  cs.cand_bond = ints(c, "cand_bond", state.bonds.empty() ? 0 : nc);
+  cs.ref_x = doubles(c, "ref_x", cs.valid ? nd : 0);
+  cs.ref_y = doubles(c, "ref_y", cs.valid ? nd : 0);
+
+  if (f.has("bonds") != !state.bonds.empty())
+    throw std::runtime_error(checkpoint.string() + ": bonds differ from the deck's: not this deck's checkpoint");
+  if (!state.bonds.empty()) {
+    core::BondSet& bs = state.bonds;
+    const h5::Group g = f.open_group("bonds");
+    const std::size_t n = bs.size();
+    if (ints(g, "disk_a", n) != bs.disk_a || ints(g, "disk_b", n) != bs.disk_b)
+      throw std::runtime_error(checkpoint.string() + ": its bonds join other disks: not this deck's checkpoint");
+    bs.beta = doubles(g, "beta", n);
+    bs.u_t = doubles(g, "u_t", n);
+    bs.open_n = doubles(g, "open_n", n);
+    bs.open_t = doubles(g, "open_t", n);
+    const std::vector<std::int32_t> broken = ints(g, "broken", n);
+    bs.broken.assign(broken.begin(), broken.end());
+    bs.hot_bond = ints(g, "warm_bond", any_size);
+    const std::size_t nh = bs.hot_bond.size();
+    const std::vector<double> warm_n = doubles(g, "warm_R_n", nh), warm_t = doubles(g, "warm_R_t", nh);
+    bs.hot.assign(nh, core::BondContact{});
+    for (std::size_t q = 0; q < nh; ++q) {
+      bs.hot[q].R_n = warm_n[q];
+      bs.hot[q].R_t = warm_t[q];
+    }
+    bs.hot_geometry.assign(nh, core::BondGeometry{});
+    bs.hot_beta.assign(nh, 0.0);
+    bs.n_broken = static_cast<core::Index>(g.attr_int64("n_broken"));
+    bs.damage_dissipated = g.attr_double("damage_dissipated");
+  }
+  if (f.has("heat") != state.heat.enabled())
+    throw std::runtime_error(checkpoint.string() + ": heat differs from the deck's: not this deck's checkpoint");
+  if (state.heat.enabled()) {
+    core::ThermalState& th = state.heat;
+    const h5::Group g = f.open_group("heat");
+    th.T = doubles(g, "T", th.T.size());
+    th.pending = doubles(g, "pending", th.pending.size());
+    th.since = static_cast<int>(g.attr_int64("since"));
+    th.Q_gen = g.attr_double("Q_gen");
+    th.Q_out = g.attr_double("Q_out");
+    th.E_internal0 = g.attr_double("E_internal0");
+    th.dt_bound = g.attr_double("dt_bound");
+    th.thermal_steps = g.attr_int64("thermal_steps");
+    th.substeps = g.attr_int64("substeps");
+  }
+}
+
+}  // namespace tribo::io
