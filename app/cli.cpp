@@ -134,10 +134,6 @@ int main(int argc, char** argv) {
                    restart_dir.c_str(), out_dir.c_str());
       return exit_bad_input;
     }
-    if (!std::filesystem::is_directory(restart_dir)) {
-      std::fprintf(stderr, "tribosim: --restart %s: no such output directory; nothing was run\n", restart_dir.c_str());
-      return exit_bad_input;
-    }
     options.out_dir = restart_dir;
     options.restart = true;
   }

@@ -607,8 +607,10 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
       summary.message = std::string("interrupted by signal ") + std::to_string(stop_signal.load()) + " at step " +
                         std::to_string(state.step) + "; checkpoint written: continue with tribosim run " +
                         config.deck_path + " --restart " + out.string();
-      write_outputs(true);
+      // The checkpoint first: the row and snapshot of the stop are extra, and a restart drops them, so
+      // that the restarted series is the one an uninterrupted run writes.
       write_checkpoint("interrupted");
+      write_outputs(true);
       code = exit_restart;
       break;
     }
@@ -638,8 +640,9 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
   }
   if (options.progress && tty) std::fprintf(stderr, "\n");
   if (code == exit_ok) {
-    write_outputs(true);
+    // As on a stop: a run extended from this checkpoint drops the end's extra row and snapshot.
     if (config.output.checkpoint) write_checkpoint("completed");
+    write_outputs(true);
   }
 
   summary.wall_s = earlier_wall + wall_now();

@@ -67,6 +67,8 @@ void build_verlet_list(const Scene& scene, std::span<const double> x, std::span<
     fx = std::max(1.0, std::floor(fx / shrink));
     fy = std::max(1.0, std::floor(fy / shrink));
   }
+  fx = std::min(fx, max_cells);  // when one side could not shrink, the other takes it all
+  fy = std::min(fy, std::max(1.0, std::floor(max_cells / fx)));
   // Periodic rows need at least 3 cells so the half stencil never visits a cell twice.
   Index nx = static_cast<Index>(fx);
   if (L > 0.0 && nx < 3) nx = 1;

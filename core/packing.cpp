@@ -133,6 +133,8 @@ class Relaxation {
       fx = std::max(std::min(fx, 3.0), std::floor(fx / shrink));  // keep 3 columns when there were
       fy = std::max(1.0, std::floor(fy / shrink));
     }
+    fx = std::min(fx, max_cells);  // when one side could not shrink, the other takes it all
+    fy = std::min(fy, std::max(1.0, std::floor(max_cells / fx)));
     ncx_ = static_cast<int>(fx);
     ncy_ = static_cast<int>(fy);
     cell_w_ = p.width / ncx_;
@@ -527,7 +529,7 @@ DiskSet dense_random_packing(const RandomPackingParams& p, const DiskSet& obstac
   std::vector<long> row(n);
   for (std::size_t i = 0; i < n; ++i) {
     order[i] = i;
-    row[i] = static_cast<long>(std::floor((relax.y()[i] - p.y_min) / row_h));
+    row[i] = static_cast<long>(std::clamp(std::floor((relax.y()[i] - p.y_min) / row_h), -1e15, 1e15));
   }
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
     if (row[a] != row[b]) return row[a] < row[b];

@@ -772,10 +772,13 @@ class Loader {
     } else if (!has_duration && !has_steps) {
       missing("time.duration", "or 'steps'");
     }
+    if (has_steps && valid("time.steps") && static_cast<double>(integer("time.steps")) > max_steps) {
+      error(value("time.steps").mark, "time.steps", "too many steps (more than 1e13)");
+    }
     if (!valid("time.h")) return;
     const double h = real("time.h");
-    if (has_duration && valid("time.duration") && real("time.duration") / h > 1e15) {
-      error(value("time.duration").mark, "time.duration", "too many steps (duration / h > 1e15)");
+    if (has_duration && valid("time.duration") && real("time.duration") / h > max_steps) {
+      error(value("time.duration").mark, "time.duration", "too many steps (duration / h > 1e13)");
     } else if (has_duration && valid("time.duration") && std::llround(real("time.duration") / h) < 1) {
       error(value("time.duration").mark, "time.duration",
             "duration " + format_si(real("time.duration"), dim::time) + " is shorter than the time step " +
@@ -823,6 +826,14 @@ class Loader {
     }
     const double r_mean = real("packing.r_mean"), s = real("packing.r_spread");
     const double width = real("packing.width"), height = real("packing.height");
+    // A cell of more than max_cell_radii radii across is not a DEM cell (and its grids would overflow).
+    for (const auto& [key, size] : {std::pair{"packing.width", width}, std::pair{"packing.height", height}}) {
+      if (size > max_cell_radii * r_mean) {
+        error(value(key).mark, key, format_si(size, dim::length) + " is " + format_g(size / r_mean, 3) +
+                                        " mean radii: a cell is at most " + format_g(max_cell_radii, 3) + " radii across");
+        return;
+      }
+    }
     const double y_min = wall_disk_radius("lower", r_mean);
     const double y_max = height - wall_disk_radius("upper", r_mean);
     if (y_max <= y_min) {
@@ -1133,7 +1144,13 @@ class Loader {
     prep.h = valid("preparation.h") ? real("preparation.h") : in.h;
     resolved_["preparation.h"] = {format_full(prep.h), "s", !given("preparation.h")};
     const double max_time = real("preparation.max_time");
-    prep.n_steps = static_cast<std::int64_t>(std::ceil(max_time / prep.h * (1.0 - 1e-12)));
+    const double prep_steps = std::ceil(max_time / prep.h * (1.0 - 1e-12));
+    if (!(prep_steps <= max_steps)) {
+      error(key_mark_of("preparation.max_time"), "preparation.max_time",
+            "max_time / h = " + format_g(prep_steps, 3) + " steps: more than a run can take (" + format_g(max_steps, 3) + ")");
+      return std::nullopt;
+    }
+    prep.n_steps = static_cast<std::int64_t>(prep_steps);
     prep.thermal = core::ThermalSettings{};
     prep.mechanics = true;
 

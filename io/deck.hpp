@@ -85,6 +85,8 @@ inline constexpr int max_deck_depth = 32;
 inline constexpr std::size_t max_deck_nodes = 200000;
 // Every real value of a deck, in SI, is 0 or has a magnitude in [min_magnitude_si, max_magnitude_si].
 inline constexpr double min_magnitude_si = 1e-60, max_magnitude_si = 1e60;
+// A random packing's cell is at most this many mean radii wide and high.
+inline constexpr double max_cell_radii = 1e7;
 // At most this many time steps in a run (a run of more would take centuries).
 inline constexpr double max_steps = 1e13;
 

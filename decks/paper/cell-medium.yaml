@@ -101,3 +101,5 @@ output:
   snapshots:
     interval: 1e-4 s        # one snapshot every 10000 steps (21 snapshots), with beta_i, kind and T
   contacts: false
+  checkpoint:               # OUT/checkpoint.h5 for `tribosim run DECK --restart OUT` (README, "Restart")
+    wall_interval: 600 s    # every 10 minutes of wall time, and at the end

@@ -109,3 +109,5 @@ output:
   snapshots:
     interval: 1e-4 s        # one snapshot every 10000 steps (101 snapshots), with beta_i and kind
   contacts: false           # true adds the contact network to each snapshot (about 0.5 MB more each)
+  checkpoint:               # OUT/checkpoint.h5 for `tribosim run DECK --restart OUT` (README, "Restart")
+    wall_interval: 600 s    # every 10 minutes of wall time, and at the end

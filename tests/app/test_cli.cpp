@@ -369,7 +369,7 @@ TEST_CASE("cli: a runaway exits 3 and keeps the last good state", "[cli]") {
   CHECK(csv.rows.back()[column(csv, "W_gravity")] > 0);  // gravity along the period did work
 }
 
-TEST_CASE("cli: SIGINT stops a run with exit 130 and keeps its outputs", "[cli]") {
+TEST_CASE("cli: SIGINT stops a run with exit 75, keeps its outputs and writes a checkpoint", "[cli]") {
   // A run of 200000 steps, far longer than the test: interrupted once it has written a few series rows.
   const fs::path dir = fresh_dir("sigint");
   const fs::path out = dir / "out";
@@ -380,9 +380,10 @@ TEST_CASE("cli: SIGINT stops a run with exit 130 and keeps its outputs", "[cli]"
   const int code = exit_code(p);
   const std::string err = p.err();
   INFO(err);
-  CHECK(code == 130);
+  CHECK(code == 75);
   CHECK(contains(err, "tribosim: interrupted by signal 2 at step "));
-  CHECK(contains(err, "; outputs kept\n"));
+  CHECK(contains(err, "; checkpoint written: continue with tribosim run " + quickstart + " --restart " + out.string() + "\n"));
+  CHECK(fs::exists(out / "checkpoint.h5"));
 
   const std::string json = run_json(out);
   CHECK(json_raw(json, "status") == "\"interrupted\"");

@@ -1,7 +1,7 @@
 // Faults and hostile input, end to end (the issue on hostile input): each test reproduces one way a user,
 // a file system or a signal can hurt a run, and checks that nothing crashes, nothing half-done is left, and
 // one clear message says what happened (exit 2 for bad input, 74 for an output that cannot be written,
-// 130 for a signal, 3 for a numerical failure).
+// 130 for a signal before the run starts, 75 for a signal during it, 3 for a numerical failure).
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/file.h>
@@ -342,7 +342,7 @@ TEST_CASE("faults: an explicit thermal step past its bound keeps the step's solv
   CHECK(std::isfinite(last[column(csv, "nlgs_residual")]));
 }
 
-TEST_CASE("faults: SIGTERM while the packing is generated, SIGHUP while running: exit 130 and a message",
+TEST_CASE("faults: SIGTERM while the packing is generated (exit 130), SIGHUP while running (exit 75, a checkpoint)",
           "[faults]") {
   const fs::path dir = fresh_dir("faults_signals");
   // 150,000 disks: the generation takes tens of seconds.
@@ -360,8 +360,9 @@ TEST_CASE("faults: SIGTERM while the packing is generated, SIGHUP while running:
                                            "preparation.enabled=false", "--set", "time.duration=5e-3 s"});
   REQUIRE(wait_until(run, [&] { return lines_of(read_text(out / "series.csv")).size() >= 4; }));
   kill(run.pid, SIGHUP);
-  CHECK(exit_code(run) == 130);
+  CHECK(exit_code(run) == 75);
   CHECK(contains(run.err(), "tribosim: interrupted by signal 1 at step "));
+  CHECK(fs::exists(out / "checkpoint.h5"));
   const std::string json = run_json(out);
   CHECK(json_raw(json, "status") == "\"interrupted\"");
 }

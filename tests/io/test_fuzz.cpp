@@ -9,6 +9,7 @@
 #include <cctype>
 #include <chrono>
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -158,7 +159,9 @@ TEST_CASE("fuzz: thousands of mutated shipped decks load or are refused with loc
   // A small memory limit for every mutant (0.022 GiB: 1,800 to 3,000 disks): a mutated size is refused by the
   // estimate, not allocated, and no mutant spends seconds generating its packing.
   const std::vector<std::string> overrides = {"limits.memory=0.022"};
-  Rng rng{20261215};
+  // The suite's seed; TRIBO_FUZZ_SEED=N explores others (a finding becomes a fix and stays covered here).
+  const char* seed_env = std::getenv("TRIBO_FUZZ_SEED");
+  Rng rng{seed_env != nullptr ? std::strtoull(seed_env, nullptr, 10) : 20261215ULL};
   const int n_decks = 6000;
   int loaded = 0, refused = 0;
   double slowest = 0.0;

@@ -465,6 +465,8 @@ TEST_CASE("run.json: every field, string escaping, non-finite numbers", "[output
   "series_rows": 151,
   "snapshots": 1,
   "warnings": ["laws.sample.w: ignored for kind coulomb"],
+  "checkpoint": false,
+  "segments": [],
   "resolved": {
     "time.h": {"value": 1e-08, "unit": "s"},
     "title": {"value": "cell\ttest", "unit": ""},

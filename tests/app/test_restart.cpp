@@ -1,0 +1,138 @@
+// Checkpoint and restart, end to end (the issue on runs that outlive their time limit): a run of 2N steps
+// and a run of N steps continued for N more are the same run, bit for bit, on cell-small with its
+// preparation, heat and broken bonds; a stop on request writes a checkpoint and exits 75; a checkpoint of
+// another deck or of another format version is refused.
+#include <cstdio>
+
+#include "io/h5.hpp"
+#include "support/cli.hpp"
+
+using namespace cli_test;
+namespace fs = std::filesystem;
+namespace h5 = tribo::io::h5;
+
+namespace {
+
+const std::string cell_small = source_dir + "/decks/paper/cell-small.yaml";
+
+// cell-small to `duration`, a checkpoint every 10 us, snapshots every 10 us.
+std::vector<std::string> cell_run(const std::string& duration, const std::string& out_flag, const fs::path& out) {
+  return {"run",   cell_small, out_flag, out.string(), "-q", "--set", "time.duration=" + duration,
+          "--set", "output.checkpoint.interval=1e-5 s"};
+}
+
+// The datasets of snapshot k of two runs, bit for bit (NaN equal to NaN).
+bool same_snapshot(const fs::path& a, const fs::path& b, std::int64_t k) {
+  char name[32];
+  std::snprintf(name, sizeof name, "snap_%06lld", static_cast<long long>(k));
+  const h5::File fa = h5::File::open_read(a / (std::string(name) + ".h5"));
+  const h5::File fb = h5::File::open_read(b / (std::string(name) + ".h5"));
+  const h5::Group ga = fa.open_group(name), gb = fb.open_group(name);
+  if (ga.attr_double("t") != gb.attr_double("t")) return false;
+  for (const char* field : {"x", "y", "vx", "vy", "omega", "kind", "beta_i", "T"}) {
+    if (ga.has(field) != gb.has(field)) return false;
+    if (ga.has(field) && !same_row(ga.open_dataset(field).read_doubles(), gb.open_dataset(field).read_doubles())) {
+      return false;
+    }
+  }
+  return ga.has("beta_i") && ga.has("T");
+}
+
+}  // namespace
+
+TEST_CASE("restart: 2N steps and N steps continued for N are the same run, bit for bit", "[restart]") {
+  const fs::path dir = fresh_dir("restart_exact");
+  const fs::path whole = dir / "whole", parts = dir / "parts";
+  // 4000 steps at once; 2000, then extended to 4000 (a completed run made longer).
+  REQUIRE(tribosim(dir, cell_run("4e-5 s", "-o", whole)).code == 0);
+  REQUIRE(tribosim(dir, cell_run("2e-5 s", "-o", parts)).code == 0);
+  const Result r = tribosim(dir, cell_run("4e-5 s", "--restart", parts));
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+
+  // The same series, byte for byte, with bonds broken and heat made along the way.
+  const std::string a = read_text(whole / "series.csv"), b = read_text(parts / "series.csv");
+  CHECK(a == b);
+  const Csv csv = read_csv(whole / "series.csv");
+  CHECK(csv.rows.size() == 401);
+  CHECK(csv.rows.back()[column(csv, "broken_bonds")] >= 3);
+  CHECK(csv.rows.back()[column(csv, "dT_max")] > 0.0);
+  // The same snapshots, numbered on from the checkpoint, and the same final state in run.h5.
+  const std::string ja = run_json(whole), jb = run_json(parts);
+  REQUIRE(json_int(jb, "snapshots") == json_int(ja, "snapshots"));
+  for (std::int64_t k = 0; k < json_int(ja, "snapshots"); ++k) {
+    INFO("snapshot " << k);
+    CHECK(same_snapshot(whole, parts, k));
+  }
+  CHECK(run_h5_series(whole, "mu") == run_h5_series(parts, "mu"));
+  // run.json: the totals of both segments, and each segment.
+  CHECK(json_int(jb, "steps_done") == 4000);
+  CHECK(json_number(jb, "mean_sweeps") == json_number(ja, "mean_sweeps"));
+  CHECK(contains(jb, "\"segments\": [{\"command_line\": "));
+  CHECK(contains(jb, "\"first_step\": 0, \"last_step\": 2000"));
+  CHECK(contains(jb, "\"first_step\": 2000, \"last_step\": 4000"));
+  CHECK(fs::exists(parts / "checkpoint.h5"));
+  CHECK(fs::exists(parts / "checkpoint.prev.h5"));
+  check_no_temporaries(parts);
+}
+
+TEST_CASE("restart: SIGTERM and SIGUSR1 write a checkpoint and exit 75; the restart drops what came after it",
+          "[restart]") {
+  const fs::path dir = fresh_dir("restart_signal");
+  const fs::path whole = dir / "whole";
+  REQUIRE(tribosim(dir, cell_run("4e-5 s", "-o", whole)).code == 0);
+  for (const int sig : {SIGTERM, SIGUSR1}) {
+    INFO("signal " << sig);
+    const fs::path out = dir / ("stopped_" + std::to_string(sig));
+    const Spawned p = spawn_tribosim(dir, cell_run("4e-5 s", "-o", out));
+    // Stopped somewhere in the shear (after a few rows), not at a checkpoint or output step in general.
+    REQUIRE(wait_until(p, [&] { return lines_of(read_text(out / "series.csv")).size() >= 30; }));
+    kill(p.pid, sig);
+    CHECK(exit_code(p) == 75);
+    CHECK(contains(p.err(), "checkpoint written: continue with tribosim run " + cell_small + " --restart " + out.string()));
+    CHECK(json_raw(run_json(out), "status") == "\"interrupted\"");
+    REQUIRE(fs::exists(out / "checkpoint.h5"));
+    const Result r = tribosim(dir, cell_run("4e-5 s", "--restart", out));
+    INFO(r.err);
+    REQUIRE(r.code == 0);
+    CHECK(read_text(out / "series.csv") == read_text(whole / "series.csv"));
+    CHECK(same_snapshot(whole, out, 4));
+  }
+}
+
+TEST_CASE("restart: a checkpoint of another deck or another format is refused, nothing written", "[restart]") {
+  const fs::path dir = fresh_dir("restart_refused");
+  const fs::path out = dir / "out";
+  REQUIRE(tribosim(dir, cell_run("2e-6 s", "-o", out)).code == 0);
+  const std::string before = read_text(out / "series.csv");
+
+  std::vector<std::string> other = cell_run("4e-6 s", "--restart", out);
+  other.insert(other.end(), {"--set", "laws.sample.mu=0.3"});
+  const Result r = tribosim(dir, other);
+  INFO(r.err);
+  CHECK(r.code == 2);
+  CHECK(contains(r.err, "tribosim: cannot restart: " + (out / "checkpoint.h5").string() +
+                            " is the checkpoint of another deck (it has laws.sample.mu = 0, this deck laws.sample.mu = 0.3)"));
+  CHECK(contains(r.err, "; nothing was run\n"));
+  CHECK(read_text(out / "series.csv") == before);
+
+  // A checkpoint of another format version: refused with both versions named.
+  for (const char* name : {"checkpoint.h5", "checkpoint.prev.h5"}) fs::remove(out / name);
+  {
+    h5::File f = h5::File::create(out / "checkpoint.h5");
+    f.set_attr("format", std::string_view("tribosim checkpoint"));
+    f.set_attr("format_version", std::int64_t{99});
+    f.set_attr("version", std::string_view("9.9.9"));
+    f.close();
+  }
+  const Result v = tribosim(dir, cell_run("4e-6 s", "--restart", out));
+  CHECK(v.code == 2);
+  CHECK(contains(v.err, "is a checkpoint of format version 99 (tribosim 9.9.9); this tribosim reads version 1"));
+  CHECK(read_text(out / "series.csv") == before);
+
+  // No checkpoint at all: the run starts from the beginning, and says so.
+  fs::remove(out / "checkpoint.h5");
+  const Result fresh = tribosim(dir, cell_run("2e-6 s", "--restart", out));
+  CHECK(fresh.code == 0);
+  CHECK(contains(fresh.err, "warning: no checkpoint in " + out.string() + ": the run starts from the beginning"));
+}
