@@ -10,6 +10,7 @@
 
 #include "app/run.hpp"
 #include "core/stop.hpp"
+#include "io/columns.hpp"
 #include "io/deck.hpp"
 #include "io/describe.hpp"
 #include "tribo/version.hpp"
@@ -94,6 +95,8 @@ int main(int argc, char** argv) {
   bool markdown = false;
   CLI::App* schema = app.add_subcommand("schema", "Print every deck key with unit, default, range and doc");
   schema->add_flag("--markdown", markdown, "As markdown (the text of docs/deck.md)");
+  bool series_columns = false;
+  schema->add_flag("--series", series_columns, "The time-series columns instead, as markdown (docs/series.md)");
 
   try {
     app.parse(argc, argv);
@@ -102,7 +105,7 @@ int main(int argc, char** argv) {
   }
 
   if (schema->parsed()) {
-    std::cout << (markdown ? io::schema_markdown() : io::schema_text());
+    std::cout << (series_columns ? io::columns_markdown() : markdown ? io::schema_markdown() : io::schema_text());
     return exit_ok;
   }
   io::RunConfig config;

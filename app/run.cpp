@@ -20,6 +20,7 @@
 #include "core/step.hpp"
 #include "core/stop.hpp"
 #include "io/checkpoint.hpp"
+#include "io/columns.hpp"
 #include "io/disk_file.hpp"
 #include "io/output_dir.hpp"
 #include "io/series.hpp"
@@ -44,94 +45,6 @@ enum LawCode : std::int32_t { law_coulomb = 0, law_cohesive = 1, law_bond = 2 };
 constexpr const char* law_codes =
     "0 coulomb (docs/model.md 4.1), 1 cohesive (4.2; also czm pairs not bonded or broken), 2 intact czm bond (4.3)";
 
-
-// The time-series columns this scene has, and their values for a state (docs/model.md §7-8, issue 3 item 8):
-// t, mu (with an upper wall), the damage columns (with bonds; H_3c, H_3c_over_h and I also need walls
-// "lower" and "upper"), the solver's figures, the energy budget (always), then contact counts, the upper
-// wall's forces and height.
-class SeriesMeasure {
- public:
-  SeriesMeasure(const core::Scene& scene, const core::State& state, core::DamageMeter& meter)
-      : upper_(core::find_wall(scene, "upper")),
-        lower_(core::find_wall(scene, "lower")),
-        bonds_(!state.bonds.empty()),
-        heat_(state.heat.enabled()),
-        cell_(bonds_ && meter.has_cell()),
-        meter_(meter),
-        forces_(scene.walls.size()) {
-    columns_ = {{"t", "s"}};
-    if (upper_ >= 0) columns_.push_back({"mu", "-"});
-    if (bonds_) {
-      columns_.insert(columns_.end(), {{"beta", "-"}, {"broken_bonds", "-"}, {"third_body_particles", "-"}});
-    }
-    if (cell_) columns_.insert(columns_.end(), {{"H_3c", "m"}, {"H_3c_over_h", "-"}, {"I", "-"}});
-    columns_.insert(columns_.end(), {{"nlgs_sweeps", "-"}, {"nlgs_residual", "-"}, {"W_walls", "J"},
-                                     {"W_gravity", "J"}, {"E_kin", "J"}, {"E_stored", "J"}, {"D_damage", "J"},
-                                     {"D_contact", "J"}, {"energy_residual", "-"}, {"contacts", "-"},
-                                     {"active_contacts", "-"}});
-    if (upper_ >= 0) columns_.insert(columns_.end(), {{"F_t", "N"}, {"F_n", "N"}, {"upper_wall_y", "m"}});
-    if (heat_) {
-      columns_.insert(columns_.end(), {{"dT_max", "K"}, {"T_uw_minus_T_lw", "K"}, {"Q_gen", "J"}, {"Q_out", "J"},
-                                       {"E_internal", "J"}, {"heat_residual", "-"}});
-    }
-    row_.reserve(columns_.size());
-  }
-  const std::vector<io::Column>& columns() const { return columns_; }
-
-  // `solved`: the contacts and solver figures in `state` belong to its last step. After a failed step
-  // they belong to the failed attempt, so those columns (mu, nlgs_*, contacts, active_contacts, F_t, F_n)
-  // are NaN (not measured) in the last good row; the others are measures of the state itself.
-  const std::vector<double>& row(const core::Scene& scene, const core::State& state, bool solved = true) {
-    const double nan = std::nan("");
-    auto unless_failed = [&](double v) { return solved ? v : nan; };
-    // mu = F_t / F_n on the upper wall (docs/model.md §7, eq. 20): the sample's force on it.
-    core::WallForce f;
-    if (upper_ >= 0 && solved) {
-      core::wall_forces(scene, state, forces_);
-      f = forces_[static_cast<std::size_t>(upper_)];
-    }
-    row_.clear();
-    row_.push_back(state.t);
-    if (upper_ >= 0) row_.push_back(unless_failed(f.fy != 0.0 ? f.fx / f.fy : 0.0));
-    if (bonds_) {
-      const core::DamageMeasures& m = meter_.measure(scene, state);
-      row_.insert(row_.end(), {m.beta, static_cast<double>(m.broken_bonds), static_cast<double>(m.third_body_particles)});
-      if (cell_) row_.insert(row_.end(), {m.H_3c, m.H_3c_over_h, m.I});
-    }
-    const core::EnergyTerms e = core::energy_terms(scene, state);
-    row_.insert(row_.end(), {unless_failed(static_cast<double>(state.stats.sweeps)), unless_failed(state.stats.residual),
-                             e.W_walls, e.W_gravity, e.E_kin, e.E_stored, e.D_damage, e.D_contact, e.residual,
-                             unless_failed(static_cast<double>(state.stats.n_contacts)),
-                             unless_failed(static_cast<double>(state.stats.n_active))});
-    if (upper_ >= 0) {
-      row_.insert(row_.end(), {unless_failed(f.fx), unless_failed(f.fy), state.y[scene.n_particles + upper_]});
-    }
-    if (heat_) {
-      // dT_max over the sample's particles; T_uw - T_lw: mean temperature of the walls' disks (docs/model.md §7).
-      const core::ThermalState& th = state.heat;
-      double T_max = -HUGE_VAL;
-      for (core::Index i = 0; i < scene.n_particles; ++i) T_max = std::max(T_max, th.T[static_cast<std::size_t>(i)]);
-      auto wall_mean = [&](core::Index w) {
-        if (w < 0) return nan;
-        const core::Wall& wall = scene.walls[static_cast<std::size_t>(w)];
-        double sum = 0.0;
-        for (core::Index d = wall.first_disk; d < wall.first_disk + wall.disk_count; ++d) sum += th.T[static_cast<std::size_t>(d)];
-        return wall.disk_count > 0 ? sum / wall.disk_count : nan;
-      };
-      row_.insert(row_.end(), {T_max - scene.thermal.T0, wall_mean(upper_) - wall_mean(lower_), th.Q_gen, th.Q_out,
-                               core::internal_energy(scene, th) - th.E_internal0, core::heat_residual(scene, th)});
-    }
-    return row_;
-  }
-
- private:
-  core::Index upper_, lower_;
-  bool bonds_, heat_, cell_;
-  core::DamageMeter& meter_;
-  std::vector<core::WallForce> forces_;
-  std::vector<io::Column> columns_;
-  std::vector<double> row_;
-};
 
 // Snapshot of every disk: centres, radii, velocities of the disk centres, kind; with bonds, beta_i
 // (eq. 18; NaN for wall disks, which have no damage); with output.contacts, the contact network.
@@ -479,7 +392,7 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
   const std::int64_t series_every = io::output_every_steps(config.output.series_interval, scene.h);
   const std::int64_t snap_every = io::output_every_steps(config.output.snapshot_interval, scene.h);
   core::DamageMeter meter(scene);
-  SeriesMeasure measure(scene, state, meter);
+  io::SeriesRows measure(scene, state, meter);
   std::optional<io::SeriesWriter> series;
   if (series_every > 0) series.emplace(out, measure.columns());
   std::optional<SnapshotTaker> snaps;

@@ -7,6 +7,7 @@
 
 #include "core/measure.hpp"
 #include "core/prepare.hpp"
+#include "io/columns.hpp"
 #include "io/schema.hpp"
 #include "io/units.hpp"
 
@@ -112,14 +113,12 @@ RunEstimate estimate_run(const RunConfig& config) {
   e.snapshots = output_count(output_every_steps(config.output.snapshot_interval, s.h), s.n_steps);
   const double disks = static_cast<double>(s.n_disks());
   e.memory_bytes = estimated_memory_bytes(disks, config.state.heat.enabled());
-  // Series: 12 columns always, 4 with an upper wall, 6 damage columns with bonds; about 14 B per value in
-  // series.csv and 8 B in run.h5. Snapshots: per disk x, y, r, vx, vy, omega, xyz (8 B each, xyz 3), kind
+  // Series: the scene's columns (io/columns.hpp); about 14 B per value in series.csv and 8 B in run.h5. Snapshots: per disk x, y, r, vx, vy, omega, xyz (8 B each, xyz 3), kind
   // and connectivity (4 + 8 B), beta_i with bonds; the contact network, about 2 contacts per disk of 36 B;
   // 8 kB of HDF5 structure per file. (Seen: 614 kB estimated for decks/paper/cell-small.yaml's 680 kB, 1.33 MB for the quickstart's 1.40 MB.)
   const bool bonds = !config.state.bonds.empty();
-  const bool upper = core::find_wall(s, "upper") >= 0;
-  const bool heat = config.state.heat.enabled();  // 6 heat columns, T per disk
-  const double columns = 12.0 + (upper ? 4.0 : 0.0) + (bonds ? 6.0 : 0.0) + (heat ? 6.0 : 0.0);
+  const bool heat = config.state.heat.enabled();  // T per disk
+  const auto columns = static_cast<double>(series_columns(scene_features(s, config.state)).size());
   const double per_disk = 8.0 * 9.0 + 12.0 + (bonds ? 8.0 : 0.0) + (heat ? 8.0 : 0.0) +
                           (config.output.contacts ? 2.0 * 36.0 : 0.0);
   e.output_bytes = static_cast<double>(e.series_rows) * columns * 22.0 +

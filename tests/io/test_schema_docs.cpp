@@ -5,6 +5,7 @@
 #include <set>
 #include <sstream>
 
+#include "io/columns.hpp"
 #include "io/describe.hpp"
 #include "io/schema.hpp"
 #include "io/units.hpp"
@@ -16,6 +17,27 @@ TEST_CASE("schema: docs/deck.md equals schema_markdown()", "[deck]") {
   text << in.rdbuf();
   INFO("docs/deck.md is out of date: regenerate it with `tribosim schema --markdown > docs/deck.md`");
   CHECK(text.str() == tribo::io::schema_markdown());
+}
+
+TEST_CASE("columns: docs/series.md equals columns_markdown(); names unique and valid", "[deck]") {
+  const std::string path = std::string(TRIBO_SOURCE_DIR) + "/docs/series.md";
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  INFO("docs/series.md is out of date: regenerate it with `tribosim schema --series > docs/series.md`");
+  CHECK(text.str() == tribo::io::columns_markdown());
+  std::set<std::string> names;
+  for (const auto& c : tribo::io::column_table()) {
+    INFO(c.name);
+    CHECK(names.insert(c.name).second);
+    CHECK(std::string(c.unit).size() > 0);
+    CHECK(std::string(c.doc).size() > 10);
+  }
+  CHECK(names.size() == 28);
+  // The scene features select: everything with bonds, walls and heat; 12 without any of them.
+  tribo::io::SceneFeatures all{true, true, true, true}, none{};
+  CHECK(tribo::io::series_columns(all).size() == 28);
+  CHECK(tribo::io::series_columns(none).size() == 12);
 }
 
 TEST_CASE("schema: keys are unique, typed, and their defaults parse", "[deck]") {
