@@ -59,6 +59,8 @@ void assemble(const SceneInput& in, Scene& scene, State& state) {
     if (n == 0) throw std::invalid_argument("assemble: wall '" + wi.name + "' has no disks");
     Wall wall;
     wall.name = wi.name;
+    if (wi.name == wall_role_lower) scene.lower_wall = static_cast<Index>(scene.walls.size());
+    if (wi.name == wall_role_upper) scene.upper_wall = static_cast<Index>(scene.walls.size());
     wall.dof = wi.dof;
     wall.first_disk = static_cast<Index>(scene.r.size());
     wall.disk_count = static_cast<Index>(n);
@@ -95,8 +97,8 @@ void assemble(const SceneInput& in, Scene& scene, State& state) {
 
   // Detection distances default to fractions of the mean particle radius.
   const double r_ref = scene.n_particles > 0 ? r_sum / scene.n_particles : r_min;
-  scene.alert = in.alert > 0.0 ? in.alert : 0.05 * r_ref;
-  scene.skin = in.skin > 0.0 ? in.skin : 0.5 * r_ref;
+  scene.alert = in.alert >= 0.0 ? in.alert : 0.05 * r_ref;
+  scene.skin = in.skin >= 0.0 ? in.skin : 0.5 * r_ref;
 
   // Initial velocities: at rest, driven wall dofs at their imposed value.
   state.phi.assign(state.x.size(), 0.0);

@@ -13,8 +13,12 @@
 
 namespace tribo::core {
 
+// The names that give a wall its role in a cell (Scene::lower_wall, upper_wall): the deck's names.
+inline constexpr const char* wall_role_lower = "lower";
+inline constexpr const char* wall_role_upper = "upper";
+
 struct WallInput {
-  std::string name;
+  std::string name;                  // wall_role_lower or wall_role_upper give the wall its role
   DiskSet disks;                     // m, wall disks in world coordinates at t = 0
   std::array<WallDof, 3> dof{};      // x, y, rotation; default: all velocity-driven at 0 (fixed)
   double mass = 0.0;                 // kg; 0: the sum of the disks' masses (rho pi r^2 L_z)
@@ -34,8 +38,8 @@ struct SceneInput {
   double theta = 0.5;                // -
   double bond_theta = 0.5;           // -, theta of the CZM bond springs
   std::int64_t n_steps = 0;
-  double alert = 0.0;                // m; 0: 0.05 of the mean particle radius (or of the smallest disk)
-  double skin = 0.0;                 // m; 0: 0.5 of the mean particle radius (or of the smallest disk)
+  double alert = -1.0;               // m (0 is a valid alert); negative: 0.05 of the mean particle radius (or of the smallest disk)
+  double skin = -1.0;                // m; negative: 0.5 of the mean particle radius (or of the smallest disk)
   SolverSettings solver{};
   bool mechanics = true;             // false: bodies stay put, steps are thermal steps of h
   ThermalSettings thermal{};         // heat (docs/model.md §5); wall_T indexed like walls

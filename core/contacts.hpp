@@ -55,7 +55,6 @@ struct StepStats {
 struct ContactSet {
   std::vector<Index> cand_a, cand_b;     // disk pairs, a < b, in colour order
   std::vector<double> cand_R_n, cand_R_t;  // N s, last step's impulse of each candidate (warm start)
-  std::vector<Index> cand_group;         // offsets of the colour groups in the candidate list (+ end)
   std::vector<Index> cand_bond;          // bond of each candidate pair, -1 if none (empty: no bonds)
   std::vector<double> ref_x, ref_y;      // m, disk centres when the list was built
   bool valid = false;
@@ -63,7 +62,6 @@ struct ContactSet {
   std::vector<Contact> contacts;         // this step's contacts (hot), in colour order
   std::vector<Index> contact_cand;       // candidate slot of each contact
   std::vector<Index> disk_a, disk_b;     // disks of each contact
-  std::vector<Index> group;              // offsets of the colour groups in the contact list (+ end)
 };
 
 }  // namespace tribo::core

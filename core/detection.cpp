@@ -165,12 +165,6 @@ void colour_order(const Scene& scene, ContactSet& set, CellGrid& grid) {
     ++count[static_cast<std::size_t>(colour) + 1];
   }
   std::partial_sum(count.begin(), count.end(), count.begin());
-  // Group offsets: the non-empty colours, in order.
-  set.cand_group.clear();
-  for (int c = 0; c <= last; ++c) {
-    if (count[c + 1] > count[c]) set.cand_group.push_back(count[c]);
-  }
-  set.cand_group.push_back(static_cast<Index>(m));
 
   // Old impulses by key, for the carry-over.
   grid.old_keys.clear();

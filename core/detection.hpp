@@ -1,5 +1,5 @@
 // Contact detection: a Verlet list of candidate disk pairs built with a cell list, rebuilt only when some
-// disk has moved more than half the skin since the last build (docs/model.md §3, issue 2).
+// disk has moved more than half the skin since the last build (docs/model.md §3).
 #pragma once
 
 #include <cmath>

@@ -40,13 +40,6 @@ void wall_forces(const Scene& scene, const State& state, std::span<WallForce> ou
   for (const BondContact& c : state.bonds.hot) add(c.i, c.j, c.nx, c.ny, c.R_n, c.R_t);
 }
 
-Index find_wall(const Scene& scene, const char* name) {
-  for (std::size_t w = 0; w < scene.walls.size(); ++w) {
-    if (scene.walls[w].name == std::string_view(name)) return static_cast<Index>(w);
-  }
-  return -1;
-}
-
 EnergyTerms energy_terms(const Scene& scene, const State& state) {
   const EnergyBudget& b = state.energy;
   EnergyTerms e;
@@ -72,7 +65,7 @@ void record_initial_energy(const Scene& scene, State& state) {
 }
 
 DamageMeter::DamageMeter(const Scene& scene)
-    : lower_(find_wall(scene, "lower")), upper_(find_wall(scene, "upper")) {
+    : lower_(scene.lower_wall), upper_(scene.upper_wall) {
   const auto np = static_cast<std::size_t>(scene.n_particles);
   beta_i_.assign(np, 0.0);
   intact_.assign(np, 0);

@@ -22,8 +22,6 @@ struct WallForce {
 };
 void wall_forces(const Scene& scene, const State& state, std::span<WallForce> out);
 
-// Index of the wall named `name`, or -1.
-Index find_wall(const Scene& scene, const char* name);
 
 // --- energy budget (docs/model.md §8, mechanical part) ---
 
@@ -78,7 +76,7 @@ struct DamageMeasures {
 //   bonded particle says nothing about damage). Starting from the lower wall, the contiguous run of bins
 //   whose mean beta_i is below 0.5 is the third body: H_3c = (bins in the run) * d. A bin without any
 //   bonded particle ends the run. The bins reach the bottom of the upper wall (its lowest disk point).
-//   Needs walls named "lower" and "upper" (has_cell()); otherwise H_3c, h and I are NaN.
+//   Needs the walls of both roles (Scene::lower_wall, upper_wall: has_cell()); otherwise H_3c, h and I are NaN.
 // - h: the distance between the walls' centre lines now (upper wall's y minus lower wall's y; each wall's
 //   reference point is the centroid of its disks), so H_3c / h follows the dilation of the sample.
 // - I = V / H_3c sqrt(rho d^2 / P) (eq. 21): V = |vx_lower - vx_upper|, the sliding speed of the walls; d as

@@ -5,9 +5,9 @@
 // One sweep visits the contacts in array order; for each it rebuilds the local relative velocity from
 // the two bodies, solves the 2x2 Signorini-Coulomb problem exactly with the other contacts frozen, and
 // applies the impulse increment to both bodies at once. Nothing is allocated and nothing is dispatched per
-// contact: the law is a compile-time choice per contact group. Contacts touch only their two bodies, so a
-// graph colouring of the contact array (no two contacts of a colour sharing a body) gives independent
-// blocks that two threads can sweep without locks; the layout needs no change for that.
+// contact: every contact carries its friction coefficient and cohesive shift, so one projection serves
+// the Coulomb and cohesive laws. The contacts come in the colour order of the Verlet list (ContactSet),
+// no two neighbours sharing a body.
 //
 // Convergence uses LMGC90's `Quad` criterion (docs/model.md §3) in a check pass every `check_every` sweeps:
 // each contact is solved once more without updating; r_b is the stored impulse, r_a the new one.

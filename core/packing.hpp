@@ -1,4 +1,4 @@
-// Disk packings: square lattices and dense random polydisperse packings between rough walls (issue 2, §5).
+// Disk packings: square lattices and dense random polydisperse packings between rough walls (docs/model.md §6).
 #pragma once
 
 #include <cstdint>

@@ -117,6 +117,10 @@ struct Scene {
   std::vector<double> inv_I;             // 1/(kg m^2)
 
   std::vector<Wall> walls;
+  // The walls by role (-1 when the scene has none): the sliding wall of a cell (the lower row) and the
+  // loading one (the upper row, under pressure), named "lower" and "upper" in the deck. The friction,
+  // the damage measures, the boundary domains and the preparation read them.
+  Index lower_wall = -1, upper_wall = -1;
   std::vector<Law> laws;                 // referenced by sample_law and Wall::law
   Index sample_law = 0;                  // law for sample-sample contacts
 

@@ -11,7 +11,8 @@
 
 namespace tribo::core {
 
-// Generalized velocity of one body: the record the solver reads and writes (24 bytes).
+// Generalized velocity of one body at the end of a step (24 bytes); the solver works on its own
+// SolverBody records (core/local.hpp) and update() writes the new velocities back here.
 struct BodyVelocity {
   double vx = 0.0, vy = 0.0;  // m/s
   double omega = 0.0;         // rad/s

@@ -70,17 +70,12 @@ void narrow_phase(const Scene& scene, State& state, Workspace& ws) {
   set.contact_cand.clear();
   set.disk_a.clear();
   set.disk_b.clear();
-  set.group.clear();
 
   const double L = scene.period_x, inv_L = L > 0.0 ? 1.0 / L : 0.0, inv_h = 1.0 / scene.h;
   const double h = scene.h, alert = scene.alert;
   const bool has_bonds = !set.cand_bond.empty();
-  std::size_t n = 0, next_group = 0;
+  std::size_t n = 0;
   for (std::size_t k = 0; k < m; ++k) {
-    while (next_group < set.cand_group.size() && static_cast<std::size_t>(set.cand_group[next_group]) == k) {
-      set.group.push_back(static_cast<Index>(n));
-      ++next_group;
-    }
     const Index a = set.cand_a[k], b = set.cand_b[k];
     const double dx = min_image(ws.pred_x[b] - ws.pred_x[a], L, inv_L);
     const double dy = ws.pred_y[b] - ws.pred_y[a];
@@ -147,10 +142,6 @@ void narrow_phase(const Scene& scene, State& state, Workspace& ws) {
     set.disk_a.push_back(a);
     set.disk_b.push_back(b);
     ++n;
-  }
-  while (next_group < set.cand_group.size()) {
-    set.group.push_back(static_cast<Index>(n));
-    ++next_group;
   }
 }
 

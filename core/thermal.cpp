@@ -143,7 +143,7 @@ void init_thermal(Scene& scene, State& state) {
     }
   }
   if (scene.thermal.domains) {
-    const Index lower = find_wall(scene, "lower"), upper = find_wall(scene, "upper");
+    const Index lower = scene.lower_wall, upper = scene.upper_wall;
     if (lower >= 0) add_domain(scene, lower, -1.0, th);
     if (upper >= 0) add_domain(scene, upper, +1.0, th);
   }

@@ -115,7 +115,6 @@ void write_checkpoint(const std::filesystem::path& dir, const core::State& state
     c.write("cand_b", std::span<const std::int32_t>(cs.cand_b));
     c.write("cand_R_n", cs.cand_R_n);
     c.write("cand_R_t", cs.cand_R_t);
-    c.write("cand_group", std::span<const std::int32_t>(cs.cand_group));
     c.write("cand_bond", std::span<const std::int32_t>(cs.cand_bond));
     c.write("ref_x", cs.ref_x);
     c.write("ref_y", cs.ref_y);
@@ -299,7 +298,6 @@ void restore_state(const std::filesystem::path& checkpoint, const core::Scene& s
   cs.cand_b = ints(c, "cand_b", nc);
   cs.cand_R_n = doubles(c, "cand_R_n", nc);
   cs.cand_R_t = doubles(c, "cand_R_t", nc);
-  cs.cand_group = ints(c, "cand_group", any_size);
   cs.cand_bond = ints(c, "cand_bond", state.bonds.empty() ? 0 : nc);
   cs.ref_x = doubles(c, "ref_x", cs.valid ? nd : 0);
   cs.ref_y = doubles(c, "ref_y", cs.valid ? nd : 0);

@@ -22,9 +22,9 @@ bool SceneFeatures::has(Needs n) const {
 
 SceneFeatures scene_features(const core::Scene& scene, const core::State& state) {
   SceneFeatures f;
-  f.upper_wall = core::find_wall(scene, "upper") >= 0;
+  f.upper_wall = scene.upper_wall >= 0;
   f.bonds = !state.bonds.empty();
-  f.cell = f.bonds && f.upper_wall && core::find_wall(scene, "lower") >= 0;
+  f.cell = f.bonds && f.upper_wall && scene.lower_wall >= 0;
   f.heat = state.heat.enabled();
   return f;
 }
@@ -76,7 +76,7 @@ const ColumnSpec table[] = {
     {"F_t", "N", Needs::upper_wall, true, "tangential force of the sample on the upper wall", [](C c) { return c.upper.fx; }},
     {"F_n", "N", Needs::upper_wall, true, "normal force of the sample on the upper wall", [](C c) { return c.upper.fy; }},
     {"upper_wall_y", "m", Needs::upper_wall, false, "height of the upper wall's reference point",
-     [](C c) { return c.state.y[static_cast<std::size_t>(c.scene.n_particles + core::find_wall(c.scene, "upper"))]; }},
+     [](C c) { return c.state.y[static_cast<std::size_t>(c.scene.n_particles + c.scene.upper_wall)]; }},
     {"dT_max", "K", Needs::heat, false, "hottest particle's temperature minus T0",
      [](C c) { return c.T_max - c.scene.thermal.T0; }},
     {"T_uw_minus_T_lw", "K", Needs::heat, false, "mean temperature of the upper wall's disks minus the lower's",
@@ -132,8 +132,8 @@ std::string columns_markdown() {
 SeriesRows::SeriesRows(const core::Scene& scene, const core::State& state, core::DamageMeter& meter)
     : columns_(series_columns(scene_features(scene, state))),
       features_(scene_features(scene, state)),
-      upper_(core::find_wall(scene, "upper")),
-      lower_(core::find_wall(scene, "lower")),
+      upper_(scene.upper_wall),
+      lower_(scene.lower_wall),
       meter_(meter),
       forces_(scene.walls.size()) {
   row_.reserve(columns_.size());

@@ -1088,8 +1088,6 @@ class Loader {
       return config;
     }
     if (!check_finite_scene(config.scene)) return config;
-    config.scene.alert = alert;
-    config.scene.skin = skin;
     if (prepared_ != nullptr) config.packing_kind = "prepared";
     if (preparing() && prepared_ == nullptr && !file_is_prepared && (kind == "random" || kind == "file")) {
       config.preparation = build_preparation(in, width);
@@ -1156,13 +1154,11 @@ class Loader {
 
     PreparationConfig out;
     core::assemble(prep, out.scene, out.state);
-    out.scene.alert = in.alert;
-    out.scene.skin = in.skin;
     out.rest.fraction = real("preparation.rest");
     out.rest.not_before = ramp_end;
     out.rest.max_steps = prep.n_steps;
-    out.lower = core::find_wall(out.scene, "lower");
-    out.upper = core::find_wall(out.scene, "upper");
+    out.lower = out.scene.lower_wall;
+    out.upper = out.scene.upper_wall;
     if (core::load_energy_scale(out.scene) <= 0.0) {
       error(key_mark_of("preparation"), "preparation",
             "nothing compacts the sample: give a wall a y force or pressure (preparation.walls.<wall>.y)");

@@ -44,6 +44,8 @@ struct Lattice {
       }
     }
     test::WallSpec lower, upper;
+    lower.name = "lower";
+    upper.name = "upper";
     for (int c = 0; c < nx; ++c) {
       lower.disks.push_back({(2 * c + 1) * r, 0.0, r});
       upper.disks.push_back({(2 * c + 1) * r, 12 * r, r});
@@ -59,8 +61,6 @@ struct Lattice {
     spec.period_x = 2 * nx * r;
     spec.h = 1e-8;
     test::build(spec, scene, state);
-    scene.walls[0].name = "lower";
-    scene.walls[1].name = "upper";
   }
   core::Index particle(int row, int c) const { return row * nx + ((c + nx) % nx); }
   core::Index bond(core::Index a, core::Index b) const {

@@ -32,8 +32,8 @@ struct SceneSpec {
   double theta = 0.5;
   double bond_theta = 0.5;   // theta of the CZM bond springs
   double period_x = 0.0;     // m
-  double alert = 0.0;        // m (0: default)
-  double skin = 0.0;         // m (0: default)
+  double alert = -1.0;       // m (negative: default)
+  double skin = -1.0;        // m (negative: default)
   core::SolverSettings solver{};
 };
 
