@@ -10,7 +10,9 @@ target_compile_definitions(tribo_tests PRIVATE
   TRIBO_SOURCE_DIR="${CMAKE_SOURCE_DIR}" TRIBO_BINARY_DIR="${CMAKE_BINARY_DIR}"
   TRIBOSIM_EXE="$<TARGET_FILE:tribosim>")
 add_dependencies(tribo_tests tribosim)
-catch_discover_tests(tribo_tests WORKING_DIRECTORY ${CMAKE_BINARY_DIR} PROPERTIES TIMEOUT 600)
+# -w NoTests: a CTest test whose name matches no test case fails instead of passing empty (a ';' in a test
+# name splits it into two CTest names that match nothing: test names must not contain ';').
+catch_discover_tests(tribo_tests WORKING_DIRECTORY ${CMAKE_BINARY_DIR} EXTRA_ARGS -w NoTests PROPERTIES TIMEOUT 600)
 # Catch2 v2's runner instantiates std::regex; GCC 12 at -O1 with sanitizers reports a false
 # -Wmaybe-uninitialized inside libstdc++'s regex automaton (GCC PR 105562). Silence it for that file only.
 set_source_files_properties(main.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")

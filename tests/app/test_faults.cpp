@@ -235,7 +235,7 @@ TEST_CASE("faults: an output directory removed during a run stops it (exit 74), 
   CHECK_FALSE(fs::exists(out));
 }
 
-TEST_CASE("faults: an output directory belongs to one run; a killed run does not block the next", "[faults]") {
+TEST_CASE("faults: an output directory belongs to one run, and a killed run does not block the next", "[faults]") {
   const fs::path dir = fresh_dir("faults_lock");
   const fs::path out = dir / "out";
   const Spawned first = spawn_tribosim(dir, {"run", quickstart, "-o", out.string(), "-q", "--set",

@@ -76,7 +76,7 @@ TEST_CASE("restart: 2N steps and N steps continued for N are the same run, bit f
   check_no_temporaries(parts);
 }
 
-TEST_CASE("restart: SIGTERM and SIGUSR1 write a checkpoint and exit 75; the restart drops what came after it",
+TEST_CASE("restart: SIGTERM and SIGUSR1 write a checkpoint and exit 75, and the restart drops what came after it",
           "[restart]") {
   const fs::path dir = fresh_dir("restart_signal");
   const fs::path whole = dir / "whole";
@@ -98,6 +98,25 @@ TEST_CASE("restart: SIGTERM and SIGUSR1 write a checkpoint and exit 75; the rest
     CHECK(read_text(out / "series.csv") == read_text(whole / "series.csv"));
     CHECK(same_snapshot(whole, out, 4));
   }
+}
+
+TEST_CASE("restart: a run killed (SIGKILL) after a checkpoint continues from it, later rows and snapshots dropped",
+          "[restart]") {
+  const fs::path dir = fresh_dir("restart_killed");
+  const fs::path whole = dir / "whole", out = dir / "killed";
+  REQUIRE(tribosim(dir, cell_run("4e-5 s", "-o", whole)).code == 0);
+  const Spawned p = spawn_tribosim(dir, cell_run("4e-5 s", "-o", out));
+  // Past the checkpoint of step 2000 and the snapshot of step 2000 (rows every 10 steps).
+  REQUIRE(wait_until(p, [&] { return lines_of(read_text(out / "series.csv")).size() >= 260; }));
+  kill(p.pid, SIGKILL);
+  CHECK(exit_code(p) == -1);
+  CHECK(lines_of(read_text(out / "series.csv")).size() > 202);  // rows after the checkpoint, to be dropped
+  const Result r = tribosim(dir, cell_run("4e-5 s", "--restart", out));
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  CHECK(read_text(out / "series.csv") == read_text(whole / "series.csv"));
+  for (std::int64_t k = 0; k < json_int(run_json(whole), "snapshots"); ++k) CHECK(same_snapshot(whole, out, k));
+  CHECK(json_int(run_json(out), "snapshots") == json_int(run_json(whole), "snapshots"));
 }
 
 TEST_CASE("restart: a checkpoint of another deck or another format is refused, nothing written", "[restart]") {

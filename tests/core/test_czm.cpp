@@ -183,7 +183,7 @@ TEST_CASE("czm: with b > 0 damage lags as b dbeta/dt = -(w - beta Y)_- says", "[
   CHECK(lag > 0.05);          // and the lag is real: beta stays well above w / Y
 }
 
-TEST_CASE("czm: a broken bond never re-forms; the pair is then a unilateral contact", "[czm]") {
+TEST_CASE("czm: a broken bond never re-forms: the pair is then a unilateral contact", "[czm]") {
   const double h = 1e-9, v = 1.0;
   OneBond b(czm(C_n), h);
   while (!b.bonds().broken[0]) b.step(v, 0.0);

@@ -105,7 +105,7 @@ TEST_CASE("measures: an intact bonded lattice: beta 1, no third body, H_3c 0, I 
   CHECK(std::isnan(m.I));
 }
 
-TEST_CASE("measures: a broken bottom row is one bin of third body; a damaged second row makes it two",
+TEST_CASE("measures: a broken bottom row is one bin of third body, a damaged second row makes it two",
           "[measures]") {
   Lattice lat;
   // Break every bond of the bottom row: its 4 horizontal bonds and its 4 bonds to the second row.

@@ -19,7 +19,7 @@ TEST_CASE("schema: docs/deck.md equals schema_markdown()", "[deck]") {
   CHECK(text.str() == tribo::io::schema_markdown());
 }
 
-TEST_CASE("columns: docs/series.md equals columns_markdown(); names unique and valid", "[deck]") {
+TEST_CASE("columns: docs/series.md equals columns_markdown(), names unique and valid", "[deck]") {
   const std::string path = std::string(TRIBO_SOURCE_DIR) + "/docs/series.md";
   std::ifstream in(path, std::ios::binary);
   std::ostringstream text;
