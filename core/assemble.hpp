@@ -16,6 +16,8 @@ namespace tribo::core {
 // The names that give a wall its role in a cell (Scene::lower_wall, upper_wall): the deck's names.
 inline constexpr const char* wall_role_lower = "lower";
 inline constexpr const char* wall_role_upper = "upper";
+// The two walls of a cell, lower first: the deck's `walls.<name>` sections.
+inline constexpr const char* cell_walls[] = {wall_role_lower, wall_role_upper};
 
 struct WallInput {
   std::string name;                  // wall_role_lower or wall_role_upper give the wall its role

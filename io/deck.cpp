@@ -645,7 +645,7 @@ class Loader {
       return;
     }
     if (kind == "random") {
-      for (const std::string name : {"lower", "upper"}) {
+      for (const std::string name : core::cell_walls) {
         if (!wall_exists(name)) {
           error(mark_of_section("walls"), "walls." + name,
                 "missing required section '" + name + "' (a random packing needs both walls)");
@@ -654,7 +654,7 @@ class Loader {
     }
     // (a file packing with walls needs packing.width and packing.height unless the file carries them:
     // checked once the file is read, in build())
-    for (const std::string name : {"lower", "upper"}) {
+    for (const std::string name : core::cell_walls) {
       if (!wall_exists(name)) continue;
       const std::string p = "walls." + name;
       for (const auto& [dof, drives] : dof_drives()) {
@@ -683,11 +683,11 @@ class Loader {
     if (!preparing() || prepared_ != nullptr) return;
     const std::string kind = packing_kind();
     if (kind != "random" && kind != "file") return;  // (kind-specific keys already warned about)
-    if (!wall_exists("lower") || !wall_exists("upper")) {
+    if (!wall_exists(core::wall_role_lower) || !wall_exists(core::wall_role_upper)) {
       error(key_mark_of("preparation"), "preparation", "a preparation needs both walls, lower and upper");
       return;
     }
-    for (const std::string name : {"lower", "upper"}) {
+    for (const std::string name : core::cell_walls) {
       one_drive("preparation.walls." + name + ".y", dof_drives()[1].second);
       if (present("walls." + name + ".y.ramp")) {
         warning(key_mark_of("walls." + name + ".y.ramp"), "walls." + name + ".y.ramp",
@@ -719,7 +719,7 @@ class Loader {
   std::vector<std::string> law_prefixes() const {
     std::vector<std::string> out{"laws.sample"};
     if (packing_kind() != "lattice") {
-      for (const std::string name : {"lower", "upper"}) {
+      for (const std::string name : core::cell_walls) {
         if (wall_exists(name)) out.push_back("walls." + name + ".law");
       }
     }
@@ -728,7 +728,7 @@ class Loader {
 
   // The first wall (upper, then lower) whose y is pressure-driven, or "".
   std::string pressure_wall() const {
-    for (const std::string name : {"upper", "lower"}) {
+    for (const std::string name : {core::wall_role_upper, core::wall_role_lower}) {
       if (wall_exists(name) && present("walls." + name + ".y.pressure")) return name;
     }
     return "";
@@ -821,7 +821,7 @@ class Loader {
                                 "packing.height"}) {
       if (!valid(p)) return;
     }
-    for (const std::string name : {"lower", "upper"}) {
+    for (const std::string name : core::cell_walls) {
       if (!wall_exists(name) || bad("walls." + name + ".disk_radius")) return;
     }
     const double r_mean = real("packing.r_mean"), s = real("packing.r_spread");
@@ -834,14 +834,14 @@ class Loader {
         return;
       }
     }
-    const double y_min = wall_disk_radius("lower", r_mean);
-    const double y_max = height - wall_disk_radius("upper", r_mean);
+    const double y_min = wall_disk_radius(core::wall_role_lower, r_mean);
+    const double y_max = height - wall_disk_radius(core::wall_role_upper, r_mean);
     if (y_max <= y_min) {
       error(value("packing.height").mark, "packing.height",
             "height " + format_si(height, dim::length) + " leaves no room between the walls' disks");
       return;
     }
-    for (const std::string name : {"lower", "upper"}) {
+    for (const std::string name : core::cell_walls) {
       if (wall_disk_count(width, wall_disk_radius(name, r_mean), name) < 1) return;
     }
     const double count = static_cast<double>(integer("packing.count"));
@@ -973,7 +973,7 @@ class Loader {
                 "skipped: the packing file is a prepared sample (" +
                     (geometry.source.empty() ? std::string("it carries its cell's height") : geometry.source) + ")");
       }
-      if (wall_exists("lower") || wall_exists("upper")) {
+      if (wall_exists(core::wall_role_lower) || wall_exists(core::wall_role_upper)) {
         if (height <= 0.0) missing("packing.height", "a file packing with walls needs it");
         if (width <= 0.0) missing("packing.width", "a file packing with walls needs it");
         if (width <= 0.0 || height <= 0.0) return config;
@@ -988,12 +988,12 @@ class Loader {
                                            : (kind == "file" && width > 0.0) || prepared_ != nullptr;
     in.period_x = periodic ? width : 0.0;
     if (kind != "lattice") {
-      for (const std::string name : {"lower", "upper"}) {
+      for (const std::string name : core::cell_walls) {
         if (!wall_exists(name)) continue;
         const double r = wall_disk_radius(name, r_ref);
         const int count = wall_disk_count(width, r, name);
         if (count < 1) return config;
-        const double y0 = name == "lower" ? 0.0 : height;
+        const double y0 = name == core::wall_role_lower ? 0.0 : height;
         in.walls.push_back(build_wall(name, core::wall_row(count, r, width, y0), width, in.depth, in.material.rho));
         resolved_["walls." + name + ".disk_radius"] = {format_full(r), "m", !given("walls." + name + ".disk_radius")};
       }
@@ -1009,8 +1009,8 @@ class Loader {
       p.r_mean = r_ref;
       p.r_spread = real("packing.r_spread");
       p.width = width;
-      p.y_min = wall_disk_radius("lower", r_ref);
-      p.y_max = real("packing.height") - wall_disk_radius("upper", r_ref);
+      p.y_min = wall_disk_radius(core::wall_role_lower, r_ref);
+      p.y_max = real("packing.height") - wall_disk_radius(core::wall_role_upper, r_ref);
       p.periodic_x = periodic;
       p.seed = static_cast<std::uint64_t>(integer("packing.seed"));
       core::DiskSet obstacles;
@@ -1034,8 +1034,8 @@ class Loader {
     }
     if ((kind == "file" || prepared_ != nullptr) && !in.walls.empty()) {
       // the file's disks over the band between the walls' inner tangents
-      const double y_min = wall_exists("lower") ? wall_disk_radius("lower", r_ref) : 0.0;
-      const double y_max = height - (wall_exists("upper") ? wall_disk_radius("upper", r_ref) : 0.0);
+      const double y_min = wall_exists(core::wall_role_lower) ? wall_disk_radius(core::wall_role_lower, r_ref) : 0.0;
+      const double y_max = height - (wall_exists(core::wall_role_upper) ? wall_disk_radius(core::wall_role_upper, r_ref) : 0.0);
       double area = 0.0;
       for (double r : in.particles.r) area += std::numbers::pi * r * r;
       config.area_fraction = (width > 0.0 && y_max > y_min) ? area / (width * (y_max - y_min)) : 0.0;
@@ -1054,7 +1054,7 @@ class Loader {
     // held walls (heat): thermal.fixed.<wall>
     if (in.thermal.enabled) {
       in.thermal.wall_T.assign(in.walls.size(), std::nan(""));
-      for (const std::string name : {"lower", "upper"}) {
+      for (const std::string name : core::cell_walls) {
         if (!present("thermal.fixed." + name)) continue;
         const auto it = std::find_if(in.walls.begin(), in.walls.end(), [&](const auto& w) { return w.name == name; });
         if (it == in.walls.end()) {
@@ -1176,7 +1176,7 @@ class Loader {
   core::WallDof y_drive(const std::string& q, const std::string& wall, double width, double depth) const {
     if (present(q + ".force")) return {core::DofMode::force, real(q + ".force")};
     if (present(q + ".pressure")) {
-      const double sign = wall == "upper" ? -1.0 : 1.0;
+      const double sign = wall == core::wall_role_upper ? -1.0 : 1.0;
       return {core::DofMode::force, sign * real(q + ".pressure") * width * depth};
     }
     return {core::DofMode::velocity, valid(q + ".velocity") ? real(q + ".velocity") : 0.0};

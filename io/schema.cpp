@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/assemble.hpp"
+
 namespace tribo::io {
 
 namespace {
@@ -213,8 +215,7 @@ std::vector<KeySpec> build_schema() {
   kinds(file, {"file"});
 
   // --- walls (random: both required; file: optional; lattice: none) ---
-  add_wall(b, "lower");
-  add_wall(b, "upper");
+  for (const char* wall : core::cell_walls) add_wall(b, wall);
 
   // --- the sample-sample law ---
   add_law(b, "laws.sample", "sample-sample contacts");
@@ -241,7 +242,7 @@ std::vector<KeySpec> build_schema() {
                              "1e-10"),
                 0),
           prep_kinds);
-    for (const char* group : {"sample", "lower", "upper"}) {
+    for (const char* group : {"sample", core::wall_role_lower, core::wall_role_upper}) {
       const std::string what = std::string(group) == "sample" ? "sample-sample" : std::string("sample-") + group + " wall";
       kinds(at_least(with_default(b.real(std::string("preparation.laws.") + group + ".mu", dim::none, "",
                                          "Coulomb friction of the " + what + " contacts while compacting (bonds off)"),
@@ -249,7 +250,7 @@ std::vector<KeySpec> build_schema() {
                      0),
             prep_kinds);
     }
-    for (const char* wall : {"lower", "upper"}) {
+    for (const char* wall : core::cell_walls) {
       // y only: x and rotation are held while compacting; absent: the shear's force or pressure, else at rest
       add_y_drive(b, std::string("preparation.walls.") + wall, prep_kinds, false);
     }
@@ -299,7 +300,7 @@ std::vector<KeySpec> build_schema() {
            1);
   b.real("thermal.hold_below", dim::length, "mm", "disks whose centre is below this height are held at hold_T");
   above(b.real("thermal.hold_T", dim::temperature, "K", "temperature of the held disks"), 0);
-  for (const char* wall : {"lower", "upper"}) {
+  for (const char* wall : core::cell_walls) {
     above(b.real(std::string("thermal.fixed.") + wall, dim::temperature, "K",
                  std::string("hold the ") + wall + " wall's disks at this temperature (absent: free)"),
           0);
