@@ -84,7 +84,8 @@ void assemble(const SceneInput& in, Scene& scene, State& state) {
       r_min = std::min(r_min, r);
     }
     wall.mass = wi.mass > 0.0 ? wi.mass : m_disks;
-    wall.inertia = wi.inertia > 0.0 ? wi.inertia : I_disks;
+    // A given mass scales the disks' inertia with it (the wall's disks, denser or lighter).
+    wall.inertia = wi.inertia > 0.0 ? wi.inertia : wi.mass > 0.0 ? I_disks * wi.mass / m_disks : I_disks;
     const auto inv = [](const WallDof& dof, double m) { return dof.mode == DofMode::force ? 1.0 / m : 0.0; };
     scene.mass.push_back(wall.mass);
     scene.inv_mx.push_back(inv(wall.dof[0], wall.mass));

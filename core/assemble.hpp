@@ -24,7 +24,8 @@ struct WallInput {
   DiskSet disks;                     // m, wall disks in world coordinates at t = 0
   std::array<WallDof, 3> dof{};      // x, y, rotation; default: all velocity-driven at 0 (fixed)
   double mass = 0.0;                 // kg; 0: the sum of the disks' masses (rho pi r^2 L_z)
-  double inertia = 0.0;              // kg m^2 about the centroid; 0: from the disks
+  double inertia = 0.0;              // kg m^2 about the centroid; 0: from the disks (scaled by mass / their
+                                     // mass when the mass is given)
   Law law{};                         // sample-wall law
 };
 

@@ -754,7 +754,7 @@ class Loader {
         const int count = wall_disk_count(width, r, name);
         if (count < 1) return config;
         const double y0 = name == core::wall_role_lower ? 0.0 : height;
-        in.walls.push_back(build_wall(name, core::wall_row(count, r, width, y0), width, in.depth, in.material.rho));
+        in.walls.push_back(build_wall(name, core::wall_row(count, r, width, y0), width, in.depth));
         resolved_["walls." + name + ".disk_radius"] = {format_full(r), "m", !given("walls." + name + ".disk_radius")};
       }
     }
@@ -846,6 +846,10 @@ class Loader {
     } catch (const std::invalid_argument& e) {
       error(mark_of_section("packing"), "packing", e.what());
       return config;
+    }
+    for (const core::Wall& w : config.scene.walls) {
+      const std::string key = "walls." + w.name + ".mass";
+      resolved_[key] = {format_full(w.mass), "kg", !given(key)};
     }
     if (!check_finite_scene(config.scene)) return config;
     if (prepared_ != nullptr) config.packing_kind = "prepared";
@@ -944,30 +948,13 @@ class Loader {
 
   // One wall from its row of disks: mass (given, or the disks'; the inertia scales with it) and, per degree
   // of freedom, velocity (default 0), force, or (y) pressure P: force P width depth towards the sample.
-  core::WallInput build_wall(const std::string& name, core::DiskSet disks, double width, double depth, double rho) {
+  core::WallInput build_wall(const std::string& name, core::DiskSet disks, double width, double depth) {
     const std::string p = "walls." + name;
     core::WallInput w;
     w.name = name;
     w.disks = std::move(disks);
-    double m_disks = 0.0;
-    for (double r : w.disks.r) m_disks += rho * std::numbers::pi * r * r * depth;
-    w.mass = valid(p + ".mass") ? real(p + ".mass") : m_disks;
-    if (valid(p + ".mass")) {
-      // I = (mass / m_disks) sum m_k (r_k^2 / 2 + |offset_k|^2), offsets from the centroid
-      double cx = 0.0, cy = 0.0;
-      const auto n = static_cast<double>(w.disks.size());
-      for (std::size_t k = 0; k < w.disks.size(); ++k) {
-        cx += w.disks.x[k] / n;
-        cy += w.disks.y[k] / n;
-      }
-      double I_disks = 0.0;
-      for (std::size_t k = 0; k < w.disks.size(); ++k) {
-        const double r = w.disks.r[k], dx = w.disks.x[k] - cx, dy = w.disks.y[k] - cy;
-        I_disks += rho * std::numbers::pi * r * r * depth * (0.5 * r * r + dx * dx + dy * dy);
-      }
-      w.inertia = I_disks * w.mass / m_disks;
-    }
-    resolved_[p + ".mass"] = {format_full(w.mass), "kg", !given(p + ".mass")};
+    // The mass: given, or the disks' (core::assemble computes it, and the inertia, once).
+    w.mass = valid(p + ".mass") ? real(p + ".mass") : 0.0;
     for (std::size_t d = 0; d < 3; ++d) {
       const std::string q = p + "." + dof_drives()[d].first;
       if (present(q + ".force")) {
