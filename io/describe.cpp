@@ -248,6 +248,16 @@ std::string describe_scene(const RunConfig& config) {
   } else {
     out << "  snapshots: none\n";
   }
+  if (config.output.checkpoint) {
+    out << "  checkpoints (OUT/checkpoint.h5):";
+    if (config.output.checkpoint_interval > 0.0) out << " every " << format_si(config.output.checkpoint_interval, dim::time) << ",";
+    if (config.output.checkpoint_wall_interval > 0.0) {
+      out << " every " << format_si(config.output.checkpoint_wall_interval, dim::time) << " of wall time,";
+    }
+    out << " at the end and on a stop signal\n";
+  } else {
+    out << "  checkpoints: on a stop signal only\n";
+  }
   out << "estimated memory: " << format_bytes(e.memory_bytes);
   for (const auto& r : config.resolved) {
     if (r.path == "limits.memory") out << " (limits.memory: " << format_g(std::stod(r.value_si), 3) << " GiB)";
