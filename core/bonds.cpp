@@ -101,6 +101,8 @@ void create_bonds(const Scene& scene, State& state) {
     bonds.open_n.push_back(0.0);
     bonds.open_t.push_back(0.0);
     bonds.broken.push_back(0);
+    bonds.R_n.push_back(0.0);
+    bonds.R_t.push_back(0.0);
     if (a < scene.n_particles) ++bonds.n0[static_cast<std::size_t>(a)];
     if (b < scene.n_particles) ++bonds.n0[static_cast<std::size_t>(b)];
   }
@@ -155,9 +157,7 @@ void build_bond_contacts(const Scene& scene, BondSet& bonds, std::span<const Bod
                          std::span<const double> y_n, std::span<const double> pred_x,
                          std::span<const double> pred_y, std::span<const double> off_x,
                          std::span<const double> off_y) {
-  // Warm start: last step's records are in bond order, so walk both lists together.
-  std::size_t prev = 0;
-  const std::size_t n_prev = bonds.hot.size();
+  // Warm start: each bond's impulse of the last step (BondSet::R_n, R_t, kept by finish_bonds).
   std::vector<BondContact>& hot = bonds.hot;
   std::vector<Index>& hot_bond = bonds.hot_bond;
   std::size_t out = 0;
@@ -165,13 +165,7 @@ void build_bond_contacts(const Scene& scene, BondSet& bonds, std::span<const Bod
   for (std::size_t k = 0; k < bonds.size(); ++k) {
     if (bonds.broken[k]) continue;
     const Index a = bonds.disk_a[k], b = bonds.disk_b[k];
-    double R_n = 0.0, R_t = 0.0;
-    while (prev < n_prev && static_cast<std::size_t>(hot_bond[prev]) < k) ++prev;
-    if (prev < n_prev && static_cast<std::size_t>(hot_bond[prev]) == k) {
-      R_n = hot[prev].R_n;
-      R_t = hot[prev].R_t;
-    }
-    // out <= prev: records are rewritten in place, front to back.
+    const double R_n = bonds.R_n[k], R_t = bonds.R_t[k];
     BondContact c;
     BondGeometry geo;
     const double dx = min_image(pred_x[b] - pred_x[a], L);
@@ -206,8 +200,7 @@ void build_bond_contacts(const Scene& scene, BondSet& bonds, std::span<const Bod
     c.R_t = R_t;
     const Law& law = scene.laws[static_cast<std::size_t>(bonds.law[k])];
     set_bond_operator(c, geo, law, bonds.S[k], bonds.beta[k], h, scene.bond_theta);
-    // Bonds only ever break, so this step's records are a subset of the last step's, in the same order:
-    // record `out` is never ahead of the old record `prev` of the same bond, and rewriting in place is safe.
+    // The records are rebuilt in place (their storage reused from step to step).
     if (out < hot.size()) {
       hot[out] = c;
       hot_bond[out] = static_cast<Index>(k);
@@ -285,6 +278,8 @@ int finish_bonds(const Scene& scene, BondSet& bonds, std::span<const SolverBody>
     const double Y0 = law.C_n * geo.u_n * geo.u_n + law.C_t * geo.u_t * geo.u_t;
     double released = 0.5 * bonds.S[k] * (beta_old * beta_old - beta * beta) * Y0;
     bonds.beta[k] = beta;
+    bonds.R_n[k] = c.R_n;
+    bonds.R_t[k] = c.R_t;
     bonds.u_t[k] = e.t;
     bonds.open_n[k] = e.n;
     bonds.open_t[k] = e.t;

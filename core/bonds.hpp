@@ -69,6 +69,7 @@ struct BondSet {
   std::vector<double> u_t;                // m, accumulated tangential jump
   std::vector<double> open_n, open_t;     // m, end-of-step jumps of the last step (energy, damage)
   std::vector<std::uint8_t> broken;       // 1 once broken, for good
+  std::vector<double> R_n, R_t;           // N s, total impulse of the last step: the next step's warm start
   std::vector<PairKey> sorted_keys;       // keys of all bonds, sorted, and the bond of each
   std::vector<Index> sorted_bond;
   std::vector<std::int32_t> n0;           // per particle: bonds at t = 0 (beta_i, eq. 18)

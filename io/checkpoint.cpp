@@ -129,15 +129,8 @@ void write_checkpoint(const std::filesystem::path& dir, const core::State& state
       g.write("open_n", bs.open_n);
       g.write("open_t", bs.open_t);
       g.write("broken", std::span<const std::int32_t>(as_int32(bs.broken)));
-      // The warm start of the bonds' impulses: last step's records (bond, R_n, R_t).
-      std::vector<double> warm_n, warm_t;
-      for (const auto& c : bs.hot) {
-        warm_n.push_back(c.R_n);
-        warm_t.push_back(c.R_t);
-      }
-      g.write("warm_bond", std::span<const std::int32_t>(bs.hot_bond));
-      g.write("warm_R_n", warm_n);
-      g.write("warm_R_t", warm_t);
+      g.write("R_n", bs.R_n);  // the warm start
+      g.write("R_t", bs.R_t);
       g.set_attr("n_broken", static_cast<std::int64_t>(bs.n_broken));
       g.set_attr("damage_dissipated", bs.damage_dissipated);
     }
@@ -316,16 +309,8 @@ void restore_state(const std::filesystem::path& checkpoint, const core::Scene& s
     bs.open_t = doubles(g, "open_t", n);
     const std::vector<std::int32_t> broken = ints(g, "broken", n);
     bs.broken.assign(broken.begin(), broken.end());
-    bs.hot_bond = ints(g, "warm_bond", any_size);
-    const std::size_t nh = bs.hot_bond.size();
-    const std::vector<double> warm_n = doubles(g, "warm_R_n", nh), warm_t = doubles(g, "warm_R_t", nh);
-    bs.hot.assign(nh, core::BondContact{});
-    for (std::size_t q = 0; q < nh; ++q) {
-      bs.hot[q].R_n = warm_n[q];
-      bs.hot[q].R_t = warm_t[q];
-    }
-    bs.hot_geometry.assign(nh, core::BondGeometry{});
-    bs.hot_beta.assign(nh, 0.0);
+    bs.R_n = doubles(g, "R_n", n);
+    bs.R_t = doubles(g, "R_t", n);
     bs.n_broken = static_cast<core::Index>(g.attr_int64("n_broken"));
     bs.damage_dissipated = g.attr_double("damage_dissipated");
   }
