@@ -9,6 +9,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <stdexcept>
 #include <string>
 #include <optional>
 #include <sstream>
@@ -270,6 +271,13 @@ io::RunInfo run_info(const io::RunConfig& config, const RunOptions& options) {
 int run_stages(io::RunConfig& config, const RunOptions& options, const io::OutputDir& dir, io::RunSummary& summary,
                const io::DeckIdentity& identity, const std::optional<io::LoadedCheckpoint>& resume);
 
+// A checkpoint that passed the deck check but cannot be restored (damaged, or its series.csv is not the
+// run's): a bad input, not an output failure.
+class RestartFailed : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 // One segment of a run, for run.json's "segments" and the checkpoints.
 std::string segment_json(const RunOptions& options, std::int64_t first, std::int64_t last, double wall_s,
                          std::string_view status) {
@@ -341,6 +349,9 @@ int run_deck(io::RunConfig& config, const RunOptions& options) {
   }
   try {
     return run_stages(config, options, *dir, summary, identity, resume);
+  } catch (const RestartFailed& e) {
+    std::fprintf(stderr, "tribosim: cannot restart: %s; nothing was run\n", e.what());
+    return exit_bad_input;
   } catch (const std::exception& e) {
     // An output could not be written (a full disk, the directory removed): what is on disk stays as
     // written (every file is whole), run.json says why when the directory is still there.
@@ -413,9 +424,13 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
   std::vector<std::string> segments;
   if (resume) {
     // The state and the outputs as they stood at the checkpoint: rows and snapshots after it are dropped.
-    io::restore_state(resume->path, scene, state);
     const io::RunProgress& p = resume->info.progress;
-    if (series) series->resume(static_cast<std::size_t>(p.series_rows), p.series_bytes);
+    try {
+      io::restore_state(resume->path, scene, state);
+      if (series) series->resume(static_cast<std::size_t>(p.series_rows), p.series_bytes);
+    } catch (const std::exception& e) {
+      throw RestartFailed(e.what());
+    }
     if (snaps) snaps->resume(p.snapshots);
     last_series = p.last_series;
     last_snap = p.last_snap;
