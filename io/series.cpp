@@ -88,6 +88,7 @@ void SeriesWriter::open() {
 }
 
 void SeriesWriter::resume(std::size_t rows, std::int64_t bytes) {
+  if (rows == 0 && bytes == 0) return;  // no series before the checkpoint: a new one from the first row
   const std::filesystem::path path = csv_path();
   fd_ = ::open(path.c_str(), O_RDWR | O_NOFOLLOW | O_CLOEXEC | O_APPEND);
   if (fd_ < 0) throw std::runtime_error("cannot reopen " + path.string() + " to continue it: " + std::strerror(errno));

@@ -36,7 +36,7 @@ class SeriesWriter {
   void append(std::span<const double> row);
 
   // Continues the series.csv of a restarted run: cut back to its first `bytes` bytes (`rows` rows, the
-  // checkpoint's), then appended to. Throws std::runtime_error when the file is shorter or its header
+  // checkpoint's), then appended to; with no rows at the checkpoint (the run had no series), a new file. Throws std::runtime_error when the file is shorter or its header
   // is not these columns'.
   void resume(std::size_t rows, std::int64_t bytes);
 
