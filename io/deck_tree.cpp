@@ -128,7 +128,7 @@ class TreeReader {
         out.kind = Node::Kind::map;
         break;
     }
-    if (depth > 32) {
+    if (depth > max_deck_depth) {
       error(out.mark, path, "nesting too deep");
       out.kind = Node::Kind::null;
       return;

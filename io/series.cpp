@@ -50,6 +50,12 @@ SeriesWriter::SeriesWriter(std::filesystem::path dir, std::vector<Column> column
   }
 }
 
+std::string SeriesWriter::header() const {
+  std::string text;
+  for (std::size_t k = 0; k < columns_.size(); ++k) text += (k > 0 ? "," : "") + columns_[k].name + "[" + columns_[k].unit + "]";
+  return text + '\n';
+}
+
 SeriesWriter::~SeriesWriter() {
   if (fd_ >= 0) ::close(fd_);
 }
@@ -78,13 +84,7 @@ void SeriesWriter::open() {
     throw std::runtime_error("cannot replace " + path.string() + ": " + std::strerror(errno));
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC | O_APPEND, 0644);
   if (fd_ < 0) throw std::runtime_error("cannot create " + path.string() + ": " + std::strerror(errno));
-  std::string header;
-  for (std::size_t k = 0; k < columns_.size(); ++k) {
-    if (k > 0) header += ',';
-    header += columns_[k].name + "[" + columns_[k].unit + "]";
-  }
-  header += '\n';
-  write_whole(header);
+  write_whole(header());
 }
 
 void SeriesWriter::resume(std::size_t rows, std::int64_t bytes) {
@@ -97,11 +97,9 @@ void SeriesWriter::resume(std::size_t rows, std::int64_t bytes) {
     throw std::runtime_error(path.string() + " is shorter than at the checkpoint (" + std::to_string(bytes) +
                              " bytes): it cannot be continued");
   }
-  std::string header;
-  for (std::size_t k = 0; k < columns_.size(); ++k) header += (k > 0 ? "," : "") + columns_[k].name + "[" + columns_[k].unit + "]";
-  header += '\n';
-  std::string head(header.size(), '\0');
-  if (::pread(fd_, head.data(), head.size(), 0) != static_cast<ssize_t>(head.size()) || head != header)
+  const std::string expected = header();
+  std::string head(expected.size(), '\0');
+  if (::pread(fd_, head.data(), head.size(), 0) != static_cast<ssize_t>(head.size()) || head != expected)
     throw std::runtime_error(path.string() + ": its columns are not this run's: it cannot be continued");
   if (::ftruncate(fd_, bytes) != 0)
     throw std::runtime_error("cannot cut " + path.string() + " back to the checkpoint: " + std::strerror(errno));

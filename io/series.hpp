@@ -47,6 +47,7 @@ class SeriesWriter {
 
  private:
   void open();
+  std::string header() const;  // "name[unit],...\n"
   void write_whole(const std::string& text);
 
   std::filesystem::path dir_;
