@@ -65,7 +65,7 @@ class SnapshotTaker {
     if (bonds_) beta_i_.assign(n, std::nan(""));
   }
 
-  void take(const core::Scene& scene, const core::State& state) {
+  void take(const core::Scene& scene, const core::State& state, const core::Workspace& ws) {
     // Velocity of a wall disk's centre: v_w + omega_w x (x_d - x_w).
     for (core::Index d = 0; d < scene.n_disks(); ++d) {
       const core::Index b = scene.body_of(d);
@@ -100,7 +100,7 @@ class SnapshotTaker {
       writer_.write(state.t, state.step, disks, extra);
       return;
     }
-    fill_network(scene, state);
+    fill_network(scene, state, ws);
     const std::vector<io::SnapshotField> net_extra = {{"beta", "-", c_beta_}};
     const io::SnapshotContacts net{c_i_, c_j_, c_Rn_, c_Rt_, c_law_, net_extra, law_codes};
     writer_.write(state.t, state.step, disks, extra, &net);
@@ -114,16 +114,16 @@ class SnapshotTaker {
   // distance, bonded pairs excluded while intact) and every intact bond (whatever its opening), with their
   // mean forces over the step (impulse / h; 0 before the first step), their beta (intact bond: its beta;
   // broken bond or never bonded: 0) and law code (law_codes).
-  void fill_network(const core::Scene& scene, const core::State& state) {
+  void fill_network(const core::Scene& scene, const core::State& state, const core::Workspace& ws) {
     c_i_.clear();
     c_j_.clear();
     c_Rn_.clear();
     c_Rt_.clear();
     c_law_.clear();
     c_beta_.clear();
-    const core::ContactSet& cs = state.contacts;
-    for (std::size_t k = 0; k < cs.contacts.size(); ++k) {
-      const core::Contact& c = cs.contacts[k];
+    const core::ContactRecords& cs = ws.contacts;
+    for (std::size_t k = 0; k < cs.size(); ++k) {
+      const core::Contact& c = cs.hot[k];
       const core::Index a = cs.disk_a[k], b = cs.disk_b[k];
       c_i_.push_back(a);
       c_j_.push_back(b);
@@ -135,15 +135,16 @@ class SnapshotTaker {
     // Intact bonds, in bond order; the last step's records (also in bond order) give their forces, none
     // before the first step.
     const core::BondSet& bonds = state.bonds;
+    const core::BondRecords& rec = ws.bonds;
     std::size_t q = 0;
     for (std::size_t k = 0; k < bonds.size(); ++k) {
       if (bonds.broken[k]) continue;
-      while (q < bonds.hot.size() && static_cast<std::size_t>(bonds.hot_bond[q]) < k) ++q;
-      const bool solved = q < bonds.hot.size() && static_cast<std::size_t>(bonds.hot_bond[q]) == k;
+      while (q < rec.size() && static_cast<std::size_t>(rec.bond[q]) < k) ++q;
+      const bool solved = q < rec.size() && static_cast<std::size_t>(rec.bond[q]) == k;
       c_i_.push_back(bonds.disk_a[k]);
       c_j_.push_back(bonds.disk_b[k]);
-      c_Rn_.push_back(solved ? bonds.hot[q].R_n / scene.h : 0.0);
-      c_Rt_.push_back(solved ? bonds.hot[q].R_t / scene.h : 0.0);
+      c_Rn_.push_back(solved ? rec.hot[q].R_n / scene.h : 0.0);
+      c_Rt_.push_back(solved ? rec.hot[q].R_t / scene.h : 0.0);
       c_beta_.push_back(bonds.beta[k]);
       c_law_.push_back(law_bond);
     }
@@ -482,13 +483,13 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
   auto write_outputs = [&](bool force, bool solved = true) {
     if (series && (force || state.step % series_every == 0) && last_series != state.step) {
       dir.check();
-      series->append(measure.row(scene, state, solved));
+      series->append(measure.row(scene, state, ws, solved));
       summary.series_rows = static_cast<std::int64_t>(series->rows());
       last_series = state.step;
     }
     if (snaps && (force || state.step % snap_every == 0) && last_snap != state.step) {
       dir.check();
-      snaps->take(scene, state);
+      snaps->take(scene, state, ws);
       summary.snapshots = static_cast<std::int64_t>(snaps->count());
       last_snap = state.step;
     }
@@ -518,12 +519,12 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
       code = exit_numerical;
       break;
     }
-    sweeps_total += state.stats.sweeps;
-    summary.max_sweeps = std::max(summary.max_sweeps, state.stats.sweeps);
-    if (state.stats.hit_cap) {
+    sweeps_total += ws.stats.sweeps;
+    summary.max_sweeps = std::max(summary.max_sweeps, ws.stats.sweeps);
+    if (ws.stats.hit_cap) {
       if (summary.capped_steps == 0) {
         std::fprintf(stderr, "tribosim: warning: step %lld reached the NLGS sweep cap (%d sweeps, residual %.3g)\n",
-                     static_cast<long long>(state.step), scene.solver.max_sweeps, state.stats.residual);
+                     static_cast<long long>(state.step), scene.solver.max_sweeps, ws.stats.residual);
       }
       ++summary.capped_steps;
     }
@@ -552,7 +553,7 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
         const double eta = elapsed * (1.0 - frac) / std::max(frac, 1e-12);
         std::fprintf(stderr, "%sstep %lld/%lld (%.1f%%) t = %.4g s  %.0f steps/s  sweeps %d  ETA %s%s",
                      tty ? "\r" : "", static_cast<long long>(state.step), static_cast<long long>(scene.n_steps),
-                     100.0 * frac, state.t, state.step / elapsed, state.stats.sweeps,
+                     100.0 * frac, state.t, state.step / elapsed, ws.stats.sweeps,
                      format_duration(eta).c_str(), tty ? "   " : "\n");
         last_report = now;
       }

@@ -112,7 +112,7 @@ void assemble(const SceneInput& in, Scene& scene, State& state) {
   }
   init_state(scene, state);
   create_bonds(scene, state);  // CZM bonds at t = 0 (none without a czm law)
-  init_thermal(scene, state);  // nothing unless the scene has heat
+  scene.thermal.integrator = init_thermal(scene, state);  // nothing unless the scene has heat; the last write to the scene
 }
 
 }  // namespace tribo::core

@@ -152,14 +152,14 @@ Impulse bond_contact_part(const BondContact& c, const LocalVelocity& U) {
   return {c.R_n - (c.Ku_n + c.hK_n * U.n), c.R_t - (c.Ku_t + c.hK_t * U.t)};
 }
 
-void build_bond_contacts(const Scene& scene, BondSet& bonds, std::span<const BodyVelocity> v_n,
+void build_bond_contacts(const Scene& scene, const BondSet& bonds, BondRecords& rec, std::span<const BodyVelocity> v_n,
                          std::span<const double> x_n,
                          std::span<const double> y_n, std::span<const double> pred_x,
                          std::span<const double> pred_y, std::span<const double> off_x,
                          std::span<const double> off_y) {
   // Warm start: each bond's impulse of the last step (BondSet::R_n, R_t, kept by finish_bonds).
-  std::vector<BondContact>& hot = bonds.hot;
-  std::vector<Index>& hot_bond = bonds.hot_bond;
+  std::vector<BondContact>& hot = rec.hot;
+  std::vector<Index>& hot_bond = rec.bond;
   std::size_t out = 0;
   const double L = scene.period_x, h = scene.h;
   for (std::size_t k = 0; k < bonds.size(); ++k) {
@@ -204,19 +204,19 @@ void build_bond_contacts(const Scene& scene, BondSet& bonds, std::span<const Bod
     if (out < hot.size()) {
       hot[out] = c;
       hot_bond[out] = static_cast<Index>(k);
-      bonds.hot_geometry[out] = geo;
+      rec.geometry[out] = geo;
     } else {
       hot.push_back(c);
       hot_bond.push_back(static_cast<Index>(k));
-      bonds.hot_geometry.push_back(geo);
+      rec.geometry.push_back(geo);
     }
     ++out;
   }
   hot.resize(out);
   hot_bond.resize(out);
-  bonds.hot_geometry.resize(out);
-  bonds.hot_beta.resize(out);
-  for (std::size_t q = 0; q < out; ++q) bonds.hot_beta[q] = bonds.beta[static_cast<std::size_t>(hot_bond[q])];
+  rec.geometry.resize(out);
+  rec.beta.resize(out);
+  for (std::size_t q = 0; q < out; ++q) rec.beta[q] = bonds.beta[static_cast<std::size_t>(hot_bond[q])];
 }
 
 void bond_sweep(std::span<BondContact> bonds, std::span<SolverBody> bodies, double omega) {
@@ -242,14 +242,15 @@ void bond_check(std::span<const BondContact> bonds, std::span<const SolverBody> 
   }
 }
 
-int update_damage(const Scene& scene, BondSet& bonds, std::span<const SolverBody> bodies, double rel_change) {
-  std::vector<double>& beta_iter = bonds.hot_beta;
+int update_damage(const Scene& scene, const BondSet& bonds, BondRecords& rec, std::span<const SolverBody> bodies,
+                  double rel_change) {
+  std::vector<double>& beta_iter = rec.beta;
   int changed = 0;
-  for (std::size_t q = 0; q < bonds.hot.size(); ++q) {
-    BondContact& c = bonds.hot[q];
-    const std::size_t k = static_cast<std::size_t>(bonds.hot_bond[q]);
+  for (std::size_t q = 0; q < rec.hot.size(); ++q) {
+    BondContact& c = rec.hot[q];
+    const std::size_t k = static_cast<std::size_t>(rec.bond[q]);
     const Law& law = scene.laws[static_cast<std::size_t>(bonds.law[k])];
-    const BondGeometry& geo = bonds.hot_geometry[q];
+    const BondGeometry& geo = rec.geometry[q];
     const Jumps e = end_jumps(c, geo, bodies[c.i], bodies[c.j], scene.h, scene.bond_theta);
     const double beta = damaged_beta(law, bonds.beta[k], e, scene.h);
     if (std::abs(beta - beta_iter[q]) > rel_change * beta_iter[q]) {
@@ -261,14 +262,15 @@ int update_damage(const Scene& scene, BondSet& bonds, std::span<const SolverBody
   return changed;
 }
 
-int finish_bonds(const Scene& scene, BondSet& bonds, std::span<const SolverBody> bodies, ThermalState* heat) {
-  const std::vector<double>& beta_iter = bonds.hot_beta;
+int finish_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, std::span<const SolverBody> bodies,
+                 ThermalState* heat) {
+  const std::vector<double>& beta_iter = rec.beta;
   int broken_now = 0;
-  for (std::size_t q = 0; q < bonds.hot.size(); ++q) {
-    const BondContact& c = bonds.hot[q];
-    const std::size_t k = static_cast<std::size_t>(bonds.hot_bond[q]);
+  for (std::size_t q = 0; q < rec.hot.size(); ++q) {
+    const BondContact& c = rec.hot[q];
+    const std::size_t k = static_cast<std::size_t>(rec.bond[q]);
     const Law& law = scene.laws[static_cast<std::size_t>(bonds.law[k])];
-    const BondGeometry& geo = bonds.hot_geometry[q];
+    const BondGeometry& geo = rec.geometry[q];
     const Jumps e = end_jumps(c, geo, bodies[c.i], bodies[c.j], scene.h, scene.bond_theta);
     const double open = std::max(0.0, e.n);
     const double Y = law.C_n * open * open + law.C_t * e.t * e.t;
@@ -294,20 +296,20 @@ int finish_bonds(const Scene& scene, BondSet& bonds, std::span<const SolverBody>
     bonds.damage_dissipated += released;
     if (heat != nullptr && released != 0.0) deposit_heat(scene, *heat, bonds.disk_a[k], bonds.disk_b[k], released);
   }
-  if (broken_now > 0) {  // keep `hot` to the intact bonds, in order
+  if (broken_now > 0) {  // keep the records to the intact bonds, in order
     std::size_t out = 0;
-    for (std::size_t q = 0; q < bonds.hot.size(); ++q) {
-      if (bonds.broken[static_cast<std::size_t>(bonds.hot_bond[q])]) continue;
-      bonds.hot[out] = bonds.hot[q];
-      bonds.hot_geometry[out] = bonds.hot_geometry[q];
-      bonds.hot_bond[out] = bonds.hot_bond[q];
-      bonds.hot_beta[out] = bonds.hot_beta[q];
+    for (std::size_t q = 0; q < rec.hot.size(); ++q) {
+      if (bonds.broken[static_cast<std::size_t>(rec.bond[q])]) continue;
+      rec.hot[out] = rec.hot[q];
+      rec.geometry[out] = rec.geometry[q];
+      rec.bond[out] = rec.bond[q];
+      rec.beta[out] = rec.beta[q];
       ++out;
     }
-    bonds.hot.resize(out);
-    bonds.hot_bond.resize(out);
-    bonds.hot_geometry.resize(out);
-    bonds.hot_beta.resize(out);
+    rec.hot.resize(out);
+    rec.bond.resize(out);
+    rec.geometry.resize(out);
+    rec.beta.resize(out);
   }
   return broken_now;
 }

@@ -76,27 +76,33 @@ struct BondSet {
   Index n_broken = 0;
   double damage_dissipated = 0.0;         // J, accumulated
 
-  // this step's intact bonds
-  std::vector<BondContact> hot;
-  std::vector<Index> hot_bond;            // bond of each hot record
-  std::vector<double> hot_beta;           // beta of each hot record at the current iterate
-  std::vector<BondGeometry> hot_geometry; // cold part of each hot record
-
   std::size_t size() const { return disk_a.size(); }
   bool empty() const { return disk_a.empty(); }
   // The bond of the pair (a, b), or -1.
   Index find(Index a, Index b) const;
 };
 
+// This step's records of the intact bonds, in bond order: a per-step cache (core::Workspace::bonds), rebuilt
+// every step by build_bond_contacts from the BondSet, never saved.
+struct BondRecords {
+  std::vector<BondContact> hot;
+  std::vector<Index> bond;                // bond of each record
+  std::vector<double> beta;               // beta of each record at the current iterate
+  std::vector<BondGeometry> geometry;     // cold part of each record
+
+  std::size_t size() const { return hot.size(); }
+  bool empty() const { return hot.empty(); }
+};
+
 // Bonds at t = 0: every pair of disks (not two of one wall) whose law is czm and whose gap is below the
 // law's bond_distance. Fills state.bonds; leaves it empty when no law is czm.
 void create_bonds(const Scene& scene, State& state);
 
-// Builds the hot records of the intact bonds: normal and lever arms at the predicted configuration
+// Builds the records of the intact bonds into `rec`: normal and lever arms at the predicted configuration
 // (pred_x/y, off_x/y as the narrow phase uses them), opening u_n = max(0, g - g0) at t_n (disk centres
 // x_n, y_n), relative velocity at t_n (body velocities v_n). Warm-started from the bond's last impulse.
 struct BodyVelocity;
-void build_bond_contacts(const Scene& scene, BondSet& bonds, std::span<const BodyVelocity> v_n,
+void build_bond_contacts(const Scene& scene, const BondSet& bonds, BondRecords& rec, std::span<const BodyVelocity> v_n,
                          std::span<const double> x_n,
                          std::span<const double> y_n, std::span<const double> pred_x,
                          std::span<const double> pred_y, std::span<const double> off_x,
@@ -117,14 +123,16 @@ void bond_sweep(std::span<BondContact> bonds, std::span<SolverBody> bodies, doub
 void bond_check(std::span<const BondContact> bonds, std::span<const SolverBody> bodies, QuadSums& sums);
 
 // Damage at the current iterate (end-of-step jumps from the bodies' velocities): for each intact bond,
-// implicit Euler of b dbeta/dt = -(w - beta Y)_- from beta at t_n (`bonds.beta`) into `hot_beta`.
+// implicit Euler of b dbeta/dt = -(w - beta Y)_- from beta at t_n (`bonds.beta`) into `rec.beta`.
 // Updates the records' operators where beta moved by more than `rel_change` and returns how many did.
-int update_damage(const Scene& scene, BondSet& bonds, std::span<const SolverBody> bodies, double rel_change);
+int update_damage(const Scene& scene, const BondSet& bonds, BondRecords& rec, std::span<const SolverBody> bodies,
+                  double rel_change);
 
 // After the step's solve: accept beta, accumulate u_t, store the end-of-step jumps, break bonds whose
-// beta fell below beta_break (their stored energy goes to damage dissipation). Returns bonds broken now.
+// beta fell below beta_break (their stored energy goes to damage dissipation), and drop their records (so
+// the wall forces of the step count only intact bonds). Returns bonds broken now.
 // With `heat`, the damage dissipation of each bond is deposited as heat on its two disks.
-int finish_bonds(const Scene& scene, BondSet& bonds, std::span<const SolverBody> bodies,
+int finish_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, std::span<const SolverBody> bodies,
                  ThermalState* heat = nullptr);
 
 // Elastic energy stored in the intact bonds at the last step's end-of-step jumps, J.

@@ -43,7 +43,7 @@ struct StepStats {
   int bonds_broken = 0;        // CZM bonds broken this step
 };
 
-// Persistent set: Verlet candidate pairs (disk pairs within alert + skin), and the contacts of the step.
+// Persistent set: Verlet candidate pairs (disk pairs within alert + skin) with their warm starts.
 //
 // Layout. At each rebuild the candidates are ordered by colour: a greedy colouring of the pairs such that
 // no two pairs of a colour share a body (particle or wall), so the contacts of one colour are independent.
@@ -58,10 +58,22 @@ struct ContactSet {
   std::vector<Index> cand_bond;          // bond of each candidate pair, -1 if none (empty: no bonds)
   std::vector<double> ref_x, ref_y;      // m, disk centres when the list was built
   bool valid = false;
+};
 
-  std::vector<Contact> contacts;         // this step's contacts (hot), in colour order
-  std::vector<Index> contact_cand;       // candidate slot of each contact
+// This step's contacts: a per-step cache (core::Workspace::contacts), rebuilt every step by the narrow phase
+// from the candidates, never saved.
+struct ContactRecords {
+  std::vector<Contact> hot;              // the contacts (hot data), in colour order
+  std::vector<Index> cand;               // candidate slot of each contact
   std::vector<Index> disk_a, disk_b;     // disks of each contact
+
+  std::size_t size() const { return hot.size(); }
+  void clear() {
+    hot.clear();
+    cand.clear();
+    disk_a.clear();
+    disk_b.clear();
+  }
 };
 
 }  // namespace tribo::core

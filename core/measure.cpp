@@ -20,7 +20,8 @@ double kinetic_energy(const Scene& scene, const State& state) {
   return e;
 }
 
-void wall_forces(const Scene& scene, const State& state, std::span<WallForce> out) {
+void wall_forces(const Scene& scene, const ContactRecords& contacts, const BondRecords& bonds,
+                 std::span<WallForce> out) {
   std::fill(out.begin(), out.end(), WallForce{});
   const Index np = scene.n_particles;
   // Impulse on body j is +R (n, t); on body i it is -R.
@@ -36,8 +37,8 @@ void wall_forces(const Scene& scene, const State& state, std::span<WallForce> ou
       out[i - np].fy -= fy;
     }
   };
-  for (const Contact& c : state.contacts.contacts) add(c.i, c.j, c.nx, c.ny, c.R_n, c.R_t);
-  for (const BondContact& c : state.bonds.hot) add(c.i, c.j, c.nx, c.ny, c.R_n, c.R_t);
+  for (const Contact& c : contacts.hot) add(c.i, c.j, c.nx, c.ny, c.R_n, c.R_t);
+  for (const BondContact& c : bonds.hot) add(c.i, c.j, c.nx, c.ny, c.R_n, c.R_t);
 }
 
 EnergyTerms energy_terms(const Scene& scene, const State& state) {

@@ -15,12 +15,13 @@ namespace tribo::core {
 // Kinetic energy of the free particles, J: sum m v^2 / 2 + I omega^2 / 2.
 double kinetic_energy(const Scene& scene, const State& state);
 
-// Mean force exerted on each wall by the sample over the last step, N: the impulses / h of the contacts
-// and of the intact CZM bonds (a bond that broke during the last step is no longer counted).
+// Mean force exerted on each wall by the sample over the last step, N: the impulses / h of the step's
+// contacts and intact CZM bonds (core::Workspace::contacts, bonds) (a bond that broke during the last step is no longer counted).
 struct WallForce {
   double fx = 0.0, fy = 0.0;  // N
 };
-void wall_forces(const Scene& scene, const State& state, std::span<WallForce> out);
+void wall_forces(const Scene& scene, const ContactRecords& contacts, const BondRecords& bonds,
+                 std::span<WallForce> out);
 
 
 // --- energy budget (docs/model.md §8, mechanical part) ---

@@ -44,8 +44,8 @@ CompactionResult compact(const Scene& scene, State& state, Workspace& ws, const 
     out.status = step(scene, state, ws);
     if (out.status != StepStatus::ok) return out;
     ++out.steps;
-    out.sweeps += state.stats.sweeps;
-    out.capped_steps += state.stats.hit_cap ? 1 : 0;
+    out.sweeps += ws.stats.sweeps;
+    out.capped_steps += ws.stats.hit_cap ? 1 : 0;
     out.E_kin = moving_kinetic_energy(scene, state);
     if (state.t >= rest.not_before && out.E_kin < bound) {
       out.at_rest = true;

@@ -29,6 +29,9 @@ struct EnergyBudget {
   double E_kin0 = 0.0, E_stored0 = 0.0;  // at t = 0
 };
 
+// What the next step needs and nothing else: the integration state a checkpoint saves (io/checkpoint.hpp).
+// The per-step caches (this step's contact and bond records, the conduction network, solver figures) live in
+// core::Workspace and are rebuilt from it.
 struct State {
   double t = 0.0;             // s
   std::int64_t step = 0;
@@ -42,16 +45,15 @@ struct State {
   // Disk centres at the end of the last step (particles: their body's position; wall disks: derived).
   std::vector<double> disk_x, disk_y;  // m
 
-  // Persistent contact set with warm-start impulses, and the last step's solver figures.
+  // Verlet candidate pairs with their warm-start impulses.
   ContactSet contacts;
-  StepStats stats;
 
-  // Cohesive-zone bonds (empty when no law is czm).
+  // Cohesive-zone bonds with their beta, springs and warm starts (empty when no law is czm).
   BondSet bonds;
 
   EnergyBudget energy;
 
-  // Heat (empty unless the scene has a thermal section).
+  // Heat: temperatures, boundary domains, pending heat, budget (empty unless the scene has a thermal section).
   ThermalState heat;
 };
 

@@ -64,12 +64,10 @@ void predict(const Scene& scene, const State& state, Workspace& ws) {
 // arms, Delassus block W_aa and the previous step's impulses for the same pair (warm start).
 void narrow_phase(const Scene& scene, State& state, Workspace& ws) {
   ContactSet& set = state.contacts;
+  ContactRecords& rec = ws.contacts;
   const std::size_t m = set.cand_a.size();
   // Built in place; the capacity stays from step to step, so nothing is allocated once it has grown.
-  set.contacts.clear();
-  set.contact_cand.clear();
-  set.disk_a.clear();
-  set.disk_b.clear();
+  rec.clear();
 
   const double L = scene.period_x, inv_L = L > 0.0 ? 1.0 / L : 0.0, inv_h = 1.0 / scene.h;
   const double h = scene.h, alert = scene.alert;
@@ -91,7 +89,7 @@ void narrow_phase(const Scene& scene, State& state, Workspace& ws) {
     const double dist = std::sqrt(d2);
     const double g = dist - scene.r[a] - scene.r[b];
 
-    Contact& c = set.contacts.emplace_back();
+    Contact& c = rec.hot.emplace_back();
     const double inv_dist = 1.0 / dist;
     c.nx = dx * inv_dist;
     c.ny = dy * inv_dist;
@@ -122,7 +120,7 @@ void narrow_phase(const Scene& scene, State& state, Workspace& ws) {
                    c.W_nt, c.W_tt);
       if (!(c.W_nn > 0.0)) {  // two immovable bodies: nothing to solve
         set.cand_R_n[k] = set.cand_R_t[k] = 0.0;
-        set.contacts.pop_back();
+        rec.hot.pop_back();
         continue;
       }
     }
@@ -138,18 +136,18 @@ void narrow_phase(const Scene& scene, State& state, Workspace& ws) {
     // Warm start from the previous step's impulse of the same pair.
     c.R_n = set.cand_R_n[k];
     c.R_t = set.cand_R_t[k];
-    set.contact_cand.push_back(static_cast<Index>(k));
-    set.disk_a.push_back(a);
-    set.disk_b.push_back(b);
+    rec.cand.push_back(static_cast<Index>(k));
+    rec.disk_a.push_back(a);
+    rec.disk_b.push_back(b);
     ++n;
   }
 }
 
 // Keep each contact's impulse in its candidate slot for the next step's warm start.
-void store_impulses(ContactSet& set) {
-  for (std::size_t k = 0; k < set.contacts.size(); ++k) {
-    set.cand_R_n[set.contact_cand[k]] = set.contacts[k].R_n;
-    set.cand_R_t[set.contact_cand[k]] = set.contacts[k].R_t;
+void store_impulses(const ContactRecords& rec, ContactSet& set) {
+  for (std::size_t k = 0; k < rec.size(); ++k) {
+    set.cand_R_n[rec.cand[k]] = rec.hot[k].R_n;
+    set.cand_R_t[rec.cand[k]] = rec.hot[k].R_t;
   }
 }
 
@@ -186,8 +184,8 @@ void free_velocity(const Scene& scene, State& state, Workspace& ws) {
     }
     ws.bodies[b] = {out[0], out[1], out[2], scene.inv_mx[b], scene.inv_my[b], scene.inv_I[b]};
   }
-  apply_impulses(state.contacts.contacts, ws.bodies);
-  if (!state.bonds.hot.empty()) apply_impulses(state.bonds.hot, ws.bodies);
+  apply_impulses(ws.contacts.hot, ws.bodies);
+  if (!ws.bonds.empty()) apply_impulses(ws.bonds.hot, ws.bodies);
 }
 
 // Bond of each candidate pair (after a rebuild), so the narrow phase leaves intact bonds to the bond kernel.
@@ -255,19 +253,19 @@ EnergyBudget step_energy(const Scene& scene, const State& state, Workspace& ws, 
     if (c.i >= np) W_walls += P_i;
     if (c.j >= np) W_walls -= P_j;
   };
-  const ContactSet& set = state.contacts;
-  for (std::size_t k = 0; k < set.contacts.size(); ++k) {
-    const Contact& c = set.contacts[k];
+  const ContactRecords& rec = ws.contacts;
+  for (std::size_t k = 0; k < rec.size(); ++k) {
+    const Contact& c = rec.hot[k];
     double P_i, P_j;
     impulse_powers(c, ws.v_mid[c.i], ws.v_mid[c.j], c.R_n, c.R_t, P_i, P_j);
     add_wall_work(c, P_i, P_j);
     D_contact -= P_j - P_i;
-    if (heat != nullptr) deposit_heat(scene, *heat, set.disk_a[k], set.disk_b[k], P_i - P_j);
+    if (heat != nullptr) deposit_heat(scene, *heat, rec.disk_a[k], rec.disk_b[k], P_i - P_j);
   }
   // A bond's impulse works on the walls whole; only its unilateral part counts as contact dissipation
   // (the spring part goes to stored energy and damage).
-  for (std::size_t q = 0; q < state.bonds.hot.size(); ++q) {
-    const BondContact& c = state.bonds.hot[q];
+  for (std::size_t q = 0; q < ws.bonds.size(); ++q) {
+    const BondContact& c = ws.bonds.hot[q];
     double P_i, P_j, Q_i, Q_j;
     impulse_powers(c, ws.v_mid[c.i], ws.v_mid[c.j], c.R_n, c.R_t, P_i, P_j);
     add_wall_work(c, P_i, P_j);
@@ -275,7 +273,7 @@ EnergyBudget step_energy(const Scene& scene, const State& state, Workspace& ws, 
     impulse_powers(c, ws.v_mid[c.i], ws.v_mid[c.j], ru.n, ru.t, Q_i, Q_j);
     D_contact -= Q_j - Q_i;
     if (heat != nullptr) {
-      const std::size_t b = static_cast<std::size_t>(state.bonds.hot_bond[q]);
+      const std::size_t b = static_cast<std::size_t>(ws.bonds.bond[q]);
       deposit_heat(scene, *heat, state.bonds.disk_a[b], state.bonds.disk_b[b], Q_i - Q_j);
     }
   }
@@ -315,7 +313,7 @@ std::string_view describe(StepStatus s) {
 StepStatus step(const Scene& scene, State& state, Workspace& ws) {
   if (!scene.mechanics) {
     PhaseTimer timer(ws.times, Phase::thermal);
-    if (state.heat.enabled() && !thermal_step(scene, state)) return StepStatus::thermal_bound;
+    if (state.heat.enabled() && !thermal_step(scene, state, ws.contacts, ws.bonds, ws.conduction)) return StepStatus::thermal_bound;
     ++state.step;
     state.t = static_cast<double>(state.step) * scene.h;
     return StepStatus::ok;
@@ -326,8 +324,8 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
   }
   {
     PhaseTimer timer(ws.times, Phase::broad_phase);
-    state.stats.rebuilt = verlet_list_stale(scene, ws.pred_x, ws.pred_y, state.contacts);
-    if (state.stats.rebuilt) {
+    ws.stats.rebuilt = verlet_list_stale(scene, ws.pred_x, ws.pred_y, state.contacts);
+    if (ws.stats.rebuilt) {
       build_verlet_list(scene, ws.pred_x, ws.pred_y, state.contacts, ws.grid);
       mark_bonded_candidates(state, state.contacts);
     }
@@ -336,7 +334,7 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
     PhaseTimer timer(ws.times, Phase::narrow_phase);
     narrow_phase(scene, state, ws);
     if (!state.bonds.empty()) {
-      build_bond_contacts(scene, state.bonds, state.v, state.disk_x, state.disk_y, ws.pred_x, ws.pred_y, ws.off_x, ws.off_y);
+      build_bond_contacts(scene, state.bonds, ws.bonds, state.v, state.disk_x, state.disk_y, ws.pred_x, ws.pred_y, ws.off_x, ws.off_y);
     }
   }
   {
@@ -345,30 +343,30 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
   }
   {
     PhaseTimer timer(ws.times, Phase::solve);
-    const bool rebuilt = state.stats.rebuilt;
-    BondSet& bonds = state.bonds;
-    state.stats = nlgs_solve(state.contacts.contacts, bonds.hot, ws.bodies, scene.solver);
+    const bool rebuilt = ws.stats.rebuilt;
+    BondRecords& bonds = ws.bonds;
+    ws.stats = nlgs_solve(ws.contacts.hot, bonds.hot, ws.bodies, scene.solver);
     // Damage is implicit (docs/model.md §4.3): re-evaluate beta at the converged iterate and solve again until
     // no bond's beta moves by more than 1e-6 of itself.
-    for (int pass = 0; pass < max_damage_passes && !bonds.hot.empty() && !state.stats.hit_cap &&
-                       state.stats.sweeps < scene.solver.max_sweeps;
+    for (int pass = 0; pass < max_damage_passes && !bonds.hot.empty() && !ws.stats.hit_cap &&
+                       ws.stats.sweeps < scene.solver.max_sweeps;
          ++pass) {
-      if (update_damage(scene, bonds, ws.bodies, 1e-6) == 0) break;
+      if (update_damage(scene, state.bonds, bonds, ws.bodies, 1e-6) == 0) break;
       SolverSettings more = scene.solver;
-      more.max_sweeps = scene.solver.max_sweeps - state.stats.sweeps;
-      const StepStats s = nlgs_solve(state.contacts.contacts, bonds.hot, ws.bodies, more);
-      state.stats.sweeps += s.sweeps;
-      state.stats.checks += s.checks;
-      ++state.stats.damage_passes;
-      state.stats.residual = s.residual;
-      state.stats.n_active = s.n_active;
-      state.stats.converged = s.converged;
-      state.stats.hit_cap = s.hit_cap;
+      more.max_sweeps = scene.solver.max_sweeps - ws.stats.sweeps;
+      const StepStats s = nlgs_solve(ws.contacts.hot, bonds.hot, ws.bodies, more);
+      ws.stats.sweeps += s.sweeps;
+      ws.stats.checks += s.checks;
+      ++ws.stats.damage_passes;
+      ws.stats.residual = s.residual;
+      ws.stats.n_active = s.n_active;
+      ws.stats.converged = s.converged;
+      ws.stats.hit_cap = s.hit_cap;
     }
-    state.stats.rebuilt = rebuilt;
-    store_impulses(state.contacts);
+    ws.stats.rebuilt = rebuilt;
+    store_impulses(ws.contacts, state.contacts);
   }
-  if (state.stats.hit_cap && scene.solver.cap_is_error) return StepStatus::sweep_cap;
+  if (ws.stats.hit_cap && scene.solver.cap_is_error) return StepStatus::sweep_cap;
   ThermalState* heat = state.heat.enabled() ? &state.heat : nullptr;
   {
     PhaseTimer timer(ws.times, Phase::update);
@@ -380,11 +378,11 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
     state.energy.W_walls += de.W_walls;
     state.energy.D_contact += de.D_contact;
     state.energy.W_gravity += de.W_gravity;
-    if (!state.bonds.hot.empty()) state.stats.bonds_broken = finish_bonds(scene, state.bonds, ws.bodies, heat);
+    if (!ws.bonds.empty()) ws.stats.bonds_broken = finish_bonds(scene, state.bonds, ws.bonds, ws.bodies, heat);
   }
   if (heat != nullptr) {
     PhaseTimer timer(ws.times, Phase::thermal);
-    if (!thermal_step(scene, state)) return StepStatus::thermal_bound;
+    if (!thermal_step(scene, state, ws.contacts, ws.bonds, ws.conduction)) return StepStatus::thermal_bound;
   }
   return StepStatus::ok;
 }

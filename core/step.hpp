@@ -24,7 +24,9 @@ struct PhaseTimes {
   double total() const;
 };
 
-// Per-step temporaries: sized on the first step, then cleared and reused, never freed.
+// Per-step temporaries: sized on the first step, then cleared and reused, never freed. Nothing here is
+// needed to take the next step from a State (a checkpoint does not save it); after a step it holds that
+// step's records, which the measures of the step read (wall forces, conductances, solver figures).
 struct Workspace {
   std::vector<double> pred_x, pred_y;        // m, disk centres at the predicted configuration q_TT
   std::vector<double> pred_phi;              // rad, bodies' predicted rotation
@@ -35,6 +37,10 @@ struct Workspace {
   PhaseTimes times;
   bool track_energy = false;                 // accumulate State::energy (one extra pass per step)
   std::vector<SolverBody> v_mid;             // (v^n + v^n+1)/2 per body, for the energy terms
+  ContactRecords contacts;                   // this step's contacts
+  BondRecords bonds;                         // this step's intact bonds
+  ConductionWork conduction;                 // this thermal step's conductances and integrator buffers
+  StepStats stats;                           // figures of the last step's solve
 };
 
 // How a step ended. Anything but ok leaves the state at t_n (the last good state).

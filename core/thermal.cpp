@@ -13,7 +13,7 @@
 
 namespace tribo::core {
 
-struct ThermalState::Solver {
+struct ConductionWork::Solver {
   bool stale = true;  // the matrix needs assembling and factorizing (conductances changed)
   Eigen::SparseMatrix<double> A;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt;
@@ -118,10 +118,21 @@ void add_domain(const Scene& scene, Index w, double side, ThermalState& th) {
 
 }  // namespace
 
-void init_thermal(Scene& scene, State& state) {
+ConductionWork::ConductionWork() = default;
+ConductionWork::~ConductionWork() = default;
+ConductionWork::ConductionWork(ConductionWork&&) noexcept = default;
+ConductionWork& ConductionWork::operator=(ConductionWork&&) noexcept = default;
+ConductionWork::ConductionWork(const ConductionWork& o)
+    : ia(o.ia), ib(o.ib), H(o.H), scratch(o.scratch), built(o.built) {}
+ConductionWork& ConductionWork::operator=(const ConductionWork& o) {
+  if (this != &o) *this = ConductionWork(o);
+  return *this;
+}
+
+ThermalIntegrator init_thermal(const Scene& scene, State& state) {
   ThermalState& th = state.heat;
   th = ThermalState{};
-  if (!scene.thermal.enabled) return;
+  if (!scene.thermal.enabled) return scene.thermal.integrator;
   const std::size_t n = scene.r.size();
   const Material& m = scene.material;
   th.n_disks = static_cast<Index>(n);
@@ -152,13 +163,13 @@ void init_thermal(Scene& scene, State& state) {
   for (const std::int32_t n0 : state.bonds.n0) sum += n0;
   th.nu_mean = scene.n_particles > 0 && sum > 0.0 ? sum / scene.n_particles : 4.0;
   th.E_internal0 = internal_energy(scene, th);
-  build_conductances(scene, state);
-  th.dt_bound = explicit_bound(th);
-  if (scene.thermal.integrator_auto) {
-    const double dt = (scene.mechanics ? std::max(1, scene.thermal.every) : 1) * scene.h;
-    scene.thermal.integrator =
-        dt <= 0.9 * th.dt_bound ? ThermalIntegrator::explicit_euler : ThermalIntegrator::implicit_euler;
-  }
+  // The network at t = 0 (bonds at rest, no contacts yet): the bound the first step starts from.
+  ConductionWork work;
+  build_conductances(scene, state, ContactRecords{}, BondRecords{}, work);
+  th.dt_bound = explicit_bound(th, work);
+  if (!scene.thermal.integrator_auto) return scene.thermal.integrator;
+  const double dt = (scene.mechanics ? std::max(1, scene.thermal.every) : 1) * scene.h;
+  return dt <= 0.9 * th.dt_bound ? ThermalIntegrator::explicit_euler : ThermalIntegrator::implicit_euler;
 }
 
 double internal_energy(const Scene& scene, const ThermalState& th) {
@@ -180,11 +191,13 @@ double heat_residual(const Scene& scene, const ThermalState& th) {
   return scale > 0.0 ? (th.Q_gen - dE - th.Q_out) / scale : 0.0;
 }
 
-void build_conductances(const Scene& scene, State& state) {
-  ThermalState& th = state.heat;
-  th.ia.clear();
-  th.ib.clear();
-  th.H.clear();
+void build_conductances(const Scene& scene, const State& state, const ContactRecords& contacts,
+                        const BondRecords& records, ConductionWork& work) {
+  const ThermalState& th = state.heat;
+  work.ia.clear();
+  work.ib.clear();
+  work.H.clear();
+  work.built = true;
   const Material& m = scene.material;
   const double k = m.k_th, Lz = scene.depth, h = scene.h;
   const double E_star = m.E / (2.0 * (1.0 - m.nu * m.nu));  // two disks of one material
@@ -194,24 +207,24 @@ void build_conductances(const Scene& scene, State& state) {
   };
   auto add = [&](Index a, Index b, double H) {
     if (!(H > 0.0)) return;
-    th.ia.push_back(a);
-    th.ib.push_back(b);
-    th.H.push_back(H);
+    work.ia.push_back(a);
+    work.ib.push_back(b);
+    work.H.push_back(H);
   };
   // Contacts (third body, broken bonds, walls): H^d with the force per unit depth, cohesion included.
-  const ContactSet& set = state.contacts;
-  for (std::size_t c = 0; c < set.contacts.size(); ++c) {
-    const Contact& ct = set.contacts[c];
+  for (std::size_t c = 0; c < contacts.size(); ++c) {
+    const Contact& ct = contacts.hot[c];
+    const Index a = contacts.disk_a[c], b = contacts.disk_b[c];
     const double F = (ct.R_n + ct.shift) / h / Lz;
-    add(set.disk_a[c], set.disk_b[c], conductance_hertz(F, r_star(set.disk_a[c], set.disk_b[c]), E_star, k));
+    add(a, b, conductance_hertz(F, r_star(a, b), E_star, k));
   }
   // Intact bonds: H^e from beta and the bond's normal impulse (this step's record, none with mechanics off).
   const BondSet& bonds = state.bonds;
   std::size_t q = 0;
   for (std::size_t b = 0; b < bonds.size(); ++b) {
     if (bonds.broken[b]) continue;
-    while (q < bonds.hot.size() && static_cast<std::size_t>(bonds.hot_bond[q]) < b) ++q;
-    const double R_n = q < bonds.hot.size() && static_cast<std::size_t>(bonds.hot_bond[q]) == b ? bonds.hot[q].R_n : 0.0;
+    while (q < records.size() && static_cast<std::size_t>(records.bond[q]) < b) ++q;
+    const double R_n = q < records.size() && static_cast<std::size_t>(records.bond[q]) == b ? records.hot[q].R_n : 0.0;
     const Index da = bonds.disk_a[b], db = bonds.disk_b[b];
     double nu = scene.thermal.nu > 0.0 ? scene.thermal.nu : th.nu_mean;
     if (scene.thermal.nu <= 0.0 && scene.thermal.nu_pair) {  // the particles' own counts (a < b: a is one)
@@ -224,17 +237,17 @@ void build_conductances(const Scene& scene, State& state) {
     add(da, db, conductance_bond(H_c, bonds.beta[b], R_n < 0.0, H_d));
   }
   // The boundary domains' links (constant: the grids move with their walls).
-  th.ia.insert(th.ia.end(), th.link_a.begin(), th.link_a.end());
-  th.ib.insert(th.ib.end(), th.link_b.begin(), th.link_b.end());
-  th.H.insert(th.H.end(), th.link_H.begin(), th.link_H.end());
+  work.ia.insert(work.ia.end(), th.link_a.begin(), th.link_a.end());
+  work.ib.insert(work.ib.end(), th.link_b.begin(), th.link_b.end());
+  work.H.insert(work.H.end(), th.link_H.begin(), th.link_H.end());
 }
 
-double explicit_bound(ThermalState& th) {
-  std::vector<double>& sum = th.scratch;  // sum_j H_ij per disk
+double explicit_bound(const ThermalState& th, ConductionWork& work) {
+  std::vector<double>& sum = work.scratch;  // sum_j H_ij per node
   sum.assign(th.T.size(), 0.0);
-  for (std::size_t p = 0; p < th.H.size(); ++p) {
-    sum[static_cast<std::size_t>(th.ia[p])] += th.H[p];
-    sum[static_cast<std::size_t>(th.ib[p])] += th.H[p];
+  for (std::size_t p = 0; p < work.H.size(); ++p) {
+    sum[static_cast<std::size_t>(work.ia[p])] += work.H[p];
+    sum[static_cast<std::size_t>(work.ib[p])] += work.H[p];
   }
   double bound = std::numeric_limits<double>::infinity();
   for (std::size_t d = 0; d < sum.size(); ++d) {
@@ -246,16 +259,16 @@ double explicit_bound(ThermalState& th) {
 namespace {
 
 // Explicit Euler over dt with the pending heat deposited in the first sub-step.
-void explicit_steps(ThermalState& th, double dt, int n_sub) {
+void explicit_steps(ThermalState& th, ConductionWork& work, double dt, int n_sub) {
   const double ds = dt / n_sub;
-  std::vector<double>& dQ = th.scratch;
+  std::vector<double>& dQ = work.scratch;
   dQ.resize(th.T.size());
   for (int s = 0; s < n_sub; ++s) {
     std::fill(dQ.begin(), dQ.end(), 0.0);
     if (s == 0) std::copy(th.pending.begin(), th.pending.end(), dQ.begin());
-    for (std::size_t p = 0; p < th.H.size(); ++p) {
-      const std::size_t a = static_cast<std::size_t>(th.ia[p]), b = static_cast<std::size_t>(th.ib[p]);
-      const double q = ds * th.H[p] * (th.T[b] - th.T[a]);  // J, from b to a
+    for (std::size_t p = 0; p < work.H.size(); ++p) {
+      const std::size_t a = static_cast<std::size_t>(work.ia[p]), b = static_cast<std::size_t>(work.ib[p]);
+      const double q = ds * work.H[p] * (th.T[b] - th.T[a]);  // J, from b to a
       dQ[a] += q;
       dQ[b] -= q;
     }
@@ -271,9 +284,9 @@ void explicit_steps(ThermalState& th, double dt, int n_sub) {
 }
 
 // Backward Euler over dt: (C/dt + L) T' = C/dt T + pending/dt on the free disks, held disks Dirichlet.
-void implicit_step(ThermalState& th, double dt) {
-  if (!th.solver) th.solver = std::make_shared<ThermalState::Solver>();
-  ThermalState::Solver& sv = *th.solver;
+void implicit_step(ThermalState& th, ConductionWork& work, double dt) {
+  if (!work.solver) work.solver = std::make_unique<ConductionWork::Solver>();
+  ConductionWork::Solver& sv = *work.solver;
   const Eigen::Index n = static_cast<Eigen::Index>(th.T.size());
   if (sv.stale) {  // C + dt L on the free disks, identity rows for the held ones
     sv.triplets.clear();
@@ -281,10 +294,10 @@ void implicit_step(ThermalState& th, double dt) {
       const std::size_t u = static_cast<std::size_t>(d);
       sv.triplets.emplace_back(d, d, th.fixed[u] ? 1.0 : th.C[u]);
     }
-    for (std::size_t p = 0; p < th.H.size(); ++p) {
-      const Eigen::Index a = th.ia[p], b = th.ib[p];
+    for (std::size_t p = 0; p < work.H.size(); ++p) {
+      const Eigen::Index a = work.ia[p], b = work.ib[p];
       const bool fa = th.fixed[static_cast<std::size_t>(a)], fb = th.fixed[static_cast<std::size_t>(b)];
-      const double g = dt * th.H[p];
+      const double g = dt * work.H[p];
       if (!fa) sv.triplets.emplace_back(a, a, g);
       if (!fb) sv.triplets.emplace_back(b, b, g);
       if (!fa && !fb) {
@@ -303,18 +316,18 @@ void implicit_step(ThermalState& th, double dt) {
     const std::size_t u = static_cast<std::size_t>(d);
     sv.rhs[d] = th.fixed[u] ? th.T[u] : th.C[u] * th.T[u] + th.pending[u];
   }
-  for (std::size_t p = 0; p < th.H.size(); ++p) {
-    const Eigen::Index a = th.ia[p], b = th.ib[p];
+  for (std::size_t p = 0; p < work.H.size(); ++p) {
+    const Eigen::Index a = work.ia[p], b = work.ib[p];
     const bool fa = th.fixed[static_cast<std::size_t>(a)], fb = th.fixed[static_cast<std::size_t>(b)];
-    const double g = dt * th.H[p];
+    const double g = dt * work.H[p];
     if (fb && !fa) sv.rhs[a] += g * th.T[static_cast<std::size_t>(b)];
     if (fa && !fb) sv.rhs[b] += g * th.T[static_cast<std::size_t>(a)];
   }
   sv.x = sv.ldlt.solve(sv.rhs);
   // Heat into the held disks over the step, from the new temperatures, and their own pending heat.
-  for (std::size_t p = 0; p < th.H.size(); ++p) {
-    const std::size_t a = static_cast<std::size_t>(th.ia[p]), b = static_cast<std::size_t>(th.ib[p]);
-    const double flow = dt * th.H[p] * (sv.x[static_cast<Eigen::Index>(b)] - sv.x[static_cast<Eigen::Index>(a)]);
+  for (std::size_t p = 0; p < work.H.size(); ++p) {
+    const std::size_t a = static_cast<std::size_t>(work.ia[p]), b = static_cast<std::size_t>(work.ib[p]);
+    const double flow = dt * work.H[p] * (sv.x[static_cast<Eigen::Index>(b)] - sv.x[static_cast<Eigen::Index>(a)]);
     if (th.fixed[a] && !th.fixed[b]) th.Q_out += flow;
     if (th.fixed[b] && !th.fixed[a]) th.Q_out -= flow;
   }
@@ -330,26 +343,27 @@ void implicit_step(ThermalState& th, double dt) {
 
 }  // namespace
 
-bool thermal_step(const Scene& scene, State& state) {
+bool thermal_step(const Scene& scene, State& state, const ContactRecords& contacts, const BondRecords& bonds,
+                  ConductionWork& work) {
   ThermalState& th = state.heat;
   const int every = scene.mechanics ? std::max(1, scene.thermal.every) : 1;
   if (++th.since < every) return true;
   th.since = 0;
   const double dt = every * scene.h;
-  // With mechanics off nothing a conductance depends on moves: init_thermal's list, bound and (implicit)
+  // With mechanics off nothing a conductance depends on moves: the first step's list, bound and (implicit)
   // factorization serve every step.
-  if (scene.mechanics) {
-    build_conductances(scene, state);
-    th.dt_bound = explicit_bound(th);
-    if (th.solver) th.solver->stale = true;
+  if (scene.mechanics || !work.built) {
+    build_conductances(scene, state, contacts, bonds, work);
+    th.dt_bound = explicit_bound(th, work);
+    if (work.solver) work.solver->stale = true;
   }
   if (scene.thermal.integrator == ThermalIntegrator::implicit_euler) {
-    implicit_step(th, dt);
+    implicit_step(th, work, dt);
   } else {
     // Sub-cycled to 0.9 of the bound, so that the explicit scheme stays stable as conductances grow.
     const double n = std::ceil(dt / (0.9 * th.dt_bound));
     if (n > scene.thermal.max_substeps) return false;
-    explicit_steps(th, dt, std::max(1, static_cast<int>(n)));
+    explicit_steps(th, work, dt, std::max(1, static_cast<int>(n)));
   }
   std::fill(th.pending.begin(), th.pending.end(), 0.0);
   ++th.thermal_steps;

@@ -29,12 +29,13 @@
 #include <string>
 #include <vector>
 
+#include "core/bonds.hpp"
+#include "core/contacts.hpp"
 #include "core/scene.hpp"
 
 namespace tribo::core {
 
 struct State;
-struct SolverBody;
 
 // Discrete contact conductance H^d = 2 k a (docs/model.md §5, eq. 7-8), W/K, for a contact force per unit
 // depth F (N/m, cohesion included; <= 0: no contact). a = sqrt(4 F r* / (pi E*)) is the Hertz half-width of
@@ -75,20 +76,35 @@ struct ThermalState {
   std::vector<ThermalDomain> domains;
   std::vector<std::int32_t> link_a, link_b;  // the domains' links, constant (built at t = 0)
   std::vector<double> link_H;       // W/K
-  // interaction list of the current thermal step
-  std::vector<std::int32_t> ia, ib;
-  std::vector<double> H;            // W/K
-  std::vector<double> scratch;      // per disk, reused by the integrators
-  struct Solver;                    // implicit: the Eigen factorization, kept between thermal steps
-  std::shared_ptr<Solver> solver;
 
   bool enabled() const { return !T.empty(); }
 };
 
+// The conduction network of the current thermal step, as (a, b, H) triplets, and the integrators' buffers:
+// a per-step cache (core::Workspace::conduction), rebuilt from the step's contacts and bonds at each
+// thermal step, never saved.
+struct ConductionWork {
+  std::vector<std::int32_t> ia, ib;
+  std::vector<double> H;            // W/K
+  std::vector<double> scratch;      // per node, reused by the integrators
+  bool built = false;               // the list is there (with mechanics off it is built once)
+  struct Solver;                    // implicit: the Eigen factorization, kept between thermal steps
+  std::unique_ptr<Solver> solver;
+
+  ConductionWork();
+  ~ConductionWork();
+  ConductionWork(ConductionWork&&) noexcept;
+  ConductionWork& operator=(ConductionWork&&) noexcept;
+  // A copy has the lists but no factorization (a cache: the next implicit step factorizes again).
+  ConductionWork(const ConductionWork& o);
+  ConductionWork& operator=(const ConductionWork& o);
+};
+
 // Allocates and initializes the thermal state (T = T0, fixed disks at their temperature) when the scene
-// has heat; else leaves it empty. Call after the bonds are created. Resolves an automatic integrator
-// (scene.thermal.integrator_auto): explicit when the thermal step is within 0.9 of the bound at t = 0.
-void init_thermal(Scene& scene, State& state);
+// has heat; else leaves it empty. Call after the bonds are created (core::assemble does). Returns the
+// integrator to use: the scene's, or with scene.thermal.integrator_auto, explicit when the thermal step is
+// within 0.9 of the explicit bound at t = 0, else implicit.
+ThermalIntegrator init_thermal(const Scene& scene, State& state);
 
 // Internal energy of the free (non-fixed) disks relative to T0, including heat pending deposit, J.
 double internal_energy(const Scene& scene, const ThermalState& th);
@@ -106,15 +122,18 @@ inline void deposit_heat(const Scene& scene, ThermalState& th, Index a, Index b,
 
 // One thermal step of dt if `every` mechanical steps have passed since the last (call once per mechanical
 // step, after it; with mechanics off, call with every = 1 and dt = h). Builds the conductances from the
-// state's contacts and bonds, integrates, and updates the budget. Returns false when an explicit step
+// step's contacts and bonds, integrates, and updates the budget. Returns false when an explicit step
 // would need more than scene.thermal.max_substeps sub-steps (the caller stops with a clear message).
-bool thermal_step(const Scene& scene, State& state);
+bool thermal_step(const Scene& scene, State& state, const ContactRecords& contacts, const BondRecords& bonds,
+                  ConductionWork& work);
 
-// The explicit stability bound min_i C_i / sum_j H_ij over the free disks for the current interactions, s
+// The explicit stability bound min_i C_i / sum_j H_ij over the free disks for the interactions in `work`, s
 // (infinite when nothing conducts).
-double explicit_bound(ThermalState& th);
+double explicit_bound(const ThermalState& th, ConductionWork& work);
 
-// Builds th.ia/ib/H from the state's contacts and bonds (docs/model.md §5 conductances).
-void build_conductances(const Scene& scene, State& state);
+// Builds work.ia/ib/H from the step's contacts and the state's bonds with their step records (docs/model.md
+// §5 conductances).
+void build_conductances(const Scene& scene, const State& state, const ContactRecords& contacts,
+                        const BondRecords& bonds, ConductionWork& work);
 
 }  // namespace tribo::core

@@ -53,9 +53,9 @@ const ColumnSpec table[] = {
     {"I", "-", Needs::cell, false, "inertial number of the third body (eq. 21; NaN while H_3c = 0)",
      [](C c) { return c.damage->I; }},
     {"nlgs_sweeps", "-", Needs::always, true, "NLGS sweeps of the last step",
-     [](C c) { return static_cast<double>(c.state.stats.sweeps); }},
+     [](C c) { return static_cast<double>(c.stats.sweeps); }},
     {"nlgs_residual", "-", Needs::always, true, "Quad residual reached by the last step's solve",
-     [](C c) { return c.state.stats.residual; }},
+     [](C c) { return c.stats.residual; }},
     {"W_walls", "J", Needs::always, false, "work of the walls on the sample since t = 0 (docs/model.md §8)",
      [](C c) { return c.energy.W_walls; }},
     {"W_gravity", "J", Needs::always, false, "work of gravity on the sample since t = 0",
@@ -70,9 +70,9 @@ const ColumnSpec table[] = {
     {"energy_residual", "-", Needs::always, false, "relative defect of the energy balance (core::EnergyTerms)",
      [](C c) { return c.energy.residual; }},
     {"contacts", "-", Needs::always, true, "contacts in the last step's local problem",
-     [](C c) { return static_cast<double>(c.state.stats.n_contacts); }},
+     [](C c) { return static_cast<double>(c.stats.n_contacts); }},
     {"active_contacts", "-", Needs::always, true, "contacts with a non-zero impulse",
-     [](C c) { return static_cast<double>(c.state.stats.n_active); }},
+     [](C c) { return static_cast<double>(c.stats.n_active); }},
     {"F_t", "N", Needs::upper_wall, true, "tangential force of the sample on the upper wall", [](C c) { return c.upper.fx; }},
     {"F_n", "N", Needs::upper_wall, true, "normal force of the sample on the upper wall", [](C c) { return c.upper.fy; }},
     {"upper_wall_y", "m", Needs::upper_wall, false, "height of the upper wall's reference point",
@@ -145,10 +145,11 @@ std::vector<Column> SeriesRows::columns() const {
   return out;
 }
 
-const std::vector<double>& SeriesRows::row(const core::Scene& scene, const core::State& state, bool solved) {
-  RowContext ctx{scene, state, {}, nullptr, {}, 0.0, 0.0, 0.0};
+const std::vector<double>& SeriesRows::row(const core::Scene& scene, const core::State& state,
+                                           const core::Workspace& ws, bool solved) {
+  RowContext ctx{scene, state, ws.stats, {}, nullptr, {}, 0.0, 0.0, 0.0};
   if (upper_ >= 0 && solved) {
-    core::wall_forces(scene, state, forces_);
+    core::wall_forces(scene, ws.contacts, ws.bonds, forces_);
     ctx.upper = forces_[static_cast<std::size_t>(upper_)];
   }
   if (features_.bonds) ctx.damage = &meter_.measure(scene, state);

@@ -11,6 +11,7 @@
 #include "core/measure.hpp"
 #include "core/scene.hpp"
 #include "core/state.hpp"
+#include "core/step.hpp"
 #include "io/series.hpp"
 
 namespace tribo::io {
@@ -35,6 +36,7 @@ SceneFeatures scene_features(const core::Scene& scene, const core::State& state)
 struct RowContext {
   const core::Scene& scene;
   const core::State& state;
+  const core::StepStats& stats;          // the last step's solve
   core::WallForce upper;                 // the sample's force on the upper wall over the last step
   const core::DamageMeasures* damage;    // with bonds
   core::EnergyTerms energy;
@@ -66,7 +68,8 @@ class SeriesRows {
   std::vector<Column> columns() const;
   // `solved`: the last step's solver figures belong to the state (false after a failed step: the
   // of_step columns are NaN).
-  const std::vector<double>& row(const core::Scene& scene, const core::State& state, bool solved = true);
+  const std::vector<double>& row(const core::Scene& scene, const core::State& state, const core::Workspace& ws,
+                                 bool solved = true);
 
  private:
   std::vector<const ColumnSpec*> columns_;

@@ -42,7 +42,7 @@ void time_sweep(benchmark::State& st, std::vector<Record> records, std::vector<c
 // One NLGS sweep over the loaded cell's contacts: ns per contact update.
 void BM_nlgs_sweep(benchmark::State& st) {
   const bench::Cell& cell = loaded_cell(static_cast<int>(st.range(0)));
-  time_sweep(st, cell.state.contacts.contacts, cell.ws.bodies, "contact",
+  time_sweep(st, cell.ws.contacts.hot, cell.ws.bodies, "contact",
              [](auto& contacts, auto& bodies) { core::nlgs_sweep(contacts, bodies); });
 }
 
@@ -50,7 +50,7 @@ void BM_nlgs_sweep(benchmark::State& st) {
 void BM_bond_sweep(benchmark::State& st) {
   const double omega = static_cast<double>(st.range(0)) / 100.0;
   const bench::Cell& cell = loaded_cell(-1);
-  time_sweep(st, cell.state.bonds.hot, cell.ws.bodies, "bond",
+  time_sweep(st, cell.ws.bonds.hot, cell.ws.bodies, "bond",
              [omega](auto& bonds, auto& bodies) { core::bond_sweep(bonds, bodies, omega); });
 }
 
@@ -66,30 +66,30 @@ void BM_step(benchmark::State& st) {
     cell.scene.thermal.domains = true;  // 10 h deep, rows growing by 1.1 (decks/paper/cell.yaml)
     cell.scene.thermal.domain_height = 30e-3;
     cell.scene.thermal.domain_growth = 1.1;
-    core::init_thermal(cell.scene, cell.state);
+    cell.scene.thermal.integrator = core::init_thermal(cell.scene, cell.state);
   }
   cell.ws.times = {};
   double sweeps = 0.0, checks = 0.0, passes = 0.0;
   std::int64_t steps = 0;
   for (auto _ : st) {
     benchmark::DoNotOptimize(core::step(cell.scene, cell.state, cell.ws));
-    sweeps += cell.state.stats.sweeps;
-    checks += cell.state.stats.checks;
-    passes += cell.state.stats.damage_passes;
+    sweeps += cell.ws.stats.sweeps;
+    checks += cell.ws.stats.checks;
+    passes += cell.ws.stats.damage_passes;
     ++steps;
   }
   const auto& t = cell.ws.times.seconds;
   const double solve = t[static_cast<int>(core::Phase::solve)];
   const double total = cell.ws.times.total();
   const double per_sweep = solve / sweeps;
-  st.counters["contacts"] = static_cast<double>(cell.state.contacts.contacts.size() + cell.state.bonds.hot.size());
-  st.counters["bonds"] = static_cast<double>(cell.state.bonds.hot.size());
+  st.counters["contacts"] = static_cast<double>(cell.ws.contacts.hot.size() + cell.ws.bonds.hot.size());
+  st.counters["bonds"] = static_cast<double>(cell.ws.bonds.hot.size());
   st.counters["candidates"] = static_cast<double>(cell.state.contacts.cand_a.size());
   st.counters["sweeps_per_step"] = sweeps / static_cast<double>(steps);
   st.counters["checks_per_step"] = checks / static_cast<double>(steps);
   st.counters["damage_passes_per_step"] = passes / static_cast<double>(steps);
   st.counters["ns_per_contact_sweep"] =
-      1e9 * per_sweep / static_cast<double>(cell.state.contacts.contacts.size() + cell.state.bonds.hot.size());
+      1e9 * per_sweep / static_cast<double>(cell.ws.contacts.hot.size() + cell.ws.bonds.hot.size());
   // Projected wall time of the paper's 10 ms run (1e6 steps of 1e-8 s) at this rate.
   st.counters["projected_10ms_run_h"] = 1e6 * total / static_cast<double>(steps) / 3600.0;
   st.counters["rest_in_sweeps"] = (total - solve) / static_cast<double>(steps) / per_sweep;

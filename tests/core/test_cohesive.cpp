@@ -59,9 +59,9 @@ TEST_CASE("cohesive: a touching pair holds against a pull below gamma", "[cohesi
   p.run(200);
   CHECK_THAT(p.state.y[0], WithinAbs(y0, 1e-15));
   CHECK_THAT(p.state.v[0].vy, WithinAbs(0.0, 1e-12));
-  REQUIRE(p.state.contacts.contacts.size() == 1);
+  REQUIRE(p.ws.contacts.hot.size() == 1);
   // The contact carries the pull as a tension: R_n = -m g h = -0.9 gamma h.
-  CHECK_THAT(p.state.contacts.contacts[0].R_n / p.scene.h, WithinRel(-0.9 * gamma_, 1e-9));
+  CHECK_THAT(p.ws.contacts.hot[0].R_n / p.scene.h, WithinRel(-0.9 * gamma_, 1e-9));
 }
 
 TEST_CASE("cohesive: a pull above gamma separates the pair, at (m g - gamma) / m within d_w", "[cohesive]") {
@@ -72,7 +72,7 @@ TEST_CASE("cohesive: a pull above gamma separates the pair, at (m g - gamma) / m
   CHECK_THAT(p.state.v[0].vy, WithinRel(0.1 * gamma_ / m * h, 1e-9));
   p.run(2000);
   CHECK(p.state.y[0] - 2 * r > d_w);  // gone beyond the attraction distance
-  for (const auto& c : p.state.contacts.contacts) CHECK(c.R_n == 0.0);
+  for (const auto& c : p.ws.contacts.hot) CHECK(c.R_n == 0.0);
 }
 
 TEST_CASE("cohesive: a pair within d_w is pulled together, a pair beyond d_w feels nothing", "[cohesive]") {
@@ -88,7 +88,7 @@ TEST_CASE("cohesive: a pair within d_w is pulled together, a pair beyond d_w fee
     p.run(100);
     CHECK(p.state.v[0].vy == 0.0);
     CHECK(p.state.y[0] == y0);
-    for (const auto& c : p.state.contacts.contacts) CHECK(c.R_n == 0.0);
+    for (const auto& c : p.ws.contacts.hot) CHECK(c.R_n == 0.0);
   }
 }
 

@@ -55,9 +55,10 @@ struct OneBond {
     REQUIRE(core::step(scene, state, ws) == core::StepStatus::ok);
   }
   const core::BondSet& bonds() const { return state.bonds; }
+  const core::BondRecords& records() const { return ws.bonds; }  // this step's
   // Traction on the bond this step, Pa: tension and shear of the particle on the wall, per bond surface.
-  double sigma_n() const { return bonds().hot.empty() ? 0.0 : -bonds().hot[0].R_n / scene.h / S; }
-  double sigma_t() const { return bonds().hot.empty() ? 0.0 : -bonds().hot[0].R_t / scene.h / S; }
+  double sigma_n() const { return records().hot.empty() ? 0.0 : -records().hot[0].R_n / scene.h / S; }
+  double sigma_t() const { return records().hot.empty() ? 0.0 : -records().hot[0].R_t / scene.h / S; }
 };
 
 }  // namespace
@@ -187,16 +188,16 @@ TEST_CASE("czm: a broken bond never re-forms: the pair is then a unilateral cont
   const double h = 1e-9, v = 1.0;
   OneBond b(czm(C_n), h);
   while (!b.bonds().broken[0]) b.step(v, 0.0);
-  CHECK(b.bonds().hot.empty());
+  CHECK(b.records().hot.empty());
   // Back into contact and beyond: still broken, no tension, compression carried by the contact.
   for (int k = 0; k < 15000; ++k) b.step(-v, 0.0);
   CHECK(b.bonds().broken[0] == 1);
   CHECK(b.bonds().n_broken == 1);
-  CHECK(b.bonds().hot.empty());
-  REQUIRE(b.state.contacts.contacts.size() == 1);
-  CHECK(b.state.contacts.contacts[0].R_n > 0.0);  // pushing the (immovable) wall: compression
+  CHECK(b.records().hot.empty());
+  REQUIRE(b.ws.contacts.hot.size() == 1);
+  CHECK(b.ws.contacts.hot[0].R_n > 0.0);  // pushing the (immovable) wall: compression
   for (int k = 0; k < 100; ++k) b.step(v, 0.0);
-  for (const auto& c : b.state.contacts.contacts) CHECK(c.R_n == 0.0);  // pulling away: no tension
+  for (const auto& c : b.ws.contacts.hot) CHECK(c.R_n == 0.0);  // pulling away: no tension
 }
 
 TEST_CASE("czm: with loss_gap (LMGC90's alert distance) a bond is lost once its gap exceeds it", "[czm]") {

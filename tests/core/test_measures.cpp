@@ -279,9 +279,10 @@ TEST_CASE("measures: the walls' forces count the intact bonds' impulses", "[meas
   c.ny = 1.0;
   c.R_n = -2e-9;
   c.R_t = 1e-9;
-  lat.state.bonds.hot.push_back(c);
+  core::BondRecords bonds;
+  bonds.hot.push_back(c);
   std::vector<core::WallForce> f(2);
-  core::wall_forces(lat.scene, lat.state, f);
+  core::wall_forces(lat.scene, core::ContactRecords{}, bonds, f);
   CHECK(f[0].fx == 0.0);
   CHECK(f[0].fy == 0.0);
   CHECK_THAT(f[1].fy, WithinRel(-2e-9 / lat.scene.h, 1e-15));

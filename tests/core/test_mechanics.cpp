@@ -21,11 +21,11 @@ void run(const core::Scene& scene, core::State& state, core::Workspace& ws, int 
 }
 
 // Mean normal force (N) of the contact between disks a and b in the last step; 0 if none.
-double normal_force(const core::Scene& scene, const core::State& state, core::Index a, core::Index b) {
-  const auto& set = state.contacts;
-  for (std::size_t k = 0; k < set.contacts.size(); ++k) {
+double normal_force(const core::Scene& scene, const core::Workspace& ws, core::Index a, core::Index b) {
+  const core::ContactRecords& set = ws.contacts;
+  for (std::size_t k = 0; k < set.size(); ++k) {
     if ((set.disk_a[k] == a && set.disk_b[k] == b) || (set.disk_a[k] == b && set.disk_b[k] == a)) {
-      return set.contacts[k].R_n / scene.h;
+      return set.hot[k].R_n / scene.h;
     }
   }
   return 0.0;
@@ -52,7 +52,7 @@ TEST_CASE("a disk at rest on a wall carries its weight", "[mechanics]") {
   core::Workspace ws;
   run(scene, state, ws, 50);
   const double weight = scene.mass[0] * g;
-  CHECK_THAT(normal_force(scene, state, 0, 1), WithinRel(weight, 1e-6));
+  CHECK_THAT(normal_force(scene, ws, 0, 1), WithinRel(weight, 1e-6));
   CHECK_THAT(state.y[0], WithinAbs(r, 1e-12));
   CHECK_THAT(state.v[0].vy, WithinAbs(0.0, 1e-12));
 }
@@ -82,7 +82,7 @@ TEST_CASE("a column of 5 disks: the force below disk k is the weight it carries"
     for (int m = k; m < 5; ++m) carried += scene.mass[m] * g;
     const core::Index below = k == 0 ? 5 : k - 1;  // disk 5 is the floor
     INFO("disk " << k);
-    CHECK_THAT(normal_force(scene, state, below, k), WithinRel(carried, 1e-6));
+    CHECK_THAT(normal_force(scene, ws, below, k), WithinRel(carried, 1e-6));
   }
 }
 

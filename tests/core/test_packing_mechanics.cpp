@@ -75,7 +75,7 @@ TEST_CASE("a compressed frictionless packing is isostatic: coordination 4 withou
   for (; steps < 20000; ++steps) {
     REQUIRE(core::step(scene, c.state, c.ws) == core::StepStatus::ok);
     if (steps < 2000 || steps % 100 != 0) continue;
-    core::wall_forces(scene, c.state, forces);
+    core::wall_forces(scene, c.ws.contacts, c.ws.bonds, forces);
     v_wall = c.state.v[upper].vy;
     f_wall = forces[1].fy;
     if (std::abs(v_wall) < 1e-7 && std::abs(f_wall - 1.0) < 1e-4) break;
@@ -85,10 +85,10 @@ TEST_CASE("a compressed frictionless packing is isostatic: coordination 4 withou
   REQUIRE(std::abs(f_wall - 1.0) < 1e-4);  // static equilibrium of the pressed wall
 
   // Force-carrying contacts: R_n above 1e-6 of the mean of the active ones.
-  const auto& set = c.state.contacts;
+  const core::ContactRecords& set = c.ws.contacts;
   double sum = 0.0;
   int n_pos = 0;
-  for (const auto& k : set.contacts) {
+  for (const auto& k : set.hot) {
     if (k.R_n > 0.0) {
       sum += k.R_n;
       ++n_pos;
@@ -96,8 +96,8 @@ TEST_CASE("a compressed frictionless packing is isostatic: coordination 4 withou
   }
   REQUIRE(n_pos > 0);
   const double threshold = 1e-6 * sum / n_pos;
-  std::vector<char> carrying(set.contacts.size());
-  for (std::size_t k = 0; k < set.contacts.size(); ++k) carrying[k] = set.contacts[k].R_n > threshold;
+  std::vector<char> carrying(set.hot.size());
+  for (std::size_t k = 0; k < set.hot.size(); ++k) carrying[k] = set.hot[k].R_n > threshold;
 
   // Rattlers: remove, repeatedly, particles with fewer than 3 force-carrying contacts (a frictionless
   // disk in 2D needs 3 to be in equilibrium generically).
@@ -106,9 +106,9 @@ TEST_CASE("a compressed frictionless packing is isostatic: coordination 4 withou
   std::vector<int> z(static_cast<std::size_t>(np));
   for (bool changed = true; changed;) {
     std::fill(z.begin(), z.end(), 0);
-    for (std::size_t k = 0; k < set.contacts.size(); ++k) {
+    for (std::size_t k = 0; k < set.hot.size(); ++k) {
       if (!carrying[k]) continue;
-      const core::Index i = set.contacts[k].i, j = set.contacts[k].j;
+      const core::Index i = set.hot[k].i, j = set.hot[k].j;
       const bool ok_i = i >= np || kept[i], ok_j = j >= np || kept[j];
       if (!(ok_i && ok_j)) continue;
       if (i < np) ++z[i];
@@ -124,8 +124,8 @@ TEST_CASE("a compressed frictionless packing is isostatic: coordination 4 withou
   }
   int n_kept = 0, n_contacts = 0;
   long z_sum = 0;
-  for (std::size_t k = 0; k < set.contacts.size(); ++k) {
-    const core::Index i = set.contacts[k].i, j = set.contacts[k].j;
+  for (std::size_t k = 0; k < set.hot.size(); ++k) {
+    const core::Index i = set.hot[k].i, j = set.hot[k].j;
     if (carrying[k] && (i >= np || kept[i]) && (j >= np || kept[j])) ++n_contacts;
   }
   for (core::Index i = 0; i < np; ++i) {
@@ -153,11 +153,11 @@ TEST_CASE("on a dense packing under load the reported NLGS residual is below the
   // The wall lands on the packing and compacts it: 1000 steps of dynamic contact.
   for (int k = 0; k < 1000; ++k) {
     REQUIRE(core::step(scene, c.state, c.ws) == core::StepStatus::ok);
-    const core::StepStats& s = c.state.stats;
+    const core::StepStats& s = c.ws.stats;
     REQUIRE(s.converged);
     REQUIRE(s.residual < tol);
     // The check pass, repeated independently on the solution, gives the same verdict.
-    REQUIRE(core::nlgs_check(c.state.contacts.contacts, c.ws.bodies).residual < tol);
+    REQUIRE(core::nlgs_check(c.ws.contacts.hot, c.ws.bodies).residual < tol);
     max_sweeps = std::max(max_sweeps, s.sweeps);
     if (s.n_active == 0) continue;
     ++steps_with_impulses;
@@ -165,7 +165,7 @@ TEST_CASE("on a dense packing under load the reported NLGS residual is below the
     // u_n = 0, an inactive one u_n >= 0 (docs/model.md §3-4.1). Their RMS violation, in units of the RMS
     // velocity the impulses produce (Quad's QuadWR), is of the order of the tolerance.
     double violation2 = 0.0, wr2 = 0.0;
-    for (const auto& ct : c.state.contacts.contacts) {
+    for (const auto& ct : c.ws.contacts.hot) {
       const auto& bi = c.ws.bodies[static_cast<std::size_t>(ct.i)];
       const auto& bj = c.ws.bodies[static_cast<std::size_t>(ct.j)];
       const double u_n = ct.nx * (bj.vx - bi.vx) + ct.ny * (bj.vy - bi.vy) + ct.cnj * bj.omega -

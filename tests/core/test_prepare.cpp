@@ -67,6 +67,7 @@ double loose_height() {
 struct Compacted {
   core::Scene scene;
   core::State state;
+  core::Workspace ws;
   core::CompactionResult result;
   core::PreparedSample sample;
 };
@@ -78,11 +79,10 @@ const Compacted& compacted() {
     const double height = loose_height();
     const core::Law coulomb{};
     core::assemble(cell_input(loose_packing(height), height, coulomb, coulomb, coulomb), out.scene, out.state);
-    core::Workspace ws;
     core::RestCriterion rest;
     rest.fraction = 1e-10;
     rest.max_steps = 100000;
-    out.result = core::compact(out.scene, out.state, ws, rest);
+    out.result = core::compact(out.scene, out.state, out.ws, rest);
     out.sample = core::prepared_sample(out.scene, out.state, 0, 1);
     return out;
   }();
@@ -108,7 +108,7 @@ TEST_CASE("prepare: a compacted packing is at rest and carries the pressure from
   // The load went through the sample: the sample pushes the upper wall up with P L L_z and the lower wall
   // down with the same force (static: nothing accelerates), within 1 %.
   std::vector<core::WallForce> f(2);
-  core::wall_forces(c.scene, c.state, f);
+  core::wall_forces(c.scene, c.ws.contacts, c.ws.bonds, f);
   INFO(std::setprecision(9) << "upper fy " << f[1].fy << " N, lower fy " << f[0].fy << " N, load " << load << " N");
   CHECK(f[1].fy == Approx(load).epsilon(0.01));
   CHECK(f[0].fy == Approx(-load).epsilon(0.01));
@@ -187,7 +187,7 @@ TEST_CASE("prepare: a bonded sample under pure shear transmits the imposed tange
   for (int k = 0; k < steps; ++k) {
     REQUIRE(core::step(scene, state, ws) == core::StepStatus::ok);
     if (k >= steps - averaged) {
-      core::wall_forces(scene, state, f);
+      core::wall_forces(scene, ws.contacts, ws.bonds, f);
       fx_upper += f[1].fx / averaged;
       fx_lower += f[0].fx / averaged;
     }

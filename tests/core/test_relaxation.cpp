@@ -50,10 +50,10 @@ TEST_CASE("nlgs: over-relaxed sweeps reach the same bonded-lattice state as plai
   for (int k = 0; k < 100; ++k) {
     REQUIRE(core::step(plain.scene, plain.state, plain.ws) == core::StepStatus::ok);
     REQUIRE(core::step(relaxed.scene, relaxed.state, relaxed.ws) == core::StepStatus::ok);
-    INFO("step " << k << ": residual " << plain.state.stats.residual << " plain, " << relaxed.state.stats.residual
+    INFO("step " << k << ": residual " << plain.ws.stats.residual << " plain, " << relaxed.ws.stats.residual
                   << " relaxed");
-    REQUIRE(plain.state.stats.converged);
-    REQUIRE(relaxed.state.stats.converged);
+    REQUIRE(plain.ws.stats.converged);
+    REQUIRE(relaxed.ws.stats.converged);
   }
   // Displacement scale: the wall moves by ~F/K = 0.5 sqrt(w/C_n) (rows + 1) ~ 3.5 um; both runs agree to
   // within 1e-4 of it on every body after 100 steps of vibration (measured: 4e-5).
@@ -92,7 +92,7 @@ TEST_CASE("nlgs: relaxed contact sweeps keep every impulse admissible (R_n + gam
   core::Workspace ws;
   test::build(spec, scene, state);
   REQUIRE(core::step(scene, state, ws) == core::StepStatus::ok);
-  std::vector<core::Contact> contacts = state.contacts.contacts;
+  std::vector<core::Contact> contacts = ws.contacts.hot;
   REQUIRE(contacts.size() == 3);
   std::vector<core::SolverBody> bodies = ws.bodies;
   for (int sweep = 0; sweep < 50; ++sweep) {

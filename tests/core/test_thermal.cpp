@@ -40,7 +40,7 @@ struct Scene {
     scene.material.k_th = k_th;
     scene.mechanics = mechanics;
     scene.thermal = t;
-    core::init_thermal(scene, state);
+    scene.thermal.integrator = core::init_thermal(scene, state);
   }
   void run(int steps) {
     for (int k = 0; k < steps; ++k) REQUIRE(core::step(scene, state, ws) == core::StepStatus::ok);
