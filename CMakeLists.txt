@@ -44,11 +44,12 @@ if(TRIBOSIM_SANITIZE)
 endif()
 configure_file(core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/tribo/version.hpp @ONLY)
 
-# core: the physics. Knows only Eigen and the standard library.
+# core: the physics. Knows only Eigen and the standard library (with its threads).
+find_package(Threads REQUIRED)
 file(GLOB TRIBO_CORE_SOURCES CONFIGURE_DEPENDS core/*.cpp)
 add_library(tribo_core STATIC ${TRIBO_CORE_SOURCES})
 target_include_directories(tribo_core PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
-target_link_libraries(tribo_core PUBLIC Eigen3::Eigen)
+target_link_libraries(tribo_core PUBLIC Eigen3::Eigen Threads::Threads)
 
 # io: decks into scenes, states into files.
 file(GLOB TRIBO_IO_SOURCES CONFIGURE_DEPENDS io/*.cpp)

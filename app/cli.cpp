@@ -76,6 +76,11 @@ int main(int argc, char** argv) {
   run->add_option("-o,--output", out_dir, "Output directory (default: results/<deck name>)");
   run->add_option("--set", sets, "Override a deck key: --set key.path=value (repeatable)");
   run->add_flag("-q,--quiet", quiet, "No progress line");
+  int threads = 0;
+  const std::string threads_help = "Threads the NLGS solver splits over (default: the machine's " +
+                                   std::to_string(core::Team::hardware_threads()) +
+                                   "); the results are the same for any number";
+  run->add_option("--threads", threads, threads_help)->check(CLI::Range(1, 256));
   std::string restart_dir;
   run->add_option("--restart", restart_dir,
                   "Continue the run in this output directory from its newest checkpoint (checkpoint.h5); "
@@ -87,6 +92,7 @@ int main(int argc, char** argv) {
   prepare->add_option("-o,--output", out_dir, "Output directory (default: results/<deck name>-prepared)");
   prepare->add_option("--set", sets, "Override a deck key: --set key.path=value (repeatable)");
   prepare->add_flag("-q,--quiet", quiet, "No progress line");
+  prepare->add_option("--threads", threads, threads_help)->check(CLI::Range(1, 256));
 
   CLI::App* check = app.add_subcommand("check", "Validate a deck and print the resolved scene without running");
   check->add_option("deck", deck, "The YAML deck")->required();
@@ -142,6 +148,8 @@ int main(int argc, char** argv) {
   }
   options.command_line = joined_command_line(argc, argv);
   options.progress = !quiet;
+  core::Team team(threads > 0 ? threads : core::Team::hardware_threads());
+  options.team = &team;
   return run_deck(config, options);
 }
 

@@ -216,6 +216,7 @@ int run_preparation(io::RunConfig& config, const RunOptions& options, io::RunSum
     last_report = now;
   };
   core::Workspace ws;
+  ws.team = options.team;
   const core::CompactionResult r = core::compact(scene, state, ws, prep.rest, &stop_signal, progress);
   if (options.progress && tty) std::fprintf(stderr, "\n");
   ps.at_rest = r.at_rest;
@@ -418,6 +419,7 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
   const auto start = Clock::now();
   auto last_report = start, last_flush = start, last_checkpoint = start;
   core::Workspace ws;
+  ws.team = options.team;
   ws.track_energy = series.has_value();
   std::int64_t sweeps_total = 0;
   std::int64_t last_series = -1, last_snap = -1;
@@ -499,6 +501,9 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
   flush_run_file();
 
   int code = exit_ok;
+  io::Performance& perf = summary.performance;
+  perf.threads = options.team != nullptr ? options.team->size() : 1;
+  ws.times = {};
   while (state.step < scene.n_steps) {
     const core::StepStatus status = core::step(scene, state, ws);
     if (status != core::StepStatus::ok) {
@@ -520,6 +525,9 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
       break;
     }
     sweeps_total += ws.stats.sweeps;
+    perf.sweeps += ws.stats.sweeps;
+    perf.contact_sweeps += static_cast<double>(ws.stats.sweeps) * static_cast<double>(ws.stats.n_contacts);
+    ++perf.steps;
     summary.max_sweeps = std::max(summary.max_sweeps, ws.stats.sweeps);
     if (ws.stats.hit_cap) {
       if (summary.capped_steps == 0) {
@@ -574,6 +582,9 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
     write_outputs(true);
   }
 
+  for (int k = 0; k < static_cast<int>(core::Phase::count); ++k) {
+    perf.phase_s.emplace_back(core::phase_names[static_cast<std::size_t>(k)], ws.times.seconds[static_cast<std::size_t>(k)]);
+  }
   summary.wall_s = earlier_wall + wall_now();
   segments.push_back(segment_json(options, first_step, state.step, wall_now(), io::to_string(summary.status)));
   if (resume) summary.segments = segments;

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <string>
 
+#include "core/team.hpp"
 #include "io/deck.hpp"
 
 namespace tribo::app {
@@ -14,6 +15,7 @@ struct RunOptions {
   bool progress = true;            // progress line on stderr
   bool prepare_only = false;       // run the deck's preparation only and write prepared.h5 (tribosim prepare)
   bool restart = false;            // continue the run in out_dir from its newest checkpoint (run --restart)
+  core::Team* team = nullptr;      // threads the solver splits over (--threads; nullptr: one)
 };
 
 // Runs `config` to its end (first its preparation, if the deck has one); returns the process exit code

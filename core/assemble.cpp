@@ -7,9 +7,29 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <numeric>
 #include <stdexcept>
 
 namespace tribo::core {
+
+namespace {
+
+std::vector<std::size_t> particle_order(const DiskSet& p, bool spatial) {
+  std::vector<std::size_t> order(p.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  if (!spatial || p.size() < 2) return order;
+  const double r_max = *std::max_element(p.r.begin(), p.r.end());
+  const double y_min = *std::min_element(p.y.begin(), p.y.end());
+  const double band = 2.0 * r_max;
+  std::vector<long long> row(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) row[i] = static_cast<long long>(std::floor((p.y[i] - y_min) / band));
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return row[a] != row[b] ? row[a] < row[b] : p.x[a] < p.x[b];
+  });
+  return order;
+}
+
+}  // namespace
 
 void assemble(const SceneInput& in, Scene& scene, State& state) {
   constexpr double pi = std::numbers::pi;
@@ -32,9 +52,11 @@ void assemble(const SceneInput& in, Scene& scene, State& state) {
   scene.sample_law = 0;
   const double rho = in.material.rho, Lz = in.depth;
 
-  // Particles: m = rho pi r^2 L_z, I = m r^2 / 2 (docs/model.md §1-2).
+  // Particles: m = rho pi r^2 L_z, I = m r^2 / 2 (docs/model.md §1-2). In spatial order when asked:
+  // rows of one largest diameter, bottom to top, each left to right (the cell list's order).
+  const std::vector<std::size_t> order = particle_order(in.particles, in.spatial_order);
   double r_sum = 0.0, r_min = HUGE_VAL;
-  for (std::size_t i = 0; i < in.particles.size(); ++i) {
+  for (const std::size_t i : order) {
     const double r = in.particles.r[i];
     if (!(r > 0.0)) throw std::invalid_argument("assemble: particle radius must be > 0");
     const double m = rho * pi * r * r * Lz;

@@ -31,6 +31,9 @@ struct WallInput {
 
 struct SceneInput {
   DiskSet particles;                 // m, free disks at t = 0
+  bool spatial_order = false;        // number the particles in spatial order (rows of a diameter, bottom to
+                                     // top, left to right), so that neighbours are near in memory (decks
+                                     // do; false keeps the given order, as tests index particles by it)
   std::vector<WallInput> walls;
   Law sample_law{};
   Material material{};

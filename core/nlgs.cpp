@@ -50,14 +50,41 @@ void apply_impulses(std::span<const BondContact> bonds, std::span<SolverBody> bo
 //   converged <=> sqrt(sum|dv|^2/N) < tol QuadWR, sqrt(sum |dv|^2 |r|^2/N) < tol MeanWRR,
 //                 |sum r.dv| < tol N MeanWRR.
 // The residual returned is the largest of the three left sides divided by its bound / tol.
-QuadCheck nlgs_check(std::span<const Contact> contacts, std::span<const BondContact> bonds,
-                     std::span<const SolverBody> bodies) {
+namespace {
+
+// Chunk c of a check pass: c < quad_chunks is a chunk of the contacts, else of the bonds.
+template <class C>
+std::span<C> chunk_of(std::span<C> records, int c) {
+  const std::size_t n = records.size();
+  const std::size_t b = n * static_cast<std::size_t>(c) / quad_chunks;
+  const std::size_t e = n * static_cast<std::size_t>(c + 1) / quad_chunks;
+  return records.subspan(b, e - b);
+}
+
+QuadSums quad_chunk(std::span<const Contact> contacts, std::span<const BondContact> bonds,
+                    std::span<const SolverBody> bodies, int c) {
   QuadSums q;
-  for (const Contact& c : contacts) {
-    const Impulse ra = solve_local(c, relative_velocity(c, bodies[c.i], bodies[c.j]));
-    add_quad(q, c.W_nn, c.W_nt, c.W_tt, {c.R_n, c.R_t}, ra);
+  if (c < quad_chunks) {
+    for (const Contact& ct : chunk_of(contacts, c)) {
+      const Impulse ra = solve_local(ct, relative_velocity(ct, bodies[ct.i], bodies[ct.j]));
+      add_quad(q, ct.W_nn, ct.W_nt, ct.W_tt, {ct.R_n, ct.R_t}, ra);
+    }
+  } else {
+    bond_check(chunk_of(bonds, c - quad_chunks), bodies, q);
   }
-  if (!bonds.empty()) bond_check(bonds, bodies, q);
+  return q;
+}
+
+QuadCheck quad_residual(const std::array<QuadSums, 2 * quad_chunks>& chunks) {
+  QuadSums q;
+  for (const QuadSums& c : chunks) {
+    q.WR2 += c.WR2;
+    q.RWR += c.RWR;
+    q.dv2 += c.dv2;
+    q.dv2r2 += c.dv2r2;
+    q.rdv += c.rdv;
+    q.n += c.n;
+  }
   QuadCheck out;
   out.n_active = q.n;
   if (q.n == 0) return out;
@@ -75,12 +102,121 @@ QuadCheck nlgs_check(std::span<const Contact> contacts, std::span<const BondCont
   return out;
 }
 
+// Cuts `records` into runs of records sharing no body, merging runs shorter than min_parallel.
+template <class C>
+void plan_records(std::span<const C> records, Index n_particles, SweepPlan& plan, std::vector<SweepSegment>& out) {
+  out.clear();
+  const Index n = static_cast<Index>(records.size());
+  Index begin = 0;
+  auto close = [&](Index end) {
+    if (end == begin) return;
+    const bool parallel = end - begin >= plan.min_parallel;
+    if (!parallel && !out.empty() && !out.back().parallel) {
+      out.back().end = end;  // merge into the serial segment before
+    } else {
+      out.push_back({begin, end, parallel, 0.0f});
+    }
+    begin = end;
+  };
+  // Where each serial segment's particles are, as a fraction of the particle numbering.
+  auto locate = [&]() {
+    for (SweepSegment& g : out) {
+      if (g.parallel) continue;
+      double sum = 0.0;
+      Index count = 0;
+      for (Index k = g.begin; k < g.end; ++k) {
+        const C& c = records[static_cast<std::size_t>(k)];
+        for (const Index b : {c.i, c.j}) {
+          if (b < n_particles) {
+            sum += b;
+            ++count;
+          }
+        }
+      }
+      g.where = count > 0 && n_particles > 0 ? static_cast<float>(sum / count / n_particles) : 0.0f;
+    }
+  };
+  std::int64_t id = ++plan.run_id;
+  for (Index k = 0; k < n; ++k) {
+    const C& c = records[static_cast<std::size_t>(k)];
+    std::int64_t& si = plan.stamp[static_cast<std::size_t>(c.i)];
+    std::int64_t& sj = plan.stamp[static_cast<std::size_t>(c.j)];
+    if (si == id || sj == id) {
+      close(k);
+      id = ++plan.run_id;
+    }
+    si = id;
+    sj = id;
+  }
+  close(n);
+  locate();
+}
+
+// Runs one sweep's segments on member `rank` of `size`: a parallel segment split into `size` contiguous
+// parts, a serial one on rank 0; a barrier after each.
+template <class C, class Sweep>
+inline void sweep_segments(std::span<C> records, const std::vector<SweepSegment>& segments, int rank, int size,
+                           Team* team, Sweep sweep) {
+  if (size == 1) {
+    if (!records.empty()) sweep(records);
+    return;
+  }
+  for (const SweepSegment& s : segments) {
+    const std::size_t b = static_cast<std::size_t>(s.begin), n = static_cast<std::size_t>(s.end - s.begin);
+    if (s.parallel) {
+      const std::size_t lo = n * static_cast<std::size_t>(rank) / static_cast<std::size_t>(size);
+      const std::size_t hi = n * static_cast<std::size_t>(rank + 1) / static_cast<std::size_t>(size);
+      sweep(records.subspan(b + lo, hi - lo));
+    } else if (rank == std::min(size - 1, static_cast<int>(s.where * static_cast<float>(size)))) {
+      sweep(records.subspan(b, n));
+    }
+    team->barrier();
+  }
+}
+
+}  // namespace
+
+void plan_sweeps(std::span<const Contact> contacts, std::span<const BondContact> bonds, Index n_particles,
+                 Index n_bodies, SweepPlan& plan) {
+  if (plan.stamp.size() != static_cast<std::size_t>(n_bodies)) {
+    plan.stamp.assign(static_cast<std::size_t>(n_bodies), 0);
+    plan.run_id = 0;
+  }
+  plan_records(bonds, n_particles, plan, plan.bonds);
+  plan_records(contacts, n_particles, plan, plan.contacts);
+}
+
+QuadCheck nlgs_check(std::span<const Contact> contacts, std::span<const BondContact> bonds,
+                     std::span<const SolverBody> bodies) {
+  std::array<QuadSums, 2 * quad_chunks> chunks{};
+  for (int c = 0; c < 2 * quad_chunks; ++c) chunks[static_cast<std::size_t>(c)] = quad_chunk(contacts, bonds, bodies, c);
+  return quad_residual(chunks);
+}
+
 QuadCheck nlgs_check(std::span<const Contact> contacts, std::span<const SolverBody> bodies) {
   return nlgs_check(contacts, {}, bodies);
 }
 
+void nlgs_sweeps(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,
+                 double omega, int count, const SweepPlan& plan, Team* team) {
+  const int size = team != nullptr ? team->size() : 1;
+  auto member = [&](int rank) {
+    for (int k = 0; k < count; ++k) {
+      sweep_segments(bonds, plan.bonds, rank, size, team,
+                     [omega, &bodies](std::span<BondContact> r) { bond_sweep(r, bodies, omega); });
+      sweep_segments(contacts, plan.contacts, rank, size, team,
+                     [omega, &bodies](std::span<Contact> r) { nlgs_sweep(r, bodies, omega); });
+    }
+  };
+  if (size > 1) {
+    team->run(member);
+  } else {
+    member(0);
+  }
+}
+
 StepStats nlgs_solve(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,
-                     const SolverSettings& settings) {
+                     const SolverSettings& settings, const SweepPlan& plan, Team* team) {
   StepStats stats;
   stats.n_contacts = static_cast<Index>(contacts.size() + bonds.size());
   stats.converged = false;
@@ -88,21 +224,43 @@ StepStats nlgs_solve(std::span<Contact> contacts, std::span<BondContact> bonds, 
     stats.converged = true;
     return stats;
   }
-  for (int sweep = 1; sweep <= settings.max_sweeps; ++sweep) {
-    if (!bonds.empty()) bond_sweep(bonds, bodies, settings.relaxation);
-    nlgs_sweep(contacts, bodies, settings.relaxation);
-    stats.sweeps = sweep;
-    if (sweep % settings.check_every != 0 && sweep != settings.max_sweeps) continue;
-    const QuadCheck q = nlgs_check(contacts, bonds, bodies);
-    ++stats.checks;
-    stats.residual = q.residual;
-    stats.n_active = q.n_active;
-    if (q.residual < settings.tol) {
-      stats.converged = true;
-      return stats;
+  const int size = team != nullptr ? team->size() : 1;
+  const double omega = settings.relaxation;
+  std::array<QuadSums, 2 * quad_chunks> chunks{};
+  bool done = false;  // written by rank 0 between two barriers, read by all after the second
+  auto member = [&](int rank) {
+    for (int sweep = 1; sweep <= settings.max_sweeps; ++sweep) {
+      sweep_segments(bonds, plan.bonds, rank, size, team,
+                     [omega, &bodies](std::span<BondContact> r) { bond_sweep(r, bodies, omega); });
+      sweep_segments(contacts, plan.contacts, rank, size, team,
+                     [omega, &bodies](std::span<Contact> r) { nlgs_sweep(r, bodies, omega); });
+      if (sweep % settings.check_every != 0 && sweep != settings.max_sweeps) continue;
+      for (int c = rank; c < 2 * quad_chunks; c += size) {
+        chunks[static_cast<std::size_t>(c)] = quad_chunk(contacts, bonds, bodies, c);
+      }
+      if (size > 1) team->barrier();
+      if (rank == 0) {
+        const QuadCheck q = quad_residual(chunks);
+        stats.sweeps = sweep;
+        ++stats.checks;
+        stats.residual = q.residual;
+        stats.n_active = q.n_active;
+        done = q.residual < settings.tol;
+        stats.converged = done;
+      }
+      if (size > 1) team->barrier();
+      if (done) return;
     }
+  };
+  if (size > 1) {
+    team->run(member);
+  } else {
+    member(0);
   }
-  stats.hit_cap = true;
+  if (!stats.converged) {
+    stats.sweeps = settings.max_sweeps;
+    stats.hit_cap = true;
+  }
   return stats;
 }
 

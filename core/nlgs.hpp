@@ -13,14 +13,45 @@
 // each contact is solved once more without updating; r_b is the stored impulse, r_a the new one.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <span>
+#include <vector>
 
 #include "core/bonds.hpp"
 #include "core/contacts.hpp"
 #include "core/local.hpp"
 #include "core/scene.hpp"
+#include "core/team.hpp"
 
 namespace tribo::core {
+
+// How a sweep splits over a team of threads. The records (bonds, then contacts) are cut into consecutive
+// runs in which no two records share a body; the records of such a run can be solved in any order, on any
+// thread, and give the serial sweep's result bit for bit (each touches only its own two bodies, whose
+// velocities no other record of the run reads). The Verlet list and the bonds come in colour order, so the
+// runs are long, except where every record touches one wall: runs shorter than `min_parallel` are merged
+// into serial segments (one member solves them, the others wait; the member whose share of the particles,
+// numbered in spatial order, the segment's records touch, so that their bodies stay in its cache). A sweep is therefore the same for any
+// number of threads, and so is the check pass, whose sums are taken over fixed chunks (quad_chunks) in a
+// fixed order: a run's results do not depend on --threads.
+struct SweepSegment {
+  Index begin = 0, end = 0;
+  bool parallel = false;
+  float where = 0.0f;  // serial: the mean particle index of its records over the particle count, in [0, 1):
+                       // the member whose share of the particles that falls in solves it (its cache has them)
+};
+struct SweepPlan {
+  Index min_parallel = 32;                    // records
+  std::vector<SweepSegment> bonds, contacts;
+  std::vector<std::int64_t> stamp;            // per body: the last run that touched it (scratch)
+  std::int64_t run_id = 0;
+};
+inline constexpr int quad_chunks = 16;        // chunks of the contacts, and as many of the bonds, per check
+
+// Cuts this step's records into runs (call after the narrow phase and the bond records are built).
+void plan_sweeps(std::span<const Contact> contacts, std::span<const BondContact> bonds, Index n_particles,
+                 Index n_bodies, SweepPlan& plan);
 
 // Quad criterion sums of one check pass, and the residual they give.
 struct QuadCheck {
@@ -38,11 +69,16 @@ QuadCheck nlgs_check(std::span<const Contact> contacts, std::span<const BondCont
                      std::span<const SolverBody> bodies);
 QuadCheck nlgs_check(std::span<const Contact> contacts, std::span<const SolverBody> bodies);
 
+// `count` sweeps (bonds, then contacts) split over `team` as `plan` says, without checks (benchmarks).
+void nlgs_sweeps(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,
+                 double omega, int count, const SweepPlan& plan, Team* team);
+
 // Sweeps until the Quad residual is below settings.tol (checked every check_every sweeps) or the cap.
 // The bodies must already hold the free velocities plus the warm-start impulses' contribution.
-// Each sweep visits the bonds first, then the contacts.
+// Each sweep visits the bonds first, then the contacts, split over `team` (nullptr: this thread) as `plan`
+// says (plan_sweeps of these records).
 StepStats nlgs_solve(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,
-                     const SolverSettings& settings);
+                     const SolverSettings& settings, const SweepPlan& plan, Team* team = nullptr);
 
 // Apply the impulses stored in `contacts` to the bodies (warm start: v = v_free + M^-1 H R).
 void apply_impulses(std::span<const Contact> contacts, std::span<SolverBody> bodies);

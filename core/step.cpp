@@ -318,6 +318,7 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
     state.t = static_cast<double>(state.step) * scene.h;
     return StepStatus::ok;
   }
+  Team* team = nullptr;  // this step's: ws.team when the step is large enough
   {
     PhaseTimer timer(ws.times, Phase::predict);
     predict(scene, state, ws);
@@ -336,6 +337,12 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
     if (!state.bonds.empty()) {
       build_bond_contacts(scene, state.bonds, ws.bonds, state.v, state.disk_x, state.disk_y, ws.pred_x, ws.pred_y, ws.off_x, ws.off_y);
     }
+    // The team when there is enough to split (the result is the same either way).
+    team = ws.team != nullptr && ws.team->size() > 1 &&
+                   static_cast<Index>(ws.contacts.size() + ws.bonds.size()) >= ws.parallel_from
+               ? ws.team
+               : nullptr;
+    if (team != nullptr) plan_sweeps(ws.contacts.hot, ws.bonds.hot, scene.n_particles, scene.n_bodies(), ws.plan);
   }
   {
     PhaseTimer timer(ws.times, Phase::free_velocity);
@@ -345,7 +352,7 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
     PhaseTimer timer(ws.times, Phase::solve);
     const bool rebuilt = ws.stats.rebuilt;
     BondRecords& bonds = ws.bonds;
-    ws.stats = nlgs_solve(ws.contacts.hot, bonds.hot, ws.bodies, scene.solver);
+    ws.stats = nlgs_solve(ws.contacts.hot, bonds.hot, ws.bodies, scene.solver, ws.plan, team);
     // Damage is implicit (docs/model.md §4.3): re-evaluate beta at the converged iterate and solve again until
     // no bond's beta moves by more than 1e-6 of itself.
     for (int pass = 0; pass < max_damage_passes && !bonds.hot.empty() && !ws.stats.hit_cap &&
@@ -354,7 +361,7 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
       if (update_damage(scene, state.bonds, bonds, ws.bodies, 1e-6) == 0) break;
       SolverSettings more = scene.solver;
       more.max_sweeps = scene.solver.max_sweeps - ws.stats.sweeps;
-      const StepStats s = nlgs_solve(ws.contacts.hot, bonds.hot, ws.bodies, more);
+      const StepStats s = nlgs_solve(ws.contacts.hot, bonds.hot, ws.bodies, more, ws.plan, team);
       ws.stats.sweeps += s.sweeps;
       ws.stats.checks += s.checks;
       ++ws.stats.damage_passes;

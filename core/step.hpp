@@ -41,6 +41,11 @@ struct Workspace {
   BondRecords bonds;                         // this step's intact bonds
   ConductionWork conduction;                 // this thermal step's conductances and integrator buffers
   StepStats stats;                           // figures of the last step's solve
+  Team* team = nullptr;                      // threads the solve splits over (nullptr: this thread alone);
+                                             // the results are the same whatever the team (core/nlgs.hpp)
+  SweepPlan plan;                            // how this step's sweeps split over the team
+  Index parallel_from = 2048;                // contacts + bonds from which the team is used (below, the
+                                             // barriers would cost more than the split saves)
 };
 
 // How a step ended. Anything but ok leaves the state at t_n (the last good state).

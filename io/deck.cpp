@@ -76,6 +76,7 @@ class SceneBuilder : public DeckValues {
 
     // scalar settings
     core::SceneInput in;
+    in.spatial_order = true;  // neighbours near in memory (core/assemble.hpp)
     in.depth = real("depth");
     in.material.rho = real("material.rho");
     in.material.E = real("material.E");

@@ -148,6 +148,40 @@ std::string json_int(std::int64_t value) { return std::to_string(value); }
 
 }  // namespace
 
+double Performance::solve_s() const {
+  for (const auto& [name, t] : phase_s) {
+    if (name == "solve") return t;
+  }
+  return 0.0;
+}
+
+double Performance::step_s() const {
+  double t = 0.0;
+  for (const auto& p : phase_s) t += p.second;
+  return t;
+}
+
+namespace {
+
+std::string performance_json(const Performance& p) {
+  const double steps = static_cast<double>(p.steps);
+  const double per_sweep = p.sweeps > 0.0 ? p.solve_s() / p.sweeps : 0.0;
+  std::string phases = "{";
+  for (std::size_t k = 0; k < p.phase_s.size(); ++k) {
+    phases += (k > 0 ? ", " : "") + json_string(p.phase_s[k].first) + ": " + json_number(p.phase_s[k].second);
+  }
+  phases += "}";
+  const auto ratio = [](double a, double b) { return b > 0.0 ? a / b : std::nan(""); };
+  return "{\"threads\": " + json_int(p.threads) + ", \"steps\": " + json_int(p.steps) +
+         ", \"ms_per_step\": " + json_number(1e3 * ratio(p.step_s(), steps)) +
+         ", \"sweeps_per_step\": " + json_number(ratio(p.sweeps, steps)) +
+         ", \"ns_per_contact_sweep\": " + json_number(1e9 * ratio(p.solve_s(), p.contact_sweeps)) +
+         ", \"rest_in_sweeps\": " + json_number(ratio(ratio(p.step_s() - p.solve_s(), steps), per_sweep)) +
+         ", \"phase_s\": " + phases + "}";
+}
+
+}  // namespace
+
 void write_run_json(const std::filesystem::path& dir, const RunInfo& info, const RunSummary& summary) {
   // Scalars, one per line.
   std::string out = "{\n";
@@ -191,6 +225,7 @@ void write_run_json(const std::filesystem::path& dir, const RunInfo& info, const
   std::string segments = "[";
   for (std::size_t k = 0; k < summary.segments.size(); ++k) segments += (k > 0 ? ", " : "") + summary.segments[k];
   field("segments", segments + "]");
+  field("performance", performance_json(summary.performance));
 
   // The resolved deck, one key per line.
   out += "  \"resolved\": {";

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "io/series.hpp"
@@ -54,6 +55,17 @@ struct PreparationSummary {
 };
 
 // The figures of a run for run.json.
+// The speed of this segment's shear steps (a restart's own segment only), from core::step's phase timers.
+struct Performance {
+  int threads = 1;
+  std::int64_t steps = 0;                                 // shear steps timed
+  std::vector<std::pair<std::string, double>> phase_s;    // s, per phase (core::phase_names order)
+  double sweeps = 0.0;                                    // NLGS sweeps, summed over the steps
+  double contact_sweeps = 0.0;                            // sum over steps of sweeps x (contacts + bonds)
+  double solve_s() const;                                 // s, the "solve" phase
+  double step_s() const;                                  // s, all phases
+};
+
 struct RunSummary {
   RunStatus status = RunStatus::completed;
   std::string message;                // why it stopped (empty when completed)
@@ -72,6 +84,7 @@ struct RunSummary {
   // "last_step", "wall_time_s", "status"}; empty for a run of one segment.
   std::vector<std::string> segments;
   bool checkpoint = false;            // a checkpoint of the last state is in the output directory
+  Performance performance;
 };
 
 // Writes `dir`/run.json atomically. Layout: {"status", "message", "version", "command_line", "deck",
@@ -79,6 +92,8 @@ struct RunSummary {
 // "capped_steps"}, "series_rows", "snapshots", "warnings": [...], with a preparation "preparation": {"at_rest",
 // "steps", "simulated_time_s", "h_s", "E_kin_J", "E_ref_J", "rest_fraction", "height_before_m",
 // "height_after_m", "mean_sweeps", "capped_steps", "wall_time_s"}, "checkpoint" (bool), "segments": [...],
+// "performance": {"threads", "steps", "ms_per_step", "sweeps_per_step", "ns_per_contact_sweep",
+// "rest_in_sweeps" (the time of everything but the solve, in sweeps), "phase_s": {"<phase>": s}},
 // and "resolved": {"path": {"value", "unit"}}}.
 // A resolved value is written as a JSON number when its text is a JSON number, as a boolean for
 // true/false, as a string otherwise. Non-finite numbers are written as null. Creates `dir` if missing.

@@ -20,6 +20,7 @@
 #include <thread>
 #include <vector>
 
+#include "core/team.hpp"
 #include "io/h5.hpp"
 #include "tribo/version.hpp"
 
@@ -168,7 +169,16 @@ TEST_CASE("cli: run writes series.csv, run.h5, snapshots, snapshots.xdmf and run
   CHECK(static_cast<double>(max) >= mean);
   CHECK(max <= 1000);  // solver.max_sweeps of the deck
   CHECK(json_int(json, "capped_steps") == 0);
-  CHECK(contains(json, "\"time.h\": {\"value\": 1e-08, \"unit\": \"s\"}"));
+  // performance: this run's speed from the step's phase timers; its sweeps are the same count as nlgs's.
+  CHECK(json_int(json, "threads") == tribo::core::Team::hardware_threads());  // --threads' default
+  CHECK(json_number(json, "sweeps_per_step") == mean);
+  const double ms_per_step = json_number(json, "ms_per_step");
+  CHECK(ms_per_step > 0.0);
+  CHECK(200 * ms_per_step * 1e-3 <= json_number(json, "wall_time_s"));  // the steps are part of the run
+  const double ns = json_number(json, "ns_per_contact_sweep");
+  CHECK(ns > 0.1);   // a contact update is at least a few dozen flops
+  CHECK(ns < 1e4);   // and not microseconds, even under the sanitizers
+  CHECK(contains(json, "\"phase_s\": {\"predict\": "));
   CHECK(contains(json, "\"packing.count\": {\"value\": 232, \"unit\": \"\"}"));
   CHECK(contains(json, "\"time.duration\": {\"value\": 2e-06, \"unit\": \"s\"}"));
 }

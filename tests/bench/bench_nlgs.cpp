@@ -54,6 +54,35 @@ void BM_bond_sweep(benchmark::State& st) {
              [omega](auto& bonds, auto& bodies) { core::bond_sweep(bonds, bodies, omega); });
 }
 
+// One sweep over the bonds and contacts of the paper's cell (the paper's laws, omega 1.6) split over a team of
+// arg threads, as a step solves them (core/nlgs.hpp): real time, ns per record update. The sweep's result is
+// the same for any team.
+void BM_team_sweep(benchmark::State& st) {
+  const int threads = static_cast<int>(st.range(0));
+  const bench::Cell& cell = loaded_cell(-1);
+  std::vector<core::Contact> contacts = cell.ws.contacts.hot;
+  std::vector<core::BondContact> bonds = cell.ws.bonds.hot;
+  std::vector<core::SolverBody> bodies = cell.ws.bodies;
+  core::Team team(threads);
+  core::SweepPlan plan;
+  core::plan_sweeps(contacts, bonds, cell.scene.n_particles, cell.scene.n_bodies(), plan);
+  for (auto _ : st) {
+    core::nlgs_sweeps(contacts, bonds, bodies, 1.6, 1, plan, threads > 1 ? &team : nullptr);
+    benchmark::ClobberMemory();
+  }
+  const double n = static_cast<double>(contacts.size() + bonds.size());
+  st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations() * n));
+  st.counters["records"] = n;
+  std::size_t serial = 0;
+  for (const auto* segs : {&plan.bonds, &plan.contacts}) {
+    for (const auto& g : *segs) serial += g.parallel ? 0 : static_cast<std::size_t>(g.end - g.begin);
+  }
+  st.counters["serial_fraction"] = static_cast<double>(serial) / n;
+  st.counters["segments"] = static_cast<double>(plan.bonds.size() + plan.contacts.size());
+  st.counters["ns_per_record"] =
+      benchmark::Counter(n, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
 // A whole step; reports sweeps per step and everything but the solve in units of one sweep.
 void BM_step(benchmark::State& st) {
   // -3: the paper's laws (-1) with heat (docs/model.md §5, a thermal step every 100 steps and boundary domains, as
@@ -109,9 +138,11 @@ void BM_step(benchmark::State& st) {
 // bond springs at theta 0.5 (-1) or 1 (-2); BM_step's second argument is 100 x the relaxation omega.
 BENCHMARK(BM_nlgs_sweep)->Arg(0)->Arg(3)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_bond_sweep)->Arg(100)->Arg(160)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_team_sweep)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_step)
     ->ArgsProduct({{0, 3, -1, -2}, {100}})
     ->ArgsProduct({{0, 3, -1}, {130, 160}})
     ->ArgsProduct({{-3}, {160}})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(200);
+

@@ -40,6 +40,7 @@ inline void make_cell(Cell& cell, double mu, int warm, int count = 6360, double 
   const double r = 0.019e-3, P = 10e6, V = 1.0, Lz = 1e-3;
   const int n_wall = static_cast<int>(std::lround(size / (2 * r)));
   core::SceneInput in;
+  in.spatial_order = true;
   core::RandomPackingParams p;
   p.count = count;
   p.r_mean = r;

@@ -448,6 +448,13 @@ TEST_CASE("run.json: every field, string escaping, non-finite numbers", "[output
   summary.series_rows = 151;
   summary.snapshots = 1;
   summary.warnings = {"laws.sample.w: ignored for kind coulomb"};
+  Performance& perf = summary.performance;
+  perf.threads = 2;
+  perf.steps = 1500;
+  perf.phase_s = {{"predict", 0.25}, {"broad_phase", 0.25}, {"narrow_phase", 1.0}, {"free_velocity", 0.25},
+                  {"solve", 12.0},   {"update", 0.5},       {"thermal", 0.75}};
+  perf.sweeps = 63375.0;  // 42.25 per step
+  perf.contact_sweeps = 6.3375e7;
   write_run_json(dir, info, summary);
   CHECK(no_temporaries(dir));
 
@@ -467,6 +474,7 @@ TEST_CASE("run.json: every field, string escaping, non-finite numbers", "[output
   "warnings": ["laws.sample.w: ignored for kind coulomb"],
   "checkpoint": false,
   "segments": [],
+  "performance": {"threads": 2, "steps": 1500, "ms_per_step": 10, "sweeps_per_step": 42.25, "ns_per_contact_sweep": 189.3491124260355, "rest_in_sweeps": 10.5625, "phase_s": {"predict": 0.25, "broad_phase": 0.25, "narrow_phase": 1, "free_velocity": 0.25, "solve": 12, "update": 0.5, "thermal": 0.75}},
   "resolved": {
     "time.h": {"value": 1e-08, "unit": "s"},
     "title": {"value": "cell\ttest", "unit": ""},

@@ -1,0 +1,73 @@
+// The thread team and the parallel Gauss-Seidel sweep: a sweep split over threads is the serial sweep.
+#include <catch2/catch.hpp>
+
+#include <atomic>
+#include <vector>
+
+#include "bench/cell_scene.hpp"
+#include "core/team.hpp"
+
+using namespace tribo;
+
+TEST_CASE("team: every member runs the job, and no member passes a barrier before all reach it", "[threads]") {
+  for (int size : {1, 2, 3}) {
+    core::Team team(size);
+    constexpr int phases = 2000;
+    std::vector<int> done(static_cast<std::size_t>(size), 0);  // phases each member finished
+    std::atomic<int> violations{0};
+    team.run([&](int rank) {
+      for (int p = 0; p < phases; ++p) {
+        done[static_cast<std::size_t>(rank)] = p + 1;
+        if (size > 1) team.barrier();
+        // Past the barrier, every member has finished phase p.
+        for (int m = 0; m < size; ++m) {
+          if (std::atomic_ref<int>(done[static_cast<std::size_t>(m)]).load() < p + 1) violations.fetch_add(1);
+        }
+        if (size > 1) team.barrier();
+      }
+    });
+    INFO("team of " << size);
+    CHECK(violations.load() == 0);
+    for (int d : done) CHECK(d == phases);
+  }
+}
+
+TEST_CASE("nlgs: steps solved by a team of two threads are the serial steps, bit for bit", "[threads][nlgs]") {
+  // A bonded, sheared, frictional cell of 1200 disks (the paper's laws: CZM bonds, cohesion on the lower
+  // wall), solved serially and by two threads from the same state, the team used however small the step.
+  bench::Cell serial;
+  bench::make_cell(serial, 0.3, 0, 1200, 1.4e-3, true);
+  bench::Cell threaded = serial;
+  core::Team team(2);
+  threaded.ws.team = &team;
+  threaded.ws.parallel_from = 0;
+  threaded.ws.plan.min_parallel = 16;  // the few contacts of a bonded sample split too
+  std::size_t parallel_bond_segments = 0, parallel_contact_segments = 0;
+  for (int k = 0; k < 60; ++k) {
+    REQUIRE(core::step(serial.scene, serial.state, serial.ws) == core::StepStatus::ok);
+    REQUIRE(core::step(threaded.scene, threaded.state, threaded.ws) == core::StepStatus::ok);
+    REQUIRE(threaded.ws.stats.sweeps == serial.ws.stats.sweeps);
+    for (const auto& s : threaded.ws.plan.bonds) parallel_bond_segments += s.parallel ? 1 : 0;
+    for (const auto& s : threaded.ws.plan.contacts) parallel_contact_segments += s.parallel ? 1 : 0;
+  }
+  // The split was real: both the bonds and the contacts had runs solved on two threads.
+  CHECK(parallel_bond_segments > 0);
+  CHECK(parallel_contact_segments > 0);
+  CHECK(serial.state.bonds.size() > 1000);
+  CHECK(serial.ws.stats.sweeps > 10);
+  // The same state, to the last bit.
+  CHECK(threaded.state.x == serial.state.x);
+  CHECK(threaded.state.y == serial.state.y);
+  CHECK(threaded.state.phi == serial.state.phi);
+  bool same_v = true;
+  for (std::size_t b = 0; b < serial.state.v.size(); ++b) {
+    const auto& p = serial.state.v[b];
+    const auto& q = threaded.state.v[b];
+    same_v = same_v && p.vx == q.vx && p.vy == q.vy && p.omega == q.omega;
+  }
+  CHECK(same_v);
+  CHECK(threaded.state.contacts.cand_R_n == serial.state.contacts.cand_R_n);
+  CHECK(threaded.state.bonds.R_n == serial.state.bonds.R_n);
+  CHECK(threaded.state.bonds.beta == serial.state.bonds.beta);
+  CHECK(threaded.ws.stats.residual == serial.ws.stats.residual);
+}
