@@ -314,6 +314,7 @@ int run_deck(io::RunConfig& config, const RunOptions& options) {
     return exit_bad_input;
   }
   io::RunSummary summary;
+  summary.performance.threads = options.team != nullptr ? options.team->size() : 1;
   for (const auto& w : config.warnings) summary.warnings.push_back(w.str());
   if (stop_signal.load() != 0) {
     std::fprintf(stderr, "tribosim: interrupted by signal %d before the run started; nothing was run\n", stop_signal.load());
@@ -502,7 +503,6 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
 
   int code = exit_ok;
   io::Performance& perf = summary.performance;
-  perf.threads = options.team != nullptr ? options.team->size() : 1;
   ws.times = {};
   while (state.step < scene.n_steps) {
     const core::StepStatus status = core::step(scene, state, ws);

@@ -73,12 +73,15 @@ QuadCheck nlgs_check(std::span<const Contact> contacts, std::span<const SolverBo
 void nlgs_sweeps(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,
                  double omega, int count, const SweepPlan& plan, Team* team);
 
-// Sweeps until the Quad residual is below settings.tol (checked every check_every sweeps) or the cap.
-// The bodies must already hold the free velocities plus the warm-start impulses' contribution.
-// Each sweep visits the bonds first, then the contacts, split over `team` (nullptr: this thread) as `plan`
-// says (plan_sweeps of these records).
+// Sweeps until the Quad residual is below settings.tol or the cap. The bodies must already hold the free
+// velocities plus the warm-start impulses' contribution. Each sweep visits the bonds first, then the
+// contacts, split over `team` (nullptr: this thread) as `plan` says (plan_sweeps of these records).
+// Checks are scheduled, at most check_every sweeps apart: the first one sweep before `expected` (the
+// sweeps the last step needed; 0: after check_every), the next ones where the residual's decay rate between
+// the last two checks says it reaches tol; so a check (a pass as dear as a sweep) comes near convergence.
 StepStats nlgs_solve(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,
-                     const SolverSettings& settings, const SweepPlan& plan, Team* team = nullptr);
+                     const SolverSettings& settings, const SweepPlan& plan, Team* team = nullptr,
+                     int expected = 0);
 
 // Apply the impulses stored in `contacts` to the bodies (warm start: v = v_free + M^-1 H R).
 void apply_impulses(std::span<const Contact> contacts, std::span<SolverBody> bodies);

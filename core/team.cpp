@@ -57,8 +57,9 @@ void Team::start_job() {
 void Team::worker(int rank) {
   std::uint32_t seen = 0;
   for (;;) {
-    // Spin briefly (jobs come back to back within a step), then sleep on the futex.
-    for (int k = 0; k < 20000 && generation_.load(std::memory_order_acquire) == seen; ++k) cpu_relax();
+    // Spin a moment (a damage pass re-solves at once), then sleep on the futex: a spinning core slows the
+    // caller's serial phases between solves (measured: the narrow phase 30 % slower).
+    for (int k = 0; k < 256 && generation_.load(std::memory_order_acquire) == seen; ++k) cpu_relax();
     generation_.wait(seen, std::memory_order_acquire);
     seen = generation_.load(std::memory_order_acquire);
     if (quit_.load()) return;

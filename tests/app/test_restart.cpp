@@ -4,6 +4,7 @@
 // another deck or of another format version is refused.
 #include <cstdio>
 
+#include "io/checkpoint.hpp"
 #include "io/h5.hpp"
 #include "support/cli.hpp"
 
@@ -146,7 +147,7 @@ TEST_CASE("restart: a checkpoint of another deck or another format is refused, n
   }
   const Result v = tribosim(dir, cell_run("4e-6 s", "--restart", out));
   CHECK(v.code == 2);
-  CHECK(contains(v.err, "is a checkpoint of format version 99 (tribosim 9.9.9); this tribosim reads version 1"));
+  CHECK(contains(v.err, "is a checkpoint of format version 99 (tribosim 9.9.9); this tribosim reads version " + std::to_string(tribo::io::checkpoint_format_version)));
   CHECK(read_text(out / "series.csv") == before);
 
   // No checkpoint at all: the run starts from the beginning, and says so.
