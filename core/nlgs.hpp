@@ -9,8 +9,9 @@
 // the Coulomb and cohesive laws. The contacts come in the colour order of the Verlet list (ContactSet),
 // no two neighbours sharing a body.
 //
-// Convergence uses LMGC90's `Quad` criterion (docs/model.md §3) in a check pass every `check_every` sweeps:
-// each contact is solved once more without updating; r_b is the stored impulse, r_a the new one.
+// Convergence uses LMGC90's `Quad` criterion (docs/model.md §3) in a check pass, scheduled at most
+// `check_every` sweeps apart (see nlgs_solve): each contact is solved once more without updating; r_b is the
+// stored impulse, r_a the new one.
 #pragma once
 
 #include <array>
