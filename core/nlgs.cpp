@@ -215,24 +215,8 @@ void nlgs_sweeps(std::span<Contact> contacts, std::span<BondContact> bonds, std:
   }
 }
 
-namespace {
-
-// Sweeps until the next check (docs/model.md §3): from the residual's decay rate between the last two checks,
-// the sweeps it needs to reach tol (at least 1, at most `every`); after a first check, `every` / 4.
-int next_check_gap(double residual, int sweep, double last_residual, int last_check, double tol, int every) {
-  if (last_check > 0 && residual > 0.0 && residual < last_residual) {
-    const double rate = std::log(residual / last_residual) / (sweep - last_check);  // < 0, per sweep
-    const double need = std::ceil(std::log(tol / residual) / rate);  // may be huge: clamp before the cast
-    if (!(need > 1.0)) return 1;
-    return need < every ? static_cast<int>(need) : every;
-  }
-  return last_check > 0 ? every : std::max(1, every / 4);
-}
-
-}  // namespace
-
 StepStats nlgs_solve(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,
-                     const SolverSettings& settings, const SweepPlan& plan, Team* team, int expected) {
+                     const SolverSettings& settings, const SweepPlan& plan, Team* team) {
   StepStats stats;
   stats.n_contacts = static_cast<Index>(contacts.size() + bonds.size());
   stats.converged = false;
@@ -244,18 +228,14 @@ StepStats nlgs_solve(std::span<Contact> contacts, std::span<BondContact> bonds, 
   const double omega = settings.relaxation;
   const int every = std::max(1, settings.check_every);
   std::array<QuadSums, 2 * quad_chunks> chunks{};
-  // Written by rank 0 between two barriers, read by all after the second.
-  bool done = false;
-  int next_check = std::clamp(expected > 1 ? expected - 1 : every, 1, every);
-  double last_residual = 0.0;
-  int last_check = 0;
+  bool done = false;  // written by rank 0 between two barriers, read by all after the second
   auto member = [&](int rank) {
     for (int sweep = 1; sweep <= settings.max_sweeps; ++sweep) {
       sweep_segments(bonds, plan.bonds, rank, size, team,
                      [omega, &bodies](std::span<BondContact> r) { bond_sweep(r, bodies, omega); });
       sweep_segments(contacts, plan.contacts, rank, size, team,
                      [omega, &bodies](std::span<Contact> r) { nlgs_sweep(r, bodies, omega); });
-      if (sweep != next_check && sweep != settings.max_sweeps) continue;
+      if (sweep % every != 0 && sweep != settings.max_sweeps) continue;
       for (int c = rank; c < 2 * quad_chunks; c += size) {
         chunks[static_cast<std::size_t>(c)] = quad_chunk(contacts, bonds, bodies, c);
       }
@@ -268,9 +248,6 @@ StepStats nlgs_solve(std::span<Contact> contacts, std::span<BondContact> bonds, 
         stats.n_active = q.n_active;
         done = q.residual < settings.tol;
         stats.converged = done;
-        next_check = sweep + next_check_gap(q.residual, sweep, last_residual, last_check, settings.tol, every);
-        last_residual = q.residual;
-        last_check = sweep;
       }
       if (size > 1) team->barrier();
       if (done) return;

@@ -9,9 +9,8 @@
 // the Coulomb and cohesive laws. The contacts come in the colour order of the Verlet list (ContactSet),
 // no two neighbours sharing a body.
 //
-// Convergence uses LMGC90's `Quad` criterion (docs/model.md §3) in a check pass, scheduled at most
-// `check_every` sweeps apart (see nlgs_solve): each contact is solved once more without updating; r_b is the
-// stored impulse, r_a the new one.
+// Convergence uses LMGC90's `Quad` criterion (docs/model.md §3) in a check pass every `check_every` sweeps:
+// each contact is solved once more without updating; r_b is the stored impulse, r_a the new one.
 #pragma once
 
 #include <array>
@@ -74,15 +73,12 @@ QuadCheck nlgs_check(std::span<const Contact> contacts, std::span<const SolverBo
 void nlgs_sweeps(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,
                  double omega, int count, const SweepPlan& plan, Team* team);
 
-// Sweeps until the Quad residual is below settings.tol or the cap. The bodies must already hold the free
-// velocities plus the warm-start impulses' contribution. Each sweep visits the bonds first, then the
-// contacts, split over `team` (nullptr: this thread) as `plan` says (plan_sweeps of these records).
-// Checks are scheduled, at most check_every sweeps apart: the first one sweep before `expected` (the
-// sweeps the last step needed; 0: after check_every), the next ones where the residual's decay rate between
-// the last two checks says it reaches tol; so a check (a pass as dear as a sweep) comes near convergence.
+// Sweeps until the Quad residual is below settings.tol (checked every check_every sweeps) or the cap.
+// The bodies must already hold the free velocities plus the warm-start impulses' contribution. Each sweep
+// visits the bonds first, then the contacts, split over `team` (nullptr: this thread) as `plan` says
+// (plan_sweeps of these records).
 StepStats nlgs_solve(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,
-                     const SolverSettings& settings, const SweepPlan& plan, Team* team = nullptr,
-                     int expected = 0);
+                     const SolverSettings& settings, const SweepPlan& plan, Team* team = nullptr);
 
 // Apply the impulses stored in `contacts` to the bodies (warm start: v = v_free + M^-1 H R).
 void apply_impulses(std::span<const Contact> contacts, std::span<SolverBody> bodies);

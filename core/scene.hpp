@@ -63,7 +63,7 @@ struct Wall {
 struct SolverSettings {
   double tol = 1.666e-4;       // -, LMGC90 `Quad` tolerance
   int max_sweeps = 1000;       // sweep cap per step
-  int check_every = 10;        // most sweeps between two convergence checks (scheduled, core/nlgs.hpp)
+  int check_every = 10;        // sweeps between convergence checks
   double relaxation = 1.0;     // -, omega of the sweep: R <- R + omega (R_local - R), projected (LMGC90's RELAX)
   bool cap_is_error = false;   // a step reaching the cap stops the run (else: counted, warned)
 };

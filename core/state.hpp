@@ -35,8 +35,6 @@ struct EnergyBudget {
 struct State {
   double t = 0.0;             // s
   std::int64_t step = 0;
-  int expected_sweeps = 0;    // sweeps the last step's first solve took (0: none, or capped): where the
-                              // next step's convergence checks start (core::nlgs_solve)
 
   // Bodies (particles then walls). Particle x is kept in [0, period_x) when periodic; a wall's x is its
   // reference point, unwrapped (its disks are wrapped individually).

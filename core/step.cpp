@@ -352,9 +352,7 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
     PhaseTimer timer(ws.times, Phase::solve);
     const bool rebuilt = ws.stats.rebuilt;
     BondRecords& bonds = ws.bonds;
-    // The checks start near where the last step converged (its first solve's sweeps).
-    ws.stats = nlgs_solve(ws.contacts.hot, bonds.hot, ws.bodies, scene.solver, ws.plan, team, state.expected_sweeps);
-    state.expected_sweeps = ws.stats.converged ? ws.stats.sweeps : 0;
+    ws.stats = nlgs_solve(ws.contacts.hot, bonds.hot, ws.bodies, scene.solver, ws.plan, team);
     // Damage is implicit (docs/model.md §4.3): re-evaluate beta at the converged iterate and solve again until
     // no bond's beta moves by more than 1e-6 of itself.
     for (int pass = 0; pass < max_damage_passes && !bonds.hot.empty() && !ws.stats.hit_cap &&

@@ -83,7 +83,6 @@ void write_checkpoint(const std::filesystem::path& dir, const core::State& state
     f.set_attr("deck", info.deck.text);
     f.set_attr("t", state.t);
     f.set_attr("step", state.step);
-    f.set_attr("expected_sweeps", static_cast<std::int64_t>(state.expected_sweeps));
 
     h5::Group b = f.create_group("bodies");
     std::vector<double> vx, vy, om;
@@ -267,7 +266,6 @@ void restore_state(const std::filesystem::path& checkpoint, const core::Scene& s
   const h5::File f = h5::File::open_read(checkpoint);
   state.t = f.attr_double("t");
   state.step = f.attr_int64("step");
-  state.expected_sweeps = static_cast<int>(f.attr_int64("expected_sweeps"));
   const auto nb = static_cast<std::size_t>(scene.n_bodies()), nd = static_cast<std::size_t>(scene.n_disks());
   const h5::Group b = f.open_group("bodies");
   state.x = doubles(b, "x", nb);

@@ -321,7 +321,7 @@ std::vector<KeySpec> build_schema() {
   // --- NLGS solver (docs/model.md §3) ---
   above(with_default(b.real("solver.tol", dim::none, "", "Quad convergence tolerance"), "1.666e-4"), 0);
   at_least(with_default(b.add("solver.max_sweeps", Type::integer, "sweep cap per step"), "1000"), 1);
-  at_least(with_default(b.add("solver.check_every", Type::integer, "most sweeps between two convergence checks (each one is scheduled where the residual's decay says it converges, docs/model.md §3)"), "10"), 1);
+  at_least(with_default(b.add("solver.check_every", Type::integer, "sweeps between convergence checks"), "10"), 1);
   KeySpec& relax = above(
       with_default(b.real("solver.relaxation", dim::none, "",
                           "relaxation omega of the Gauss-Seidel sweep (LMGC90's RELAX): each impulse moves omega of "
