@@ -174,6 +174,25 @@ inline void sweep_segments(std::span<C> records, const std::vector<SweepSegment>
   }
 }
 
+// One sweep, bonds then contacts, on member `rank` of `size`.
+inline void sweep_member(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,
+                         double omega, const SweepPlan& plan, int rank, int size, Team* team) {
+  sweep_segments(bonds, plan.bonds, rank, size, team,
+                 [omega, bodies](std::span<BondContact> r) { bond_sweep(r, bodies, omega); });
+  sweep_segments(contacts, plan.contacts, rank, size, team,
+                 [omega, bodies](std::span<Contact> r) { nlgs_sweep(r, bodies, omega); });
+}
+
+// Runs member(rank) on every member of `team` (or on this thread alone).
+template <class F>
+inline void on_team(Team* team, F&& member) {
+  if (team != nullptr && team->size() > 1) {
+    team->run(member);
+  } else {
+    member(0);
+  }
+}
+
 }  // namespace
 
 void plan_sweeps(std::span<const Contact> contacts, std::span<const BondContact> bonds, Index n_particles,
@@ -200,19 +219,9 @@ QuadCheck nlgs_check(std::span<const Contact> contacts, std::span<const SolverBo
 void nlgs_sweeps(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,
                  double omega, int count, const SweepPlan& plan, Team* team) {
   const int size = team != nullptr ? team->size() : 1;
-  auto member = [&](int rank) {
-    for (int k = 0; k < count; ++k) {
-      sweep_segments(bonds, plan.bonds, rank, size, team,
-                     [omega, &bodies](std::span<BondContact> r) { bond_sweep(r, bodies, omega); });
-      sweep_segments(contacts, plan.contacts, rank, size, team,
-                     [omega, &bodies](std::span<Contact> r) { nlgs_sweep(r, bodies, omega); });
-    }
-  };
-  if (size > 1) {
-    team->run(member);
-  } else {
-    member(0);
-  }
+  on_team(team, [&](int rank) {
+    for (int k = 0; k < count; ++k) sweep_member(contacts, bonds, bodies, omega, plan, rank, size, team);
+  });
 }
 
 StepStats nlgs_solve(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,
@@ -231,10 +240,7 @@ StepStats nlgs_solve(std::span<Contact> contacts, std::span<BondContact> bonds, 
   bool done = false;  // written by rank 0 between two barriers, read by all after the second
   auto member = [&](int rank) {
     for (int sweep = 1; sweep <= settings.max_sweeps; ++sweep) {
-      sweep_segments(bonds, plan.bonds, rank, size, team,
-                     [omega, &bodies](std::span<BondContact> r) { bond_sweep(r, bodies, omega); });
-      sweep_segments(contacts, plan.contacts, rank, size, team,
-                     [omega, &bodies](std::span<Contact> r) { nlgs_sweep(r, bodies, omega); });
+      sweep_member(contacts, bonds, bodies, omega, plan, rank, size, team);
       if (sweep % every != 0 && sweep != settings.max_sweeps) continue;
       for (int c = rank; c < 2 * quad_chunks; c += size) {
         chunks[static_cast<std::size_t>(c)] = quad_chunk(contacts, bonds, bodies, c);
@@ -253,11 +259,7 @@ StepStats nlgs_solve(std::span<Contact> contacts, std::span<BondContact> bonds, 
       if (done) return;
     }
   };
-  if (size > 1) {
-    team->run(member);
-  } else {
-    member(0);
-  }
+  on_team(team, member);
   if (!stats.converged) {
     stats.sweeps = settings.max_sweeps;
     stats.hit_cap = true;

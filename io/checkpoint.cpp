@@ -1,6 +1,7 @@
 // Checkpoints: write, find, restore (layout in checkpoint.hpp's comments and docs in the README).
 #include "io/checkpoint.hpp"
 
+#include <array>
 #include <cstdio>
 #include <sstream>
 #include <stdexcept>
@@ -11,6 +12,64 @@
 
 namespace tribo::io {
 namespace {
+
+// A group's scalar attributes: one table that writing and reading share, so that the two cannot drift apart.
+template <class S>
+struct Scalar {
+  const char* name;
+  double S::*real = nullptr;
+  std::int64_t S::*integer = nullptr;
+};
+
+template <class S, std::size_t N>
+void write_scalars(h5::Group& g, const S& s, const std::array<Scalar<S>, N>& fields) {
+  for (const Scalar<S>& f : fields) {
+    if (f.real != nullptr) {
+      g.set_attr(f.name, s.*f.real);
+    } else {
+      g.set_attr(f.name, s.*f.integer);
+    }
+  }
+}
+
+template <class S, std::size_t N>
+void read_scalars(const h5::Group& g, S& s, const std::array<Scalar<S>, N>& fields) {
+  for (const Scalar<S>& f : fields) {
+    if (f.real != nullptr) {
+      s.*f.real = g.attr_double(f.name);
+    } else {
+      s.*f.integer = g.attr_int64(f.name);
+    }
+  }
+}
+
+using core::EnergyBudget;
+using core::ThermalState;
+constexpr std::array<Scalar<EnergyBudget>, 5> energy_scalars{{
+    {"W_walls", &EnergyBudget::W_walls},
+    {"W_gravity", &EnergyBudget::W_gravity},
+    {"D_contact", &EnergyBudget::D_contact},
+    {"E_kin0", &EnergyBudget::E_kin0},
+    {"E_stored0", &EnergyBudget::E_stored0},
+}};
+constexpr std::array<Scalar<ThermalState>, 6> heat_scalars{{
+    {"Q_gen", &ThermalState::Q_gen},
+    {"Q_out", &ThermalState::Q_out},
+    {"E_internal0", &ThermalState::E_internal0},
+    {"dt_bound", &ThermalState::dt_bound},
+    {"thermal_steps", nullptr, &ThermalState::thermal_steps},
+    {"substeps", nullptr, &ThermalState::substeps},
+}};
+constexpr std::array<Scalar<RunProgress>, 8> progress_scalars{{
+    {"series_rows", nullptr, &RunProgress::series_rows},
+    {"series_bytes", nullptr, &RunProgress::series_bytes},
+    {"last_series", nullptr, &RunProgress::last_series},
+    {"last_snap", nullptr, &RunProgress::last_snap},
+    {"sweeps_total", nullptr, &RunProgress::sweeps_total},
+    {"max_sweeps", nullptr, &RunProgress::max_sweeps},
+    {"capped_steps", nullptr, &RunProgress::capped_steps},
+    {"wall_s", &RunProgress::wall_s},
+}};
 
 constexpr const char* format_name = "tribosim checkpoint";
 
@@ -101,11 +160,7 @@ void write_checkpoint(const std::filesystem::path& dir, const core::State& state
     b.write("disk_y", state.disk_y);
 
     h5::Group e = f.create_group("energy");
-    e.set_attr("W_walls", state.energy.W_walls);
-    e.set_attr("W_gravity", state.energy.W_gravity);
-    e.set_attr("D_contact", state.energy.D_contact);
-    e.set_attr("E_kin0", state.energy.E_kin0);
-    e.set_attr("E_stored0", state.energy.E_stored0);
+    write_scalars(e, state.energy, energy_scalars);
 
     // The Verlet list as it stands (its order is the sweep order: a rebuilt list would differ bitwise).
     const core::ContactSet& cs = state.contacts;
@@ -140,12 +195,7 @@ void write_checkpoint(const std::filesystem::path& dir, const core::State& state
       g.write("T", th.T);
       g.write("pending", th.pending);
       g.set_attr("since", static_cast<std::int64_t>(th.since));
-      g.set_attr("Q_gen", th.Q_gen);
-      g.set_attr("Q_out", th.Q_out);
-      g.set_attr("E_internal0", th.E_internal0);
-      g.set_attr("dt_bound", th.dt_bound);
-      g.set_attr("thermal_steps", th.thermal_steps);
-      g.set_attr("substeps", th.substeps);
+      write_scalars(g, th, heat_scalars);
     }
     if (info.prepared) {
       h5::Group g = f.create_group("prepared");
@@ -158,14 +208,7 @@ void write_checkpoint(const std::filesystem::path& dir, const core::State& state
 
     const RunProgress& p = info.progress;
     h5::Group g = f.create_group("progress");
-    g.set_attr("series_rows", p.series_rows);
-    g.set_attr("series_bytes", p.series_bytes);
-    g.set_attr("last_series", p.last_series);
-    g.set_attr("last_snap", p.last_snap);
-    g.set_attr("sweeps_total", p.sweeps_total);
-    g.set_attr("max_sweeps", p.max_sweeps);
-    g.set_attr("capped_steps", p.capped_steps);
-    g.set_attr("wall_s", p.wall_s);
+    write_scalars(g, p, progress_scalars);
     g.set_attr("segments", joined(p.segments));
     std::vector<double> snap_t;
     std::vector<std::string> snap_lines;
@@ -218,14 +261,7 @@ LoadedCheckpoint read_info(const std::filesystem::path& path) {
   }
   const h5::Group g = f.open_group("progress");
   RunProgress& p = c.info.progress;
-  p.series_rows = g.attr_int64("series_rows");
-  p.series_bytes = g.attr_int64("series_bytes");
-  p.last_series = g.attr_int64("last_series");
-  p.last_snap = g.attr_int64("last_snap");
-  p.sweeps_total = g.attr_int64("sweeps_total");
-  p.max_sweeps = g.attr_int64("max_sweeps");
-  p.capped_steps = g.attr_int64("capped_steps");
-  p.wall_s = g.attr_double("wall_s");
+  read_scalars(g, p, progress_scalars);
   p.segments = split_lines(g.attr_string("segments"));
   const std::vector<double> snap_t = g.open_dataset("snapshot_t").read_doubles();
   const std::vector<std::string> snap_lines = split_lines(g.attr_string("snapshot_fields"));
@@ -277,11 +313,7 @@ void restore_state(const std::filesystem::path& checkpoint, const core::Scene& s
   state.disk_y = doubles(b, "disk_y", nd);
 
   const h5::Group e = f.open_group("energy");
-  state.energy.W_walls = e.attr_double("W_walls");
-  state.energy.W_gravity = e.attr_double("W_gravity");
-  state.energy.D_contact = e.attr_double("D_contact");
-  state.energy.E_kin0 = e.attr_double("E_kin0");
-  state.energy.E_stored0 = e.attr_double("E_stored0");
+  read_scalars(e, state.energy, energy_scalars);
 
   core::ContactSet& cs = state.contacts;
   const h5::Group c = f.open_group("contacts");
@@ -322,12 +354,7 @@ void restore_state(const std::filesystem::path& checkpoint, const core::Scene& s
     th.T = doubles(g, "T", th.T.size());
     th.pending = doubles(g, "pending", th.pending.size());
     th.since = static_cast<int>(g.attr_int64("since"));
-    th.Q_gen = g.attr_double("Q_gen");
-    th.Q_out = g.attr_double("Q_out");
-    th.E_internal0 = g.attr_double("E_internal0");
-    th.dt_bound = g.attr_double("dt_bound");
-    th.thermal_steps = g.attr_int64("thermal_steps");
-    th.substeps = g.attr_int64("substeps");
+    read_scalars(g, th, heat_scalars);
   }
 }
 

@@ -130,8 +130,8 @@ std::string columns_markdown() {
 }
 
 SeriesRows::SeriesRows(const core::Scene& scene, const core::State& state, core::DamageMeter& meter)
-    : columns_(series_columns(scene_features(scene, state))),
-      features_(scene_features(scene, state)),
+    : features_(scene_features(scene, state)),
+      columns_(series_columns(features_)),
       upper_(scene.upper_wall),
       lower_(scene.lower_wall),
       meter_(meter),

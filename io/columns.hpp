@@ -72,8 +72,8 @@ class SeriesRows {
                                  bool solved = true);
 
  private:
-  std::vector<const ColumnSpec*> columns_;
   SceneFeatures features_;
+  std::vector<const ColumnSpec*> columns_;
   core::Index upper_, lower_;
   core::DamageMeter& meter_;
   std::vector<core::WallForce> forces_;

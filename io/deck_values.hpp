@@ -184,9 +184,6 @@ class DeckValues {
   std::set<std::string> invalid_;        // keys given with a wrong value (already reported)
   std::set<std::string> misspelled_;     // sections an unknown key probably meant
   std::map<std::string, Value> values_;  // checked values, given or defaulted
-
-  friend DeckValues check_deck(const std::string& text, const std::string& path,
-                               const std::vector<std::string>& overrides, const core::PreparedSample* prepared);
 };
 
 // Phases 1-5: the text (checked by check_deck_text) as a tree, the --set overrides, every key against the

@@ -13,22 +13,22 @@ TEST_CASE("team: every member runs the job, and no member passes a barrier befor
   for (int size : {1, 2, 3}) {
     core::Team team(size);
     constexpr int phases = 2000;
-    std::vector<int> done(static_cast<std::size_t>(size), 0);  // phases each member finished
+    std::vector<std::atomic<int>> done(static_cast<std::size_t>(size));  // phases each member finished
     std::atomic<int> violations{0};
     team.run([&](int rank) {
       for (int p = 0; p < phases; ++p) {
-        done[static_cast<std::size_t>(rank)] = p + 1;
+        done[static_cast<std::size_t>(rank)].store(p + 1);
         if (size > 1) team.barrier();
         // Past the barrier, every member has finished phase p.
         for (int m = 0; m < size; ++m) {
-          if (std::atomic_ref<int>(done[static_cast<std::size_t>(m)]).load() < p + 1) violations.fetch_add(1);
+          if (done[static_cast<std::size_t>(m)].load() < p + 1) violations.fetch_add(1);
         }
         if (size > 1) team.barrier();
       }
     });
     INFO("team of " << size);
     CHECK(violations.load() == 0);
-    for (int d : done) CHECK(d == phases);
+    for (const std::atomic<int>& d : done) CHECK(d.load() == phases);
   }
 }
 
