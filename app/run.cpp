@@ -527,6 +527,8 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
     sweeps_total += ws.stats.sweeps;
     perf.sweeps += ws.stats.sweeps;
     perf.contact_sweeps += static_cast<double>(ws.stats.sweeps) * static_cast<double>(ws.stats.n_contacts);
+    perf.checks += ws.stats.checks;
+    perf.damage_passes += ws.stats.damage_passes;
     ++perf.steps;
     summary.max_sweeps = std::max(summary.max_sweeps, ws.stats.sweeps);
     if (ws.stats.hit_cap) {

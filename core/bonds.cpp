@@ -152,20 +152,32 @@ Impulse bond_contact_part(const BondContact& c, const LocalVelocity& U) {
   return {c.R_n - (c.Ku_n + c.hK_n * U.n), c.R_t - (c.Ku_t + c.hK_t * U.t)};
 }
 
-void build_bond_contacts(const Scene& scene, const BondSet& bonds, BondRecords& rec, std::span<const BodyVelocity> v_n,
-                         std::span<const double> x_n,
-                         std::span<const double> y_n, std::span<const double> pred_x,
-                         std::span<const double> pred_y, std::span<const double> off_x,
-                         std::span<const double> off_y) {
-  // Warm start: each bond's impulse of the last step (BondSet::R_n, R_t, kept by finish_bonds).
-  std::vector<BondContact>& hot = rec.hot;
-  std::vector<Index>& hot_bond = rec.bond;
-  std::size_t out = 0;
-  const double L = scene.period_x, h = scene.h;
+void list_bond_records(const Scene& scene, const BondSet& bonds, BondRecords& rec) {
+  rec.bond.clear();
   for (std::size_t k = 0; k < bonds.size(); ++k) {
-    if (bonds.broken[k]) continue;
+    if (!bonds.broken[k]) rec.bond.push_back(static_cast<Index>(k));
+  }
+  const std::size_t n = rec.bond.size();
+  // Resized in place: the storage stays from step to step.
+  rec.hot.resize(n);
+  rec.geometry.resize(n);
+  rec.beta.resize(n);
+  rec.released.resize(n);
+  for (std::size_t q = 0; q < n; ++q) {
+    const std::size_t k = static_cast<std::size_t>(rec.bond[q]);
+    rec.hot[q].i = scene.body_of(bonds.disk_a[k]);
+    rec.hot[q].j = scene.body_of(bonds.disk_b[k]);
+  }
+}
+
+void build_bond_contacts(const Scene& scene, const BondSet& bonds, BondRecords& rec, std::span<const BodyVelocity> v_n,
+                         std::span<const double> x_n, std::span<const double> y_n, std::span<const double> pred_x,
+                         std::span<const double> pred_y, std::span<const double> off_x, std::span<const double> off_y,
+                         std::size_t begin, std::size_t end) {
+  const double L = scene.period_x, h = scene.h;
+  for (std::size_t q = begin; q < end; ++q) {
+    const std::size_t k = static_cast<std::size_t>(rec.bond[q]);
     const Index a = bonds.disk_a[k], b = bonds.disk_b[k];
-    const double R_n = bonds.R_n[k], R_t = bonds.R_t[k];
     BondContact c;
     BondGeometry geo;
     const double dx = min_image(pred_x[b] - pred_x[a], L);
@@ -196,27 +208,15 @@ void build_bond_contacts(const Scene& scene, const BondSet& bonds, BondRecords& 
       geo.U0_n = U0.n;
       geo.U0_t = U0.t;
     }
-    c.R_n = R_n;
-    c.R_t = R_t;
+    // Warm start: the bond's impulse of the last step (BondSet::R_n, R_t, kept by finish_bonds).
+    c.R_n = bonds.R_n[k];
+    c.R_t = bonds.R_t[k];
     const Law& law = scene.laws[static_cast<std::size_t>(bonds.law[k])];
     set_bond_operator(c, geo, law, bonds.S[k], bonds.beta[k], h, scene.bond_theta);
-    // The records are rebuilt in place (their storage reused from step to step).
-    if (out < hot.size()) {
-      hot[out] = c;
-      hot_bond[out] = static_cast<Index>(k);
-      rec.geometry[out] = geo;
-    } else {
-      hot.push_back(c);
-      hot_bond.push_back(static_cast<Index>(k));
-      rec.geometry.push_back(geo);
-    }
-    ++out;
+    rec.hot[q] = c;
+    rec.geometry[q] = geo;
+    rec.beta[q] = bonds.beta[k];
   }
-  hot.resize(out);
-  hot_bond.resize(out);
-  rec.geometry.resize(out);
-  rec.beta.resize(out);
-  for (std::size_t q = 0; q < out; ++q) rec.beta[q] = bonds.beta[static_cast<std::size_t>(hot_bond[q])];
 }
 
 void bond_sweep(std::span<BondContact> bonds, std::span<SolverBody> bodies, double omega) {
@@ -243,10 +243,10 @@ void bond_check(std::span<const BondContact> bonds, std::span<const SolverBody> 
 }
 
 int update_damage(const Scene& scene, const BondSet& bonds, BondRecords& rec, std::span<const SolverBody> bodies,
-                  double rel_change) {
+                  double rel_change, std::size_t begin, std::size_t end) {
   std::vector<double>& beta_iter = rec.beta;
   int changed = 0;
-  for (std::size_t q = 0; q < rec.hot.size(); ++q) {
+  for (std::size_t q = begin; q < std::min(end, rec.hot.size()); ++q) {
     BondContact& c = rec.hot[q];
     const std::size_t k = static_cast<std::size_t>(rec.bond[q]);
     const Law& law = scene.laws[static_cast<std::size_t>(bonds.law[k])];
@@ -262,11 +262,10 @@ int update_damage(const Scene& scene, const BondSet& bonds, BondRecords& rec, st
   return changed;
 }
 
-int finish_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, std::span<const SolverBody> bodies,
-                 ThermalState* heat) {
+void settle_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, std::span<const SolverBody> bodies,
+                  std::size_t begin, std::size_t end) {
   const std::vector<double>& beta_iter = rec.beta;
-  int broken_now = 0;
-  for (std::size_t q = 0; q < rec.hot.size(); ++q) {
+  for (std::size_t q = begin; q < end; ++q) {
     const BondContact& c = rec.hot[q];
     const std::size_t k = static_cast<std::size_t>(rec.bond[q]);
     const Law& law = scene.laws[static_cast<std::size_t>(bonds.law[k])];
@@ -288,14 +287,24 @@ int finish_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, std::span
     // Broken: beta below beta_break, or (LMGC90's loss of a bond leaving the alert distance) opened past loss_gap.
     if (beta < law.beta_break || e.n + bonds.g0[k] > law.loss_gap) {
       bonds.broken[k] = 1;
-      ++bonds.n_broken;
-      ++broken_now;
       released += 0.5 * bonds.S[k] * beta * beta * Y;  // what was still stored
       bonds.beta[k] = 0.0;
     }
-    bonds.damage_dissipated += released;
-    if (heat != nullptr && released != 0.0) deposit_heat(scene, *heat, bonds.disk_a[k], bonds.disk_b[k], released);
+    rec.released[q] = released;
   }
+}
+
+int collect_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, ThermalState* heat) {
+  int broken_now = 0;
+  for (std::size_t q = 0; q < rec.hot.size(); ++q) {
+    const std::size_t k = static_cast<std::size_t>(rec.bond[q]);
+    if (bonds.broken[k]) ++broken_now;
+    const double released = rec.released[q];
+    if (released == 0.0) continue;  // (adding it would change nothing)
+    bonds.damage_dissipated += released;
+    if (heat != nullptr) deposit_heat(scene, *heat, bonds.disk_a[k], bonds.disk_b[k], released);
+  }
+  bonds.n_broken += broken_now;
   if (broken_now > 0) {  // keep the records to the intact bonds, in order
     std::size_t out = 0;
     for (std::size_t q = 0; q < rec.hot.size(); ++q) {
@@ -310,8 +319,16 @@ int finish_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, std::span
     rec.bond.resize(out);
     rec.geometry.resize(out);
     rec.beta.resize(out);
+    rec.released.resize(out);
   }
   return broken_now;
+}
+
+int finish_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, std::span<const SolverBody> bodies,
+                 ThermalState* heat) {
+  rec.released.resize(rec.hot.size());
+  settle_bonds(scene, bonds, rec, bodies, 0, rec.hot.size());
+  return collect_bonds(scene, bonds, rec, heat);
 }
 
 double stored_energy(const Scene& scene, const BondSet& bonds) {

@@ -89,6 +89,7 @@ struct BondRecords {
   std::vector<Index> bond;                // bond of each record
   std::vector<double> beta;               // beta of each record at the current iterate
   std::vector<BondGeometry> geometry;     // cold part of each record
+  std::vector<double> released;           // J, energy each record's bond released this step (settle_bonds)
 
   std::size_t size() const { return hot.size(); }
   bool empty() const { return hot.empty(); }
@@ -98,15 +99,19 @@ struct BondRecords {
 // law's bond_distance. Fills state.bonds; leaves it empty when no law is czm.
 void create_bonds(const Scene& scene, State& state);
 
-// Builds the records of the intact bonds into `rec`: normal and lever arms at the predicted configuration
-// (pred_x/y, off_x/y as the narrow phase uses them), opening u_n = max(0, g - g0) at t_n (disk centres
-// x_n, y_n), relative velocity at t_n (body velocities v_n). Warm-started from the bond's last impulse.
+// Lists this step's records into `rec`: one per intact bond, in bond order (rec.bond), with its two bodies
+// (hot[q].i, j) set, which is all plan_sweeps needs; build_bond_contacts makes the rest.
+void list_bond_records(const Scene& scene, const BondSet& bonds, BondRecords& rec);
+
+// Builds the listed records [begin, end) (each alone, so parts can be built in parallel): normal and lever
+// arms at the predicted configuration (pred_x/y, off_x/y as the narrow phase uses them), opening
+// u_n = max(0, g - g0) at t_n (disk centres x_n, y_n), relative velocity at t_n (body velocities v_n).
+// Warm-started from the bond's last impulse.
 struct BodyVelocity;
 void build_bond_contacts(const Scene& scene, const BondSet& bonds, BondRecords& rec, std::span<const BodyVelocity> v_n,
-                         std::span<const double> x_n,
-                         std::span<const double> y_n, std::span<const double> pred_x,
-                         std::span<const double> pred_y, std::span<const double> off_x,
-                         std::span<const double> off_y);
+                         std::span<const double> x_n, std::span<const double> y_n, std::span<const double> pred_x,
+                         std::span<const double> pred_y, std::span<const double> off_x, std::span<const double> off_y,
+                         std::size_t begin, std::size_t end);
 
 // Sets the spring and condensed operator of a bond record for damage beta (docs/model.md §4.3).
 void set_bond_operator(BondContact& c, const BondGeometry& g, const Law& law, double S, double beta, double h,
@@ -124,9 +129,10 @@ void bond_check(std::span<const BondContact> bonds, std::span<const SolverBody> 
 
 // Damage at the current iterate (end-of-step jumps from the bodies' velocities): for each intact bond,
 // implicit Euler of b dbeta/dt = -(w - beta Y)_- from beta at t_n (`bonds.beta`) into `rec.beta`.
-// Updates the records' operators where beta moved by more than `rel_change` and returns how many did.
+// Updates the records' operators where beta moved by more than `rel_change` and returns how many did. Only
+// the records [begin, end) (each record is updated alone, so parts can be updated in parallel).
 int update_damage(const Scene& scene, const BondSet& bonds, BondRecords& rec, std::span<const SolverBody> bodies,
-                  double rel_change);
+                  double rel_change, std::size_t begin = 0, std::size_t end = SIZE_MAX);
 
 // After the step's solve: accept beta, accumulate u_t, store the end-of-step jumps, break bonds whose
 // beta fell below beta_break (their stored energy goes to damage dissipation), and drop their records (so
@@ -134,6 +140,12 @@ int update_damage(const Scene& scene, const BondSet& bonds, BondRecords& rec, st
 // With `heat`, the damage dissipation of each bond is deposited as heat on its two disks.
 int finish_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, std::span<const SolverBody> bodies,
                  ThermalState* heat = nullptr);
+// finish_bonds in two parts: settle_bonds does each record's own work for records [begin, end) (parts can
+// run in parallel: each writes only its bond and its rec.released), then collect_bonds, on one thread,
+// sums the released energy in record order, deposits it as heat, counts and drops the broken bonds.
+void settle_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, std::span<const SolverBody> bodies,
+                  std::size_t begin, std::size_t end);
+int collect_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, ThermalState* heat);
 
 // Elastic energy stored in the intact bonds at the last step's end-of-step jumps, J.
 double stored_energy(const Scene& scene, const BondSet& bonds);

@@ -33,7 +33,7 @@ struct Contact {
 struct StepStats {
   int sweeps = 0;              // NLGS sweeps done
   int checks = 0;              // Quad check passes done
-  int damage_passes = 0;       // re-solves after a damage update (CZM bonds)
+  int damage_passes = 0;       // check passes at which the damage update changed a bond (CZM bonds)
   double residual = 0.0;       // -, max over the Quad criteria of (value / tolerance-scaled bound) * tol
   bool converged = true;
   bool hit_cap = false;
@@ -58,6 +58,7 @@ struct ContactSet {
   std::vector<Index> cand_bond;          // bond of each candidate pair, -1 if none (empty: no bonds)
   std::vector<double> ref_x, ref_y;      // m, disk centres when the list was built
   bool valid = false;
+  std::uint64_t generation = 0;          // bumped by every build (caches of the list are keyed on it; not saved)
 };
 
 // This step's contacts: a per-step cache (core::Workspace::contacts), rebuilt every step by the narrow phase

@@ -37,6 +37,7 @@ void build_verlet_list(const Scene& scene, std::span<const double> x, std::span<
   set.ref_x.assign(x.begin(), x.end());
   set.ref_y.assign(y.begin(), y.end());
   set.valid = true;
+  ++set.generation;
   if (n < 2) {
     colour_order(scene, set, grid);
     return;

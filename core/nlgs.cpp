@@ -152,8 +152,7 @@ void plan_records(std::span<const C> records, Index n_particles, SweepPlan& plan
   locate();
 }
 
-// Runs one sweep's segments on member `rank` of `size`: a parallel segment split into `size` contiguous
-// parts, a serial one on rank 0; a barrier after each.
+// Runs one sweep's segments on member `rank` of `size`, each split as member_part says; a barrier after each.
 template <class C, class Sweep>
 inline void sweep_segments(std::span<C> records, const std::vector<SweepSegment>& segments, int rank, int size,
                            Team* team, Sweep sweep) {
@@ -162,14 +161,8 @@ inline void sweep_segments(std::span<C> records, const std::vector<SweepSegment>
     return;
   }
   for (const SweepSegment& s : segments) {
-    const std::size_t b = static_cast<std::size_t>(s.begin), n = static_cast<std::size_t>(s.end - s.begin);
-    if (s.parallel) {
-      const std::size_t lo = n * static_cast<std::size_t>(rank) / static_cast<std::size_t>(size);
-      const std::size_t hi = n * static_cast<std::size_t>(rank + 1) / static_cast<std::size_t>(size);
-      sweep(records.subspan(b + lo, hi - lo));
-    } else if (rank == std::min(size - 1, static_cast<int>(s.where * static_cast<float>(size)))) {
-      sweep(records.subspan(b, n));
-    }
+    const RecordRange part = member_part(s, rank, size);
+    if (part.end > part.begin) sweep(records.subspan(part.begin, part.end - part.begin));
     team->barrier();
   }
 }
@@ -205,6 +198,15 @@ void plan_sweeps(std::span<const Contact> contacts, std::span<const BondContact>
   plan_records(contacts, n_particles, plan, plan.contacts);
 }
 
+void apply_impulses(std::span<const BondContact> bonds, std::span<SolverBody> bodies, const SweepPlan& plan,
+                    Team* team) {
+  const int size = team != nullptr ? team->size() : 1;
+  on_team(team, [&](int rank) {
+    sweep_segments(bonds, plan.bonds, rank, size, team,
+                   [bodies](std::span<const BondContact> r) { apply_stored_impulses(r, bodies); });
+  });
+}
+
 QuadCheck nlgs_check(std::span<const Contact> contacts, std::span<const BondContact> bonds,
                      std::span<const SolverBody> bodies) {
   std::array<QuadSums, 2 * quad_chunks> chunks{};
@@ -225,7 +227,7 @@ void nlgs_sweeps(std::span<Contact> contacts, std::span<BondContact> bonds, std:
 }
 
 StepStats nlgs_solve(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,
-                     const SolverSettings& settings, const SweepPlan& plan, Team* team) {
+                     const SolverSettings& settings, const SweepPlan& plan, Team* team, const Refresh* refresh) {
   StepStats stats;
   stats.n_contacts = static_cast<Index>(contacts.size() + bonds.size());
   stats.converged = false;
@@ -237,7 +239,8 @@ StepStats nlgs_solve(std::span<Contact> contacts, std::span<BondContact> bonds, 
   const double omega = settings.relaxation;
   const int every = std::max(1, settings.check_every);
   std::array<QuadSums, 2 * quad_chunks> chunks{};
-  bool done = false;  // written by rank 0 between two barriers, read by all after the second
+  std::vector<int> changed(static_cast<std::size_t>(size), 0);  // records each member's refresh changed
+  bool converged = false;  // written by rank 0 between two barriers, read by all after the second
   auto member = [&](int rank) {
     for (int sweep = 1; sweep <= settings.max_sweeps; ++sweep) {
       sweep_member(contacts, bonds, bodies, omega, plan, rank, size, team);
@@ -252,11 +255,26 @@ StepStats nlgs_solve(std::span<Contact> contacts, std::span<BondContact> bonds, 
         ++stats.checks;
         stats.residual = q.residual;
         stats.n_active = q.n_active;
-        done = q.residual < settings.tol;
-        stats.converged = done;
+        converged = q.residual < settings.tol;
+        stats.converged = converged;
       }
       if (size > 1) team->barrier();
-      if (done) return;
+      if (!converged) continue;
+      // Converged on these records: refresh them (the sums above are taken, so the records may change).
+      if (refresh == nullptr || stats.damage_passes >= max_refreshes) return;
+      changed[static_cast<std::size_t>(rank)] = (*refresh)(rank, size);
+      if (size > 1) team->barrier();
+      if (rank == 0) {
+        int moved = 0;
+        for (const int c : changed) moved += c;
+        if (moved > 0) {
+          ++stats.damage_passes;
+          stats.converged = false;
+        }
+        converged = stats.converged;
+      }
+      if (size > 1) team->barrier();
+      if (converged) return;
     }
   };
   on_team(team, member);

@@ -13,8 +13,10 @@
 // each contact is solved once more without updating; r_b is the stored impulse, r_a the new one.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -49,6 +51,23 @@ struct SweepPlan {
 };
 inline constexpr int quad_chunks = 16;        // chunks of the contacts, and as many of the bonds, per check
 
+// The records [begin, end) of `segment` that member `rank` of a team of `size` sweeps (empty if none): a
+// parallel segment split into `size` contiguous parts, a serial one whole to the member its `where` names.
+// The phases around the solve that work record by record (building the bond records, applying the warm
+// starts) split the same way, so that each member finds in its cache the records and bodies it sweeps.
+struct RecordRange {
+  std::size_t begin = 0, end = 0;
+};
+inline RecordRange member_part(const SweepSegment& segment, int rank, int size) {
+  const std::size_t b = static_cast<std::size_t>(segment.begin), n = static_cast<std::size_t>(segment.end - segment.begin);
+  if (segment.parallel) {
+    return {b + n * static_cast<std::size_t>(rank) / static_cast<std::size_t>(size),
+            b + n * static_cast<std::size_t>(rank + 1) / static_cast<std::size_t>(size)};
+  }
+  if (rank == std::min(size - 1, static_cast<int>(segment.where * static_cast<float>(size)))) return {b, b + n};
+  return {b, b};
+}
+
 // Cuts this step's records into runs (call after the narrow phase and the bond records are built).
 void plan_sweeps(std::span<const Contact> contacts, std::span<const BondContact> bonds, Index n_particles,
                  Index n_bodies, SweepPlan& plan);
@@ -73,15 +92,30 @@ QuadCheck nlgs_check(std::span<const Contact> contacts, std::span<const SolverBo
 void nlgs_sweeps(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,
                  double omega, int count, const SweepPlan& plan, Team* team);
 
+// What a converged check pass refreshes (the bonds' damage, core/step.cpp): called on every member of the
+// team, refresh(rank, size) updates its share of the records' operators and returns how many it changed.
+using Refresh = std::function<int(int rank, int size)>;
+// Refreshes that may change something, per solve: past them the records are left as they are.
+inline constexpr int max_refreshes = 20;
+
 // Sweeps until the Quad residual is below settings.tol (checked every check_every sweeps) or the cap.
 // The bodies must already hold the free velocities plus the warm-start impulses' contribution. Each sweep
 // visits the bonds first, then the contacts, split over `team` (nullptr: this thread) as `plan` says
-// (plan_sweeps of these records).
+// (plan_sweeps of these records). With `refresh`, a check whose residual is below tol calls it; if it
+// changed records, the sweeps go on (StepStats::damage_passes counts those checks, at most max_refreshes)
+// until a converged check at which it changes nothing. Damage is so evaluated only at converged iterates:
+// with a softening law the fixed point reached depends on the path, and iterates that are not converged
+// (over-relaxed ones overshoot) can land on a more damaged one (measured on the bonded lattice of
+// tests/core/test_relaxation.cpp, whose over-relaxed run then stalled).
 StepStats nlgs_solve(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,
-                     const SolverSettings& settings, const SweepPlan& plan, Team* team = nullptr);
+                     const SolverSettings& settings, const SweepPlan& plan, Team* team = nullptr,
+                     const Refresh* refresh = nullptr);
 
 // Apply the impulses stored in `contacts` to the bodies (warm start: v = v_free + M^-1 H R).
 void apply_impulses(std::span<const Contact> contacts, std::span<SolverBody> bodies);
 void apply_impulses(std::span<const BondContact> bonds, std::span<SolverBody> bodies);
+// The same split over `team` as `plan` says (the same result: each body gets its impulses in record order).
+void apply_impulses(std::span<const BondContact> bonds, std::span<SolverBody> bodies, const SweepPlan& plan,
+                    Team* team);
 
 }  // namespace tribo::core

@@ -66,6 +66,7 @@ struct SolverSettings {
   int check_every = 10;        // sweeps between convergence checks
   double relaxation = 1.0;     // -, omega of the sweep: R <- R + omega (R_local - R), projected (LMGC90's RELAX)
   bool cap_is_error = false;   // a step reaching the cap stops the run (else: counted, warned)
+  double damage_tol = 1e-6;    // -, a check converges only if no bond's beta moved by more than this of itself
 };
 
 struct Material {

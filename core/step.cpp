@@ -10,9 +10,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Damage re-evaluations per step (each followed by a solve); a fixed point is reached in a few.
-constexpr int max_damage_passes = 20;
-
 // Times one phase into ws.times under its name.
 class PhaseTimer {
  public:
@@ -60,31 +57,45 @@ void predict(const Scene& scene, const State& state, Workspace& ws) {
   }
 }
 
+// The candidates that are not intact bonds, for the narrow phase (Workspace::open_candidates). An intact
+// bond's candidate slot holds no warm start (the bond keeps its own impulse): it is zeroed here.
+void open_candidates(State& state, Workspace& ws) {
+  ContactSet& set = state.contacts;
+  if (ws.open_generation == set.generation && ws.open_broken == state.bonds.n_broken) return;
+  ws.open_candidates.clear();
+  for (std::size_t k = 0; k < set.cand_a.size(); ++k) {
+    const Index b = set.cand_bond[k];
+    if (b >= 0 && !state.bonds.broken[static_cast<std::size_t>(b)]) {
+      set.cand_R_n[k] = set.cand_R_t[k] = 0.0;
+      continue;
+    }
+    ws.open_candidates.push_back(static_cast<Index>(k));
+  }
+  ws.open_generation = set.generation;
+  ws.open_broken = state.bonds.n_broken;
+}
+
 // Narrow phase: candidate pairs with predicted gap g_TT < alert become contacts, with normal, lever
-// arms, Delassus block W_aa and the previous step's impulses for the same pair (warm start).
+// arms, Delassus block W_aa and the previous step's impulses for the same pair (warm start). With bonds, only
+// the candidates that are not intact bonds are visited.
 void narrow_phase(const Scene& scene, State& state, Workspace& ws) {
   ContactSet& set = state.contacts;
   ContactRecords& rec = ws.contacts;
-  const std::size_t m = set.cand_a.size();
   // Built in place; the capacity stays from step to step, so nothing is allocated once it has grown.
   rec.clear();
 
   const double L = scene.period_x, inv_L = L > 0.0 ? 1.0 / L : 0.0, inv_h = 1.0 / scene.h;
   const double h = scene.h, alert = scene.alert;
-  const bool has_bonds = !set.cand_bond.empty();
-  std::size_t n = 0;
-  for (std::size_t k = 0; k < m; ++k) {
+  auto visit = [&](std::size_t k) {
     const Index a = set.cand_a[k], b = set.cand_b[k];
     const double dx = min_image(ws.pred_x[b] - ws.pred_x[a], L, inv_L);
     const double dy = ws.pred_y[b] - ws.pred_y[a];
     const double reach = scene.r[a] + scene.r[b] + alert;
     const double d2 = dx * dx + dy * dy;
-    const bool intact_bond = has_bonds && set.cand_bond[k] >= 0 &&
-                             !state.bonds.broken[static_cast<std::size_t>(set.cand_bond[k])];
-    if (d2 >= reach * reach || intact_bond) {
-      // not a contact this step (out of reach, or solved as a bond): no warm start next step
+    if (d2 >= reach * reach) {
+      // not a contact this step: no warm start next step
       set.cand_R_n[k] = set.cand_R_t[k] = 0.0;
-      continue;
+      return;
     }
     const double dist = std::sqrt(d2);
     const double g = dist - scene.r[a] - scene.r[b];
@@ -121,7 +132,7 @@ void narrow_phase(const Scene& scene, State& state, Workspace& ws) {
       if (!(c.W_nn > 0.0)) {  // two immovable bodies: nothing to solve
         set.cand_R_n[k] = set.cand_R_t[k] = 0.0;
         rec.hot.pop_back();
-        continue;
+        return;
       }
     }
     c.inv_W_nn = 1.0 / c.W_nn;
@@ -139,8 +150,13 @@ void narrow_phase(const Scene& scene, State& state, Workspace& ws) {
     rec.cand.push_back(static_cast<Index>(k));
     rec.disk_a.push_back(a);
     rec.disk_b.push_back(b);
-    ++n;
+  };
+  if (set.cand_bond.empty()) {
+    for (std::size_t k = 0; k < set.cand_a.size(); ++k) visit(k);
+    return;
   }
+  open_candidates(state, ws);
+  for (const Index k : ws.open_candidates) visit(static_cast<std::size_t>(k));
 }
 
 // Keep each contact's impulse in its candidate slot for the next step's warm start.
@@ -153,7 +169,7 @@ void store_impulses(const ContactRecords& rec, ContactSet& set) {
 
 // Free velocity v_free = v^n + h M^-1 F_ext (constant external forces, so theta drops out); driven
 // degrees of freedom take their imposed velocity. Then the warm-start impulses are applied.
-void free_velocity(const Scene& scene, State& state, Workspace& ws) {
+void free_velocity(const Scene& scene, State& state, Workspace& ws, Team* team) {
   const Index np = scene.n_particles, nb = scene.n_bodies();
   const double h = scene.h;
   ws.bodies.resize(nb);
@@ -185,7 +201,7 @@ void free_velocity(const Scene& scene, State& state, Workspace& ws) {
     ws.bodies[b] = {out[0], out[1], out[2], scene.inv_mx[b], scene.inv_my[b], scene.inv_I[b]};
   }
   apply_impulses(ws.contacts.hot, ws.bodies);
-  if (!ws.bonds.empty()) apply_impulses(ws.bonds.hot, ws.bodies);
+  if (!ws.bonds.empty()) apply_impulses(ws.bonds.hot, ws.bodies, ws.plan, team);
 }
 
 // Bond of each candidate pair (after a rebuild), so the narrow phase leaves intact bonds to the bond kernel.
@@ -334,42 +350,45 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
   {
     PhaseTimer timer(ws.times, Phase::narrow_phase);
     narrow_phase(scene, state, ws);
-    if (!state.bonds.empty()) {
-      build_bond_contacts(scene, state.bonds, ws.bonds, state.v, state.disk_x, state.disk_y, ws.pred_x, ws.pred_y, ws.off_x, ws.off_y);
-    }
+    const bool bonds = !state.bonds.empty();
+    if (bonds) list_bond_records(scene, state.bonds, ws.bonds);
     // The team when there is enough to split (the result is the same either way).
     team = ws.team != nullptr && ws.team->size() > 1 &&
                    static_cast<Index>(ws.contacts.size() + ws.bonds.size()) >= ws.parallel_from
                ? ws.team
                : nullptr;
     if (team != nullptr) plan_sweeps(ws.contacts.hot, ws.bonds.hot, scene.n_particles, scene.n_bodies(), ws.plan);
+    // The bond records, each member building those it will sweep.
+    auto build = [&](RecordRange part) {
+      build_bond_contacts(scene, state.bonds, ws.bonds, state.v, state.disk_x, state.disk_y, ws.pred_x, ws.pred_y,
+                          ws.off_x, ws.off_y, part.begin, part.end);
+    };
+    if (bonds && team == nullptr) build({0, ws.bonds.size()});
+    if (bonds && team != nullptr) {
+      team->run([&](int rank) {
+        for (const SweepSegment& s : ws.plan.bonds) build(member_part(s, rank, team->size()));
+      });
+    }
   }
   {
     PhaseTimer timer(ws.times, Phase::free_velocity);
-    free_velocity(scene, state, ws);
+    free_velocity(scene, state, ws, team);
   }
   {
     PhaseTimer timer(ws.times, Phase::solve);
     const bool rebuilt = ws.stats.rebuilt;
     BondRecords& bonds = ws.bonds;
-    ws.stats = nlgs_solve(ws.contacts.hot, bonds.hot, ws.bodies, scene.solver, ws.plan, team);
-    // Damage is implicit (docs/model.md §4.3): re-evaluate beta at the converged iterate and solve again until
-    // no bond's beta moves by more than 1e-6 of itself.
-    for (int pass = 0; pass < max_damage_passes && !bonds.hot.empty() && !ws.stats.hit_cap &&
-                       ws.stats.sweeps < scene.solver.max_sweeps;
-         ++pass) {
-      if (update_damage(scene, state.bonds, bonds, ws.bodies, 1e-6) == 0) break;
-      SolverSettings more = scene.solver;
-      more.max_sweeps = scene.solver.max_sweeps - ws.stats.sweeps;
-      const StepStats s = nlgs_solve(ws.contacts.hot, bonds.hot, ws.bodies, more, ws.plan, team);
-      ws.stats.sweeps += s.sweeps;
-      ws.stats.checks += s.checks;
-      ++ws.stats.damage_passes;
-      ws.stats.residual = s.residual;
-      ws.stats.n_active = s.n_active;
-      ws.stats.converged = s.converged;
-      ws.stats.hit_cap = s.hit_cap;
-    }
+    // Damage is implicit (docs/model.md §4.3): a converged check re-evaluates beta at that iterate, each member
+    // for its share of the bonds, and the solve converges at a check whose Quad residual is below tol and at
+    // which no bond's beta moved by more than solver.damage_tol (1e-6) of itself.
+    const Refresh damage = [&](int rank, int size) {
+      const std::size_t n = bonds.size();
+      const std::size_t lo = n * static_cast<std::size_t>(rank) / static_cast<std::size_t>(size);
+      const std::size_t hi = n * static_cast<std::size_t>(rank + 1) / static_cast<std::size_t>(size);
+      return update_damage(scene, state.bonds, bonds, ws.bodies, scene.solver.damage_tol, lo, hi);
+    };
+    ws.stats = nlgs_solve(ws.contacts.hot, bonds.hot, ws.bodies, scene.solver, ws.plan, team,
+                          bonds.empty() ? nullptr : &damage);
     ws.stats.rebuilt = rebuilt;
     store_impulses(ws.contacts, state.contacts);
   }
@@ -385,7 +404,17 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
     state.energy.W_walls += de.W_walls;
     state.energy.D_contact += de.D_contact;
     state.energy.W_gravity += de.W_gravity;
-    if (!ws.bonds.empty()) ws.stats.bonds_broken = finish_bonds(scene, state.bonds, ws.bonds, ws.bodies, heat);
+    if (!ws.bonds.empty() && team == nullptr) {
+      ws.stats.bonds_broken = finish_bonds(scene, state.bonds, ws.bonds, ws.bodies, heat);
+    } else if (!ws.bonds.empty()) {
+      team->run([&](int rank) {
+        for (const SweepSegment& s : ws.plan.bonds) {
+          const RecordRange part = member_part(s, rank, team->size());
+          settle_bonds(scene, state.bonds, ws.bonds, ws.bodies, part.begin, part.end);
+        }
+      });
+      ws.stats.bonds_broken = collect_bonds(scene, state.bonds, ws.bonds, heat);
+    }
   }
   if (heat != nullptr) {
     PhaseTimer timer(ws.times, Phase::thermal);

@@ -38,6 +38,11 @@ struct Workspace {
   bool track_energy = false;                 // accumulate State::energy (one extra pass per step)
   std::vector<SolverBody> v_mid;             // (v^n + v^n+1)/2 per body, for the energy terms
   ContactRecords contacts;                   // this step's contacts
+  // The candidates the narrow phase visits when there are bonds: those that are not intact bonds (an intact
+  // bond is solved by the bond kernel), in list order. Made again when the list is rebuilt or a bond breaks.
+  std::vector<Index> open_candidates;
+  std::uint64_t open_generation = 0;         // ContactSet::generation it was made from
+  Index open_broken = -1;                    // BondSet::n_broken it was made with (-1: not made)
   BondRecords bonds;                         // this step's intact bonds
   ConductionWork conduction;                 // this thermal step's conductances and integrator buffers
   StepStats stats;                           // figures of the last step's solve

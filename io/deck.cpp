@@ -101,6 +101,7 @@ class SceneBuilder : public DeckValues {
     in.solver.max_sweeps = static_cast<int>(integer("solver.max_sweeps"));
     in.solver.check_every = static_cast<int>(integer("solver.check_every"));
     in.solver.relaxation = real("solver.relaxation");
+    in.solver.damage_tol = real("solver.damage_tol");
     in.solver.cap_is_error = text("solver.on_cap") == "error";
     in.mechanics = value("time.mechanics").boolean;
     if (section_exists("thermal")) {

@@ -185,7 +185,7 @@ std::string describe_scene(const RunConfig& config) {
   out << "time: h " << format_si(s.h, dim::time) << ", theta " << format_g(s.theta) << ", " << s.n_steps
       << " steps, simulated time " << format_si(t_end, dim::time) << "\n";
   out << "solver: tol " << format_g(s.solver.tol) << ", max sweeps " << s.solver.max_sweeps << ", check every "
-      << s.solver.check_every << ", relaxation " << format_g(s.solver.relaxation) << ", on cap " << (s.solver.cap_is_error ? "error" : "warn") << "\n";
+      << s.solver.check_every << ", relaxation " << format_g(s.solver.relaxation) << ", damage tol " << format_g(s.solver.damage_tol) << ", on cap " << (s.solver.cap_is_error ? "error" : "warn") << "\n";
   out << "detection: alert " << format_si(s.alert, dim::length) << ", skin " << format_si(s.skin, dim::length)
       << "\n";
 

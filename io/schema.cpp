@@ -330,6 +330,12 @@ std::vector<KeySpec> build_schema() {
                    "1"),
       0);
   relax.max = 2;
+  above(with_default(b.real("solver.damage_tol", dim::none, "",
+                            "implicit damage: every check pass re-evaluates each bond's beta at the current "
+                            "iterate; a step converges at a check where no beta moved by more than damage_tol "
+                            "of itself (a smaller move is not applied, so beta lags by at most this)"),
+                     "1e-6"),
+        0);
   KeySpec& on_cap = with_default(b.add("solver.on_cap", Type::choice, "what a step reaching the cap does"), "warn");
   on_cap.choices = {"warn", "error"};
 

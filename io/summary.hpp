@@ -62,6 +62,8 @@ struct Performance {
   std::vector<std::pair<std::string, double>> phase_s;    // s, per phase (core::phase_names order)
   double sweeps = 0.0;                                    // NLGS sweeps, summed over the steps
   double contact_sweeps = 0.0;                            // sum over steps of sweeps x (contacts + bonds)
+  double checks = 0.0;                                    // Quad check passes, summed over the steps
+  double damage_passes = 0.0;                             // checks at which the damage changed, summed
   double solve_s() const;                                 // s, the "solve" phase
   double step_s() const;                                  // s, all phases
 };
@@ -93,7 +95,8 @@ struct RunSummary {
 // "steps", "simulated_time_s", "h_s", "E_kin_J", "E_ref_J", "rest_fraction", "height_before_m",
 // "height_after_m", "mean_sweeps", "capped_steps", "wall_time_s"}, "checkpoint" (bool), "segments": [...],
 // "performance": {"threads", "steps", "ms_per_step", "sweeps_per_step", "ns_per_contact_sweep",
-// "rest_in_sweeps" (the time of everything but the solve, in sweeps), "phase_s": {"<phase>": s}},
+// "rest_in_sweeps" (the time of everything but the solve, in sweeps), "checks_per_step",
+// "damage_passes_per_step", "phase_s": {"<phase>": s}},
 // and "resolved": {"path": {"value", "unit"}}}.
 // A resolved value is written as a JSON number when its text is a JSON number, as a boolean for
 // true/false, as a string otherwise. Non-finite numbers are written as null. Creates `dir` if missing.

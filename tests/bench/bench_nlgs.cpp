@@ -146,3 +146,14 @@ BENCHMARK(BM_step)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(200);
 
+namespace {
+// One sweep over the first arg bonds of the paper's cell (omega 1.6): the ns per bond does not depend on how
+// many (1000 bonds, 184 kB, fit in L2; 12,000 do not), so the bond kernel is bound by its arithmetic and
+// latency, not by memory.
+void BM_bond_subset(benchmark::State& st) {
+  const bench::Cell& cell = loaded_cell(-1);
+  std::vector<core::BondContact> b(cell.ws.bonds.hot.begin(), cell.ws.bonds.hot.begin() + st.range(0));
+  time_sweep(st, b, cell.ws.bodies, "bond", [](auto& bonds, auto& bodies) { core::bond_sweep(bonds, bodies, 1.6); });
+}
+}  // namespace
+BENCHMARK(BM_bond_subset)->Arg(1000)->Arg(3000)->Arg(6000)->Arg(12000)->Unit(benchmark::kMicrosecond);

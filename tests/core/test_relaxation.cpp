@@ -50,7 +50,7 @@ TEST_CASE("nlgs: over-relaxed sweeps reach the same bonded-lattice state as plai
   for (int k = 0; k < 100; ++k) {
     REQUIRE(core::step(plain.scene, plain.state, plain.ws) == core::StepStatus::ok);
     REQUIRE(core::step(relaxed.scene, relaxed.state, relaxed.ws) == core::StepStatus::ok);
-    INFO("step " << k << ": residual " << plain.ws.stats.residual << " plain, " << relaxed.ws.stats.residual
+    INFO("step " << k << ": residual " << plain.ws.stats.residual << " plain, " << relaxed.ws.stats.residual << " damage passes " << plain.ws.stats.damage_passes << ", " << relaxed.ws.stats.damage_passes << " sweeps " << plain.ws.stats.sweeps << ", " << relaxed.ws.stats.sweeps
                   << " relaxed");
     REQUIRE(plain.ws.stats.converged);
     REQUIRE(relaxed.ws.stats.converged);

@@ -6,6 +6,7 @@
 
 #include "bench/cell_scene.hpp"
 #include "core/team.hpp"
+#include "core/thermal.hpp"
 
 using namespace tribo;
 
@@ -37,16 +38,23 @@ TEST_CASE("nlgs: steps solved by a team of two threads are the serial steps, bit
   // wall), solved serially and by two threads from the same state, the team used however small the step.
   bench::Cell serial;
   bench::make_cell(serial, 0.3, 0, 1200, 1.4e-3, true);
+  // With heat (the bonds' damage and the contacts' dissipation deposited on the disks, in record order).
+  serial.scene.thermal.enabled = true;
+  serial.scene.thermal.every = 10;
+  serial.scene.thermal.integrator = core::init_thermal(serial.scene, serial.state);
   bench::Cell threaded = serial;
   core::Team team(2);
   threaded.ws.team = &team;
   threaded.ws.parallel_from = 0;
   threaded.ws.plan.min_parallel = 16;  // the few contacts of a bonded sample split too
   std::size_t parallel_bond_segments = 0, parallel_contact_segments = 0;
+  int damage_passes = 0;
   for (int k = 0; k < 60; ++k) {
     REQUIRE(core::step(serial.scene, serial.state, serial.ws) == core::StepStatus::ok);
     REQUIRE(core::step(threaded.scene, threaded.state, threaded.ws) == core::StepStatus::ok);
     REQUIRE(threaded.ws.stats.sweeps == serial.ws.stats.sweeps);
+    REQUIRE(threaded.ws.stats.damage_passes == serial.ws.stats.damage_passes);
+    damage_passes += serial.ws.stats.damage_passes;
     for (const auto& s : threaded.ws.plan.bonds) parallel_bond_segments += s.parallel ? 1 : 0;
     for (const auto& s : threaded.ws.plan.contacts) parallel_contact_segments += s.parallel ? 1 : 0;
   }
@@ -55,6 +63,9 @@ TEST_CASE("nlgs: steps solved by a team of two threads are the serial steps, bit
   CHECK(parallel_contact_segments > 0);
   CHECK(serial.state.bonds.size() > 1000);
   CHECK(serial.ws.stats.sweeps > 10);
+  CHECK(damage_passes > 0);  // the bonds damaged: the damage updates ran split too
+  CHECK(threaded.state.heat.T == serial.state.heat.T);
+  CHECK(threaded.state.bonds.damage_dissipated == serial.state.bonds.damage_dissipated);
   // The same state, to the last bit.
   CHECK(threaded.state.x == serial.state.x);
   CHECK(threaded.state.y == serial.state.y);

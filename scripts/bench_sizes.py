@@ -1,0 +1,81 @@
+#!/usr/bin/python3
+"""Cost against size (README, "Speed and threads"): the paper's cell at several sizes, same physics and
+aspect, timed by tribosim itself (run.json "performance").
+
+    scripts/bench_sizes.py [--out DIR] [--sizes 1,4,16] [--steps 4000] [--threads 1,2] [--bin build/native/tribosim]
+
+Size k is decks/paper/cell.yaml with its width and height (3 mm) times sqrt(k) and its disk count (6360)
+times k, so k = 0.1569 is cell-medium's 998 disks in 1.2 mm, 1 the paper's 6360 in 3 mm, 4 about 25,000 in
+6 mm, 16 about 100,000 in 12 mm. Each size is prepared once (`tribosim prepare`, DIR/size-K/prepared.h5, kept
+and reused), then its first --steps shear steps are run from that sample with each thread count
+(DIR/size-K/run-tN/). The table (markdown, also DIR/sizes.md) gives disks, bonds, records (contacts + bonds
+at the end), ms per step, sweeps per step, ns per contact-sweep and the rest of the step in sweeps.
+Run it on an idle machine: it times.
+"""
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+
+DECK = "decks/paper/cell.yaml"
+BASE_COUNT, BASE_SIZE_MM = 6360, 3.0
+
+
+def overrides(k):
+    side = BASE_SIZE_MM * math.sqrt(k)
+    return ["--set", f"packing.count={round(BASE_COUNT * k)}", "--set", f"packing.width={side:.6g} mm",
+            "--set", f"packing.height={side:.6g} mm"]
+
+
+def run(cmd):
+    print("+", " ".join(cmd), file=sys.stderr, flush=True)
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", default="results/bench-sizes")
+    ap.add_argument("--sizes", default="0.1569,1,4")
+    ap.add_argument("--steps", type=int, default=4000)
+    ap.add_argument("--threads", default="1,2")
+    ap.add_argument("--bin", default="build/native/tribosim")
+    a = ap.parse_args()
+    rows = []
+    for ks in a.sizes.split(","):
+        k = float(ks)
+        d = os.path.join(a.out, f"size-{ks}")
+        prep = os.path.join(d, "prep")
+        if not os.path.exists(os.path.join(prep, "prepared.h5")):
+            run([a.bin, "prepare", DECK, "-o", prep, "-q"] + overrides(k))
+        h = 1e-8  # the deck's shear step (time.h)
+        for n in a.threads.split(","):
+            out = os.path.join(d, f"run-t{n}")
+            run([a.bin, "run", DECK, "-o", out, "-q", "--threads", n] + overrides(k) +
+                ["--set", "packing.kind=file", "--set", f"packing.file={os.path.abspath(os.path.join(prep, 'prepared.h5'))}",
+                 "--set", f"time.duration={a.steps * h:.6g} s"])
+            with open(os.path.join(out, "run.json")) as f:
+                j = json.load(f)
+            p = j["performance"]
+            with open(os.path.join(out, "series.csv")) as f:
+                last = f.read().strip().splitlines()[-1].split(",")
+                head = open(os.path.join(out, "series.csv")).readline().strip().split(",")
+            col = {name.split("[")[0]: i for i, name in enumerate(head)}
+            rows.append({"disks": round(BASE_COUNT * k), "threads": int(n), "records": int(float(last[col["contacts"]])),
+                         "ms": p["ms_per_step"], "sweeps": p["sweeps_per_step"], "ns": p["ns_per_contact_sweep"],
+                         "rest": p["rest_in_sweeps"], "capped": j["nlgs"]["capped_steps"]})
+    lines = ["| disks | threads | records | ms/step | sweeps/step | ns/contact-sweep | rest (sweeps) | capped |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['disks']} | {r['threads']} | {r['records']} | {r['ms']:.2f} | {r['sweeps']:.1f} | "
+                     f"{r['ns']:.1f} | {r['rest']:.1f} | {r['capped']} |")
+    text = "\n".join(lines) + f"\n\n(first {a.steps} shear steps from each prepared sample; `scripts/bench_sizes.py --sizes {a.sizes} --steps {a.steps}`)\n"
+    os.makedirs(a.out, exist_ok=True)
+    with open(os.path.join(a.out, "sizes.md"), "w") as f:
+        f.write(text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()
