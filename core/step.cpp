@@ -382,10 +382,13 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
     // for its share of the bonds, and the solve converges at a check whose Quad residual is below tol and at
     // which no bond's beta moved by more than solver.damage_tol (1e-6) of itself.
     const Refresh damage = [&](int rank, int size) {
-      const std::size_t n = bonds.size();
-      const std::size_t lo = n * static_cast<std::size_t>(rank) / static_cast<std::size_t>(size);
-      const std::size_t hi = n * static_cast<std::size_t>(rank + 1) / static_cast<std::size_t>(size);
-      return update_damage(scene, state.bonds, bonds, ws.bodies, scene.solver.damage_tol, lo, hi);
+      if (size == 1) return update_damage(scene, state.bonds, bonds, ws.bodies, scene.solver.damage_tol);
+      int changed = 0;
+      for (const SweepSegment& s : ws.plan.bonds) {
+        const RecordRange part = member_part(s, rank, size);
+        changed += update_damage(scene, state.bonds, bonds, ws.bodies, scene.solver.damage_tol, part.begin, part.end);
+      }
+      return changed;
     };
     ws.stats = nlgs_solve(ws.contacts.hot, bonds.hot, ws.bodies, scene.solver, ws.plan, team,
                           bonds.empty() ? nullptr : &damage);
