@@ -2,11 +2,12 @@
 """Cost against size (README, "Speed and threads"): the paper's cell at several sizes, same physics and
 aspect, timed by tribosim itself (run.json "performance").
 
-    scripts/bench_sizes.py [--out DIR] [--sizes 1,4,16] [--steps 4000] [--threads 1,2] [--bin build/native/tribosim]
+    scripts/bench_sizes.py [--out DIR] [--sizes 1.2,3,6,12] [--steps 4000] [--threads 1,2] [--bin build/native/tribosim]
 
-Size k is decks/paper/cell.yaml with its width and height (3 mm) times sqrt(k) and its disk count (6360)
-times k, so k = 0.1569 is cell-medium's 998 disks in 1.2 mm, 1 the paper's 6360 in 3 mm, 4 about 25,000 in
-6 mm, 16 about 100,000 in 12 mm. Each size is prepared once (`tribosim prepare`, DIR/size-K/prepared.h5, kept
+A size is the side in mm: decks/paper/cell.yaml with that width and height and as many disks as keep the
+paper's density (6360 disks in the 3 mm x 2.962 mm band between the wall rows' centre lines and a radius
+in from them): 1.2 mm is cell-medium's 998 disks, 3 mm the paper's 6360, 6 mm about 25,600, 12 mm about
+102,700. Each size is prepared once (`tribosim prepare`, DIR/size-K/prepared.h5, kept
 and reused), then its first --steps shear steps are run from that sample with each thread count
 (DIR/size-K/run-tN/). The table (markdown, also DIR/sizes.md) gives disks, bonds, records (contacts + bonds
 at the end), ms per step, sweeps per step, ns per contact-sweep and the rest of the step in sweeps.
@@ -14,19 +15,22 @@ Run it on an idle machine: it times.
 """
 import argparse
 import json
-import math
 import os
 import subprocess
 import sys
 
 DECK = "decks/paper/cell.yaml"
-BASE_COUNT, BASE_SIZE_MM = 6360, 3.0
+R_MEAN_MM = 0.019
+DENSITY = 6360 / (3.0 * (3.0 - 2 * R_MEAN_MM))  # disks per mm^2 of the band
 
 
-def overrides(k):
-    side = BASE_SIZE_MM * math.sqrt(k)
-    return ["--set", f"packing.count={round(BASE_COUNT * k)}", "--set", f"packing.width={side:.6g} mm",
-            "--set", f"packing.height={side:.6g} mm"]
+def count(side):
+    return round(DENSITY * side * (side - 2 * R_MEAN_MM))
+
+
+def overrides(side):
+    return ["--set", f"packing.count={count(side)}", "--set", f"packing.width={side:g} mm",
+            "--set", f"packing.height={side:g} mm"]
 
 
 def run(cmd):
@@ -37,7 +41,7 @@ def run(cmd):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default="results/bench-sizes")
-    ap.add_argument("--sizes", default="0.1569,1,4")
+    ap.add_argument("--sizes", default="1.2,3,6")
     ap.add_argument("--steps", type=int, default=4000)
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--bin", default="build/native/tribosim")
@@ -45,7 +49,7 @@ def main():
     rows = []
     for ks in a.sizes.split(","):
         k = float(ks)
-        d = os.path.join(a.out, f"size-{ks}")
+        d = os.path.join(a.out, f"side-{ks}mm")
         prep = os.path.join(d, "prep")
         if not os.path.exists(os.path.join(prep, "prepared.h5")):
             run([a.bin, "prepare", DECK, "-o", prep, "-q"] + overrides(k))
@@ -62,7 +66,7 @@ def main():
                 last = f.read().strip().splitlines()[-1].split(",")
                 head = open(os.path.join(out, "series.csv")).readline().strip().split(",")
             col = {name.split("[")[0]: i for i, name in enumerate(head)}
-            rows.append({"disks": round(BASE_COUNT * k), "threads": int(n), "records": int(float(last[col["contacts"]])),
+            rows.append({"disks": count(k), "threads": int(n), "records": int(float(last[col["contacts"]])),
                          "ms": p["ms_per_step"], "sweeps": p["sweeps_per_step"], "ns": p["ns_per_contact_sweep"],
                          "rest": p["rest_in_sweeps"], "capped": j["nlgs"]["capped_steps"]})
     lines = ["| disks | threads | records | ms/step | sweeps/step | ns/contact-sweep | rest (sweeps) | capped |",
