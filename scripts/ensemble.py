@@ -1,15 +1,17 @@
 #!/usr/bin/python3
 """Does a setting change what the paper plots, beyond the chaos of a sheared sample? An ensemble comparison.
 
-    scripts/ensemble.py run    --deck D --out DIR --name NAME [--set K=V ...] [--members 3] [--jobs 2]
+    scripts/ensemble.py run    --deck D --out DIR --name NAME [--set K=V ...] [--members 3] [--tol-step 1e-6] [--jobs 2]
                                [--threads 1] [--duration "1 ms"] [--bin build/native/tribosim]
     scripts/ensemble.py report --out DIR [--window 0.4e-3] [--md FILE]
 
 A sheared granular sample is chaotic: two runs that differ in the last bit part after a while, so one run
 against one run says nothing. `run` prepares the deck's sample once (DIR/prep/prepared.h5, `tribosim
 prepare`), then runs --members shears of it with the setting NAME (the --set overrides) into DIR/NAME/mK/,
-member k with the solver tolerance moved by k parts in 1e6 (a perturbation far below any accuracy
-question, which only moves the step at which some check stops), --jobs at a time; finished members
+member k with the solver tolerance moved by k * --tol-step (default 1e-6 of it: a perturbation far below any
+accuracy question, which only moves the step at which some check stops; it can be too small to move
+anything: on cell-medium to 1 ms two of three members came out identical, so the spread it gives is a lower
+bound of the chaos floor), --jobs at a time; finished members
 (run.json "completed") are skipped, so an interrupted ensemble resumes. `report` reads every setting of
 DIR and prints, for each quantity the paper plots, the members' mean and their spread (min..max):
 mean mu over [window, end], beta, H_3c/h and dT_max at the end, with sweeps per step and ms per step from
@@ -25,10 +27,10 @@ from concurrent.futures import ThreadPoolExecutor
 
 
 def member_cmd(a, k, prep):
-    tol = 1.666e-4 * (1.0 + 1e-6 * k)
+    tol = 1.666e-4 * (1.0 + a.tol_step * k)
     for s in a.set:
         if s.startswith("solver.tol="):
-            tol = float(s.split("=", 1)[1]) * (1.0 + 1e-6 * k)
+            tol = float(s.split("=", 1)[1]) * (1.0 + a.tol_step * k)
     out = os.path.join(a.out, a.name, f"m{k}")
     cmd = [a.bin, "run", a.deck, "-o", out, "-q", "--threads", str(a.threads),
            "--set", "packing.kind=file", "--set", f"packing.file={os.path.abspath(prep)}",
@@ -120,6 +122,7 @@ def main():
     r.add_argument("--name", required=True)
     r.add_argument("--set", action="append", default=[])
     r.add_argument("--members", type=int, default=3)
+    r.add_argument("--tol-step", type=float, default=1e-6)
     r.add_argument("--jobs", type=int, default=2)
     r.add_argument("--threads", type=int, default=1)
     r.add_argument("--duration", default="1 ms")
