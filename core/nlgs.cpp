@@ -2,6 +2,7 @@
 #include "core/nlgs.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 
 namespace tribo::core {
@@ -239,7 +240,7 @@ StepStats nlgs_solve(std::span<Contact> contacts, std::span<BondContact> bonds, 
   const double omega = settings.relaxation;
   const int every = std::max(1, settings.check_every);
   std::array<QuadSums, 2 * quad_chunks> chunks{};
-  std::vector<int> changed(static_cast<std::size_t>(size), 0);  // records each member's refresh changed
+  std::atomic<int> changed{0};  // records the members' refresh changed at this check (nothing allocated per solve)
   bool converged = false;  // written by rank 0 between two barriers, read by all after the second
   auto member = [&](int rank) {
     for (int sweep = 1; sweep <= settings.max_sweeps; ++sweep) {
@@ -262,11 +263,10 @@ StepStats nlgs_solve(std::span<Contact> contacts, std::span<BondContact> bonds, 
       if (!converged) continue;
       // Converged on these records: refresh them (the sums above are taken, so the records may change).
       if (refresh == nullptr || stats.damage_passes >= max_refreshes) return;
-      changed[static_cast<std::size_t>(rank)] = (*refresh)(rank, size);
+      changed.fetch_add((*refresh)(rank, size), std::memory_order_relaxed);
       if (size > 1) team->barrier();
       if (rank == 0) {
-        int moved = 0;
-        for (const int c : changed) moved += c;
+        const int moved = changed.exchange(0, std::memory_order_relaxed);
         if (moved > 0) {
           ++stats.damage_passes;
           stats.converged = false;

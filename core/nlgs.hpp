@@ -16,7 +16,6 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
-#include <functional>
 #include <span>
 #include <vector>
 
@@ -94,7 +93,18 @@ void nlgs_sweeps(std::span<Contact> contacts, std::span<BondContact> bonds, std:
 
 // What a converged check pass refreshes (the bonds' damage, core/step.cpp): called on every member of the
 // team, refresh(rank, size) updates its share of the records' operators and returns how many it changed.
-using Refresh = std::function<int(int rank, int size)>;
+// A non-owning reference to the callable (a std::function would allocate every step).
+class Refresh {
+ public:
+  template <class F>
+  explicit Refresh(F& f)
+      : object_(&f), call_([](void* o, int rank, int size) { return (*static_cast<F*>(o))(rank, size); }) {}
+  int operator()(int rank, int size) const { return call_(object_, rank, size); }
+
+ private:
+  void* object_;
+  int (*call_)(void*, int, int);
+};
 // Refreshes that may change something, per solve: past them the records are left as they are.
 inline constexpr int max_refreshes = 20;
 

@@ -381,7 +381,7 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
     // Damage is implicit (docs/model.md §4.3): a converged check re-evaluates beta at that iterate, each member
     // for its share of the bonds, and the solve converges at a check whose Quad residual is below tol and at
     // which no bond's beta moved by more than solver.damage_tol (1e-6) of itself.
-    const Refresh damage = [&](int rank, int size) {
+    auto update = [&](int rank, int size) {
       if (size == 1) return update_damage(scene, state.bonds, bonds, ws.bodies, scene.solver.damage_tol);
       int changed = 0;
       for (const SweepSegment& s : ws.plan.bonds) {
@@ -390,6 +390,7 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
       }
       return changed;
     };
+    const Refresh damage(update);
     ws.stats = nlgs_solve(ws.contacts.hot, bonds.hot, ws.bodies, scene.solver, ws.plan, team,
                           bonds.empty() ? nullptr : &damage);
     ws.stats.rebuilt = rebuilt;
