@@ -208,7 +208,7 @@ void build_bond_contacts(const Scene& scene, const BondSet& bonds, BondRecords& 
       geo.U0_n = U0.n;
       geo.U0_t = U0.t;
     }
-    // Warm start: the bond's impulse of the last step (BondSet::R_n, R_t, kept by finish_bonds).
+    // Warm start: the bond's impulse of the last step (BondSet::R_n, R_t, kept by settle_bonds).
     c.R_n = bonds.R_n[k];
     c.R_t = bonds.R_t[k];
     const Law& law = scene.laws[static_cast<std::size_t>(bonds.law[k])];
@@ -322,13 +322,6 @@ int collect_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, ThermalS
     rec.released.resize(out);
   }
   return broken_now;
-}
-
-int finish_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, std::span<const SolverBody> bodies,
-                 ThermalState* heat) {
-  rec.released.resize(rec.hot.size());
-  settle_bonds(scene, bonds, rec, bodies, 0, rec.hot.size());
-  return collect_bonds(scene, bonds, rec, heat);
 }
 
 double stored_energy(const Scene& scene, const BondSet& bonds) {

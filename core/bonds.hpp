@@ -134,15 +134,12 @@ void bond_check(std::span<const BondContact> bonds, std::span<const SolverBody> 
 int update_damage(const Scene& scene, const BondSet& bonds, BondRecords& rec, std::span<const SolverBody> bodies,
                   double rel_change, std::size_t begin = 0, std::size_t end = SIZE_MAX);
 
-// After the step's solve: accept beta, accumulate u_t, store the end-of-step jumps, break bonds whose
-// beta fell below beta_break (their stored energy goes to damage dissipation), and drop their records (so
-// the wall forces of the step count only intact bonds). Returns bonds broken now.
-// With `heat`, the damage dissipation of each bond is deposited as heat on its two disks.
-int finish_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, std::span<const SolverBody> bodies,
-                 ThermalState* heat = nullptr);
-// finish_bonds in two parts: settle_bonds does each record's own work for records [begin, end) (parts can
-// run in parallel: each writes only its bond and its rec.released), then collect_bonds, on one thread,
-// sums the released energy in record order, deposits it as heat, counts and drops the broken bonds.
+// After the step's solve, in two parts. settle_bonds, for records [begin, end) (parts can run in parallel:
+// each writes only its bond and its rec.released): accept beta, accumulate u_t, store the end-of-step jumps,
+// break bonds whose beta fell below beta_break (their stored energy goes to damage dissipation).
+// collect_bonds, on one thread, over all records: adds the released energy in record order (with `heat`,
+// deposited as heat on the bond's two disks), counts the broken bonds and drops their records (so the wall
+// forces of the step count only intact bonds). Returns bonds broken now.
 void settle_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, std::span<const SolverBody> bodies,
                   std::size_t begin, std::size_t end);
 int collect_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, ThermalState* heat);

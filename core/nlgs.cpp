@@ -177,16 +177,6 @@ inline void sweep_member(std::span<Contact> contacts, std::span<BondContact> bon
                  [omega, bodies](std::span<Contact> r) { nlgs_sweep(r, bodies, omega); });
 }
 
-// Runs member(rank) on every member of `team` (or on this thread alone).
-template <class F>
-inline void on_team(Team* team, F&& member) {
-  if (team != nullptr && team->size() > 1) {
-    team->run(member);
-  } else {
-    member(0);
-  }
-}
-
 }  // namespace
 
 void plan_sweeps(std::span<const Contact> contacts, std::span<const BondContact> bonds, Index n_particles,

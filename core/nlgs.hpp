@@ -67,6 +67,32 @@ inline RecordRange member_part(const SweepSegment& segment, int rank, int size) 
   return {b, b};
 }
 
+// Calls part(begin, end) for the records of `segments` that member `rank` of a team of `size` sweeps
+// (member_part of each); with one member, once for all `count` records. For work done record by record,
+// each record alone, so that its result does not depend on the split.
+template <class Part>
+inline void for_member_records(const std::vector<SweepSegment>& segments, std::size_t count, int rank, int size,
+                               Part&& part) {
+  if (size == 1) {
+    part(std::size_t{0}, count);
+    return;
+  }
+  for (const SweepSegment& s : segments) {
+    const RecordRange r = member_part(s, rank, size);
+    if (r.end > r.begin) part(r.begin, r.end);
+  }
+}
+
+// Runs member(rank) on every member of `team` (or on this thread alone, as rank 0).
+template <class F>
+inline void on_team(Team* team, F&& member) {
+  if (team != nullptr && team->size() > 1) {
+    team->run(member);
+  } else {
+    member(0);
+  }
+}
+
 // Cuts this step's records into runs (call after the narrow phase and the bond records are built).
 void plan_sweeps(std::span<const Contact> contacts, std::span<const BondContact> bonds, Index n_particles,
                  Index n_bodies, SweepPlan& plan);

@@ -159,6 +159,9 @@ void narrow_phase(const Scene& scene, State& state, Workspace& ws) {
   for (const Index k : ws.open_candidates) visit(static_cast<std::size_t>(k));
 }
 
+// Members of the step's team (1: this thread alone).
+int team_size(const Team* team) { return team != nullptr ? team->size() : 1; }
+
 // Keep each contact's impulse in its candidate slot for the next step's warm start.
 void store_impulses(const ContactRecords& rec, ContactSet& set) {
   for (std::size_t k = 0; k < rec.size(); ++k) {
@@ -359,14 +362,12 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
                : nullptr;
     if (team != nullptr) plan_sweeps(ws.contacts.hot, ws.bonds.hot, scene.n_particles, scene.n_bodies(), ws.plan);
     // The bond records, each member building those it will sweep.
-    auto build = [&](RecordRange part) {
-      build_bond_contacts(scene, state.bonds, ws.bonds, state.v, state.disk_x, state.disk_y, ws.pred_x, ws.pred_y,
-                          ws.off_x, ws.off_y, part.begin, part.end);
-    };
-    if (bonds && team == nullptr) build({0, ws.bonds.size()});
-    if (bonds && team != nullptr) {
-      team->run([&](int rank) {
-        for (const SweepSegment& s : ws.plan.bonds) build(member_part(s, rank, team->size()));
+    if (bonds) {
+      on_team(team, [&](int rank) {
+        for_member_records(ws.plan.bonds, ws.bonds.size(), rank, team_size(team), [&](std::size_t b, std::size_t e) {
+          build_bond_contacts(scene, state.bonds, ws.bonds, state.v, state.disk_x, state.disk_y, ws.pred_x,
+                              ws.pred_y, ws.off_x, ws.off_y, b, e);
+        });
       });
     }
   }
@@ -382,12 +383,10 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
     // for its share of the bonds, and the solve converges at a check whose Quad residual is below tol and at
     // which no bond's beta moved by more than solver.damage_tol (1e-6) of itself.
     auto update = [&](int rank, int size) {
-      if (size == 1) return update_damage(scene, state.bonds, bonds, ws.bodies, scene.solver.damage_tol);
       int changed = 0;
-      for (const SweepSegment& s : ws.plan.bonds) {
-        const RecordRange part = member_part(s, rank, size);
-        changed += update_damage(scene, state.bonds, bonds, ws.bodies, scene.solver.damage_tol, part.begin, part.end);
-      }
+      for_member_records(ws.plan.bonds, bonds.size(), rank, size, [&](std::size_t b, std::size_t e) {
+        changed += update_damage(scene, state.bonds, bonds, ws.bodies, scene.solver.damage_tol, b, e);
+      });
       return changed;
     };
     const Refresh damage(update);
@@ -408,14 +407,12 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
     state.energy.W_walls += de.W_walls;
     state.energy.D_contact += de.D_contact;
     state.energy.W_gravity += de.W_gravity;
-    if (!ws.bonds.empty() && team == nullptr) {
-      ws.stats.bonds_broken = finish_bonds(scene, state.bonds, ws.bonds, ws.bodies, heat);
-    } else if (!ws.bonds.empty()) {
-      team->run([&](int rank) {
-        for (const SweepSegment& s : ws.plan.bonds) {
-          const RecordRange part = member_part(s, rank, team->size());
-          settle_bonds(scene, state.bonds, ws.bonds, ws.bodies, part.begin, part.end);
-        }
+    // The end of the bonds' step: each member settles the records it swept, then one adds them up.
+    if (!ws.bonds.empty()) {
+      on_team(team, [&](int rank) {
+        for_member_records(ws.plan.bonds, ws.bonds.size(), rank, team_size(team), [&](std::size_t b, std::size_t e) {
+          settle_bonds(scene, state.bonds, ws.bonds, ws.bodies, b, e);
+        });
       });
       ws.stats.bonds_broken = collect_bonds(scene, state.bonds, ws.bonds, heat);
     }
