@@ -572,13 +572,22 @@ class SceneBuilder : public DeckValues {
     const std::string kind = text(p + ".kind");
     law.kind = kind == "czm" ? core::LawKind::czm : kind == "cohesive" ? core::LawKind::cohesive : core::LawKind::coulomb;
     law.mu = real(p + ".mu");
-    if (present(p + ".eta")) {
+    // The cohesion section, when given, is every cohesive and czm law's gamma (check_laws refuses both).
+    const bool shared = law.kind != core::LawKind::coulomb && (present("cohesion.gamma") || present("cohesion.eta"));
+    const std::string source = shared ? std::string("cohesion") : p;
+    if (present(source + ".eta")) {
       const std::string wall = pressure_wall();
       const double P = real("walls." + wall + ".y.pressure");
-      law.gamma = real(p + ".eta") * P * d_mean * real("depth");
+      law.gamma = real(source + ".eta") * P * d_mean * real("depth");
       resolved_[p + ".gamma"] = {format_full(law.gamma), "N", false};
     } else {
-      law.gamma = real(p + ".gamma");
+      law.gamma = real(source + ".gamma");
+      if (shared) resolved_[p + ".gamma"] = {format_full(law.gamma), "N", false};
+    }
+    // eta, the paper's axis (§5.3), reported for every law with a cohesion when a wall has a pressure
+    if (law.kind != core::LawKind::coulomb && !pressure_wall().empty()) {
+      const double P = real("walls." + pressure_wall() + ".y.pressure");
+      if (P > 0.0) resolved_[p + ".eta"] = {format_full(law.gamma / (P * d_mean * real("depth"))), "", false};
     }
     law.d_w = derived_length(p + ".d_w", 0.005 * r_ref);
     law.C_n = valid(p + ".C_n") ? real(p + ".C_n") : 0.0;

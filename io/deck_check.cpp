@@ -318,9 +318,25 @@ class DeckChecker : public DeckValues {
 
   // Laws: gamma or eta, CZM parameters, parameters meaningless for the kind (warnings).
   void check_laws() {
+    const bool cohesion = present("cohesion.gamma") || present("cohesion.eta");
+    if (present("cohesion.gamma") && present("cohesion.eta")) {
+      error(key_mark_of("cohesion.eta"), "cohesion.eta", "give gamma or eta, not both");
+    }
+    if (present("cohesion.eta") && pressure_wall().empty()) {
+      error(key_mark_of("cohesion.eta"), "cohesion.eta",
+            "eta needs a wall with y.pressure (gamma = eta P d_mean depth)");
+    }
     for (const auto& p : law_prefixes()) {
       if (!valid(p + ".kind")) continue;
       const std::string kind = text(p + ".kind");
+      if (cohesion && kind != "coulomb") {
+        for (const std::string k : {"gamma", "eta"}) {
+          if (present(p + "." + k)) {
+            error(key_mark_of(p + "." + k), p + "." + k,
+                  "the deck's cohesion section sets every cohesive and czm law's gamma; give it there only");
+          }
+        }
+      }
       if (present(p + ".gamma") && present(p + ".eta")) {
         error(key_mark_of(p + ".eta"), p + ".eta", "give gamma or eta, not both");
       }

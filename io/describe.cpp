@@ -168,10 +168,18 @@ std::string describe_scene(const RunConfig& config) {
   out << "laws:\n";
   for (std::size_t l = 0; l < s.laws.size(); ++l) {
     std::string role = l == static_cast<std::size_t>(s.sample_law) ? "sample-sample" : "";
+    std::string prefix = "laws.sample";
     for (const auto& w : s.walls) {
-      if (static_cast<std::size_t>(w.law) == l) role = "sample-" + w.name + " wall";
+      if (static_cast<std::size_t>(w.law) == l) {
+        role = "sample-" + w.name + " wall";
+        prefix = "walls." + w.name + ".law";
+      }
     }
-    out << "  " << l << " (" << role << "): " << describe_law(s.laws[l]) << "\n";
+    out << "  " << l << " (" << role << "): " << describe_law(s.laws[l]);
+    for (const auto& r : config.resolved) {
+      if (r.path == prefix + ".eta" && !r.value_si.empty()) out << ", eta " << format_g(std::stod(r.value_si), 4);
+    }
+    out << "\n";
   }
 
   // geometry and fields
@@ -322,6 +330,8 @@ std::string schema_markdown() {
          "  none means velocity 0. A pressure P becomes the force `P width depth` towards the sample.\n"
          "- Laws: give `gamma` or `eta` (`gamma = eta P d_mean depth`, P of the wall with a pressure, upper\n"
          "  first), not both. `czm` needs `C_n`, `C_t` and `w`. Keys a law kind does not use give a warning.\n"
+         "- `cohesion.gamma` or `cohesion.eta` is the third body's cohesion in one key: the gamma of every\n"
+         "  cohesive and czm law (sample and walls), which then give none of their own. Its eta is reported.\n"
          "- Time: exactly one of `time.duration` (`n_steps = round(duration / h)`) and `time.steps`. Output\n"
          "  intervals may not be shorter than `time.h`.\n"
          "- A `ramp` on a force- or pressure-driven wall degree of freedom raises it linearly from 0 over that time.\n"

@@ -220,6 +220,16 @@ std::vector<KeySpec> build_schema() {
   // --- the sample-sample law ---
   add_law(b, "laws.sample", "sample-sample contacts");
 
+  // --- the third body's cohesion, one key for every law that has one (docs/model.md §4.2) ---
+  at_least(b.real("cohesion.gamma", dim::force, "N",
+                  "the third body's cohesion: gamma of every cohesive or czm law (sample, walls); those laws "
+                  "then give none of their own; not with eta"),
+           0);
+  at_least(b.real("cohesion.eta", dim::none, "",
+                  "the third body's cohesion as the paper's eta: gamma = eta P d_mean depth for every cohesive "
+                  "or czm law (needs a wall with pressure); not with gamma"),
+           0);
+
   // --- preparation (docs/model.md §6); the section's presence switches it on ---
   {
     const std::vector<std::string> prep_kinds{"random", "file"};

@@ -45,7 +45,7 @@ walls:
     # what drags the sample: the paper gives none, the study of docs/paper-reproduction.md chose it (§4.4).
     law:
       kind: cohesive
-      gamma: 0.038 N        # cohesion force on the 1 mm slice (eta = gamma / (P d L_z) = 0.1)
+      # cohesion: the deck's cohesion section (below)
       mu: 0.5
   upper:
     y: {pressure: 10 MPa}   # P: a force of 10 MPa * 3 mm * 1 mm = 30 N downwards; x and rotation held
@@ -57,7 +57,6 @@ walls:
       w: 0.1 mJ/mm^2        # decohesion energy (100 J/m^2): sigma_c = sqrt(w C_n) = 100 MPa at u_c = 1 um
       b: 0 N ms/mm          # no damage viscosity: beta = min(beta, w / Y)
       mu: 0                 # friction of a damaged bond, mu (1 - beta), and of the pair once broken
-      gamma: 0.038 N        # cohesion once broken
       bond_distance: 9.5 um # 0.5 r_mean: every upper-wall disk is bonded to the sample compacted against it
 
 # Sample-sample contacts: the cohesive zone model with damage (docs/model.md §4.3), bonds created at t = 0
@@ -71,7 +70,12 @@ laws:
     w: 0.1 mJ/mm^2
     b: 0 N ms/mm
     mu: 0                   # friction of a damaged bond, mu (1 - beta), and of the third body
-    gamma: 0.038 N
+
+# The third body's cohesion (paper §5.3), one key for the three laws that have one: the sample's, and the
+# two walls' (the sample's and the upper wall's once a bond is broken, the lower wall's always).
+# eta = gamma / (P d L_z) = 0.038 N / (10 MPa x 0.038 mm x 1 mm) = 0.1; `cohesion.eta` gives it directly.
+cohesion:
+  gamma: 0.038 N
 
 # Preparation (docs/model.md §6): before the shear, the packing is compacted under the upper wall's
 # pressure with bonds off (frictionless contacts, lower wall at rest) until its kinetic energy is below

@@ -358,6 +358,36 @@ TEST_CASE("deck: a random cell builds walls, drives, laws and the initial state"
   CHECK(resolved(c, "walls.lower.mass").defaulted);
 }
 
+TEST_CASE("deck: cohesion sets every cohesive and czm law's gamma, and eta is reported", "[deck]") {
+  // small_cell without its laws' own cohesion: lower wall cohesive, upper wall czm, sample coulomb
+  std::string text = small_cell;
+  for (const std::string own : {", eta: 0.1", ", gamma: 0.038 N"}) text.erase(text.find(own), own.size());
+  const double r = 0.019e-3, depth = 1e-3, P = 10e6;
+  const RunConfig c = load_deck_text(text, "cell.yaml", {"cohesion.eta=0.05"});
+  const auto& s = c.scene;
+  CHECK(close(s.laws[1].gamma, 0.05 * P * 2 * r * depth));
+  CHECK(close(s.laws[2].gamma, 0.05 * P * 2 * r * depth));
+  CHECK(s.laws[0].gamma == 0.0);  // coulomb: no cohesion
+  CHECK(close(std::stod(resolved(c, "walls.upper.law.gamma").value_si), 0.019));
+  CHECK(close(std::stod(resolved(c, "walls.upper.law.eta").value_si), 0.05));
+  const RunConfig g = load_deck_text(text, "cell.yaml", {"cohesion.gamma=0.0076 N"});
+  CHECK(close(g.scene.laws[1].gamma, 0.0076));
+  CHECK(close(std::stod(resolved(g, "walls.lower.law.eta").value_si), 0.0076 / (P * 2 * r * depth)));
+  // the laws' own eta, reported as is
+  const RunConfig own = load_deck_text(small_cell, "cell.yaml", {});
+  CHECK(close(std::stod(resolved(own, "walls.lower.law.eta").value_si), 0.1));
+  // cohesion and a law's own gamma or eta: both named
+  std::vector<std::string> errors;
+  try {
+    load_deck_text(small_cell, "cell.yaml", {"cohesion.gamma=0.0076 N"});
+  } catch (const DeckErrors& e) {
+    for (const auto& x : e.errors) errors.push_back(x.str());
+  }
+  const std::string why = "the deck's cohesion section sets every cohesive and czm law's gamma; give it there only";
+  CHECK(errors == std::vector<std::string>{"cell.yaml:12:36: walls.lower.law.eta: " + why,
+                                           "cell.yaml:15:72: walls.upper.law.gamma: " + why});
+}
+
 TEST_CASE("deck: the same seed gives the same packing", "[deck]") {
   const RunConfig a = load_deck_text(small_cell, "cell.yaml", {});
   const RunConfig b = load_deck_text(small_cell, "cell.yaml", {});
