@@ -1,4 +1,4 @@
-// The tribosim command line (CLI11): run, check, schema, --version.
+// The tribosim command line (CLI11): run, prepare, check, sweep, schema, --version.
 #include "app/cli.hpp"
 
 #include <CLI/CLI.hpp>
@@ -13,6 +13,7 @@
 #include "io/columns.hpp"
 #include "io/deck.hpp"
 #include "io/describe.hpp"
+#include "io/sweep.hpp"
 #include "tribo/version.hpp"
 
 namespace tribo::app {
@@ -60,6 +61,45 @@ bool load(const std::string& deck, const std::vector<std::string>& sets, io::Run
   return true;
 }
 
+// Prints a sweep's errors (as a deck's) and how many; returns exit_bad_input.
+int sweep_errors(const io::DeckErrors& e, const std::string& file) {
+  for (std::size_t k = 0; k < e.errors.size() && k < max_printed_errors; ++k)
+    std::fprintf(stderr, "%s\n", e.errors[k].str().c_str());
+  if (e.errors.size() > max_printed_errors)
+    std::fprintf(stderr, "tribosim: ... and %zu more errors\n", e.errors.size() - max_printed_errors);
+  std::fprintf(stderr, "tribosim: %zu error%s in the sweep %s; nothing was written\n", e.errors.size(),
+               e.errors.size() == 1 ? "" : "s", file.c_str());
+  return exit_bad_input;
+}
+
+// tribosim sweep: expands a sweep file into its run folders and says what each point is.
+int expand(const std::string& file, const std::string& out_dir) {
+  try {
+    io::Sweep sweep = io::read_sweep(file);
+    if (!out_dir.empty()) sweep.output = out_dir;
+    const io::ExpandResult r = io::expand_sweep(sweep);
+    int created = 0, finished = 0;
+    for (std::size_t i = 0; i < sweep.points.size(); ++i) {
+      const io::PointState s = r.state[i];
+      created += s == io::PointState::created;
+      finished += s == io::PointState::finished;
+      std::printf("%-10s %s\n", s == io::PointState::created ? "new" : s == io::PointState::finished ? "finished" : "kept",
+                  (sweep.output / sweep.points[i].name).c_str());
+    }
+    for (const std::string& name : r.stale)
+      std::fprintf(stderr, "tribosim: %s is not a point of this sweep (left as it is)\n", (sweep.output / name).c_str());
+    std::printf("%zu points in %s: %d new, %d finished, %zu to run (points.list; scripts/campaign run %s)\n",
+                sweep.points.size(), sweep.output.c_str(), created, finished, sweep.points.size() - static_cast<std::size_t>(finished),
+                sweep.output.c_str());
+    return exit_ok;
+  } catch (const io::DeckErrors& e) {
+    return sweep_errors(e, file);
+  } catch (const std::filesystem::filesystem_error& e) {
+    std::fprintf(stderr, "tribosim: %s; the sweep %s was not fully written\n", e.what(), file.c_str());
+    return exit_bad_input;
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -98,6 +138,12 @@ int main(int argc, char** argv) {
   check->add_option("deck", deck, "The YAML deck")->required();
   check->add_option("--set", sets, "Override a deck key: --set key.path=value (repeatable)");
 
+  std::string sweep_file;
+  CLI::App* sweep = app.add_subcommand(
+      "sweep", "Expand a sweep file (a base deck and its axes) into one run folder per point, each with its deck");
+  sweep->add_option("sweep", sweep_file, "The sweep file (YAML: base, axes, set, output)")->required();
+  sweep->add_option("-o,--output", out_dir, "The campaign folder (default: the sweep's output, else results/<sweep name>)");
+
   bool markdown = false;
   CLI::App* schema = app.add_subcommand("schema", "Print every deck key with unit, default, range and doc");
   schema->add_flag("--markdown", markdown, "As markdown (the text of docs/deck.md)");
@@ -114,6 +160,7 @@ int main(int argc, char** argv) {
     std::cout << (series_columns ? io::columns_markdown() : markdown ? io::schema_markdown() : io::schema_text());
     return exit_ok;
   }
+  if (sweep->parsed()) return expand(sweep_file, out_dir);
   io::RunConfig config;
   try {
     if (!load(deck, sets, config)) return exit_bad_input;
