@@ -91,6 +91,7 @@ class SweepReader {
     if (!doc["axes"]) error(doc, "axes", "missing: a list of axes, each a map of name: {key, values}");
     if (sweep.output.empty()) sweep.output = fs::path("results") / fs::path(path_).stem();
     if (!errors_.empty()) throw DeckErrors(errors_, {});
+    sweep.n_set = set.size();
     expand(sweep, set, set_marks);
     if (!errors_.empty()) throw DeckErrors(errors_, {});
     return sweep;
@@ -237,20 +238,27 @@ std::string read_text(const fs::path& p) {
   return s.str();
 }
 
-// A point's deck errors, relocated: an override's error points at its value in the sweep file.
-std::vector<DeckError> located(const std::vector<DeckError>& errors, const SweepPoint& point) {
-  std::vector<DeckError> out;
+// A point's deck errors, relocated: an override's error points at its value in the sweep file (located at
+// the value's start, the override's column past "key="), named by the point unless it is one of the set's,
+// which every point shares. Appended to `out` once each.
+void add_located(const std::vector<DeckError>& errors, const SweepPoint& point, std::size_t n_set,
+                 std::vector<DeckError>& out) {
   for (DeckError e : errors) {
+    bool shared = false;
     if (e.file == "--set" && e.line >= 1 && static_cast<std::size_t>(e.line) <= point.marks.size()) {
-      const Mark& m = point.marks[static_cast<std::size_t>(e.line - 1)];
+      const std::size_t k = static_cast<std::size_t>(e.line - 1);
+      const Mark& m = point.marks[k];
+      const std::size_t eq = point.overrides[k].find('=');
+      const int past = e.column - 1 - static_cast<int>(eq + 1);  // columns into the value
       e.file = m.file;
       e.line = m.line;
-      e.column = m.column;
+      e.column = m.column + std::max(0, past);
+      shared = k < n_set;
     }
-    e.message = "point " + point.name + ": " + e.message;
-    out.push_back(std::move(e));
+    if (!shared) e.message = "point " + point.name + ": " + e.message;
+    const std::string text = e.str();
+    if (std::none_of(out.begin(), out.end(), [&](const DeckError& x) { return x.str() == text; })) out.push_back(std::move(e));
   }
-  return out;
 }
 
 }  // namespace
@@ -283,7 +291,7 @@ ExpandResult expand_sweep(const Sweep& sweep) {
     try {
       load_deck_text(base_text, sweep.base.string(), point.overrides);
     } catch (const DeckErrors& e) {
-      for (DeckError& x : located(e.errors, point)) errors.push_back(std::move(x));
+      add_located(e.errors, point, sweep.n_set, errors);
       continue;
     }
     Node root;

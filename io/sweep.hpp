@@ -41,6 +41,7 @@ struct Sweep {
   std::string file;                       // the sweep file
   std::filesystem::path base;             // the base deck
   std::filesystem::path output;           // the campaign folder
+  std::size_t n_set = 0;                  // the first n_set overrides of every point are the sweep's set
   std::vector<SweepParam> params;         // every axis's parameters, axes in order
   std::vector<SweepPoint> points;         // the product of the axes, the first axis outermost
 };

@@ -1,0 +1,173 @@
+// Sweeps and campaigns: `tribosim sweep` expands a sweep file into run folders whose decks are the base deck
+// with the point's overrides (the same scene as base + --set), errors are located in the sweep file, a
+// re-expansion keeps what exists, and scripts/campaign runs the points through GNU parallel, redoing only
+// what is not finished, and collects them into campaign.csv.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "io/deck.hpp"
+#include "io/sweep.hpp"
+#include "support/cli.hpp"
+
+using namespace cli_test;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path write_sweep(const fs::path& dir, const std::string& text, const std::string& name = "sweep.yaml") {
+  const fs::path p = dir / name;
+  std::ofstream(p) << text;
+  return p;
+}
+
+// A sweep of cell-small: (P, V) zipped, crossed with gamma; short enough to run in the suite.
+std::string small_sweep(const std::string& duration = "0.01 ms") {
+  return "base: " + source_dir + "/decks/paper/cell-small.yaml\n" +
+         "set: {time.duration: " + duration + "}\n"
+         "axes:\n"
+         "  - P: {key: walls.upper.y.pressure, values: [5 MPa, 10 MPa]}\n"
+         "    V: {key: walls.lower.x.velocity, values: [2 m/s, 1 m/s]}\n"
+         "  - gamma: {key: cohesion.gamma, values: [0 N, 3.8e-2 N]}\n";
+}
+
+std::vector<std::string> sweep_errors(const fs::path& file) {
+  std::vector<std::string> out;
+  try {
+    const tribo::io::Sweep s = tribo::io::read_sweep(file.string());
+    tribo::io::expand_sweep(s);
+  } catch (const tribo::io::DeckErrors& e) {
+    for (const auto& x : e.errors) out.push_back(x.str());
+  }
+  return out;
+}
+
+int shell(const std::string& command) {
+  const int status = std::system(("bash -c " + quoted(command)).c_str());
+  return status != -1 && WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+}  // namespace
+
+TEST_CASE("sweep: points are the product of the axes, zipped within one, named by their values", "[sweep]") {
+  const fs::path dir = fresh_dir("sweep_points");
+  const tribo::io::Sweep s = tribo::io::read_sweep(write_sweep(dir, small_sweep()).string());
+  REQUIRE(s.points.size() == 4);
+  CHECK(s.points[0].name == "P=5MPa_V=2m-s_gamma=0N");
+  CHECK(s.points[1].name == "P=5MPa_V=2m-s_gamma=3.8e-2N");
+  CHECK(s.points[2].name == "P=10MPa_V=1m-s_gamma=0N");
+  CHECK(s.points[3].name == "P=10MPa_V=1m-s_gamma=3.8e-2N");
+  CHECK(s.points[3].overrides == std::vector<std::string>{"time.duration=0.01 ms", "walls.upper.y.pressure=10 MPa",
+                                                          "walls.lower.x.velocity=1 m/s", "cohesion.gamma=3.8e-2 N"});
+  CHECK(s.output == fs::path("results") / "sweep");
+  CHECK(tribo::io::name_part("0.1 mJ/mm^2") == "0.1mJ-mm-2");
+}
+
+TEST_CASE("sweep: a point's deck is the base deck with its overrides, and reads back to the same scene", "[sweep]") {
+  const fs::path dir = fresh_dir("sweep_decks");
+  tribo::io::Sweep s = tribo::io::read_sweep(write_sweep(dir, small_sweep()).string());
+  s.output = dir / "campaign";
+  const tribo::io::ExpandResult r = tribo::io::expand_sweep(s);
+  REQUIRE(r.state.size() == 4);
+  for (const auto st : r.state) CHECK(st == tribo::io::PointState::created);
+  CHECK(read_text(dir / "campaign/points.list") ==
+        (dir / "campaign/P=5MPa_V=2m-s_gamma=0N").string() + "\n" +
+            (dir / "campaign/P=5MPa_V=2m-s_gamma=3.8e-2N").string() + "\n" +
+            (dir / "campaign/P=10MPa_V=1m-s_gamma=0N").string() + "\n" +
+            (dir / "campaign/P=10MPa_V=1m-s_gamma=3.8e-2N").string() + "\n");
+  CHECK(lines_of(read_text(dir / "campaign/points.csv"))[2] == "P=5MPa_V=2m-s_gamma=3.8e-2N,\"5 MPa\",\"2 m/s\",\"3.8e-2 N\"");
+  const fs::path point = dir / "campaign/P=5MPa_V=2m-s_gamma=3.8e-2N";
+  const tribo::io::RunConfig written = tribo::io::load_deck((point / "deck.yaml").string(), {});
+  const tribo::io::RunConfig direct = tribo::io::load_deck(source_dir + "/decks/paper/cell-small.yaml", s.points[1].overrides);
+  CHECK(written.scene.n_steps == 1000);
+  CHECK(written.scene.laws.size() == direct.scene.laws.size());
+  for (std::size_t l = 0; l < written.scene.laws.size(); ++l) CHECK(written.scene.laws[l].gamma == direct.scene.laws[l].gamma);
+  CHECK(written.scene.laws[0].gamma == 0.038);
+  CHECK(written.scene.walls[1].dof[1].value == direct.scene.walls[1].dof[1].value);
+  CHECK(written.scene.walls[0].dof[0].value == 2.0);
+  CHECK(written.state.x == direct.state.x);  // same packing, same preparation input
+  // Re-expanding keeps every point as it is; a point whose folder holds another deck is refused.
+  std::ofstream(point / "run.json") << "{\"status\": \"completed\"}\n";
+  const tribo::io::ExpandResult again = tribo::io::expand_sweep(s);
+  CHECK(again.state[0] == tribo::io::PointState::unchanged);
+  CHECK(again.state[1] == tribo::io::PointState::finished);
+  std::ofstream(dir / "campaign/P=10MPa_V=1m-s_gamma=0N/deck.yaml", std::ios::app) << "# edited\n";
+  try {
+    tribo::io::expand_sweep(s);
+    FAIL("an edited point's deck was overwritten");
+  } catch (const tribo::io::DeckErrors& e) {
+    REQUIRE(e.errors.size() == 1);
+    CHECK(contains(e.errors[0].str(), "point P=10MPa_V=1m-s_gamma=0N: "));
+    CHECK(contains(e.errors[0].str(), "holds another deck"));
+  }
+}
+
+TEST_CASE("sweep: errors name the sweep file, line and column, and the point", "[sweep]") {
+  const fs::path dir = fresh_dir("sweep_errors");
+  // an unknown deck key in `set`, a value of the wrong dimension on an axis, a zip of unequal lengths
+  const std::string text = "base: " + source_dir + "/decks/paper/cell-small.yaml\n" +
+                           "set: {time.durtion: 1 ms}\n"
+                           "axes:\n"
+                           "  - V: {key: walls.lower.x.velocity, values: [1 m/s, 2 MPa]}\n";
+  const fs::path file = write_sweep(dir, text);
+  const auto errors = sweep_errors(file);
+  REQUIRE(errors.size() == 2);  // the error of `set` once, not once a point
+  CHECK(contains(errors[0], file.string() + ":2:21: time.durtion: unknown key 'durtion'; did you mean 'duration'?"));
+  CHECK(contains(errors.back(), file.string() + ":4:54: walls.lower.x.velocity: point V=2MPa: expected a velocity (m/s), got a pressure (Pa)"));
+  const fs::path zip_file = write_sweep(dir, "base: x.yaml\naxes:\n  - a: {key: time.h, values: [1 s, 2 s]}\n"
+                                             "    b: {key: time.theta, values: [0.5]}\n", "zip.yaml");
+  CHECK(sweep_errors(zip_file) == std::vector<std::string>{zip_file.string() +
+                                        ":4:34: axes[0].b.values: 1 values; the other parameters of this axis "
+                                        "(zipped) have 2"});
+  // and the command line says so, exits 2, and writes nothing
+  const Result r = tribosim(dir, {"sweep", file.string(), "-o", (dir / "out").string()});
+  CHECK(r.code == 2);
+  CHECK(contains(r.err, "nothing was written"));
+  CHECK_FALSE(fs::exists(dir / "out"));
+}
+
+TEST_CASE("campaign: GNU parallel runs every point, a rerun redoes only the unfinished, collect gathers them",
+          "[sweep][campaign]") {
+  const fs::path dir = fresh_dir("campaign_parallel");
+  const fs::path out = dir / "campaign";
+  const Result r = tribosim(dir, {"sweep", write_sweep(dir, small_sweep()).string(), "-o", out.string()});
+  INFO(r.out << r.err);
+  REQUIRE(r.code == 0);
+  CHECK(contains(r.out, "4 points in " + out.string() + ": 4 new, 0 finished, 4 to run"));
+  const std::string env = "TRIBOSIM=" + quoted(exe) + " ";
+  const std::string campaign = quoted(source_dir + "/scripts/campaign");
+  const std::string log = " > " + quoted((dir / "campaign.txt").string()) + " 2>&1";
+  REQUIRE(shell(env + campaign + " run " + quoted(out.string()) + log) == 0);
+  for (const char* p : {"P=5MPa_V=2m-s_gamma=0N", "P=5MPa_V=2m-s_gamma=3.8e-2N", "P=10MPa_V=1m-s_gamma=0N",
+                        "P=10MPa_V=1m-s_gamma=3.8e-2N"}) {
+    INFO(p);
+    CHECK(contains(read_text(out / p / "run.json"), "\"status\": \"completed\""));
+    CHECK(read_csv(out / p / "series.csv").rows.size() == 101);  // t = 0, 0.1 us, ... 10 us (cell-small: a row every 0.1 us)
+  }
+  // one point lost its results: the rerun runs it alone (the others are finished and say so)
+  const fs::path lost = out / "P=10MPa_V=1m-s_gamma=0N";
+  fs::remove(lost / "run.json");
+  const std::string series_before = read_text(out / "P=5MPa_V=2m-s_gamma=0N" / "series.csv");
+  REQUIRE(shell(env + campaign + " run " + quoted(out.string()) + log) == 0);
+  CHECK(contains(read_text(lost / "run.json"), "\"status\": \"completed\""));
+  // two attempts, each a start line, "no checkpoint: the run starts from the beginning" and the summary
+  CHECK(lines_of(read_text(lost / "tribosim.log")).size() == 6);
+  CHECK(lines_of(read_text(out / "P=5MPa_V=2m-s_gamma=0N" / "tribosim.log")).size() == 3);
+  CHECK(read_text(out / "P=5MPa_V=2m-s_gamma=0N" / "series.csv") == series_before);
+  // campaign.csv: one row a point, with its parameters, eta and the paper's figures
+  REQUIRE(shell(env + campaign + " collect " + quoted(out.string()) + log) == 0);
+  const auto rows = lines_of(read_text(out / "campaign.csv"));
+  REQUIRE(rows.size() == 5);
+  CHECK(contains(rows[0], "point,P,V,gamma,P_MPa,V_m_s,gamma_N,eta,t_end_ms,mu_mean,mu_std,mu_window_ms,beta_final"));
+  CHECK(contains(rows[2], "P=5MPa_V=2m-s_gamma=3.8e-2N,5 MPa,2 m/s,3.8e-2 N,5,2,0.038,"));
+  // eta = gamma / (P d_mean L_z) = 0.038 / (5e6 * 3.8e-5 * 1e-3) = 0.2, d_mean the packing's (within 0.2 % of 2 r_mean)
+  const std::string eta = rows[2].substr(rows[2].find(",0.038,") + 7);
+  CHECK(std::stod(eta) == Approx(0.2).epsilon(0.002));
+  CHECK(contains(rows[2], ",0.005-0.01,"));  // a run shorter than 4 ms: its second half
+  CHECK(contains(rows[4], ",finished"));
+}
