@@ -137,6 +137,12 @@ int main(int argc, char** argv) {
   CLI::App* check = app.add_subcommand("check", "Validate a deck and print the resolved scene without running");
   check->add_option("deck", deck, "The YAML deck")->required();
   check->add_option("--set", sets, "Override a deck key: --set key.path=value (repeatable)");
+  std::int64_t probe_steps = 0;
+  check->add_option("--probe", probe_steps,
+                    "Also time the preparation and the first STEPS steps in memory (writing nothing) and print "
+                    "the projected wall time of the whole run")
+      ->check(CLI::Range(std::int64_t{1}, std::int64_t{100000000}));
+  check->add_option("--threads", threads, threads_help)->check(CLI::Range(1, 256));
 
   std::string sweep_file;
   CLI::App* sweep = app.add_subcommand(
@@ -173,8 +179,13 @@ int main(int argc, char** argv) {
     return exit_interrupted;
   }
   if (check->parsed()) {
-    std::cout << io::describe_scene(config);
-    return exit_ok;
+    std::cout << io::describe_scene(config) << std::flush;
+    if (probe_steps == 0) return exit_ok;
+    RunOptions options;
+    options.progress = false;
+    core::Team team(threads > 0 ? threads : core::Team::hardware_threads());
+    options.team = &team;
+    return probe_deck(config, probe_steps, options);
   }
   RunOptions options;
   options.prepare_only = prepare->parsed();

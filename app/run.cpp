@@ -608,4 +608,53 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
 }
 
 }  // namespace
+int probe_deck(io::RunConfig& config, std::int64_t steps, const RunOptions& options) {
+  double prep_s = 0.0;
+  const bool preparing = config.preparation.has_value();
+  if (preparing) {
+    io::RunSummary summary;
+    std::optional<core::PreparedSample> prepared;
+    config.output.prepared = false;  // the probe writes nothing
+    const auto start = Clock::now();
+    if (const int code = run_preparation(config, options, summary, prepared); code != exit_ok) {
+      std::fprintf(stderr, "tribosim: probe: %s; nothing was written\n", summary.message.c_str());
+      return code;
+    }
+    prep_s = std::chrono::duration<double>(Clock::now() - start).count();
+  }
+  const core::Scene& scene = config.scene;
+  core::State state = config.state;
+  core::Workspace ws;
+  ws.team = options.team;
+  const std::int64_t n = std::min<std::int64_t>(steps, scene.n_steps);
+  std::int64_t sweeps = 0;
+  const auto start = Clock::now();
+  for (std::int64_t k = 0; k < n; ++k) {
+    if (const core::StepStatus status = core::step(scene, state, ws); status != core::StepStatus::ok) {
+      std::fprintf(stderr, "tribosim: probe: step %lld failed: %s\n", static_cast<long long>(state.step + 1),
+                   std::string(core::describe(status)).c_str());
+      return exit_numerical;
+    }
+    sweeps += ws.stats.sweeps;
+    if (stop_signal.load() != 0) {
+      std::fprintf(stderr, "tribosim: probe interrupted by signal %d; nothing was written\n", stop_signal.load());
+      return exit_interrupted;
+    }
+  }
+  const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+  const double per_step = n > 0 ? wall / static_cast<double>(n) : 0.0;
+  const double total = prep_s + per_step * static_cast<double>(scene.n_steps);
+  const int threads = options.team != nullptr ? options.team->size() : 1;
+  std::printf("probe: %lld steps in %.3g s on %d thread%s: %.3g ms/step, %.1f sweeps/step", static_cast<long long>(n),
+              wall, threads, threads == 1 ? "" : "s", 1e3 * per_step,
+              n > 0 ? static_cast<double>(sweeps) / static_cast<double>(n) : 0.0);
+  if (preparing) std::printf("; preparation %.3g s", prep_s);
+  std::printf("\nprojected wall time: %s for %lld steps%s\n", format_duration(total).c_str(),
+              static_cast<long long>(scene.n_steps), preparing ? " and the preparation" : "");
+  std::printf("  (the cost of a step grows with the sweeps as the third body forms: on decks/paper/cell.yaml the\n"
+              "   first millisecond averaged 1.2 times the sweeps of its first 4000 steps; take the projection\n"
+              "   as a lower bound, and a longer probe as a better one)\n");
+  return exit_ok;
+}
+
 }  // namespace tribo::app

@@ -22,6 +22,11 @@ struct RunOptions {
 // (0, 3 numerical failure or a preparation that did not come to rest, 130 interrupted).
 int run_deck(io::RunConfig& config, const RunOptions& options);
 
+// tribosim check --probe: runs the deck's preparation (if any) and the first `steps` steps of its shear in
+// memory, writing nothing, and prints the wall time they took and the projection of the whole run (the
+// preparation plus n_steps at the probe's cost per step). Returns the exit code (0; 3, 130 as run_deck).
+int probe_deck(io::RunConfig& config, std::int64_t steps, const RunOptions& options);
+
 // SIGINT, SIGTERM and SIGHUP set core::stop_request from now on (call once, before reading the deck);
 // SIGXFSZ is ignored, so a file-size limit is an error of the write, not a kill.
 void install_stop_signals();

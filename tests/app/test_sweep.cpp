@@ -171,3 +171,22 @@ TEST_CASE("campaign: GNU parallel runs every point, a rerun redoes only the unfi
   CHECK(contains(rows[2], ",0.005-0.01,"));  // a run shorter than 4 ms: its second half
   CHECK(contains(rows[4], ",finished"));
 }
+
+TEST_CASE("cli: check --probe times the first steps, projects the whole run and writes nothing", "[cli][sweep]") {
+  const fs::path dir = fresh_dir("check_probe");
+  const fs::path cwd = dir / "cwd";
+  fs::create_directories(cwd);
+  const Result r = tribosim(dir, {"check", quickstart, "--probe", "200", "--threads", "1"}, cwd);
+  INFO(r.out << r.err);
+  CHECK(r.code == 0);
+  CHECK(contains(r.out, "\nprobe: 200 steps in "));
+  CHECK(contains(r.out, " on 1 thread: "));
+  // the projection is the probe's cost per step times the deck's 20,000 steps
+  const std::size_t at = r.out.find(" s on 1 thread: ");
+  REQUIRE(at != std::string::npos);
+  const double probe_s = std::stod(r.out.substr(r.out.rfind(" in ", at) + 4));
+  CHECK(probe_s > 0.0);
+  CHECK(contains(r.out, "\nprojected wall time: "));
+  CHECK(contains(r.out, " for 20000 steps and the preparation\n"));  // the quickstart has one
+  CHECK(names_in(cwd).empty());
+}
