@@ -2,6 +2,7 @@
 #include "app/cli.hpp"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -59,6 +60,25 @@ bool load(const std::string& deck, const std::vector<std::string>& sets, io::Run
   }
   for (const auto& w : config.warnings) std::fprintf(stderr, "%s (warning)\n", w.str().c_str());
   return true;
+}
+
+// The default output folder's suffix for --set overrides, so that runs of one deck with different
+// overrides do not overwrite each other: "_<key>=<value>" each, the key's last name (its whole path when
+// two overrides share it), the value as in a sweep's folder names (io::name_part).
+std::string override_suffix(const std::vector<std::string>& sets) {
+  std::vector<std::pair<std::string, std::string>> kv;
+  for (const std::string& s : sets) {
+    const std::size_t eq = s.find('=');
+    if (eq == std::string::npos) continue;
+    kv.emplace_back(s.substr(0, eq), s.substr(eq + 1));
+  }
+  const auto leaf = [](const std::string& key) { return key.substr(key.rfind('.') + 1); };
+  std::string out;
+  for (const auto& [key, value] : kv) {
+    const bool shared = std::count_if(kv.begin(), kv.end(), [&](const auto& o) { return leaf(o.first) == leaf(key); }) > 1;
+    out += "_" + (shared ? key : leaf(key)) + "=" + io::name_part(value);
+  }
+  return out;
 }
 
 // Prints a sweep's errors (as a deck's) and how many; returns exit_bad_input.
@@ -193,8 +213,12 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "tribosim: %s has no preparation section: nothing to prepare; nothing was run\n", deck.c_str());
     return exit_bad_input;
   }
-  const std::string stem = std::filesystem::path(deck).stem().string() + (options.prepare_only ? "-prepared" : "");
+  const std::string stem = std::filesystem::path(deck).stem().string() + (options.prepare_only ? "-prepared" : "") +
+                           override_suffix(sets);
   options.out_dir = out_dir.empty() ? std::filesystem::path("results") / stem : std::filesystem::path(out_dir);
+  if (out_dir.empty() && restart_dir.empty() && !sets.empty()) {
+    std::fprintf(stderr, "tribosim: results in %s\n", options.out_dir.c_str());
+  }
   if (!restart_dir.empty()) {
     if (!out_dir.empty() && std::filesystem::path(out_dir) != std::filesystem::path(restart_dir)) {
       std::fprintf(stderr, "tribosim: --restart %s continues that directory; -o %s names another; nothing was run\n",

@@ -183,18 +183,30 @@ TEST_CASE("cli: run writes series.csv, run.h5, snapshots, snapshots.xdmf and run
   CHECK(contains(json, "\"time.duration\": {\"value\": 2e-06, \"unit\": \"s\"}"));
 }
 
-TEST_CASE("cli: run without -o writes into results/<deck name>", "[cli]") {
+TEST_CASE("cli: run without -o writes into results/<deck name>, named by its overrides", "[cli]") {
   const fs::path dir = fresh_dir("run_default_dir");
   const fs::path cwd = dir / "cwd";
   fs::create_directories(cwd);
   const Result r = tribosim(dir, {"run", quickstart, "-q", "--set", "time.duration=1e-7 s"}, cwd);
   INFO(r.err);
   REQUIRE(r.code == 0);
+  CHECK(r.err.rfind("tribosim: results in results/quickstart_duration=1e-7s\n", 0) == 0);
   CHECK(names_in(cwd) == std::vector<std::string>{"results"});
-  CHECK(names_in(cwd / "results") == std::vector<std::string>{"quickstart"});
-  const std::string json = run_json(cwd / "results" / "quickstart");
+  CHECK(names_in(cwd / "results") == std::vector<std::string>{"quickstart_duration=1e-7s"});
+  const std::string json = run_json(cwd / "results" / "quickstart_duration=1e-7s");
   CHECK(json_int(json, "steps_done") == 10);
   CHECK(json_int(json, "series_rows") == 2);  // t = 0 and 1e-7 s
+  // a loop over P with --set: one folder each (a key's whole path when two overrides share its last name)
+  for (const char* P : {"5 MPa", "10 MPa"}) {
+    REQUIRE(tribosim(dir, {"run", quickstart, "-q", "--set", "time.duration=1e-7 s", "--set",
+                           std::string("walls.upper.y.pressure=") + P}, cwd).code == 0);
+  }
+  REQUIRE(tribosim(dir, {"run", quickstart, "-q", "--set", "time.duration=1e-8 s", "--set", "walls.upper.law.mu=0.1", "--set",
+                         "laws.sample.mu=0.2"}, cwd).code == 0);
+  CHECK(names_in(cwd / "results") == std::vector<std::string>{"quickstart_duration=1e-7s",
+                                                              "quickstart_duration=1e-7s_pressure=10MPa",
+                                                              "quickstart_duration=1e-7s_pressure=5MPa",
+                                                              "quickstart_duration=1e-8s_walls.upper.law.mu=0.1_laws.sample.mu=0.2"});
 }
 
 TEST_CASE("cli: a bad deck exits 2, reports file:line:col, and writes nothing", "[cli]") {
