@@ -43,19 +43,25 @@ std::string joined_command_line(int argc, char** argv) {
 // At most this many errors are printed; the rest are counted.
 constexpr std::size_t max_printed_errors = 50;
 
+// Prints the warnings and errors of `e` (at most max_printed_errors of each, then how many more) and a last
+// line: how many errors in `what`, and `consequence`.
+void print_errors(const io::DeckErrors& e, const std::string& what, const char* consequence) {
+  for (std::size_t k = 0; k < e.warnings.size() && k < max_printed_errors; ++k)
+    std::fprintf(stderr, "%s (warning)\n", e.warnings[k].str().c_str());
+  for (std::size_t k = 0; k < e.errors.size() && k < max_printed_errors; ++k)
+    std::fprintf(stderr, "%s\n", e.errors[k].str().c_str());
+  if (e.errors.size() > max_printed_errors)
+    std::fprintf(stderr, "tribosim: ... and %zu more errors\n", e.errors.size() - max_printed_errors);
+  std::fprintf(stderr, "tribosim: %zu error%s in %s; %s\n", e.errors.size(), e.errors.size() == 1 ? "" : "s",
+               what.c_str(), consequence);
+}
+
 // Loads a deck, printing every warning; on errors prints them all and returns false.
 bool load(const std::string& deck, const std::vector<std::string>& sets, io::RunConfig& config) {
   try {
     config = io::load_deck(deck, sets);
   } catch (const io::DeckErrors& e) {
-    for (std::size_t k = 0; k < e.warnings.size() && k < max_printed_errors; ++k)
-      std::fprintf(stderr, "%s (warning)\n", e.warnings[k].str().c_str());
-    for (std::size_t k = 0; k < e.errors.size() && k < max_printed_errors; ++k)
-      std::fprintf(stderr, "%s\n", e.errors[k].str().c_str());
-    if (e.errors.size() > max_printed_errors)
-      std::fprintf(stderr, "tribosim: ... and %zu more errors\n", e.errors.size() - max_printed_errors);
-    std::fprintf(stderr, "tribosim: %zu error%s in %s; nothing was run\n", e.errors.size(),
-                 e.errors.size() == 1 ? "" : "s", deck.c_str());
+    print_errors(e, deck, "nothing was run");
     return false;
   }
   for (const auto& w : config.warnings) std::fprintf(stderr, "%s (warning)\n", w.str().c_str());
@@ -81,17 +87,6 @@ std::string override_suffix(const std::vector<std::string>& sets) {
   return out;
 }
 
-// Prints a sweep's errors (as a deck's) and how many; returns exit_bad_input.
-int sweep_errors(const io::DeckErrors& e, const std::string& file) {
-  for (std::size_t k = 0; k < e.errors.size() && k < max_printed_errors; ++k)
-    std::fprintf(stderr, "%s\n", e.errors[k].str().c_str());
-  if (e.errors.size() > max_printed_errors)
-    std::fprintf(stderr, "tribosim: ... and %zu more errors\n", e.errors.size() - max_printed_errors);
-  std::fprintf(stderr, "tribosim: %zu error%s in the sweep %s; nothing was written\n", e.errors.size(),
-               e.errors.size() == 1 ? "" : "s", file.c_str());
-  return exit_bad_input;
-}
-
 // tribosim sweep: expands a sweep file into its run folders and says what each point is.
 int expand(const std::string& file, const std::string& out_dir) {
   try {
@@ -113,7 +108,8 @@ int expand(const std::string& file, const std::string& out_dir) {
                 sweep.output.c_str());
     return exit_ok;
   } catch (const io::DeckErrors& e) {
-    return sweep_errors(e, file);
+    print_errors(e, "the sweep " + file, "nothing was written");
+    return exit_bad_input;
   } catch (const std::filesystem::filesystem_error& e) {
     std::fprintf(stderr, "tribosim: %s; the sweep %s was not fully written\n", e.what(), file.c_str());
     return exit_bad_input;
