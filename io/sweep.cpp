@@ -238,6 +238,17 @@ std::string read_text(const fs::path& p) {
   return s.str();
 }
 
+// A deck's text without its leading comment lines (the header names paths relative to where the sweep
+// was expanded from; the deck is the rest).
+std::string without_header(const std::string& text) {
+  std::size_t at = 0;
+  while (at < text.size() && text[at] == '#') {
+    const std::size_t eol = text.find('\n', at);
+    at = eol == std::string::npos ? text.size() : eol + 1;
+  }
+  return text.substr(at);
+}
+
 // A point's deck errors, relocated: an override's error points at its value in the sweep file (located at
 // the value's start, the override's column past "key="), named by the point unless it is one of the set's,
 // which every point shares. Appended to `out` once each.
@@ -316,7 +327,7 @@ ExpandResult expand_sweep(const Sweep& sweep) {
     const fs::path deck = dir / "deck.yaml";
     PointState state = PointState::created;
     if (fs::exists(deck)) {
-      if (read_text(deck) != decks[i]) {
+      if (without_header(read_text(deck)) != without_header(decks[i])) {
         errors.push_back(DeckError{sweep.file, 0, 0, "",
                                    "point " + sweep.points[i].name + ": " + deck.string() +
                                        " holds another deck; remove the folder to rerun it with this sweep's"});
