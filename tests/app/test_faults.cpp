@@ -403,11 +403,12 @@ TEST_CASE("faults: the series is streamed, not kept: memory does not grow with t
   CHECK(read_csv(dir / "out200000" / "series.csv").rows.size() == 200001);
 }
 
-TEST_CASE("faults: every shipped deck passes check", "[faults]") {
+TEST_CASE("faults: every shipped deck passes check, every shipped sweep expands", "[faults]") {
   const fs::path dir = fresh_dir("faults_shipped");
-  std::vector<fs::path> decks;
+  std::vector<fs::path> decks, sweeps;
   for (const auto& e : fs::recursive_directory_iterator(source_dir + "/decks")) {
-    if (e.path().extension() == ".yaml") decks.push_back(e.path());
+    if (e.path().extension() != ".yaml") continue;
+    (e.path().parent_path().filename() == "sweeps" ? sweeps : decks).push_back(e.path());
   }
   std::sort(decks.begin(), decks.end());
   CHECK(decks.size() >= 11);
@@ -417,5 +418,14 @@ TEST_CASE("faults: every shipped deck passes check", "[faults]") {
     INFO(r.err);
     CHECK(r.code == 0);
     CHECK(contains(r.out, "estimated memory: "));
+  }
+  // a sweep file (decks/sweeps/) is validated by expanding it: every point's deck is checked in full
+  CHECK(sweeps.size() >= 2);
+  for (const auto& sweep : sweeps) {
+    INFO(sweep.string());
+    const Result r = tribosim(dir, {"sweep", sweep.string(), "-o", (dir / sweep.stem()).string()});
+    INFO(r.err);
+    CHECK(r.code == 0);
+    CHECK(contains(r.out, "24 points in "));
   }
 }
