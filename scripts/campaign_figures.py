@@ -180,7 +180,11 @@ def main():
     ap.add_argument("--out", help="folder of the PNGs (default DIR/figures)")
     ap.add_argument("--point", help="the point of Fig. 6 (default: the most damaged at the highest P)")
     a = ap.parse_args()
-    rows = [r for r in load(a.dir) if r["series"] is not None]
+    every = load(a.dir)
+    # a point that has not finished has no run.json yet, so no resolved P and V: left out, and said
+    rows = [r for r in every if r["series"] is not None and not math.isnan(r["P_MPa#"])]
+    if len(rows) < len(every):
+        print("campaign_figures: %d of %d points left out (not run, or no run.json yet)" % (len(every) - len(rows), len(every)))
     if not rows:
         sys.exit("campaign_figures: no point of %s has a series yet" % a.dir)
     out = a.out or os.path.join(a.dir, "figures")
