@@ -11,9 +11,12 @@
 # (eq. 16). With nu = 4 the network is the 5-point finite-difference scheme of eq. (13) with spacing
 # 2r = 0.038 mm and diffusivity alpha = k / (rho c) = 3.81e-6 m^2/s: the heated row's centre line is the
 # Dirichlet line, and the adiabatic top is half a spacing above the top row's centre, so the equivalent slab
-# is L = 157 r = 2.983 mm long. The paper's (LMGC90's) nu is the packing's mean coordination, which the
-# lattice's edges lower to 24648 / 6241 = 3.949 (the conductance is then 1.3 % high: about +1.5 K at
-# 0.75 mm and +3 K at 2.25 mm after 500 ms); `--set thermal.nu=4` gives the exact 5-point scheme.
+# is L = 157 r = 2.983 mm long. This deck therefore gives nu = 4, the lattice's own coordination (of every
+# disk off its edges). The paper's (LMGC90's) nu is the packing's mean bond count, which the lattice's
+# edges lower to 24648 / 6241 = 3.949: the conductance is then 1.3 % high and the plate 3.85 K off the
+# exact slab at 2.25 mm after 500 ms (`--set thermal.coordination=mean` without thermal.nu shows it); with
+# nu = 4 it is within 0.14 K at both probes and every time (scripts/plate_validation.py; a test holds it
+# within 1 K at 0.05, 0.1, 0.2 and 0.5 s).
 #
 # scripts/plate_validation.py runs this deck for several thermal time steps and both integrators and
 # compares the temperatures at 0.75 mm and 2.25 mm from the heated edge with the 1D slab solution.
@@ -50,12 +53,12 @@ thermal:
   T0: 300 K                 # initial temperature of every disk
   integrator: auto          # explicit within its stability bound, implicit above it
   psi: 1
-  coordination: mean        # nu of H^c = pi k L_z / nu: the packing's mean coordination (3.949 here)
+  nu: 4                     # nu of H^c = pi k L_z / nu: the lattice's coordination (above)
   hold_below: 0.038 mm      # the bottom row (centres at 0.019 mm; the next row's at 0.057 mm) ...
   hold_T: 1000 K            # ... held at T_s
 
 # Mechanics off: each step is one thermal step of time.h. The explicit bound is
-# rho c V / sum H = rho c r^2 nu / (4 k) = 93.6 us on the lattice (nu = 3.949); above 0.9 of it tribosim
+# rho c V / sum H = rho c r^2 nu / (4 k) = 94.8 us on the lattice (nu = 4); above 0.9 of it tribosim
 # splits an explicit step into sub-steps.
 time:
   mechanics: false
