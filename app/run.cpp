@@ -651,9 +651,9 @@ int probe_deck(io::RunConfig& config, std::int64_t steps, const RunOptions& opti
   if (preparing) std::printf("; preparation %.3g s", prep_s);
   std::printf("\nprojected wall time: %s for %lld steps%s\n", format_duration(total).c_str(),
               static_cast<long long>(scene.n_steps), preparing ? " and the preparation" : "");
-  std::printf("  (the cost of a step grows with the sweeps as the third body forms: on decks/paper/cell.yaml the\n"
-              "   first millisecond averaged 1.2 times the sweeps of its first 4000 steps; take the projection\n"
-              "   as a lower bound, and a longer probe as a better one)\n");
+  std::printf("  (the cost of a step grows with the sweeps as the third body forms: the first millisecond of the\n"
+              "   paper's cells averaged 1.2-1.3 times the sweeps of their first 4000-5000 steps; take the\n"
+              "   projection as a lower bound, and a longer probe as a better one)\n");
   return exit_ok;
 }
 
