@@ -608,6 +608,7 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
 }
 
 }  // namespace
+
 int probe_deck(io::RunConfig& config, std::int64_t steps, const RunOptions& options) {
   double prep_s = 0.0;
   const bool preparing = config.preparation.has_value();

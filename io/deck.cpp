@@ -575,9 +575,9 @@ class SceneBuilder : public DeckValues {
     // The cohesion section, when given, is every cohesive and czm law's gamma (check_laws refuses both).
     const bool shared = law.kind != core::LawKind::coulomb && (present("cohesion.gamma") || present("cohesion.eta"));
     const std::string source = shared ? std::string("cohesion") : p;
+    const std::string wall = pressure_wall();  // (check_laws: an eta needs one)
+    const double P = wall.empty() ? 0.0 : real("walls." + wall + ".y.pressure");
     if (present(source + ".eta")) {
-      const std::string wall = pressure_wall();
-      const double P = real("walls." + wall + ".y.pressure");
       law.gamma = real(source + ".eta") * P * d_mean * real("depth");
       resolved_[p + ".gamma"] = {format_full(law.gamma), "N", false};
     } else {
@@ -585,9 +585,8 @@ class SceneBuilder : public DeckValues {
       if (shared) resolved_[p + ".gamma"] = {format_full(law.gamma), "N", false};
     }
     // eta, the paper's axis (§5.3), reported for every law with a cohesion when a wall has a pressure
-    if (law.kind != core::LawKind::coulomb && !pressure_wall().empty()) {
-      const double P = real("walls." + pressure_wall() + ".y.pressure");
-      if (P > 0.0) resolved_[p + ".eta"] = {format_full(law.gamma / (P * d_mean * real("depth"))), "", false};
+    if (law.kind != core::LawKind::coulomb && P > 0.0) {
+      resolved_[p + ".eta"] = {format_full(law.gamma / (P * d_mean * real("depth"))), "", false};
     }
     law.d_w = derived_length(p + ".d_w", 0.005 * r_ref);
     law.C_n = valid(p + ".C_n") ? real(p + ".C_n") : 0.0;

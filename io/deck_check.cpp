@@ -318,14 +318,17 @@ class DeckChecker : public DeckValues {
 
   // Laws: gamma or eta, CZM parameters, parameters meaningless for the kind (warnings).
   void check_laws() {
+    // gamma or eta under `p` (a law, or the cohesion section): not both, and eta only with a pressure
+    const auto gamma_or_eta = [&](const std::string& p) {
+      if (present(p + ".gamma") && present(p + ".eta")) {
+        error(key_mark_of(p + ".eta"), p + ".eta", "give gamma or eta, not both");
+      }
+      if (present(p + ".eta") && pressure_wall().empty()) {
+        error(key_mark_of(p + ".eta"), p + ".eta", "eta needs a wall with y.pressure (gamma = eta P d_mean depth)");
+      }
+    };
     const bool cohesion = present("cohesion.gamma") || present("cohesion.eta");
-    if (present("cohesion.gamma") && present("cohesion.eta")) {
-      error(key_mark_of("cohesion.eta"), "cohesion.eta", "give gamma or eta, not both");
-    }
-    if (present("cohesion.eta") && pressure_wall().empty()) {
-      error(key_mark_of("cohesion.eta"), "cohesion.eta",
-            "eta needs a wall with y.pressure (gamma = eta P d_mean depth)");
-    }
+    gamma_or_eta("cohesion");
     for (const auto& p : law_prefixes()) {
       if (!valid(p + ".kind")) continue;
       const std::string kind = text(p + ".kind");
@@ -337,13 +340,7 @@ class DeckChecker : public DeckValues {
           }
         }
       }
-      if (present(p + ".gamma") && present(p + ".eta")) {
-        error(key_mark_of(p + ".eta"), p + ".eta", "give gamma or eta, not both");
-      }
-      if (present(p + ".eta") && pressure_wall().empty()) {
-        error(key_mark_of(p + ".eta"), p + ".eta",
-              "eta needs a wall with y.pressure (gamma = eta P d_mean depth)");
-      }
+      gamma_or_eta(p);
       if (kind == "czm") {
         for (const std::string k : {"C_n", "C_t", "w"}) {
           if (!present(p + "." + k)) missing(p + "." + k, "a czm law needs it");

@@ -44,13 +44,10 @@ class SweepReader {
   Sweep read() {
     Sweep sweep;
     sweep.file = path_;
+    sweep.text = read_deck_file(path_);  // a regular file of deck size, or DeckErrors naming it
     YAML::Node doc;
     try {
-      std::ifstream in(path_);
-      if (!in) throw DeckErrors({DeckError{path_, 0, 0, "", "cannot read the sweep file"}}, {});
-      std::stringstream text;
-      text << in.rdbuf();
-      doc = YAML::Load(text.str());
+      doc = YAML::Load(sweep.text);
     } catch (const YAML::Exception& e) {
       error(Mark{path_, e.mark.line + 1, e.mark.column + 1}, "", "malformed YAML: " + e.msg);
       throw DeckErrors(errors_, {});
@@ -158,9 +155,8 @@ class SweepReader {
 
   // The product of the axes (each a zip of its parameters), the first axis outermost.
   void expand(Sweep& sweep, const std::vector<std::string>& set, const std::vector<Mark>& set_marks) {
-    std::vector<std::size_t> axis_of, axis_length;
+    std::vector<std::size_t> axis_length;
     for (const auto& p : sweep.params) {
-      axis_of.push_back(p.axis);
       if (axis_length.size() <= p.axis) axis_length.resize(p.axis + 1, 0);
       axis_length[p.axis] = p.values.size();
     }
@@ -180,7 +176,7 @@ class SweepReader {
       point.marks = set_marks;
       for (std::size_t k = 0; k < sweep.params.size(); ++k) {
         const SweepParam& p = sweep.params[k];
-        const std::size_t v = at[axis_of[k]];
+        const std::size_t v = at[p.axis];
         point.values.push_back(p.values[v]);
         point.overrides.push_back(p.key + "=" + p.values[v]);
         point.marks.push_back(p.marks[v]);
@@ -231,6 +227,7 @@ void rebase_paths(Node& n, const std::string& path, const fs::path& from, const 
   for (Entry& e : n.entries) rebase_paths(e.value, path.empty() ? e.key : path + "." + e.key, from, to);
 }
 
+// A small text file (a point's run.json), "" when unreadable.
 std::string read_text(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::stringstream s;
@@ -327,7 +324,7 @@ ExpandResult expand_sweep(const Sweep& sweep) {
     const fs::path deck = dir / "deck.yaml";
     PointState state = PointState::created;
     if (fs::exists(deck)) {
-      if (without_header(read_text(deck)) != without_header(decks[i])) {
+      if (without_header(read_deck_file(deck.string())) != without_header(decks[i])) {
         errors.push_back(DeckError{sweep.file, 0, 0, "",
                                    "point " + sweep.points[i].name + ": " + deck.string() +
                                        " holds another deck; remove the folder to rerun it with this sweep's"});
@@ -361,7 +358,7 @@ ExpandResult expand_sweep(const Sweep& sweep) {
   }
   write_file_atomic(sweep.output / "points.csv", csv);
   write_file_atomic(sweep.output / "points.list", list);
-  write_file_atomic(sweep.output / "sweep.yaml", read_text(sweep.file));
+  write_file_atomic(sweep.output / "sweep.yaml", sweep.text);
   for (const auto& entry : fs::directory_iterator(sweep.output)) {
     if (entry.is_directory() && fs::exists(entry.path() / "deck.yaml") && !names.count(entry.path().filename().string())) {
       result.stale.push_back(entry.path().filename().string());

@@ -39,6 +39,7 @@ struct SweepPoint {
 
 struct Sweep {
   std::string file;                       // the sweep file
+  std::string text;                       // its text (copied into the campaign folder)
   std::filesystem::path base;             // the base deck
   std::filesystem::path output;           // the campaign folder
   std::size_t n_set = 0;                  // the first n_set overrides of every point are the sweep's set
