@@ -497,7 +497,46 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
       last_snap = state.step;
     }
   };
+  // checks.energy_error (docs/model.md §8), at each series row. With on_energy_error = stop, the state and
+  // the last step's records of the last row below the threshold are kept (assigned in place: no allocation
+  // once their sizes settle), so that a stop saves that state, not the one that crossed.
+  const double max_energy_error = config.output.max_energy_error;
+  const bool energy_stop = max_energy_error > 0.0 && config.output.stop_on_energy_error;
+  std::optional<core::State> good;
+  core::Workspace good_ws;
+  bool energy_warned = false;
+  // After a row: false when the row crossed the threshold and the run is to stop.
+  auto energy_ok = [&] {
+    if (max_energy_error <= 0.0 || last_series != state.step) return true;
+    const double err = measure.energy().error;
+    if (!(err > max_energy_error)) {  // (a NaN error crosses)
+      if (energy_stop) {
+        good = state;
+        good_ws.contacts = ws.contacts;
+        good_ws.bonds = ws.bonds;
+      }
+      return true;
+    }
+    const std::string what = "step " + std::to_string(state.step) + " (t = " + format_6g(state.t) +
+                             " s): energy_error " + format_6g(err) + " is above checks.energy_error " +
+                             format_6g(max_energy_error);
+    if (!energy_stop) {
+      if (!energy_warned) {
+        const std::string w = what + " (the numerical share of the energy balance; a smaller time.h lowers it)";
+        std::fprintf(stderr, "tribosim: warning: %s\n", w.c_str());
+        summary.warnings.push_back(w);
+        energy_warned = true;
+      }
+      return true;
+    }
+    summary.status = io::RunStatus::numerical_failure;
+    summary.message = what + "; the last good state (step " + std::to_string(good ? good->step : 0) + ", t = " +
+                      format_6g(good ? good->t : 0.0) + " s, the row before) is saved";
+    return false;
+  };
+  if (energy_stop) good = state;  // the start is good until a row says otherwise
   write_outputs(false);
+  energy_ok();
   // run.h5 from the start, then every minute and at the end (it is rebuilt from series.csv each time).
   flush_run_file();
 
@@ -539,6 +578,15 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
       ++summary.capped_steps;
     }
     write_outputs(false);
+    if (!energy_ok()) {
+      // The row that crossed is written; the snapshot is of the last good state (the row before).
+      if (good) state = *good;
+      if (!snaps) snaps.emplace(scene, state, meter, out, config.output.contacts);
+      snaps->take(scene, state, good ? good_ws : ws);
+      summary.snapshots = static_cast<std::int64_t>(snaps->count());
+      code = exit_numerical;
+      break;
+    }
     if (checkpoint_every > 0 && state.step % checkpoint_every == 0) write_checkpoint("running");
 
     if (stop_signal.load() != 0) {

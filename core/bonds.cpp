@@ -163,6 +163,7 @@ void list_bond_records(const Scene& scene, const BondSet& bonds, BondRecords& re
   rec.geometry.resize(n);
   rec.beta.resize(n);
   rec.released.resize(n);
+  rec.regap.resize(n);
   for (std::size_t q = 0; q < n; ++q) {
     const std::size_t k = static_cast<std::size_t>(rec.bond[q]);
     rec.hot[q].i = scene.body_of(bonds.disk_a[k]);
@@ -200,6 +201,12 @@ void build_bond_contacts(const Scene& scene, const BondSet& bonds, BondRecords& 
     const double dx_n = min_image(x_n[b] - x_n[a], L), dy_n = y_n[b] - y_n[a];
     geo.u_n = std::max(0.0, std::sqrt(dx_n * dx_n + dy_n * dy_n) - scene.r[a] - scene.r[b] - bonds.g0[k]);
     geo.u_t = bonds.u_t[k];
+    const Law& law = scene.laws[static_cast<std::size_t>(bonds.law[k])];
+    {
+      // The opening measured now against the one the last step ended with (BondSet::regap_energy).
+      const double e_n = bonds.open_n[k];
+      rec.regap[q] = 0.5 * bonds.S[k] * bonds.beta[k] * bonds.beta[k] * law.C_n * (geo.u_n - e_n) * (geo.u_n + e_n);
+    }
     {
       const BodyVelocity& vi = v_n[static_cast<std::size_t>(c.i)];
       const BodyVelocity& vj = v_n[static_cast<std::size_t>(c.j)];
@@ -211,7 +218,6 @@ void build_bond_contacts(const Scene& scene, const BondSet& bonds, BondRecords& 
     // Warm start: the bond's impulse of the last step (BondSet::R_n, R_t, kept by settle_bonds).
     c.R_n = bonds.R_n[k];
     c.R_t = bonds.R_t[k];
-    const Law& law = scene.laws[static_cast<std::size_t>(bonds.law[k])];
     set_bond_operator(c, geo, law, bonds.S[k], bonds.beta[k], h, scene.bond_theta);
     rec.hot[q] = c;
     rec.geometry[q] = geo;
@@ -299,6 +305,7 @@ int collect_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, ThermalS
   for (std::size_t q = 0; q < rec.hot.size(); ++q) {
     const std::size_t k = static_cast<std::size_t>(rec.bond[q]);
     if (bonds.broken[k]) ++broken_now;
+    bonds.regap_energy += rec.regap[q];
     const double released = rec.released[q];
     if (released == 0.0) continue;  // (adding it would change nothing)
     bonds.damage_dissipated += released;
@@ -320,6 +327,7 @@ int collect_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, ThermalS
     rec.geometry.resize(out);
     rec.beta.resize(out);
     rec.released.resize(out);
+    rec.regap.resize(out);
   }
   return broken_now;
 }
@@ -329,7 +337,7 @@ double stored_energy(const Scene& scene, const BondSet& bonds) {
   for (std::size_t k = 0; k < bonds.size(); ++k) {
     if (bonds.broken[k]) continue;
     const Law& law = scene.laws[static_cast<std::size_t>(bonds.law[k])];
-    const double open = std::max(0.0, bonds.open_n[k]);
+    const double open = bonds.open_n[k];
     e += 0.5 * bonds.S[k] * bonds.beta[k] * bonds.beta[k] *
          (law.C_n * open * open + law.C_t * bonds.open_t[k] * bonds.open_t[k]);
   }

@@ -75,6 +75,13 @@ struct BondSet {
   std::vector<std::int32_t> n0;           // per particle: bonds at t = 0 (beta_i, eq. 18)
   Index n_broken = 0;
   double damage_dissipated = 0.0;         // J, accumulated
+  // J, accumulated: energy the bonds gained when their openings were re-measured at the start of a step.
+  // A step moves a bond's opening linearly, to e^n+1 = u^n + h U_theta, and the spring's work over the step is
+  // exactly the change of its energy from u^n to e^n+1 (theta = 0.5); the next step measures u^n+1 again from
+  // the moved disks' distance, which differs from e^n+1 by the step's geometric nonlinearity (the normal
+  // turning, the tangential motion lengthening the distance). That jump, 0.5 S beta^2 C_n (u^2 - e^2), is
+  // stored without any work done: a term of the energy budget of its own (docs/model.md §8).
+  double regap_energy = 0.0;
 
   std::size_t size() const { return disk_a.size(); }
   bool empty() const { return disk_a.empty(); }
@@ -90,6 +97,7 @@ struct BondRecords {
   std::vector<double> beta;               // beta of each record at the current iterate
   std::vector<BondGeometry> geometry;     // cold part of each record
   std::vector<double> released;           // J, energy each record's bond released this step (settle_bonds)
+  std::vector<double> regap;              // J, energy each record's bond gained at its re-measured opening
 
   std::size_t size() const { return hot.size(); }
   bool empty() const { return hot.empty(); }

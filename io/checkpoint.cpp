@@ -188,6 +188,7 @@ void write_checkpoint(const std::filesystem::path& dir, const core::State& state
       g.write("R_t", bs.R_t);
       g.set_attr("n_broken", static_cast<std::int64_t>(bs.n_broken));
       g.set_attr("damage_dissipated", bs.damage_dissipated);
+      g.set_attr("regap_energy", bs.regap_energy);
     }
     if (state.heat.enabled()) {
       const core::ThermalState& th = state.heat;
@@ -345,6 +346,7 @@ void restore_state(const std::filesystem::path& checkpoint, const core::Scene& s
     bs.R_t = doubles(g, "R_t", n);
     bs.n_broken = static_cast<core::Index>(g.attr_int64("n_broken"));
     bs.damage_dissipated = g.attr_double("damage_dissipated");
+    bs.regap_energy = g.attr_double("regap_energy");
   }
   if (f.has("heat") != state.heat.enabled())
     throw std::runtime_error(checkpoint.string() + ": heat differs from the deck's: not this deck's checkpoint");

@@ -16,7 +16,7 @@
 
 namespace tribo::io {
 
-inline constexpr std::int64_t checkpoint_format_version = 1;
+inline constexpr std::int64_t checkpoint_format_version = 2;
 
 // Where the outputs of the run stood at the checkpoint, and its bookkeeping so far.
 struct RunProgress {

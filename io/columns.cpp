@@ -67,8 +67,15 @@ const ColumnSpec table[] = {
      [](C c) { return c.energy.D_damage; }},
     {"D_contact", "J", Needs::always, false, "energy dissipated by contacts (impacts, friction, cohesion) since t = 0",
      [](C c) { return c.energy.D_contact; }},
+    {"E_regap", "J", Needs::bonds, false,
+     "energy stored in the bonds by re-measuring their openings from the moved disks at each step's start, since "
+     "t = 0 (the step's geometric nonlinearity; docs/model.md §8)",
+     [](C c) { return c.energy.E_regap; }},
     {"energy_residual", "-", Needs::always, false, "relative defect of the energy balance (core::EnergyTerms)",
      [](C c) { return c.energy.residual; }},
+    {"energy_error", "-", Needs::always, false,
+     "share of the energy balance that is numerical: (|E_regap| + |defect|) / scale (core::EnergyTerms; checks.energy_error)",
+     [](C c) { return c.energy.error; }},
     {"contacts", "-", Needs::always, true, "contacts in the last step's local problem",
      [](C c) { return static_cast<double>(c.stats.n_contacts); }},
     {"active_contacts", "-", Needs::always, true, "contacts with a non-zero impulse",
@@ -154,6 +161,7 @@ const std::vector<double>& SeriesRows::row(const core::Scene& scene, const core:
   }
   if (features_.bonds) ctx.damage = &meter_.measure(scene, state);
   ctx.energy = core::energy_terms(scene, state);
+  energy_ = ctx.energy;
   if (features_.heat) {
     // dT_max over the sample's particles; T_uw - T_lw: mean temperature of the walls' disks (docs/model.md §7).
     const core::ThermalState& th = state.heat;

@@ -70,6 +70,8 @@ class SeriesRows {
   // of_step columns are NaN).
   const std::vector<double>& row(const core::Scene& scene, const core::State& state, const core::Workspace& ws,
                                  bool solved = true);
+  // The energy budget's terms of the last row.
+  const core::EnergyTerms& energy() const { return energy_; }
 
  private:
   SceneFeatures features_;
@@ -78,6 +80,7 @@ class SeriesRows {
   core::DamageMeter& meter_;
   std::vector<core::WallForce> forces_;
   std::vector<double> row_;
+  core::EnergyTerms energy_;
 };
 
 }  // namespace tribo::io

@@ -41,6 +41,8 @@ struct OutputConfig {
   bool checkpoint = false;       // the deck asked for checkpoints (output.checkpoint)
   double checkpoint_interval = 0;       // s of simulated time, 0 = none
   double checkpoint_wall_interval = 0;  // s of wall time, 0 = none
+  double max_energy_error = 0;          // -, checks.energy_error; 0 = not checked
+  bool stop_on_energy_error = false;    // checks.on_energy_error = stop
 };
 
 // The preparation stage of a deck (docs/model.md §6): its own scene (the deck's packing and walls, the

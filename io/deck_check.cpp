@@ -379,6 +379,10 @@ class DeckChecker : public DeckValues {
             "duration " + format_si(real("time.duration"), dim::time) + " is shorter than the time step " +
                 format_si(h, dim::time));
     }
+    if (present("checks.energy_error") && !present("output.series.interval")) {
+      error(value("checks.energy_error").mark, "checks.energy_error",
+            "needs output.series: the energy balance is measured at the series' rows");
+    }
     for (const std::string p : {"output.series.interval", "output.snapshots.interval"}) {
       if (valid(p) && real(p) < h) {
         error(value(p).mark, p,

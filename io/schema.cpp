@@ -376,6 +376,20 @@ std::vector<KeySpec> build_schema() {
                "wall-clock time between checkpoints (e.g. 10 min)"),
         0);
 
+  // --- checks on the run (docs/model.md §8) ---
+  KeySpec& energy_error = above(
+      b.real("checks.energy_error", dim::none, "",
+             "the largest energy_error (the numerical share of the energy balance, a series column) the run may "
+             "reach; measured at each series row, so it needs output.series (absent: not checked)"),
+      0);
+  energy_error.max = 1;
+  KeySpec& on_energy = with_default(
+      b.add("checks.on_energy_error", Type::choice,
+            "what a series row above checks.energy_error does: warn (once, and counted in run.json), or stop "
+            "(exit 3, the last good state saved: the state of the row before)"),
+      "warn");
+  on_energy.choices = {"warn", "stop"};
+
   // --- limits ---
   above(derived_default(b.real("limits.memory", dim::none, "",
                                "memory a run may use, in GiB; a scene whose estimate (check prints it) is larger is "

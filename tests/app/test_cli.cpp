@@ -465,7 +465,7 @@ TEST_CASE("cli: decks/paper/cell-small.yaml runs to the end with the damage meas
   CHECK(csv.header ==
         "t[s],mu[-],beta[-],broken_bonds[-],third_body_particles[-],H_3c[m],H_3c_over_h[-],I[-],nlgs_sweeps[-],"
         "nlgs_residual[-],W_walls[J],W_gravity[J],E_kin[J],E_stored[J],D_damage[J],D_contact[J],"
-        "energy_residual[-],contacts[-],active_contacts[-],F_t[N],F_n[N],upper_wall_y[m],"
+        "E_regap[J],energy_residual[-],energy_error[-],contacts[-],active_contacts[-],F_t[N],F_n[N],upper_wall_y[m],"
         "dT_max[K],T_uw_minus_T_lw[K],Q_gen[J],Q_out[J],E_internal[J],heat_residual[-]");
   REQUIRE(csv.rows.size() == 501);
   // Heat (issue 4 item 4): the budget closes to 1 % (measured: 3e-13), and the heat generated is the

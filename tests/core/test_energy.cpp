@@ -15,12 +15,12 @@ using Catch::Matchers::WithinRel;
 
 namespace {
 
-// Defect of the balance W_walls + W_gravity = dE_kin + dE_stored + D_damage + D_contact, J.
+// Defect of the balance W_walls + W_gravity + E_regap = dE_kin + dE_stored + D_damage + D_contact, J.
 double defect(const core::Scene& scene, const core::State& state, double E_kin0, double E_stored0) {
   const core::EnergyBudget& e = state.energy;
   const double dE = core::kinetic_energy(scene, state) - E_kin0;
   const double dS = core::stored_energy(scene, state.bonds) - E_stored0;
-  return e.W_walls + e.W_gravity - (dE + dS + state.bonds.damage_dissipated + e.D_contact);
+  return e.W_walls + e.W_gravity + state.bonds.regap_energy - (dE + dS + state.bonds.damage_dissipated + e.D_contact);
 }
 
 }  // namespace
@@ -113,4 +113,49 @@ TEST_CASE("energy: a bond pulled to rupture by a moving wall: the walls' work is
   CHECK(state.bonds.damage_dissipated > 0.995 * wS);
   CHECK(state.bonds.damage_dissipated < 1.2 * wS);
   CHECK(worst < 0.01 * state.energy.W_walls);
+}
+
+TEST_CASE("energy: a stiff bonded pair spinning: the re-measured openings' energy (E_regap) closes the budget",
+          "[energy][czm]") {
+  // Two bonded disks of the paper's size spinning about their centre, the bond 100 times the paper's
+  // stiffness: omega h = 2.2 at h = 10 ns, the stress deck's (decks/stress/stiff-czm.yaml). The spin
+  // stretches and shears the bond, which vibrates; nothing dissipates but the unilateral part's impacts.
+  core::Law law = test::paper_czm();
+  law.C_n = law.C_t = 1e16;
+  law.w = 1e9;  // no damage
+  const double r = 1.9e-5;
+  double regap[2] = {0.0, 0.0};
+  int m = 0;
+  for (double h : {1e-8, 1e-9}) {
+    test::SceneSpec spec;
+    spec.sample_law = law;
+    spec.rho = 1750;
+    spec.particles.push_back({0.0, 0.0, r, 0.0, -0.5, 0.0});
+    spec.particles.push_back({2 * r, 0.0, r, 0.0, 0.5, 0.0});
+    spec.h = h;
+    spec.solver.tol = 1e-13;
+    spec.solver.max_sweeps = 10000;
+    core::Scene scene;
+    core::State state;
+    test::build(spec, scene, state);
+    REQUIRE(state.bonds.size() == 1);
+    core::Workspace ws;
+    ws.track_energy = true;
+    const double E0 = core::kinetic_energy(scene, state);
+    double worst = 0.0;
+    const int n = static_cast<int>(std::lround(2e-6 / h));
+    for (int k = 0; k < n; ++k) {
+      REQUIRE(core::step(scene, state, ws) == core::StepStatus::ok);
+      worst = std::max(worst, std::abs(defect(scene, state, E0, 0.0)));
+    }
+    INFO("h " << h << " s: E_regap " << state.bonds.regap_energy << " J, worst defect " << worst << " J of " << E0);
+    CHECK(state.bonds.open_n[0] > 0.0);       // the spin keeps the bond stretched
+    CHECK(worst < 1e-12 * E0);                // the budget, E_regap in it, closes to round-off
+    CHECK(state.bonds.regap_energy < 0.0);    // re-measuring loses energy here
+    regap[m++] = state.bonds.regap_energy;
+  }
+  // E_regap is a time-step error: third order here (one step's geometric error ~ h^3 ... over 1/h steps ~ h^2,
+  // and the vibration's amplitude falls too).
+  INFO("E_regap at 10 ns " << regap[0] << " J, at 1 ns " << regap[1] << " J");
+  CHECK(std::abs(regap[1]) < 0.01 * std::abs(regap[0]));
 }
