@@ -277,8 +277,6 @@ void settle_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, std::spa
     const Law& law = scene.laws[static_cast<std::size_t>(bonds.law[k])];
     const BondGeometry& geo = rec.geometry[q];
     const Jumps e = end_jumps(c, geo, bodies[c.i], bodies[c.j], scene.h, scene.bond_theta);
-    const double open = std::max(0.0, e.n);
-    const double Y = law.C_n * open * open + law.C_t * e.t * e.t;
     const double beta_old = bonds.beta[k], beta = beta_iter[q];
     // Energy released by the drop of beta: the spring worked over the step with beta at t_n+1, so the
     // balance is exact with the drop taken at the start-of-step jumps.
@@ -293,7 +291,8 @@ void settle_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, std::spa
     // Broken: beta below beta_break, or (LMGC90's loss of a bond leaving the alert distance) opened past loss_gap.
     if (beta < law.beta_break || e.n + bonds.g0[k] > law.loss_gap) {
       bonds.broken[k] = 1;
-      released += 0.5 * bonds.S[k] * beta * beta * Y;  // what was still stored
+      // What was still stored (stored_energy(): the end opening of either sign).
+      released += 0.5 * bonds.S[k] * beta * beta * (law.C_n * e.n * e.n + law.C_t * e.t * e.t);
       bonds.beta[k] = 0.0;
     }
     rec.released[q] = released;

@@ -24,7 +24,8 @@ report
     For each run, from its series.csv and run.json: the paper's quantities (mu: mean over the window, the
     second half of the run; beta: at the end; H_3c/h, dT_max, T_uw - T_lw: means over the window), the
     largest energy_error, and the wall time. Each rung's error is its difference to the finest rung of its
-    ladder; the floor of a quantity is the spread (max - min) of the base members. A rung whose error is
+    ladder (the deck's own rung is base member 0, the unperturbed run); the floor of a quantity is the
+    spread (max - min) of the base members. A rung whose error is
     within the floor is as good as the finest, as far as this study can tell. The table goes to --md (default
     DIR/convergence.md), error against wall time to --png (default DIR/convergence.png), one panel a quantity.
 """
@@ -198,7 +199,7 @@ def cmd_report(a):
 
     def find(values):
         for p in pts:
-            if all(p.get(k) == v for k, v in values.items()):
+            if all(p.get(label(k)) == v for k, v in values.items()):
                 return p["point"]
         return None
 
@@ -212,7 +213,6 @@ def cmd_report(a):
     names = [q[0] for q in QUANTITIES if members and q[0] in members[0]]
     floor = {q: (max(r[q] for r in members) - min(r[q] for r in members)) if len(members) > 1 else math.nan
              for q in names}
-    base_mean = {q: sum(r[q] for r in members) / len(members) for q in names} if members else {}
     lines = [f"# Convergence study of `{study['deck']}` to {study['duration']}", "",
              f"Base: {', '.join(f'`{k}` = {v}' for k, v in base_values.items())}.",
              f"Floor: the spread (max - min) of {len(members)} base runs, `{pkey}` moved by k x {study['epsilon']:g}"
@@ -233,10 +233,10 @@ def cmd_report(a):
         results = []
         for i, v in enumerate(values):
             if i == b:
-                res = dict(members[0]) if members else None
-                if res:
-                    res.update(base_mean)
-                    res["wall_s"] = sum(r["wall_s"] for r in members) / len(members)
+                # member 0: the unperturbed run, from the same state as every rung (the ensemble's mean would
+                # mix the perturbed trajectories in, and a setting that does not act on the trajectory, as the
+                # thermal step on a one-way coupled deck, would then seem to change it)
+                res = members[0] if members else None
             else:
                 name = find(dict(base_values, **{key: v, pkey: pbase}))
                 res = measure(os.path.join(runs, name)) if name else None
@@ -269,25 +269,36 @@ def cmd_report(a):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(1, len(names), figsize=(3.2 * len(names), 3.2), squeeze=False)
+    ncol = min(3, len(names))
+    nrow = (len(names) + ncol - 1) // ncol
+    fig, axes = plt.subplots(nrow, ncol, figsize=(4.2 * ncol, 3.4 * nrow), squeeze=False)
     markers = "osD^v<>"
     for j, q in enumerate(names):
-        ax = axes[0][j]
+        ax = axes[j // ncol][j % ncol]
+        fl = floor.get(q, math.nan)
+        # An error of exactly 0 (a setting that does not act on the quantity) is drawn at the bottom,
+        # three decades below the floor, hollow.
+        bottom = fl * 1e-3 if fl > 0 else 1e-12
         for n, key in enumerate(keys):
-            pts_k = [(w, e[q]) for k, v, w, e in plot if k == key and q in e]
-            if pts_k:
-                ax.plot([p[0] for p in pts_k], [max(p[1], 1e-12) for p in pts_k], markers[n % len(markers)],
-                        label=label(key))
-                for k, v, w, e in plot:
-                    if k == key and q in e:
-                        ax.annotate(v, (w, max(e[q], 1e-12)), fontsize=6)
-        if not math.isnan(floor.get(q, math.nan)):
-            ax.axhline(max(floor[q], 1e-12), color="k", ls="--", lw=0.8, label="floor")
+            pts_k = [(w, e[q], v) for k, v, w, e in plot if k == key and q in e]
+            if not pts_k:
+                continue
+            mk = markers[n % len(markers)]
+            line = ax.plot([p[0] for p in pts_k], [max(p[1], bottom) for p in pts_k], mk, label=label(key))[0]
+            for w, e, v in pts_k:
+                if e < bottom:
+                    ax.plot([w], [bottom], mk, mfc="none", color=line.get_color())
+                ax.annotate(v, (w, max(e, bottom)), fontsize=6, xytext=(3, 3), textcoords="offset points")
+        if fl > 0:
+            ax.axhline(fl, color="k", ls="--", lw=0.8, label="floor (ensemble spread)")
+            ax.set_ylim(bottom / 2, None)
         ax.set_yscale("log")
         ax.set_xlabel("wall time [s]")
-        ax.set_title(f"error of {q}", fontsize=9)
+        ax.set_title(f"error of {q} against the ladder's finest", fontsize=9)
         if j == 0:
             ax.legend(fontsize=6)
+    for j in range(len(names), nrow * ncol):
+        axes[j // ncol][j % ncol].axis("off")
     fig.tight_layout()
     fig.savefig(png, dpi=120)
     print(f"convergence: {png}")

@@ -85,3 +85,9 @@ output:
   snapshots:
     interval: 1e-4 s
   contacts: true            # and the contact network (pairs, forces, beta, law) in each snapshot
+
+# The energy balance closes to round-off (energy_residual); energy_error is its numerical share, the energy
+# the bonds gain or lose when each step re-measures their openings (E_regap, docs/model.md §8): 7 % over its 500 steps, 9 % in its first 100 on
+# this deck. A run above the bound warns (tests/app/test_stress.cpp holds the deck to it, shortened).
+checks:
+  energy_error: 0.12

@@ -85,3 +85,9 @@ output:
   snapshots:
     interval: 1e-5 s        # one snapshot every 1000 steps (6 snapshots), with beta_i and kind
   contacts: true            # and the contact network (pairs, forces, beta, law) in each snapshot
+
+# The energy balance closes to round-off (energy_residual); energy_error is its numerical share, the energy
+# the bonds gain or lose when each step re-measures their openings (E_regap, docs/model.md §8): 0.24 % on
+# this deck. A run above the bound warns (tests/app/test_stress.cpp holds the deck to it, shortened).
+checks:
+  energy_error: 0.01
