@@ -302,6 +302,34 @@ def cmd_report(a):
     fig.tight_layout()
     fig.savefig(png, dpi=120)
     print(f"convergence: {png}")
+    # The histories of the base members and of each ladder's finest: where the trajectories part.
+    hist = png[:-4] + "_history.png" if png.endswith(".png") else png + "_history.png"
+    curves = [(f"base m{m}", os.path.join(runs, find(dict(base_values, **{pkey: perturbed(pbase, m, study["epsilon"])}))))
+              for m in range(study["members"])]
+    for key, values, b in ladders:
+        if b != 0:
+            curves.append((f"{label(key)} = {values[0]}", os.path.join(runs, find(dict(base_values, **{key: values[0], pkey: pbase})))))
+    shown = [(n, c) for n, c, _ in QUANTITIES if members and n in members[0]]
+    fig, axes = plt.subplots(1, len(shown), figsize=(3.6 * len(shown), 3.2), squeeze=False)
+    for name, folder in curves:
+        if measure(folder) is None:
+            continue
+        s = series(os.path.join(folder, "series.csv"))
+        t = [x * 1e3 for x in s["t"]]
+        for j, (q, col) in enumerate(shown):
+            v = s[col]
+            if col == "mu":  # mean over 0.05 ms: a step's mu swings
+                n = max(1, int(len(v) * 0.05 / max(t[-1], 1e-30)))
+                v = [sum(v[max(0, i - n):i + 1]) / len(v[max(0, i - n):i + 1]) for i in range(len(v))]
+            axes[0][j].plot(t, v, lw=1.2 if name.startswith("base") else 0.8,
+                            ls="-" if name.startswith("base") else "--", label=name)
+    for j, (q, col) in enumerate(shown):
+        axes[0][j].set_xlabel("t [ms]")
+        axes[0][j].set_title(q + (" (0.05 ms mean)" if col == "mu" else ""), fontsize=9)
+    axes[0][0].legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(hist, dpi=110)
+    print(f"convergence: {hist}")
 
 
 def main():
