@@ -322,7 +322,7 @@ class SceneBuilder : public DeckValues {
     config.output.checkpoint_wall_interval =
         valid("output.checkpoint.wall_interval") ? real("output.checkpoint.wall_interval") : 0.0;
     config.output.max_energy_error = valid("checks.energy_error") ? real("checks.energy_error") : 0.0;
-    config.output.stop_on_energy_error = text("checks.on_energy_error") == "stop";
+    config.output.stop_on_energy_error = valid("checks.on_energy_error") && text("checks.on_energy_error") == "stop";
     if (config.output.prepared && !config.preparation && prepared_ == nullptr) {
       warning(value("output.prepared").mark, "output.prepared", "ignored: nothing is prepared");
       config.output.prepared = false;

@@ -380,7 +380,7 @@ class DeckChecker : public DeckValues {
                 format_si(h, dim::time));
     }
     if (present("checks.energy_error") && !present("output.series.interval")) {
-      error(value("checks.energy_error").mark, "checks.energy_error",
+      error(key_mark_of("checks.energy_error"), "checks.energy_error",
             "needs output.series: the energy balance is measured at the series' rows");
     }
     for (const std::string p : {"output.series.interval", "output.snapshots.interval"}) {

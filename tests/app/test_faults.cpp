@@ -426,6 +426,6 @@ TEST_CASE("faults: every shipped deck passes check, every shipped sweep expands"
     const Result r = tribosim(dir, {"sweep", sweep.string(), "-o", (dir / sweep.stem()).string()});
     INFO(r.err);
     CHECK(r.code == 0);
-    CHECK(contains(r.out, "24 points in "));
+    CHECK(contains(r.out, sweep.stem() == "stiffness" ? "12 points in " : "24 points in "));
   }
 }
