@@ -190,3 +190,39 @@ TEST_CASE("cli: check --probe times the first steps, projects the whole run and 
   CHECK(contains(r.out, " for 20000 steps and the preparation\n"));  // the quickstart has one
   CHECK(names_in(cwd).empty());
 }
+
+TEST_CASE("convergence: plan, campaign run and report, with the floor, each rung against its finest",
+          "[sweep][campaign][convergence]") {
+  // cell-small for 2 us: two base members (the sliding velocity moved by 1e-6), a finer time step, and a
+  // thermal step 10 times coarser. The heat model is one-way coupled, so the thermal rung's mechanics are
+  // the unperturbed member's to the last digit: its mu, beta and H_3c/h differ from the finest by exactly 0.
+  const fs::path dir = fresh_dir("convergence");
+  const fs::path out = dir / "study";
+  const std::string env = "TRIBOSIM=" + quoted(exe) + " ";
+  const std::string log = " >> " + quoted((dir / "log.txt").string()) + " 2>&1";
+  const std::string plan = quoted(source_dir + "/scripts/convergence.py") + " plan " +
+                           quoted(source_dir + "/decks/paper/cell-small.yaml") + " -o " + quoted(out.string()) +
+                           " --duration '2 us' --members 2 --ladder 'time.h=5e-9 s,*1e-8 s'" +
+                           " --ladder 'thermal.every=*100,1000'";
+  const int planned = shell(env + plan + log);
+  INFO(read_text(dir / "log.txt"));
+  REQUIRE(planned == 0);
+  CHECK(lines_of(read_text(out / "runs/points.list")).size() == 4);
+  const int ran = shell(env + quoted(source_dir + "/scripts/campaign") + " run " + quoted((out / "runs").string()) +
+                        " --jobs 2 --threads 1" + log);
+  const int reported = shell(env + quoted(source_dir + "/scripts/convergence.py") + " report " + quoted(out.string()) + log);
+  INFO(read_text(dir / "log.txt"));
+  REQUIRE(ran == 0);
+  REQUIRE(reported == 0);
+  const std::string md = read_text(out / "convergence.md");
+  INFO(md);
+  CHECK(contains(md, "| **floor** (spread) | "));
+  CHECK(contains(md, "| `time.h` = 5e-9 s (finest) | "));
+  // at 2 us the trajectories have not parted yet (the floor is ~1e-7 in mu), so the step's error shows above it
+  const std::size_t deck_row = md.find("| `time.h` = 1e-8 s (deck) | ");
+  REQUIRE(deck_row != std::string::npos);
+  CHECK(contains(md.substr(deck_row, md.find('\n', deck_row) - deck_row), "**!**"));
+  CHECK(contains(md, "| `thermal.every` = 1000 | 0 ok | 0 ok | 0 ok | "));
+  CHECK(fs::file_size(out / "convergence.png") > 10000);
+  CHECK(fs::file_size(out / "convergence_history.png") > 10000);
+}
