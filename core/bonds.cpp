@@ -164,6 +164,7 @@ void list_bond_records(const Scene& scene, const BondSet& bonds, BondRecords& re
   rec.beta.resize(n);
   rec.released.resize(n);
   rec.regap.resize(n);
+  rec.theta_loss.assign(n, 0.0);
   for (std::size_t q = 0; q < n; ++q) {
     const std::size_t k = static_cast<std::size_t>(rec.bond[q]);
     rec.hot[q].i = scene.body_of(bonds.disk_a[k]);
@@ -277,6 +278,17 @@ void settle_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, std::spa
     const Law& law = scene.laws[static_cast<std::size_t>(bonds.law[k])];
     const BondGeometry& geo = rec.geometry[q];
     const Jumps e = end_jumps(c, geo, bodies[c.i], bodies[c.j], scene.h, scene.bond_theta);
+    if (scene.bond_theta != 0.5) {
+      // BondSet::theta_dissipated: the spring's work minus its energy change, both at this step's beta, per
+      // axis k h [u (U_mid - U_theta) + h U_theta (theta U_mid - U_theta / 2)].
+      const double h = scene.h, th = scene.bond_theta, b2 = bonds.S[k] * beta_iter[q] * beta_iter[q];
+      const LocalVelocity U1 = relative_velocity(c, bodies[c.i], bodies[c.j]);
+      auto loss = [&](double C, double u, double U0, double Ue) {
+        const double Ut = (1.0 - th) * U0 + th * Ue, Um = 0.5 * (U0 + Ue);
+        return b2 * C * h * (u * (Um - Ut) + h * Ut * (th * Um - 0.5 * Ut));
+      };
+      rec.theta_loss[q] = loss(law.C_n, geo.u_n, geo.U0_n, U1.n) + loss(law.C_t, geo.u_t, geo.U0_t, U1.t);
+    }
     const double beta_old = bonds.beta[k], beta = beta_iter[q];
     // Energy released by the drop of beta: the spring worked over the step with beta at t_n+1, so the
     // balance is exact with the drop taken at the start-of-step jumps.
@@ -305,6 +317,7 @@ int collect_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, ThermalS
     const std::size_t k = static_cast<std::size_t>(rec.bond[q]);
     if (bonds.broken[k]) ++broken_now;
     bonds.regap_energy += rec.regap[q];
+    bonds.theta_dissipated += rec.theta_loss[q];
     const double released = rec.released[q];
     if (released == 0.0) continue;  // (adding it would change nothing)
     bonds.damage_dissipated += released;
@@ -327,6 +340,7 @@ int collect_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, ThermalS
     rec.beta.resize(out);
     rec.released.resize(out);
     rec.regap.resize(out);
+    rec.theta_loss.resize(out);
   }
   return broken_now;
 }

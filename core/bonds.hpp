@@ -82,6 +82,11 @@ struct BondSet {
   // turning, the tangential motion lengthening the distance). That jump, 0.5 S beta^2 C_n (u^2 - e^2), is
   // stored without any work done: a term of the energy budget of its own (docs/model.md §8).
   double regap_energy = 0.0;
+  // J, accumulated: what a bond_theta above 0.5 dissipates numerically. The spring's impulse acts at the
+  // opening u + h theta U_theta, so its work over the step, h k (u + h theta U_theta) U_mid, is the change of
+  // its energy from u to e = u + h U_theta only at theta = 0.5; the difference is this (0 at theta = 0.5,
+  // and then not computed).
+  double theta_dissipated = 0.0;
 
   std::size_t size() const { return disk_a.size(); }
   bool empty() const { return disk_a.empty(); }
@@ -98,6 +103,7 @@ struct BondRecords {
   std::vector<BondGeometry> geometry;     // cold part of each record
   std::vector<double> released;           // J, energy each record's bond released this step (settle_bonds)
   std::vector<double> regap;              // J, energy each record's bond gained at its re-measured opening
+  std::vector<double> theta_loss;         // J, what each record's spring dissipated numerically (theta > 0.5)
 
   std::size_t size() const { return hot.size(); }
   bool empty() const { return hot.empty(); }

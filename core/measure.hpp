@@ -26,7 +26,8 @@ void wall_forces(const Scene& scene, const ContactRecords& contacts, const BondR
 
 // --- energy budget (docs/model.md §8, mechanical part) ---
 
-// The terms of W_walls + W_gravity + E_regap = (E_kin - E_kin0) + (E_stored - E_stored0) + D_damage + D_contact.
+// The terms of W_walls + W_gravity + E_regap = (E_kin - E_kin0) + (E_stored - E_stored0) + D_damage + D_contact
+// + D_theta.
 struct EnergyTerms {
   double W_walls = 0.0;    // J, work of the walls on the sample since t = 0 (State::energy)
   double W_gravity = 0.0;  // J, work of gravity on the sample since t = 0 (State::energy)
@@ -35,15 +36,17 @@ struct EnergyTerms {
   double D_damage = 0.0;   // J, BondSet::damage_dissipated
   double D_contact = 0.0;  // J, State::energy.D_contact
   double E_regap = 0.0;    // J, BondSet::regap_energy: stored in the bonds by re-measuring their openings
+  double D_theta = 0.0;    // J, BondSet::theta_dissipated: a bond_theta > 0.5 spring's numerical damping
   // -, relative defect of the balance: (W - Delta) / scale with W = W_walls + W_gravity + E_regap and
-  // Delta = (E_kin - E_kin0) + (E_stored - E_stored0) + D_damage + D_contact; the scale is
+  // Delta = (E_kin - E_kin0) + (E_stored - E_stored0) + D_damage + D_contact + D_theta; the scale is
   // max(|W_walls| + |W_gravity| + |E_regap|, |E_kin - E_kin0| + |E_stored - E_stored0| + |D_damage| + |D_contact|), the
   // larger side of the balance in magnitude (the walls' work once the walls drive the sample, yet never 0
   // while anything moves); the residual is 0 when the scale is 0 (at t = 0, or nothing happened).
   double residual = 0.0;
-  // -, the share of the balance that is numerical, not physical: (|E_regap| + |W - Delta|) / scale. E_regap
-  // is energy the time discretization made or destroyed (the step's linearized kinematics); the defect is
-  // what no term accounts for (a theta > 0.5 spring's numerical damping, or a fault). 0 in the limit h -> 0.
+  // -, the share of the balance that is numerical, not physical: (|E_regap| + |D_theta| + |W - Delta|) / scale.
+  // E_regap is energy the time discretization made or destroyed (the step's linearized kinematics), D_theta
+  // what a bond_theta above 0.5 damps; the defect is what no term accounts for (a fault). E_regap vanishes
+  // as h -> 0.
   double error = 0.0;
 };
 EnergyTerms energy_terms(const Scene& scene, const State& state);

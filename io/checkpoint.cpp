@@ -189,6 +189,7 @@ void write_checkpoint(const std::filesystem::path& dir, const core::State& state
       g.set_attr("n_broken", static_cast<std::int64_t>(bs.n_broken));
       g.set_attr("damage_dissipated", bs.damage_dissipated);
       g.set_attr("regap_energy", bs.regap_energy);
+      g.set_attr("theta_dissipated", bs.theta_dissipated);
     }
     if (state.heat.enabled()) {
       const core::ThermalState& th = state.heat;
@@ -347,6 +348,7 @@ void restore_state(const std::filesystem::path& checkpoint, const core::Scene& s
     bs.n_broken = static_cast<core::Index>(g.attr_int64("n_broken"));
     bs.damage_dissipated = g.attr_double("damage_dissipated");
     bs.regap_energy = g.attr_double("regap_energy");
+    bs.theta_dissipated = g.attr_double("theta_dissipated");
   }
   if (f.has("heat") != state.heat.enabled())
     throw std::runtime_error(checkpoint.string() + ": heat differs from the deck's: not this deck's checkpoint");

@@ -16,6 +16,7 @@ bool SceneFeatures::has(Needs n) const {
     case Needs::bonds: return bonds;
     case Needs::cell: return cell;
     case Needs::heat: return heat;
+    case Needs::damped_bonds: return damped_bonds;
   }
   return false;
 }
@@ -26,6 +27,7 @@ SceneFeatures scene_features(const core::Scene& scene, const core::State& state)
   f.bonds = !state.bonds.empty();
   f.cell = f.bonds && f.upper_wall && scene.lower_wall >= 0;
   f.heat = state.heat.enabled();
+  f.damped_bonds = f.bonds && scene.bond_theta != 0.5;
   return f;
 }
 
@@ -71,10 +73,14 @@ const ColumnSpec table[] = {
      "energy stored in the bonds by re-measuring their openings from the moved disks at each step's start, since "
      "t = 0 (the step's geometric nonlinearity; docs/model.md §8)",
      [](C c) { return c.energy.E_regap; }},
+    {"D_theta", "J", Needs::damped_bonds, false,
+     "energy the bond springs' theta above 0.5 damped numerically since t = 0 (docs/model.md §8)",
+     [](C c) { return c.energy.D_theta; }},
     {"energy_residual", "-", Needs::always, false, "relative defect of the energy balance (core::EnergyTerms)",
      [](C c) { return c.energy.residual; }},
     {"energy_error", "-", Needs::always, false,
-     "share of the energy balance that is numerical: (|E_regap| + |defect|) / scale (core::EnergyTerms; checks.energy_error)",
+     "share of the energy balance that is numerical: (|E_regap| + |D_theta| + |defect|) / scale (core::EnergyTerms; "
+     "checks.energy_error)",
      [](C c) { return c.energy.error; }},
     {"contacts", "-", Needs::always, true, "contacts in the last step's local problem",
      [](C c) { return static_cast<double>(c.stats.n_contacts); }},
@@ -105,6 +111,7 @@ const char* needs_text(Needs n) {
     case Needs::bonds: return "CZM bonds";
     case Needs::cell: return "CZM bonds and walls `lower` and `upper`";
     case Needs::heat: return "a `thermal` section";
+    case Needs::damped_bonds: return "CZM bonds and `time.bond_theta` above 0.5";
   }
   return "";
 }

@@ -23,11 +23,12 @@ enum class Needs : std::uint8_t {
   bonds,       // CZM bonds
   cell,        // bonds and walls lower and upper (the third-body measures)
   heat,        // a thermal section
+  damped_bonds,  // CZM bonds with time.bond_theta above 0.5 (their numerical damping)
 };
 
 // What a scene has, for Needs.
 struct SceneFeatures {
-  bool upper_wall = false, bonds = false, cell = false, heat = false;
+  bool upper_wall = false, bonds = false, cell = false, heat = false, damped_bonds = false;
   bool has(Needs n) const;
 };
 SceneFeatures scene_features(const core::Scene& scene, const core::State& state);

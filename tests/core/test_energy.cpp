@@ -159,3 +159,37 @@ TEST_CASE("energy: a stiff bonded pair spinning: the re-measured openings' energ
   INFO("E_regap at 10 ns " << regap[0] << " J, at 1 ns " << regap[1] << " J");
   CHECK(std::abs(regap[1]) < 0.01 * std::abs(regap[0]));
 }
+
+TEST_CASE("energy: a damped bond spring (bond_theta = 1) closes the budget with its numerical damping, D_theta",
+          "[energy][czm]") {
+  // The spinning pair of the test above at omega h = 0.22 (h = 1 ns), its springs integrated by implicit Euler:
+  // their work exceeds their energy change by what the scheme damps, BondSet::theta_dissipated.
+  core::Law law = test::paper_czm();
+  law.C_n = law.C_t = 1e16;
+  law.w = 1e9;
+  const double r = 1.9e-5;
+  test::SceneSpec spec;
+  spec.sample_law = law;
+  spec.rho = 1750;
+  spec.particles.push_back({0.0, 0.0, r, 0.0, -0.5, 0.0});
+  spec.particles.push_back({2 * r, 0.0, r, 0.0, 0.5, 0.0});
+  spec.h = 1e-9;
+  spec.bond_theta = 1.0;
+  spec.solver.tol = 1e-13;
+  spec.solver.max_sweeps = 10000;
+  core::Scene scene;
+  core::State state;
+  test::build(spec, scene, state);
+  core::Workspace ws;
+  ws.track_energy = true;
+  const double E0 = core::kinetic_energy(scene, state);
+  double worst = 0.0;
+  for (int k = 0; k < 2000; ++k) {
+    REQUIRE(core::step(scene, state, ws) == core::StepStatus::ok);
+    worst = std::max(worst, std::abs(defect(scene, state, E0, 0.0) - state.bonds.theta_dissipated));
+  }
+  const double vib = core::stored_energy(scene, state.bonds);
+  INFO("D_theta " << state.bonds.theta_dissipated << " J, stored " << vib << " J, worst defect " << worst << " J of " << E0);
+  CHECK(state.bonds.theta_dissipated > 0.01 * E0);  // the scheme damps the vibration visibly ...
+  CHECK(worst < 1e-12 * E0);                        // ... and D_theta is exactly what the budget missed
+}
