@@ -23,6 +23,25 @@ double defect(const core::Scene& scene, const core::State& state, double E_kin0,
   return e.W_walls + e.W_gravity + state.bonds.regap_energy - (dE + dS + state.bonds.damage_dissipated + e.D_contact);
 }
 
+// Two bonded disks of the paper's size (r = 0.019 mm, rho = 1750 kg/m^3) spinning about their centre at
+// 0.5 m/s each, the bond 100 times the paper's stiffness and never damaged: omega h = 2.2 at h = 10 ns.
+void spinning_pair(double h, double bond_theta, core::Scene& scene, core::State& state) {
+  core::Law law = test::paper_czm();
+  law.C_n = law.C_t = 1e16;
+  law.w = 1e9;  // no damage
+  const double r = 1.9e-5;
+  test::SceneSpec spec;
+  spec.sample_law = law;
+  spec.rho = 1750;
+  spec.particles.push_back({0.0, 0.0, r, 0.0, -0.5, 0.0});
+  spec.particles.push_back({2 * r, 0.0, r, 0.0, 0.5, 0.0});
+  spec.h = h;
+  spec.bond_theta = bond_theta;
+  spec.solver.tol = 1e-13;
+  spec.solver.max_sweeps = 10000;
+  test::build(spec, scene, state);
+}
+
 }  // namespace
 
 TEST_CASE("energy: an inelastic impact dissipates exactly the kinetic energy it removes", "[energy]") {
@@ -117,27 +136,14 @@ TEST_CASE("energy: a bond pulled to rupture by a moving wall: the walls' work is
 
 TEST_CASE("energy: a stiff bonded pair spinning: the re-measured openings' energy (E_regap) closes the budget",
           "[energy][czm]") {
-  // Two bonded disks of the paper's size spinning about their centre, the bond 100 times the paper's
-  // stiffness: omega h = 2.2 at h = 10 ns, the stress deck's (decks/stress/stiff-czm.yaml). The spin
+  // The spinning pair at the stress deck's omega h = 2.2 (decks/stress/stiff-czm.yaml) and at 0.22. The spin
   // stretches and shears the bond, which vibrates; nothing dissipates but the unilateral part's impacts.
-  core::Law law = test::paper_czm();
-  law.C_n = law.C_t = 1e16;
-  law.w = 1e9;  // no damage
-  const double r = 1.9e-5;
   double regap[2] = {0.0, 0.0};
   int m = 0;
   for (double h : {1e-8, 1e-9}) {
-    test::SceneSpec spec;
-    spec.sample_law = law;
-    spec.rho = 1750;
-    spec.particles.push_back({0.0, 0.0, r, 0.0, -0.5, 0.0});
-    spec.particles.push_back({2 * r, 0.0, r, 0.0, 0.5, 0.0});
-    spec.h = h;
-    spec.solver.tol = 1e-13;
-    spec.solver.max_sweeps = 10000;
     core::Scene scene;
     core::State state;
-    test::build(spec, scene, state);
+    spinning_pair(h, 0.5, scene, state);
     REQUIRE(state.bonds.size() == 1);
     core::Workspace ws;
     ws.track_energy = true;
@@ -162,24 +168,11 @@ TEST_CASE("energy: a stiff bonded pair spinning: the re-measured openings' energ
 
 TEST_CASE("energy: a damped bond spring (bond_theta = 1) closes the budget with its numerical damping, D_theta",
           "[energy][czm]") {
-  // The spinning pair of the test above at omega h = 0.22 (h = 1 ns), its springs integrated by implicit Euler:
-  // their work exceeds their energy change by what the scheme damps, BondSet::theta_dissipated.
-  core::Law law = test::paper_czm();
-  law.C_n = law.C_t = 1e16;
-  law.w = 1e9;
-  const double r = 1.9e-5;
-  test::SceneSpec spec;
-  spec.sample_law = law;
-  spec.rho = 1750;
-  spec.particles.push_back({0.0, 0.0, r, 0.0, -0.5, 0.0});
-  spec.particles.push_back({2 * r, 0.0, r, 0.0, 0.5, 0.0});
-  spec.h = 1e-9;
-  spec.bond_theta = 1.0;
-  spec.solver.tol = 1e-13;
-  spec.solver.max_sweeps = 10000;
+  // The spinning pair at omega h = 0.22 (h = 1 ns), its springs integrated by implicit Euler: their work
+  // exceeds their energy change by what the scheme damps, BondSet::theta_dissipated.
   core::Scene scene;
   core::State state;
-  test::build(spec, scene, state);
+  spinning_pair(1e-9, 1.0, scene, state);
   core::Workspace ws;
   ws.track_energy = true;
   const double E0 = core::kinetic_energy(scene, state);
