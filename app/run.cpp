@@ -502,7 +502,7 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
   // once their sizes settle), so that a stop saves that state, not the one that crossed.
   const double max_energy_error = config.output.max_energy_error;
   const bool energy_stop = max_energy_error > 0.0 && config.output.stop_on_energy_error;
-  std::optional<core::State> good;
+  std::optional<core::State> good;  // set from the start in stop mode (the start is good)
   core::Workspace good_ws;
   bool energy_warned = false;
   // After a row: false when the row crossed the threshold and the run is to stop.
@@ -530,11 +530,11 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
       return true;
     }
     summary.status = io::RunStatus::numerical_failure;
-    summary.message = what + "; the last good state (step " + std::to_string(good ? good->step : 0) + ", t = " +
-                      format_6g(good ? good->t : 0.0) + " s, the row before) is saved";
+    summary.message = what + "; the last good state (step " + std::to_string(good->step) + ", t = " +
+                      format_6g(good->t) + " s, the row before) is saved";
     return false;
   };
-  if (energy_stop) good = state;  // the start is good until a row says otherwise
+  if (energy_stop) good = state;
   write_outputs(false);
   energy_ok();
   // run.h5 from the start, then every minute and at the end (it is rebuilt from series.csv each time).
@@ -580,9 +580,9 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
     write_outputs(false);
     if (!energy_ok()) {
       // The row that crossed is written; the snapshot is of the last good state (the row before).
-      if (good) state = *good;
+      state = *good;
       if (!snaps) snaps.emplace(scene, state, meter, out, config.output.contacts);
-      snaps->take(scene, state, good ? good_ws : ws);
+      snaps->take(scene, state, good_ws);
       summary.snapshots = static_cast<std::int64_t>(snaps->count());
       code = exit_numerical;
       break;

@@ -36,6 +36,12 @@ inline Jumps end_jumps(const BondContact& c, const BondGeometry& g, const Solver
   return {g.u_n + h * ((1.0 - theta) * g.U0_n + theta * U.n), g.u_t + h * ((1.0 - theta) * g.U0_t + theta * U.t)};
 }
 
+// Energy of a bond spring of surface S at damage beta and openings (n, t), n of either sign: what
+// stored_energy() sums, and what a bond that breaks releases.
+inline double spring_energy(const Law& law, double S, double beta, double n, double t) {
+  return 0.5 * S * beta * beta * (law.C_n * n * n + law.C_t * t * t);
+}
+
 // Damage from beta at t_n (docs/model.md §4.3): b = 0: min(beta_n, w / Y); b > 0: implicit Euler of
 // b dbeta/dt = -(w - beta Y)_-, accepted when beta_n Y >= w and the result does not heal.
 inline double damaged_beta(const Law& law, double beta_n, const Jumps& e, double h) {
@@ -164,7 +170,7 @@ void list_bond_records(const Scene& scene, const BondSet& bonds, BondRecords& re
   rec.beta.resize(n);
   rec.released.resize(n);
   rec.regap.resize(n);
-  rec.theta_loss.assign(n, 0.0);
+  rec.theta_loss.resize(n);
   for (std::size_t q = 0; q < n; ++q) {
     const std::size_t k = static_cast<std::size_t>(rec.bond[q]);
     rec.hot[q].i = scene.body_of(bonds.disk_a[k]);
@@ -278,6 +284,7 @@ void settle_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, std::spa
     const Law& law = scene.laws[static_cast<std::size_t>(bonds.law[k])];
     const BondGeometry& geo = rec.geometry[q];
     const Jumps e = end_jumps(c, geo, bodies[c.i], bodies[c.j], scene.h, scene.bond_theta);
+    rec.theta_loss[q] = 0.0;
     if (scene.bond_theta != 0.5) {
       // BondSet::theta_dissipated: the spring's work minus its energy change, both at this step's beta, per
       // axis k h [u (U_mid - U_theta) + h U_theta (theta U_mid - U_theta / 2)].
@@ -303,8 +310,7 @@ void settle_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, std::spa
     // Broken: beta below beta_break, or (LMGC90's loss of a bond leaving the alert distance) opened past loss_gap.
     if (beta < law.beta_break || e.n + bonds.g0[k] > law.loss_gap) {
       bonds.broken[k] = 1;
-      // What was still stored (stored_energy(): the end opening of either sign).
-      released += 0.5 * bonds.S[k] * beta * beta * (law.C_n * e.n * e.n + law.C_t * e.t * e.t);
+      released += spring_energy(law, bonds.S[k], beta, e.n, e.t);  // what was still stored
       bonds.beta[k] = 0.0;
     }
     rec.released[q] = released;
@@ -349,10 +355,8 @@ double stored_energy(const Scene& scene, const BondSet& bonds) {
   double e = 0.0;
   for (std::size_t k = 0; k < bonds.size(); ++k) {
     if (bonds.broken[k]) continue;
-    const Law& law = scene.laws[static_cast<std::size_t>(bonds.law[k])];
-    const double open = bonds.open_n[k];
-    e += 0.5 * bonds.S[k] * bonds.beta[k] * bonds.beta[k] *
-         (law.C_n * open * open + law.C_t * bonds.open_t[k] * bonds.open_t[k]);
+    e += spring_energy(scene.laws[static_cast<std::size_t>(bonds.law[k])], bonds.S[k], bonds.beta[k], bonds.open_n[k],
+                       bonds.open_t[k]);
   }
   return e;
 }

@@ -359,8 +359,12 @@ class DeckChecker : public DeckValues {
     }
   }
 
-  // Time: duration or steps; outputs no more often than the step.
+  // Time: duration or steps; outputs no more often than the step; an energy check needs the series it reads.
   void check_time_and_outputs() {
+    if (present("checks.energy_error") && !present("output.series.interval")) {
+      error(key_mark_of("checks.energy_error"), "checks.energy_error",
+            "needs output.series: the energy balance is measured at the series' rows");
+    }
     const bool has_duration = present("time.duration"), has_steps = present("time.steps");
     if (has_duration && has_steps) {
       error(key_mark_of("time.steps"), "time.steps", "give time.duration or time.steps, not both");
@@ -378,10 +382,6 @@ class DeckChecker : public DeckValues {
       error(value("time.duration").mark, "time.duration",
             "duration " + format_si(real("time.duration"), dim::time) + " is shorter than the time step " +
                 format_si(h, dim::time));
-    }
-    if (present("checks.energy_error") && !present("output.series.interval")) {
-      error(key_mark_of("checks.energy_error"), "checks.energy_error",
-            "needs output.series: the energy balance is measured at the series' rows");
     }
     for (const std::string p : {"output.series.interval", "output.snapshots.interval"}) {
       if (valid(p) && real(p) < h) {

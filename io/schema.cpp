@@ -385,7 +385,7 @@ std::vector<KeySpec> build_schema() {
   energy_error.max = 1;
   KeySpec& on_energy = with_default(
       b.add("checks.on_energy_error", Type::choice,
-            "what a series row above checks.energy_error does: warn (once, and counted in run.json), or stop "
+            "what a series row above checks.energy_error does: warn (once; the warning is also in run.json), or stop "
             "(exit 3, the last good state saved: the state of the row before)"),
       "warn");
   on_energy.choices = {"warn", "stop"};

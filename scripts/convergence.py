@@ -38,9 +38,6 @@ import re
 import subprocess
 import sys
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(HERE)
-
 # The paper's quantities: (label, series column, how: "window" mean over the window or "end" value).
 QUANTITIES = [
     ("mu", "mu", "window"),
@@ -51,11 +48,17 @@ QUANTITIES = [
 ]
 
 
-def tribosim():
-    binary = os.environ.get("TRIBOSIM", os.path.join(ROOT, "build", "native", "tribosim"))
-    if not os.path.exists(binary):
-        sys.exit(f"convergence: {binary} not built (scripts/run builds it; TRIBOSIM names another)")
-    return binary
+def load_campaign():
+    """scripts/campaign as a module: its series reader, run.json reader and tribosim binary are the ones used here."""
+    import importlib.util
+    from importlib.machinery import SourceFileLoader
+    loader = SourceFileLoader("campaign", os.path.join(os.path.dirname(os.path.abspath(__file__)), "campaign"))
+    module = importlib.util.module_from_spec(importlib.util.spec_from_loader("campaign", loader))
+    loader.exec_module(module)
+    return module
+
+
+campaign = load_campaign()
 
 
 def parse_ladder(text):
@@ -117,7 +120,7 @@ def cmd_plan(a):
         prep = os.path.join(prep_dir, "prepared.h5")
         if not os.path.exists(prep):
             print(f"convergence: preparing the sample once: {prep}")
-            subprocess.run([tribosim(), "prepare", deck, "-o", prep_dir, "-q"], check=True)
+            subprocess.run([campaign.tribosim(), "prepare", deck, "-o", prep_dir, "-q"], check=True)
         settings["packing.kind"] = "file"
         settings["packing.file"] = os.path.abspath(prep)
     for s in a.set or []:
@@ -139,28 +142,16 @@ def cmd_plan(a):
     with open(os.path.join(a.out, "study.json"), "w") as f:
         json.dump({"deck": a.deck, "duration": a.duration, "members": a.members, "epsilon": a.epsilon,
                    "perturb": [pkey, pbase], "ladders": [[k, v, b] for k, v, b in ladders]}, f, indent=1)
-    subprocess.run([tribosim(), "sweep", sweep, "-o", os.path.join(a.out, "runs")], check=True)
+    subprocess.run([campaign.tribosim(), "sweep", sweep, "-o", os.path.join(a.out, "runs")], check=True)
     print(f"convergence: {len(points)} runs; run them with: scripts/campaign run {a.out}/runs --jobs 2 --threads 1")
-
-
-def series(path):
-    with open(path) as f:
-        rows = list(csv.reader(f))
-    names = [h.split("[")[0] for h in rows[0]]
-    cols = {n: [float(r[i]) if r[i] not in ("", "nan") else math.nan for r in rows[1:]] for i, n in enumerate(names)}
-    return cols
 
 
 def measure(point):
     """The run's quantities, energy error and cost; None when it has not finished."""
-    try:
-        with open(os.path.join(point, "run.json")) as f:
-            run = json.load(f)
-    except (OSError, ValueError):
+    run = campaign.summary(point)
+    if run is None or run.get("status") != "completed":
         return None
-    if run.get("status") != "completed":
-        return None
-    s = series(os.path.join(point, "series.csv"))
+    s = campaign.read_series(point)
     t = s["t"]
     t_end = t[-1]
     win = [i for i, x in enumerate(t) if x >= 0.5 * t_end]
@@ -314,7 +305,7 @@ def cmd_report(a):
     for name, folder in curves:
         if measure(folder) is None:
             continue
-        s = series(os.path.join(folder, "series.csv"))
+        s = campaign.read_series(folder)
         t = [x * 1e3 for x in s["t"]]
         for j, (q, col) in enumerate(shown):
             v = s[col]

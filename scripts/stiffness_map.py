@@ -13,24 +13,19 @@ and the bonds' omega h = h sqrt(C_n S / m) for the mean disk. The PNG is the map
 """
 import argparse
 import csv
-import json
 import math
 import os
 import re
+
+from convergence import campaign  # scripts/campaign's series and run.json readers (scripts/convergence.py)
 
 
 def number(text):
     return float(re.match(r"\s*([-+0-9.eE]+)", text).group(1))
 
 
-def worst(path, column):
-    with open(path) as f:
-        rows = list(csv.reader(f))
-    names = [h.split("[")[0] for h in rows[0]]
-    if column not in names:
-        return math.nan
-    c = names.index(column)
-    vals = [abs(float(r[c])) for r in rows[1:] if r[c] not in ("", "nan")]
+def worst(series, column):
+    vals = [abs(v) for v in (series or {}).get(column, []) if not math.isnan(v)]
     return max(vals) if vals else math.nan
 
 
@@ -51,11 +46,7 @@ def main():
         h = number(pt["h"])
         folder = os.path.join(a.dir, pt["point"])
         cell = {"C": C, "h": h, "omega_h": h * math.sqrt(C * S / m)}
-        try:
-            with open(os.path.join(folder, "run.json")) as f:
-                run = json.load(f)
-        except (OSError, ValueError):
-            run = None
+        run = campaign.summary(folder)
         if run is None:
             cell["status"] = "not run"
         else:
@@ -64,9 +55,9 @@ def main():
             cell["sweeps"] = run.get("performance", {}).get("sweeps_per_step", math.nan)
             cell["capped"] = run.get("nlgs", {}).get("capped_steps", 0)
             cell["wall"] = run.get("wall_time_s", math.nan)
-            series = os.path.join(folder, "series.csv")
-            cell["error"] = worst(series, "energy_error") if os.path.exists(series) else math.nan
-            cell["residual"] = worst(series, "energy_residual") if os.path.exists(series) else math.nan
+            series = campaign.read_series(folder)
+            cell["error"] = worst(series, "energy_error")
+            cell["residual"] = worst(series, "energy_residual")
         cells[(C, h)] = cell
     Cs = sorted({k[0] for k in cells})
     hs = sorted({k[1] for k in cells})
