@@ -252,10 +252,17 @@ int run_preparation(io::RunConfig& config, const RunOptions& options, io::RunSum
                  static_cast<long long>(r.steps), state.t, ps.wall_s, ps.height_before, ps.height_after);
   }
 
-  const core::PreparedSample sample = core::prepared_sample(scene, state, prep.lower, prep.upper);
+  // The compacted sample, with its rough walls cut (walls.<name>.cut_depth) before it is bonded.
+  core::PreparedSample sample = core::prepared_sample(scene, state, prep.lower, prep.upper);
+  const std::array<std::size_t, 2> glued = core::cut_walls(sample, prep.cut_depth);
+  if (options.progress && glued[0] + glued[1] > 0) {
+    std::fprintf(stderr, "tribosim: rough walls cut from the sample: %zu particles glued into the lower wall, %zu into the upper\n",
+                 glued[0], glued[1]);
+  }
   if (config.output.prepared || options.prepare_only) {
     const io::PackingGeometry geometry{sample.width, sample.height,
-                                       std::string("tribosim ") + tribo::version + ", preparation of " + config.deck_path};
+                                       std::string("tribosim ") + tribo::version + ", preparation of " + config.deck_path,
+                                       sample.walls};
     io::write_disk_file(options.out_dir / "prepared.h5", sample.particles, &geometry);
   }
   if (options.prepare_only) return exit_ok;

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <string_view>
 
 namespace tribo::core {
@@ -39,6 +40,100 @@ void wall_forces(const Scene& scene, const ContactRecords& contacts, const BondR
   };
   for (const Contact& c : contacts.hot) add(c.i, c.j, c.nx, c.ny, c.R_n, c.R_t);
   for (const BondContact& c : bonds.hot) add(c.i, c.j, c.nx, c.ny, c.R_n, c.R_t);
+}
+
+WallProfileGrid profile_grid(const Scene& scene, Index wall, double r_probe, double dx_max) {
+  const Wall& w = scene.walls[static_cast<std::size_t>(wall)];
+  WallProfileGrid g;
+  double L = scene.period_x;
+  if (!(L > 0.0)) {
+    double lo = HUGE_VAL, hi = -HUGE_VAL;
+    for (Index k = w.first_disk; k < w.first_disk + w.disk_count; ++k) {
+      lo = std::min(lo, scene.offset_x[k] - scene.r[k] - r_probe);
+      hi = std::max(hi, scene.offset_x[k] + scene.r[k] + r_probe);
+    }
+    L = hi - lo;
+    g.x0 = lo;  // in the wall's frame: rolling_profile adds the wall's x
+  }
+  g.n = std::max(1, static_cast<int>(std::ceil(L / dx_max)));
+  g.dx = L / g.n;
+  return g;
+}
+
+void rolling_profile(const Scene& scene, const State& state, Index wall, double r_probe, const WallProfileGrid& g,
+                     std::span<double> out) {
+  const Wall& w = scene.walls[static_cast<std::size_t>(wall)];
+  const bool periodic = scene.period_x > 0.0;
+  // A lower wall is met from above (side +1: the highest probe centre), an upper wall from below.
+  const double side = wall == scene.upper_wall ? -1.0 : 1.0;
+  const double x_ref = periodic ? 0.0 : state.x[static_cast<std::size_t>(scene.n_particles + wall)];
+  const double none = -side * HUGE_VAL;
+  std::fill(out.begin(), out.end(), none);
+  for (Index k = w.first_disk; k < w.first_disk + w.disk_count; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    const double reach = scene.r[kk] + r_probe, xc = state.disk_x[kk], yc = state.disk_y[kk];
+    const long j0 = static_cast<long>(std::ceil((xc - reach - x_ref - g.x0) / g.dx - 0.5));
+    const long j1 = static_cast<long>(std::floor((xc + reach - x_ref - g.x0) / g.dx - 0.5));
+    for (long j = j0; j <= j1; ++j) {
+      long jj = j;
+      if (periodic) {
+        jj %= g.n;
+        if (jj < 0) jj += g.n;
+      } else if (j < 0 || j >= g.n) {
+        continue;
+      }
+      const double dx = x_ref + g.x0 + (static_cast<double>(j) + 0.5) * g.dx - xc;
+      const double q = reach * reach - dx * dx;
+      if (q < 0.0) continue;
+      const double c = yc + side * std::sqrt(q);
+      double& o = out[static_cast<std::size_t>(jj)];
+      o = side > 0.0 ? std::max(o, c) : std::min(o, c);
+    }
+  }
+  // Samples out of every disk's reach (a gap wider than the probe): the deepest reached value.
+  double deepest = -none;
+  for (const double c : out) {
+    if (c != none) deepest = side > 0.0 ? std::min(deepest, c) : std::max(deepest, c);
+  }
+  for (double& c : out) {
+    if (c == none) c = deepest;
+  }
+}
+
+WallRoughness wall_roughness(const Scene& scene, const State& state, Index wall, double r_probe) {
+  const WallProfileGrid g = profile_grid(scene, wall, r_probe, r_probe / 64.0);
+  std::vector<double> c(static_cast<std::size_t>(g.n));
+  rolling_profile(scene, state, wall, r_probe, g, c);
+  WallRoughness out;
+  const auto [lo, hi] = std::minmax_element(c.begin(), c.end());
+  out.peak_to_valley = *hi - *lo;
+  const bool periodic = scene.period_x > 0.0;
+  double steepest = 0.0;
+  for (int j = 0; j + 1 < g.n || (periodic && j < g.n && g.n > 1); ++j) {
+    const double dc = c[static_cast<std::size_t>((j + 1) % g.n)] - c[static_cast<std::size_t>(j)];
+    steepest = std::max(steepest, std::abs(dc) / g.dx);
+  }
+  out.steepest_deg = std::atan(steepest) * 180.0 / std::numbers::pi;
+  return out;
+}
+
+double lower_wall_slip(const Scene& scene, const State& state, const ContactRecords& contacts) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (scene.lower_wall < 0 || scene.upper_wall < 0) return nan;
+  const Index np = scene.n_particles, lw = np + scene.lower_wall;
+  const double v_lw = state.v[static_cast<std::size_t>(lw)].vx;
+  const double V = v_lw - state.v[static_cast<std::size_t>(np + scene.upper_wall)].vx;
+  if (V == 0.0) return nan;
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (const Contact& c : contacts.hot) {
+    if (c.R_n == 0.0 && c.R_t == 0.0) continue;
+    const Index p = c.i == lw ? c.j : c.j == lw ? c.i : -1;
+    if (p < 0 || p >= np) continue;
+    sum += state.v[static_cast<std::size_t>(p)].vx;
+    ++n;
+  }
+  return n > 0 ? (v_lw - sum / static_cast<double>(n)) / V : nan;
 }
 
 EnergyTerms energy_terms(const Scene& scene, const State& state) {
@@ -79,6 +174,13 @@ DamageMeter::DamageMeter(const Scene& scene)
   double sum_r = 0.0;
   for (Index i = 0; i < scene.n_particles; ++i) sum_r += scene.r[i];
   d_ = np > 0 ? 2.0 * sum_r / static_cast<double>(np) : 0.0;
+  // The walls' rolling profiles for a mean particle, sampled every d / 32.
+  if (has_cell() && d_ > 0.0) {
+    grid_l_ = profile_grid(scene, lower_, 0.5 * d_, d_ / 32.0);
+    grid_u_ = profile_grid(scene, upper_, 0.5 * d_, d_ / 32.0);
+    floor_.assign(static_cast<std::size_t>(grid_l_.n), 0.0);
+    ceiling_.assign(static_cast<std::size_t>(grid_u_.n), 0.0);
+  }
   // P: the upper wall's applied force over L L_z, L the period or the span of the wall's disks.
   if (upper_ >= 0) {
     const Wall& w = scene.walls[static_cast<std::size_t>(upper_)];
@@ -138,14 +240,33 @@ const DamageMeasures& DamageMeter::measure(const Scene& scene, const State& stat
     return m_;
   }
 
-  // The band between the lower wall's top and the upper wall's bottom, in bins of height d.
-  const Wall& lw = scene.walls[static_cast<std::size_t>(lower_)];
-  const Wall& uw = scene.walls[static_cast<std::size_t>(upper_)];
-  double y0 = -std::numeric_limits<double>::infinity(), y1 = std::numeric_limits<double>::infinity();
-  for (Index k = lw.first_disk; k < lw.first_disk + lw.disk_count; ++k) y0 = std::max(y0, state.disk_y[k] + scene.r[k]);
-  for (Index k = uw.first_disk; k < uw.first_disk + uw.disk_count; ++k) y1 = std::min(y1, state.disk_y[k] - scene.r[k]);
+  // The band between the walls' rolling profiles, in bins of height d that follow the lower wall's.
+  const double r_probe = 0.5 * d_;
+  rolling_profile(scene, state, lower_, r_probe, grid_l_, floor_);
+  rolling_profile(scene, state, upper_, r_probe, grid_u_, ceiling_);
+  const bool periodic = scene.period_x > 0.0;
+  // A profile at x (linear between samples; periodic, or held at the ends).
+  const auto at = [&](const WallProfileGrid& g, const std::vector<double>& c, Index wall, double x) {
+    const double x_ref = periodic ? 0.0 : state.x[static_cast<std::size_t>(np + wall)];
+    double u = (x - x_ref - g.x0) / g.dx - 0.5;
+    if (periodic) {
+      u -= g.n * std::floor(u / g.n);
+    } else {
+      u = std::clamp(u, 0.0, static_cast<double>(g.n - 1));
+    }
+    const auto j = std::min(static_cast<std::size_t>(u), static_cast<std::size_t>(g.n - 1));
+    const std::size_t j1 = periodic ? (j + 1) % static_cast<std::size_t>(g.n) : std::min(j + 1, static_cast<std::size_t>(g.n - 1));
+    const double f = u - static_cast<double>(j);
+    return c[j] + f * (c[j1] - c[j]);
+  };
+  double widest = 0.0;
+  for (std::size_t j = 0; j < static_cast<std::size_t>(grid_u_.n); ++j) {
+    const double x = (periodic ? 0.0 : state.x[static_cast<std::size_t>(np + upper_)]) + grid_u_.x0 +
+                     (static_cast<double>(j) + 0.5) * grid_u_.dx;
+    widest = std::max(widest, ceiling_[j] - at(grid_l_, floor_, lower_, x));
+  }
   const std::size_t n_bins =
-      d_ > 0.0 && y1 > y0 ? static_cast<std::size_t>(std::ceil((y1 - y0) / d_)) : std::size_t{1};
+      d_ > 0.0 && widest > 0.0 ? static_cast<std::size_t>(std::floor((widest + r_probe) / d_)) + 1 : std::size_t{1};
   if (bin_sum_.size() < n_bins) {
     bin_sum_.resize(n_bins);
     bin_count_.resize(n_bins);
@@ -153,12 +274,13 @@ const DamageMeasures& DamageMeter::measure(const Scene& scene, const State& stat
   std::fill(bin_sum_.begin(), bin_sum_.begin() + static_cast<std::ptrdiff_t>(n_bins), 0.0);
   std::fill(bin_count_.begin(), bin_count_.begin() + static_cast<std::ptrdiff_t>(n_bins), 0);
 
-  // Mean beta_i of the bonded particles per bin (centres below the first bin in it, above the last in it).
+  // Mean beta_i of the bonded particles per bin (below the first bin in it, above the last in it).
   const double inv_d = d_ > 0.0 ? 1.0 / d_ : 0.0;
   const auto last = static_cast<double>(n_bins - 1);
   for (Index i = 0; i < np; ++i) {
     if (!has_n0 || bonds.n0[i] == 0) continue;
-    const double u = std::clamp(std::floor((state.y[i] - y0) * inv_d), 0.0, last);
+    const double height = state.y[i] - at(grid_l_, floor_, lower_, state.x[i]) + r_probe;
+    const double u = std::clamp(std::floor(height * inv_d), 0.0, last);
     const auto bin = static_cast<std::size_t>(u);
     bin_sum_[bin] += beta_i_[i];
     ++bin_count_[bin];
@@ -168,7 +290,10 @@ const DamageMeasures& DamageMeter::measure(const Scene& scene, const State& stat
   std::size_t run = 0;
   while (run < n_bins && bin_count_[run] > 0 && bin_sum_[run] < 0.5 * bin_count_[run]) ++run;
   m_.H_3c = static_cast<double>(run) * d_;
-  m_.h = state.y[np + upper_] - state.y[np + lower_];
+  m_.H_3c_d = static_cast<double>(run);
+  const Wall& lw = scene.walls[static_cast<std::size_t>(lower_)];
+  const Wall& uw = scene.walls[static_cast<std::size_t>(upper_)];
+  m_.h = state.y[np + upper_] + uw.line_y - (state.y[np + lower_] + lw.line_y);
   m_.H_3c_over_h = m_.h > 0.0 ? m_.H_3c / m_.h : nan;
 
   // I = V / H_3c sqrt(rho d^2 / P) (eq. 21).

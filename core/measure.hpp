@@ -24,6 +24,35 @@ void wall_forces(const Scene& scene, const ContactRecords& contacts, const BondR
                  std::span<WallForce> out);
 
 
+// --- rough walls (docs/model.md §2, §7) ---
+
+// The rolling profile of a wall: the height of the centre of a probe disk of radius r_probe resting on the
+// wall's disks from the sample's side (a lower wall from above, an upper wall from below), sampled at
+// x_j = x0 + (j + 1/2) dx over the period (or the wall's span, not periodic). Where no disk is within
+// reach of the probe (a gap wider than it), the profile is the deepest reached value.
+struct WallProfileGrid {
+  double x0 = 0.0, dx = 0.0;  // m
+  int n = 0;                  // samples
+};
+WallProfileGrid profile_grid(const Scene& scene, Index wall, double r_probe, double dx_max);
+void rolling_profile(const Scene& scene, const State& state, Index wall, double r_probe, const WallProfileGrid& grid,
+                     std::span<double> out);
+
+// How rough a wall is for a probe disk (check's description; the docs' wall table): the peak-to-valley
+// height of its rolling profile and the profile's steepest slope.
+struct WallRoughness {
+  double peak_to_valley = 0.0;  // m
+  double steepest_deg = 0.0;    // degrees
+};
+WallRoughness wall_roughness(const Scene& scene, const State& state, Index wall, double r_probe);
+
+// The riding indicator (docs/model.md §7): the slip at the lower wall, s = (vx_lw - <vx>) / (vx_lw - vx_uw),
+// <vx> the mean x velocity of the particles in an active contact (non-zero impulse) with the lower wall over
+// the last step, one term per contact. About 1 when the sample rides the wall (it stays with the upper
+// wall, all the sliding at the lower wall's surface); well below 1 when a third body is dragged along and
+// shears. NaN without both walls, when the walls do not slide, or when no particle touches the lower wall.
+double lower_wall_slip(const Scene& scene, const State& state, const ContactRecords& contacts);
+
 // --- energy budget (docs/model.md §8, mechanical part) ---
 
 // The terms of W_walls + W_gravity + E_regap = (E_kin - E_kin0) + (E_stored - E_stored0) + D_damage + D_contact
@@ -62,7 +91,8 @@ struct DamageMeasures {
   Index broken_bonds = 0;          // -, bonds broken so far
   Index third_body_particles = 0;  // -, particles with n0 > 0 whose bonds are all broken
   double H_3c = 0.0;               // m, third-body thickness (see DamageMeter)
-  double h = 0.0;                  // m, cell height: upper wall's y minus lower wall's y, now
+  double H_3c_d = 0.0;             // -, H_3c in mean particle diameters
+  double h = 0.0;                  // m, cell height: the distance between the walls' base lines, now
   double H_3c_over_h = 0.0;        // -
   double I = 0.0;                  // -, inertial number, eq. 21 (NaN when H_3c = 0 or without a pressure)
 };
@@ -78,16 +108,19 @@ struct DamageMeasures {
 //   n0 = 0 is not counted: it was never part of the bonded first body, and is not debris of it either.
 // - beta (eq. 19): sum of beta over all bonds created at t = 0 / their number, sample-wall bonds included;
 //   1 for a scene without bonds (nothing was damaged; the run writes no CZM column then).
-// - H_3c: horizontal bins of height d = 2 r_mean (r_mean: the particles' mean radius), the first one
-//   starting at the top of the lower (moving) wall (the highest point of its disks); particles whose
-//   centre lies below that (in the hollows between the wall's disks) count in the first bin, particles
-//   above the last bin in the last one. Only particles with n0 > 0 enter a bin's mean beta_i (a never
-//   bonded particle says nothing about damage). Starting from the lower wall, the contiguous run of bins
-//   whose mean beta_i is below 0.5 is the third body: H_3c = (bins in the run) * d. A bin without any
-//   bonded particle ends the run. The bins reach the bottom of the upper wall (its lowest disk point).
-//   Needs the walls of both roles (Scene::lower_wall, upper_wall: has_cell()); otherwise H_3c, h and I are NaN.
-// - h: the distance between the walls' centre lines now (upper wall's y minus lower wall's y; each wall's
-//   reference point is the centroid of its disks), so H_3c / h follows the dilation of the sample.
+// - H_3c: bins of height d = 2 r_mean (r_mean: the particles' mean radius) that follow the lower (moving)
+//   wall's surface, so a rough wall's valleys are part of the first bins: a particle's height in the band is
+//   u = y - c(x) + r_mean, c the wall's rolling profile for a probe of radius r_mean (rolling_profile: where
+//   a mean particle resting on the wall at x has its centre), and its bin floor(u / d) (below 0: the first;
+//   above the last: the last). A layer of debris lying in the valleys is the first bin. Only particles with
+//   n0 > 0 enter a bin's mean beta_i (a never bonded particle says nothing about damage). Starting from the
+//   lower wall, the contiguous run of bins whose mean beta_i is below 0.5 is the third body:
+//   H_3c = (bins in the run) * d. A bin without any bonded particle ends the run. The bins reach the upper
+//   wall's profile (its widest opening). Needs the walls of both roles (Scene::lower_wall, upper_wall:
+//   has_cell()); otherwise H_3c, h and I are NaN.
+// - h: the distance between the walls' base lines now (Wall::line_y: the rows' centre lines of the deck's
+//   cell, followed as the walls move), so H_3c / h follows the dilation of the sample; for straight rows
+//   it is the distance between the rows' centre lines.
 // - I = V / H_3c sqrt(rho d^2 / P) (eq. 21): V = |vx_lower - vx_upper|, the sliding speed of the walls; d as
 //   above; P = |applied y force of the upper wall| / (L L_z), L the period (or, not periodic, the span of
 //   the upper wall's disks). NaN when H_3c = 0 (no third body yet) or when the upper wall's y is not
@@ -110,6 +143,8 @@ class DamageMeter {
   std::vector<double> beta_i_;     // -, per particle
   std::vector<std::int32_t> intact_;  // per particle: intact bonds
   std::vector<std::uint8_t> third_;   // per particle: 1 third body
+  WallProfileGrid grid_l_, grid_u_;      // the walls' rolling profiles' samples
+  std::vector<double> floor_, ceiling_;  // m, the lower and upper walls' rolling profiles
   std::vector<double> bin_sum_;    // -, sum of beta_i per bin
   std::vector<std::int32_t> bin_count_;
   DamageMeasures m_;

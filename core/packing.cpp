@@ -473,6 +473,61 @@ void check_params(const RandomPackingParams& p) {
 
 }  // namespace
 
+DiskSet wall_row(const WallRowParams& p) {
+  DiskSet s = wall_row(p.count, p.r, p.length, p.y0);
+  if (!(p.r_spread >= 0.0 && p.r_spread < 1.0) || !(p.y_spread >= 0.0)) {
+    throw std::invalid_argument("wall_row: needs 0 <= r_spread < 1 and y_spread >= 0");
+  }
+  if (p.r_spread == 0.0 && p.y_spread == 0.0) return s;
+  Rng rng(p.seed);
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    const double u = 2.0 * rng.uniform() - 1.0, v = 2.0 * rng.uniform() - 1.0;
+    s.r[k] = p.r * (1.0 + p.r_spread * u);
+    s.y[k] = p.y0 + p.y_spread * v;
+  }
+  return s;
+}
+
+std::size_t glue_into_wall(DiskSet& particles, DiskSet& wall, double line_y, double depth, int side) {
+  std::size_t kept = 0, moved = 0;
+  for (std::size_t i = 0; i < particles.size(); ++i) {
+    const double y = particles.y[i];
+    const bool glued = side < 0 ? y < line_y + depth : y > line_y - depth;
+    if (glued) {
+      wall.x.push_back(particles.x[i]);
+      wall.y.push_back(y);
+      wall.r.push_back(particles.r[i]);
+      ++moved;
+      continue;
+    }
+    particles.x[kept] = particles.x[i];
+    particles.y[kept] = y;
+    particles.r[kept] = particles.r[i];
+    ++kept;
+  }
+  particles.x.resize(kept);
+  particles.y.resize(kept);
+  particles.r.resize(kept);
+  return moved;
+}
+
+double widest_row_gap(const DiskSet& row, double period) {
+  const std::size_t n = row.size();
+  if (n < 2) return 0.0;
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return row.x[a] < row.x[b]; });
+  // The gap between two neighbours: their centres' distance less their radii.
+  const auto gap = [&](std::size_t a, std::size_t b, double shift) {
+    const double dx = row.x[b] + shift - row.x[a], dy = row.y[b] - row.y[a];
+    return std::sqrt(dx * dx + dy * dy) - row.r[a] - row.r[b];
+  };
+  double widest = -HUGE_VAL;
+  for (std::size_t k = 0; k + 1 < n; ++k) widest = std::max(widest, gap(order[k], order[k + 1], 0.0));
+  if (period > 0.0) widest = std::max(widest, gap(order[n - 1], order[0], period));
+  return widest;
+}
+
 DiskSet dense_random_packing(const RandomPackingParams& p, const DiskSet& obstacles,
                              PackingReport* report) {
   check_params(p);

@@ -19,6 +19,30 @@ DiskSet square_lattice(int nx, int ny, double r, double x0, double y0);
 // With a period `length` in x the row closes on itself.
 DiskSet wall_row(int count, double r, double length, double y0);
 
+// A generated rough wall row (docs/model.md §2): `count` disks at x = (k + 1/2) length / count, radii
+// r (1 + r_spread u_k) and centres at y0 + y_spread v_k, u_k and v_k uniform in [-1, 1] from the seed
+// (the package's own PRNG: the same row on every machine). Both spreads 0: exactly wall_row.
+struct WallRowParams {
+  int count = 0;
+  double r = 0.0;          // m, mean radius
+  double length = 0.0;     // m, the period (or span) the row covers
+  double y0 = 0.0;         // m, the row's centre line
+  double r_spread = 0.0;   // -, in [0, 1)
+  double y_spread = 0.0;   // m, >= 0
+  std::uint64_t seed = 1;
+};
+DiskSet wall_row(const WallRowParams& p);
+
+// Glues into `wall` the particles whose centre lies within `depth` of the wall's base line y = line_y on
+// the sample's side (side -1, a wall below the sample: y < line_y + depth; +1, above it: y > line_y - depth):
+// a rough wall cut from the packing (docs/model.md §2). The particles left keep their order. Returns how many
+// moved.
+std::size_t glue_into_wall(DiskSet& particles, DiskSet& wall, double line_y, double depth, int side);
+
+// The largest gap between neighbouring disks of a row along x (periodic with `period` > 0): the widest
+// opening a sample disk could fall through, m (negative: every neighbour overlaps). 0 for fewer than 2 disks.
+double widest_row_gap(const DiskSet& row, double period);
+
 struct RandomPackingParams {
   int count = 0;                 // number of disks
   double r_mean = 0.0;           // m, mean radius

@@ -68,14 +68,34 @@ PreparedSample prepared_sample(const Scene& scene, const State& state, Index low
   const std::size_t bu = static_cast<std::size_t>(scene.n_particles + upper);
   PreparedSample s;
   s.width = scene.period_x;
-  const double y0 = state.y[bl];
-  s.height = state.y[bu] - y0;
+  const double y0 = state.y[bl] + scene.walls[static_cast<std::size_t>(lower)].line_y;
+  s.height = state.y[bu] + scene.walls[static_cast<std::size_t>(upper)].line_y - y0;
   const auto n = static_cast<std::size_t>(scene.n_particles);
   s.particles.x.assign(state.x.begin(), state.x.begin() + static_cast<std::ptrdiff_t>(n));
   s.particles.r.assign(scene.r.begin(), scene.r.begin() + static_cast<std::ptrdiff_t>(n));
   s.particles.y.resize(n);
   for (std::size_t i = 0; i < n; ++i) s.particles.y[i] = state.y[i] - y0;
+  const Index roles[2] = {lower, upper};
+  for (std::size_t w = 0; w < 2; ++w) {
+    const Wall& wall = scene.walls[static_cast<std::size_t>(roles[w])];
+    DiskSet& d = s.walls[w];
+    for (Index k = wall.first_disk; k < wall.first_disk + wall.disk_count; ++k) {
+      const auto kk = static_cast<std::size_t>(k);
+      d.x.push_back(state.disk_x[kk]);
+      d.y.push_back(state.disk_y[kk] - y0);
+      d.r.push_back(scene.r[kk]);
+    }
+  }
   return s;
+}
+
+std::array<std::size_t, 2> cut_walls(PreparedSample& sample, const std::array<double, 2>& depth) {
+  std::array<std::size_t, 2> moved{};
+  const double line[2] = {0.0, sample.height};
+  for (std::size_t w = 0; w < 2; ++w) {
+    if (depth[w] > 0.0) moved[w] = glue_into_wall(sample.particles, sample.walls[w], line[w], depth[w], w == 0 ? -1 : 1);
+  }
+  return moved;
 }
 
 }  // namespace tribo::core

@@ -10,6 +10,7 @@
 // start from bit-identical states. Velocities are not carried over: the prepared sample is at rest.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -55,13 +56,21 @@ CompactionResult compact(const Scene& scene, State& state, Workspace& ws, const 
 
 // A sample ready to be bonded: what a prepared-sample file holds.
 struct PreparedSample {
-  DiskSet particles;   // m, centres relative to the lower wall's centre line (y = 0), x in [0, width)
+  DiskSet particles;   // m, centres relative to the lower wall's base line (y = 0), x in [0, width)
   double width = 0.0;  // m, the period
-  double height = 0.0; // m, distance between the centre lines of the lower and upper wall rows
+  double height = 0.0; // m, distance between the base lines (row centre lines) of the lower and upper walls
+  // The walls' disks as compacted, in the same frame, lower then upper (cell_walls' order): rough walls
+  // reload as they were. Empty (a file of an older tribosim): the deck's rows are rebuilt.
+  std::array<DiskSet, 2> walls;
 };
 
 // The sample of a state whose walls `lower` and `upper` (wall indices) have only translated in y since
-// they were built as rows (the preparation holds their x and rotation).
+// they were built (the preparation holds their x and rotation), with the walls' disks.
 PreparedSample prepared_sample(const Scene& scene, const State& state, Index lower, Index upper);
+
+// Cuts rough walls from a prepared sample (docs/model.md §2): per wall (lower, upper), the particles whose
+// centre lies within depth[w] of the wall's base line are glued into it (core::glue_into_wall; 0: none).
+// Returns the particles glued, per wall.
+std::array<std::size_t, 2> cut_walls(PreparedSample& sample, const std::array<double, 2>& depth);
 
 }  // namespace tribo::core

@@ -57,6 +57,9 @@ struct Wall {
   Index first_disk = 0;            // the wall's disks are [first_disk, first_disk + disk_count)
   Index disk_count = 0;
   Index law = 0;                   // index into Scene::laws for sample-wall contacts
+  double line_y = 0.0;             // m, the wall's base line (its row's centre line in the deck's cell
+                                   // frame: y = 0 lower, y = packing.height upper) relative to its reference
+                                   // point; rough walls have disks on both sides of it (docs/model.md §2)
 };
 
 // Nonlinear Gauss-Seidel settings (docs/model.md §3).

@@ -65,21 +65,41 @@ void add_domain(const Scene& scene, Index w, double side, ThermalState& th) {
   const Material& m = scene.material;
   const Wall& wall = scene.walls[static_cast<std::size_t>(w)];
   const double k = m.k_th, Lz = scene.depth, L = scene.period_x;
-  double lo = HUGE_VAL, hi = -HUGE_VAL, r_sum = 0.0;
+  if (wall.disk_count == 0) return;
+  // The wall's outer disks: those whose far side (towards the domain) is the wall's outermost point at
+  // their own centre's x. Every disk of a straight row; of a rough wall, the row under its glued particles.
+  std::vector<Index> outer;
   for (Index d = wall.first_disk; d < wall.first_disk + wall.disk_count; ++d) {
+    const auto dd = static_cast<std::size_t>(d);
+    const double u = scene.offset_x[dd], far = scene.offset_y[dd] + side * scene.r[dd];
+    bool is_outer = true;
+    for (Index e = wall.first_disk; e < wall.first_disk + wall.disk_count && is_outer; ++e) {
+      const auto ee = static_cast<std::size_t>(e);
+      if (e == d) continue;
+      double dx = scene.offset_x[ee] - u;
+      if (L > 0.0) dx -= L * std::round(dx / L);
+      const double q = scene.r[ee] * scene.r[ee] - dx * dx;
+      if (q > 0.0 && side * (scene.offset_y[ee] + side * std::sqrt(q) - far) > 0.0) is_outer = false;
+    }
+    if (is_outer) outer.push_back(d);
+  }
+  double lo = HUGE_VAL, hi = -HUGE_VAL, r_sum = 0.0;
+  for (const Index d : outer) {
     const double u = scene.offset_x[static_cast<std::size_t>(d)], r = scene.r[static_cast<std::size_t>(d)];
     lo = std::min(lo, u - r);
     hi = std::max(hi, u + r);
     r_sum += r;
   }
-  if (wall.disk_count == 0) return;
+  // Cells of about one outer-disk diameter across, whatever the wall's disk count.
+  const double d_outer = 2.0 * r_sum / static_cast<double>(outer.size());
+  const double span = L > 0.0 ? L : hi - lo;
   ThermalDomain dom;
   dom.wall = w;
   dom.side = side;
-  dom.nx = ts.domain_cells_x > 0 ? ts.domain_cells_x : wall.disk_count;
+  dom.nx = ts.domain_cells_x > 0 ? ts.domain_cells_x : std::max(1, static_cast<int>(std::lround(span / d_outer)));
   dom.x0 = lo;
-  dom.dx = (L > 0.0 ? L : hi - lo) / dom.nx;
-  const double dy0 = ts.domain_first_dy > 0.0 ? ts.domain_first_dy : 2.0 * r_sum / wall.disk_count;
+  dom.dx = span / dom.nx;
+  const double dy0 = ts.domain_first_dy > 0.0 ? ts.domain_first_dy : d_outer;
   for (double total = 0.0, dy = dy0; total < ts.domain_height * (1.0 - 1e-12); dy *= ts.domain_growth) {
     dom.dy.push_back(std::min(dy, ts.domain_height - total));
     total += dom.dy.back();
@@ -104,8 +124,8 @@ void add_domain(const Scene& scene, Index w, double side, ThermalState& th) {
       }
     }
   }
-  // Near edge: each wall disk to the cells under its diameter, across half the first row.
-  for (Index d = wall.first_disk; d < wall.first_disk + wall.disk_count; ++d) {
+  // Near edge: each outer disk to the cells under its diameter, across half the first row.
+  for (const Index d : outer) {
     const double u = scene.offset_x[static_cast<std::size_t>(d)], r = scene.r[static_cast<std::size_t>(d)];
     for (int i = 0; i < dom.nx; ++i) {
       const double c0 = dom.x0 + i * dom.dx;

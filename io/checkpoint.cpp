@@ -11,6 +11,12 @@
 #include "io/h5.hpp"
 
 namespace tribo::io {
+
+namespace {
+// The prepared sample's walls in a checkpoint (prepared/<name>), lower then upper.
+constexpr const char* prepared_wall_groups[2] = {"wall_lower", "wall_upper"};
+}  // namespace
+
 namespace {
 
 // A group's scalar attributes: one table that writing and reading share, so that the two cannot drift apart.
@@ -206,6 +212,14 @@ void write_checkpoint(const std::filesystem::path& dir, const core::State& state
       g.write("r", info.prepared->particles.r);
       g.set_attr("width", info.prepared->width);
       g.set_attr("height", info.prepared->height);
+      for (std::size_t w = 0; w < 2; ++w) {
+        const core::DiskSet& d = info.prepared->walls[w];
+        if (d.size() == 0) continue;
+        h5::Group gw = g.create_group(prepared_wall_groups[w]);
+        gw.write("x", d.x);
+        gw.write("y", d.y);
+        gw.write("r", d.r);
+      }
     }
 
     const RunProgress& p = info.progress;
@@ -259,6 +273,17 @@ LoadedCheckpoint read_info(const std::filesystem::path& path) {
     s.particles.r = g.open_dataset("r").read_doubles();
     s.width = g.attr_double("width");
     s.height = g.attr_double("height");
+    for (std::size_t w = 0; w < 2; ++w) {
+      if (!g.has(prepared_wall_groups[w])) continue;
+      const h5::Group gw = g.open_group(prepared_wall_groups[w]);
+      core::DiskSet& d = s.walls[w];
+      d.x = gw.open_dataset("x").read_doubles();
+      d.y = gw.open_dataset("y").read_doubles();
+      d.r = gw.open_dataset("r").read_doubles();
+      if (d.x.size() != d.r.size() || d.y.size() != d.r.size()) {
+        throw std::runtime_error(path.string() + ": prepared/" + prepared_wall_groups[w] + ": x, y, r differ in length");
+      }
+    }
     c.info.prepared = std::move(s);
   }
   const h5::Group g = f.open_group("progress");

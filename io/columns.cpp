@@ -15,6 +15,7 @@ bool SceneFeatures::has(Needs n) const {
     case Needs::upper_wall: return upper_wall;
     case Needs::bonds: return bonds;
     case Needs::cell: return cell;
+    case Needs::walls: return walls;
     case Needs::heat: return heat;
     case Needs::damped_bonds: return damped_bonds;
   }
@@ -25,7 +26,8 @@ SceneFeatures scene_features(const core::Scene& scene, const core::State& state)
   SceneFeatures f;
   f.upper_wall = scene.upper_wall >= 0;
   f.bonds = !state.bonds.empty();
-  f.cell = f.bonds && f.upper_wall && scene.lower_wall >= 0;
+  f.walls = f.upper_wall && scene.lower_wall >= 0;
+  f.cell = f.bonds && f.walls;
   f.heat = state.heat.enabled();
   f.damped_bonds = f.bonds && scene.bond_theta != 0.5;
   return f;
@@ -50,10 +52,16 @@ const ColumnSpec table[] = {
      [](C c) { return static_cast<double>(c.damage->third_body_particles); }},
     {"H_3c", "m", Needs::cell, false, "third-body thickness (core::DamageMeter: bins of a mean diameter)",
      [](C c) { return c.damage->H_3c; }},
-    {"H_3c_over_h", "-", Needs::cell, false, "H_3c over the cell height (the wall rows' distance now)",
+    {"H_3c_d", "-", Needs::cell, false, "H_3c in mean particle diameters (the bins in the third body)",
+     [](C c) { return c.damage->H_3c_d; }},
+    {"H_3c_over_h", "-", Needs::cell, false, "H_3c over the cell height (the distance between the walls' base lines now)",
      [](C c) { return c.damage->H_3c_over_h; }},
     {"I", "-", Needs::cell, false, "inertial number of the third body (eq. 21; NaN while H_3c = 0)",
      [](C c) { return c.damage->I; }},
+    {"slip_lw", "-", Needs::walls, true,
+     "riding indicator: slip at the lower wall over the walls' sliding speed, (vx_lw - <vx>) / (vx_lw - vx_uw), "
+     "<vx> over the particles touching the lower wall (about 1: the sample rides the wall; NaN: nothing touches)",
+     [](C c) { return c.slip; }},
     {"nlgs_sweeps", "-", Needs::always, true, "NLGS sweeps of the last step",
      [](C c) { return static_cast<double>(c.stats.sweeps); }},
     {"nlgs_residual", "-", Needs::always, true, "Quad residual reached by the last step's solve",
@@ -110,6 +118,7 @@ const char* needs_text(Needs n) {
     case Needs::upper_wall: return "a wall `upper`";
     case Needs::bonds: return "CZM bonds";
     case Needs::cell: return "CZM bonds and walls `lower` and `upper`";
+    case Needs::walls: return "walls `lower` and `upper`";
     case Needs::heat: return "a `thermal` section";
     case Needs::damped_bonds: return "CZM bonds and `time.bond_theta` above 0.5";
   }
@@ -161,7 +170,8 @@ std::vector<Column> SeriesRows::columns() const {
 
 const std::vector<double>& SeriesRows::row(const core::Scene& scene, const core::State& state,
                                            const core::Workspace& ws, bool solved) {
-  RowContext ctx{scene, state, ws.stats, {}, nullptr, {}, 0.0, 0.0, 0.0};
+  RowContext ctx{scene, state, ws.stats, {}, nullptr, {}, 0.0, 0.0, 0.0, 0.0};
+  if (features_.walls && solved) ctx.slip = core::lower_wall_slip(scene, state, ws.contacts);
   if (upper_ >= 0 && solved) {
     core::wall_forces(scene, ws.contacts, ws.bonds, forces_);
     ctx.upper = forces_[static_cast<std::size_t>(upper_)];

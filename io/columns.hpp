@@ -22,13 +22,14 @@ enum class Needs : std::uint8_t {
   upper_wall,  // a wall named upper (the friction and its forces)
   bonds,       // CZM bonds
   cell,        // bonds and walls lower and upper (the third-body measures)
+  walls,       // walls lower and upper (the riding indicator)
   heat,        // a thermal section
   damped_bonds,  // CZM bonds with time.bond_theta above 0.5 (their numerical damping)
 };
 
 // What a scene has, for Needs.
 struct SceneFeatures {
-  bool upper_wall = false, bonds = false, cell = false, heat = false, damped_bonds = false;
+  bool upper_wall = false, bonds = false, cell = false, walls = false, heat = false, damped_bonds = false;
   bool has(Needs n) const;
 };
 SceneFeatures scene_features(const core::Scene& scene, const core::State& state);
@@ -42,6 +43,7 @@ struct RowContext {
   const core::DamageMeasures* damage;    // with bonds
   core::EnergyTerms energy;
   double T_max = 0.0, T_upper = 0.0, T_lower = 0.0;  // K, with heat: hottest particle, walls' mean
+  double slip = 0.0;                     // -, with both walls: core::lower_wall_slip of the last step
 };
 
 struct ColumnSpec {

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <map>
 #include <numbers>
+#include <array>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -138,6 +139,7 @@ class SceneBuilder : public DeckValues {
     double width = valid("packing.width") ? real("packing.width") : 0.0;
     double height = valid("packing.height") ? real("packing.height") : 0.0;
     bool file_is_prepared = false;  // a packing file with the cell it was prepared in (docs/model.md §6)
+    PackingGeometry geometry;       // what a packing file says of its cell (a prepared sample: walls too)
     if (prepared_ != nullptr) {
       in.particles = prepared_->particles;
       double sum = 0.0;
@@ -159,7 +161,6 @@ class SceneBuilder : public DeckValues {
       r_ref = r;
       config.area_fraction = std::numbers::pi / 4.0;
     } else if (kind == "file") {
-      PackingGeometry geometry;
       try {
         in.particles = read_disk_file(packing_file_path(), &geometry);
       } catch (const std::exception& e) {
@@ -197,19 +198,26 @@ class SceneBuilder : public DeckValues {
     }
     if (kind == "file" && in.particles.size() > 0 && !check_size(in.particles.size(), "packing.file")) return config;
 
-    // walls: rows of disks at y = 0 (lower) and y = height (upper)
+    // walls (docs/model.md §2): a prepared sample's as compacted; else from a file or a generated row, on
+    // the base lines y = 0 (lower) and y = height (upper)
     const bool periodic = kind == "random" ? value("packing.periodic").boolean
                                            : (kind == "file" && width > 0.0) || prepared_ != nullptr;
     in.period_x = periodic ? width : 0.0;
+    const std::array<core::DiskSet, 2>& stored = prepared_ != nullptr ? prepared_->walls : geometry.walls;
+    std::array<bool, 2> as_stored{};
+    const double d_min = smallest_sample_diameter(in, kind, r_ref);
     if (kind != "lattice") {
-      for (const std::string name : core::cell_walls) {
+      for (std::size_t role = 0; role < 2; ++role) {
+        const std::string name = core::cell_walls[role];
         if (!wall_exists(name)) continue;
-        const double r = wall_disk_radius(name, r_ref);
-        const int count = wall_disk_count(width, r, name);
-        if (count < 1) return config;
-        const double y0 = name == core::wall_role_lower ? 0.0 : height;
-        in.walls.push_back(build_wall(name, core::wall_row(count, r, width, y0), width, in.depth));
-        resolved_["walls." + name + ".disk_radius"] = {format_full(r), "m", !given("walls." + name + ".disk_radius")};
+        as_stored[role] = stored[role].size() > 0;
+        std::optional<core::DiskSet> disks =
+            as_stored[role] ? std::optional<core::DiskSet>(stored[role])
+                            : wall_disks(name, r_ref, width, height, periodic, d_min);
+        if (!disks) return config;
+        core::WallInput w = build_wall(name, std::move(*disks), width, in.depth);
+        w.line_y = role == 0 ? 0.0 : height;
+        in.walls.push_back(std::move(w));
       }
     }
 
@@ -223,8 +231,8 @@ class SceneBuilder : public DeckValues {
       p.r_mean = r_ref;
       p.r_spread = real("packing.r_spread");
       p.width = width;
-      p.y_min = wall_disk_radius(core::wall_role_lower, r_ref);
-      p.y_max = real("packing.height") - wall_disk_radius(core::wall_role_upper, r_ref);
+      p.y_min = band_edge(in, core::wall_role_lower, 0.0);
+      p.y_max = band_edge(in, core::wall_role_upper, real("packing.height"));
       p.periodic_x = periodic;
       p.seed = static_cast<std::uint64_t>(integer("packing.seed"));
       core::DiskSet obstacles;
@@ -248,11 +256,30 @@ class SceneBuilder : public DeckValues {
     }
     if ((kind == "file" || prepared_ != nullptr) && !in.walls.empty()) {
       // the file's disks over the band between the walls' inner tangents
-      const double y_min = wall_exists(core::wall_role_lower) ? wall_disk_radius(core::wall_role_lower, r_ref) : 0.0;
-      const double y_max = height - (wall_exists(core::wall_role_upper) ? wall_disk_radius(core::wall_role_upper, r_ref) : 0.0);
+      const double y_min = band_edge(in, core::wall_role_lower, 0.0);
+      const double y_max = band_edge(in, core::wall_role_upper, height);
       double area = 0.0;
       for (double r : in.particles.r) area += std::numbers::pi * r * r;
       config.area_fraction = (width > 0.0 && y_max > y_min) ? area / (width * (y_max - y_min)) : 0.0;
+    }
+
+    // rough walls cut from the packing (walls.<name>.cut_depth): the preparation cuts the compacted sample
+    // (PreparationConfig::cut_depth); a sample that is not prepared is cut now; walls stored as prepared
+    // were cut when they were prepared
+    const bool will_prepare = preparing() && prepared_ == nullptr && !file_is_prepared && (kind == "random" || kind == "file");
+    std::array<double, 2> cut_depth{};
+    for (core::WallInput& w : in.walls) {
+      const std::size_t role = w.name == core::wall_role_lower ? 0 : 1;
+      const std::string key = "walls." + w.name + ".cut_depth";
+      if (!valid(key) || as_stored[role]) continue;
+      cut_depth[role] = real(key);
+      if (!will_prepare) {
+        core::glue_into_wall(in.particles, w.disks, w.line_y, cut_depth[role], role == 0 ? -1 : 1);
+        if (in.particles.size() == 0) {
+          error(value(key).mark, key, "the cut leaves no particle in the sample");
+          return config;
+        }
+      }
     }
 
     // laws: the sample's (law 0) and each wall's (d_mean = 2 r_ref for eta)
@@ -310,6 +337,7 @@ class SceneBuilder : public DeckValues {
     if (preparing() && prepared_ == nullptr && !file_is_prepared && (kind == "random" || kind == "file")) {
       config.preparation = build_preparation(in, width);
       if (!config.preparation) return config;
+      config.preparation->cut_depth = cut_depth;
     }
 
     // outputs
@@ -427,10 +455,109 @@ class SceneBuilder : public DeckValues {
     return w;
   }
 
-  std::filesystem::path packing_file_path() const {
-    const std::filesystem::path file(text("packing.file"));
+  std::filesystem::path packing_file_path() const { return deck_file_path("packing.file"); }
+
+  // A path key's file: absolute, or relative to the deck's folder.
+  std::filesystem::path deck_file_path(const std::string& key) const {
+    const std::filesystem::path file(text(key));
     if (file.is_absolute()) return file;
     return std::filesystem::path(path_).parent_path() / file;
+  }
+
+  // The sample's smallest diameter, m: a random packing's from its radii's range, else its particles'.
+  double smallest_sample_diameter(const core::SceneInput& in, const std::string& kind, double r_ref) const {
+    if (kind == "random" && prepared_ == nullptr) return 2.0 * r_ref * (1.0 - real("packing.r_spread"));
+    double d = HUGE_VAL;
+    for (const double r : in.particles.r) d = std::min(d, 2.0 * r);
+    return d;
+  }
+
+  // The edge of the band the sample fills next to a wall (docs/model.md §2): the lowest top of the lower
+  // wall's disks, the highest bottom of the upper wall's (a row's inner tangent); `line` without that wall.
+  static double band_edge(const core::SceneInput& in, const std::string& role, double line) {
+    for (const core::WallInput& w : in.walls) {
+      if (w.name != role) continue;
+      const bool lower = role == core::wall_role_lower;
+      double e = lower ? HUGE_VAL : -HUGE_VAL;
+      for (std::size_t k = 0; k < w.disks.size(); ++k) {
+        e = lower ? std::min(e, w.disks.y[k] + w.disks.r[k]) : std::max(e, w.disks.y[k] - w.disks.r[k]);
+      }
+      return e;
+    }
+    return line;
+  }
+
+  // A wall's disks when no prepared sample holds them (docs/model.md §2): walls.<name>.file, or a generated
+  // row on the base line (count, spacing or disk_radius; r_spread, y_spread and seed for an irregular one)
+  // whose widest gap must not let the smallest sample disk (d_min) through. nullopt, with an error, when
+  // they cannot be made.
+  std::optional<core::DiskSet> wall_disks(const std::string& name, double r_ref, double width, double height,
+                                          bool periodic, double d_min) {
+    const std::string p = "walls." + name;
+    const double y0 = name == core::wall_role_lower ? 0.0 : height;
+    if (valid(p + ".file")) {
+      const std::string key = p + ".file";
+      core::DiskSet d;
+      try {
+        d = read_disk_file(deck_file_path(key));
+      } catch (const std::exception& e) {
+        error(value(key).mark, key, e.what());
+        return std::nullopt;
+      }
+      for (std::size_t k = 0; k < d.size(); ++k) {
+        const double r = d.r[k];
+        const std::string which = "disk " + std::to_string(k) + " (r = " + format_si(r, dim::length) + ")";
+        if (!(r >= min_magnitude_si && r <= max_magnitude_si && std::abs(d.x[k]) <= max_magnitude_si &&
+              std::abs(d.y[k]) <= max_magnitude_si)) {
+          error(value(key).mark, key, which + ": outside what tribosim computes with");
+          return std::nullopt;
+        }
+        if ((height > 0.0 && 2.0 * r > height) || (width > 0.0 && 2.0 * r > width)) {
+          error(value(key).mark, key, which + " is larger than the cell");
+          return std::nullopt;
+        }
+        if (periodic) d.x[k] -= width * std::floor(d.x[k] / width);  // into the period
+      }
+      return d;
+    }
+    const double r = wall_disk_radius(name, r_ref);
+    int count = 0;
+    std::string count_key = p + ".disk_radius";
+    if (valid(p + ".count")) {
+      count = static_cast<int>(integer(p + ".count"));
+      count_key = p + ".count";
+    } else if (valid(p + ".spacing")) {
+      count_key = p + ".spacing";
+      const double n = width / real(count_key);
+      if (n > 1e8 || std::lround(n) < 1) {
+        error(value(count_key).mark, count_key, n > 1e8 ? "too many wall disks (width / spacing > 1e8)" : "wider than the cell");
+        return std::nullopt;
+      }
+      count = static_cast<int>(std::lround(n));
+    } else {
+      count = wall_disk_count(width, r, name);
+    }
+    if (count < 1) return std::nullopt;
+    resolved_[p + ".disk_radius"] = {format_full(r), "m", !given(p + ".disk_radius")};
+    resolved_[p + ".count"] = {std::to_string(count), "", !given(p + ".count")};
+    core::WallRowParams row;
+    row.count = count;
+    row.r = r;
+    row.length = width;
+    row.y0 = y0;
+    row.r_spread = real(p + ".r_spread");
+    row.y_spread = real(p + ".y_spread");
+    row.seed = static_cast<std::uint64_t>(integer(p + ".seed"));
+    core::DiskSet disks = core::wall_row(row);
+    const double gap = core::widest_row_gap(disks, periodic ? width : 0.0);
+    if (gap > d_min) {
+      const std::string key = present(p + ".spacing") ? p + ".spacing" : present(p + ".count") ? p + ".count" : count_key;
+      error(value_or_section_mark(key), key,
+            "the row's widest gap, " + format_si(gap, dim::length) + ", is wider than the smallest sample diameter " +
+                format_si(d_min, dim::length) + ": particles would fall through the wall (more disks, or larger ones)");
+      return std::nullopt;
+    }
+    return disks;
   }
 
   // The memory a scene of `n_disks` needs, against limits.memory (docs/deck.md): false, with an error at
@@ -640,7 +767,7 @@ class SceneBuilder : public DeckValues {
             break;
           case Type::integer: e.value_si = std::to_string(v.integer); break;
           case Type::boolean: e.value_si = v.boolean ? "true" : "false"; break;
-          case Type::path: e.value_si = packing_file_path().string(); break;
+          case Type::path: e.value_si = deck_file_path(spec.path).string(); break;
           case Type::string:
           case Type::choice: e.value_si = v.text; break;
         }

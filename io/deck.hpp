@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <array>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -52,6 +53,9 @@ struct PreparationConfig {
   core::State state;
   core::RestCriterion rest;
   core::Index lower = -1, upper = -1;  // the walls, by index
+  // m, per wall (lower, upper): the cut of walls.<name>.cut_depth, applied to the compacted sample before
+  // it is bonded (core::cut_walls; 0: none)
+  std::array<double, 2> cut_depth{};
 };
 
 // One schema key as resolved: its value in SI (text; "" when absent) and whether the default was used.

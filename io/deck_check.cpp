@@ -277,6 +277,19 @@ class DeckChecker : public DeckValues {
     for (const std::string name : core::cell_walls) {
       if (!wall_exists(name)) continue;
       const std::string p = "walls." + name;
+      // Rough walls: a file or a generated row (count or spacing, not both).
+      if (present(p + ".count") && present(p + ".spacing")) {
+        error(key_mark_of(p + ".spacing"), p + ".spacing", "give " + p + ".count or " + p + ".spacing, not both");
+      }
+      if (present(p + ".file")) {
+        for (const std::string k : {"disk_radius", "count", "spacing", "r_spread", "y_spread", "seed"}) {
+          if (present(p + "." + k)) {
+            warning(key_mark_of(p + "." + k), p + "." + k, "ignored: the wall's disks come from " + p + ".file");
+          }
+        }
+      } else if (present(p + ".seed") && !present(p + ".r_spread") && !present(p + ".y_spread")) {
+        warning(key_mark_of(p + ".seed"), p + ".seed", "ignored: the row is regular (no r_spread or y_spread)");
+      }
       for (const auto& [dof, drives] : dof_drives()) {
         one_drive(p + "." + dof, drives);
         if (present(p + "." + dof + ".ramp") && !present(p + "." + dof + ".force") &&

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "core/assemble.hpp"
 #include "core/measure.hpp"
 #include "core/prepare.hpp"
 #include "io/columns.hpp"
@@ -152,16 +153,33 @@ std::string describe_scene(const RunConfig& config) {
   // walls
   out << "walls: " << s.walls.size() << "\n";
   const char* dof_names[] = {"x", "y", "rotation"};
-  for (const auto& w : s.walls) {
-    out << "  " << w.name << ": " << w.disk_count << " disks of radius "
-        << format_si(s.r[static_cast<std::size_t>(w.first_disk)], dim::length) << ", mass "
-        << format_si(w.mass, dim::mass) << ", law " << w.law;
+  double r_mean = 0.0;  // the probe of the walls' roughness: a mean particle
+  for (std::size_t i = 0; i < n; ++i) r_mean += s.r[i] / static_cast<double>(n);
+  for (std::size_t wi = 0; wi < s.walls.size(); ++wi) {
+    const core::Wall& w = s.walls[wi];
+    const auto first = s.r.begin() + w.first_disk;
+    const auto [lo, hi] = std::minmax_element(first, first + w.disk_count);
+    out << "  " << w.name << ": " << w.disk_count << " disks of radius " << format_si(*lo, dim::length);
+    if (*hi > *lo) out << " to " << format_si(*hi, dim::length);
+    if (n > 0 && s.period_x > 0.0) {
+      // How rough it is for a mean particle rolling over it (docs/model.md §2).
+      const core::WallRoughness rough = core::wall_roughness(s, config.state, static_cast<core::Index>(wi), r_mean);
+      out << " (valleys " << format_si(rough.peak_to_valley, dim::length) << " = "
+          << format_g(rough.peak_to_valley / (2.0 * r_mean), 2) << " d deep, steepest slope "
+          << format_g(rough.steepest_deg, 2) << " deg)";
+    }
+    out << ", mass " << format_si(w.mass, dim::mass) << ", law " << w.law;
     for (int d = 0; d < 3; ++d) {
       const core::WallDof& dof = w.dof[static_cast<std::size_t>(d)];
       out << "; " << dof_names[d] << ": " << describe_dof(dof, d);
       if (dof.mode == core::DofMode::force && dof.ramp > 0.0) out << " (ramp " << format_si(dof.ramp, dim::time) << ")";
     }
     out << "\n";
+    const std::size_t role = w.name == core::wall_role_lower ? 0 : 1;
+    if (config.preparation && config.preparation->cut_depth[role] > 0.0) {
+      out << "    cut from the packing after the preparation: the particles within "
+          << format_si(config.preparation->cut_depth[role], dim::length) << " of its base line are glued into it\n";
+    }
   }
 
   // laws

@@ -158,6 +158,42 @@ core::DiskSet read_csv(const std::filesystem::path& path) {
 }
 
 // --- HDF5 ---
+// The disks of one group (the root, or a prepared sample's walls/<name>): datasets x, y, r, 1D, of equal
+// length, finite, r > 0, in metres unless a dataset's `unit` attribute says otherwise. `where` names the
+// group in messages ("" for the root).
+core::DiskSet read_h5_disks(const h5::Group& group, const std::string& file, const std::string& where) {
+  std::array<std::vector<double>, 3> values;
+  for (std::size_t c = 0; c < required_columns.size(); ++c) {
+    const std::string name = required_columns[c];
+    const std::string label = where + name;
+    // A 1D dataset, in metres unless its `unit` attribute says otherwise.
+    if (!group.has(name)) throw std::runtime_error(file + ": missing dataset '" + label + "'");
+    const h5::Dataset set = group.open_dataset(name);
+    if (set.dims().size() != 1) throw std::runtime_error(file + ": dataset '" + label + "' must be 1D");
+    values[c] = set.read_doubles();
+    double scale = 1.0;
+    if (set.has_attr("unit")) {
+      std::string error;
+      scale = length_scale(set.attr_string("unit"), error);
+      if (!error.empty()) throw std::runtime_error(file + ": dataset '" + label + "': " + error);
+    }
+    // Finite values, positive radii.
+    for (std::size_t k = 0; k < values[c].size(); ++k) {
+      const double v = values[c][k];
+      const std::string at = file + ": " + label + "[" + std::to_string(k) + "]: ";
+      if (!std::isfinite(v)) throw std::runtime_error(at + "not a finite number");
+      if (c == 2 && !(v > 0.0)) throw std::runtime_error(at + "r must be > 0, got " + std::to_string(v));
+      values[c][k] = v * scale;
+    }
+  }
+  if (values[0].size() != values[1].size() || values[0].size() != values[2].size())
+    throw std::runtime_error(file + ": datasets " + where + "x, y, r differ in length (" +
+                             std::to_string(values[0].size()) + ", " + std::to_string(values[1].size()) + ", " +
+                             std::to_string(values[2].size()) + ")");
+  if (values[0].empty()) throw std::runtime_error(file + ": no disks" + (where.empty() ? "" : " in " + where));
+  return core::DiskSet{std::move(values[0]), std::move(values[1]), std::move(values[2])};
+}
+
 core::DiskSet read_h5(const std::filesystem::path& path, PackingGeometry* geometry) {
   const std::string file = path.string();
   const h5::File h5file = h5::File::open_read(path);
@@ -173,34 +209,16 @@ core::DiskSet read_h5(const std::filesystem::path& path, PackingGeometry* geomet
     }
     if (h5file.has_attr("source")) geometry->source = h5file.attr_string("source");
   }
-  std::array<std::vector<double>, 3> values;
-  for (std::size_t c = 0; c < required_columns.size(); ++c) {
-    const std::string name = required_columns[c];
-    // A 1D dataset, in metres unless its `unit` attribute says otherwise.
-    if (!h5file.has(name)) throw std::runtime_error(file + ": missing dataset '" + name + "'");
-    const h5::Dataset set = h5file.open_dataset(name);
-    if (set.dims().size() != 1) throw std::runtime_error(file + ": dataset '" + name + "' must be 1D");
-    values[c] = set.read_doubles();
-    double scale = 1.0;
-    if (set.has_attr("unit")) {
-      std::string error;
-      scale = length_scale(set.attr_string("unit"), error);
-      if (!error.empty()) throw std::runtime_error(file + ": dataset '" + name + "': " + error);
-    }
-    // Finite values, positive radii.
-    for (std::size_t k = 0; k < values[c].size(); ++k) {
-      const double v = values[c][k];
-      const std::string where = file + ": " + name + "[" + std::to_string(k) + "]: ";
-      if (!std::isfinite(v)) throw std::runtime_error(where + "not a finite number");
-      if (c == 2 && !(v > 0.0)) throw std::runtime_error(where + "r must be > 0, got " + std::to_string(v));
-      values[c][k] = v * scale;
+  if (geometry != nullptr && h5file.has("walls")) {
+    const h5::Group walls = h5file.open_group("walls");
+    const char* names[2] = {"lower", "upper"};
+    for (std::size_t w = 0; w < 2; ++w) {
+      if (walls.has(names[w])) {
+        geometry->walls[w] = read_h5_disks(walls.open_group(names[w]), file, std::string("walls/") + names[w] + "/");
+      }
     }
   }
-  if (values[0].size() != values[1].size() || values[0].size() != values[2].size())
-    throw std::runtime_error(file + ": datasets x, y, r differ in length (" + std::to_string(values[0].size()) +
-                             ", " + std::to_string(values[1].size()) + ", " + std::to_string(values[2].size()) + ")");
-  if (values[0].empty()) throw std::runtime_error(file + ": no disks");
-  return core::DiskSet{std::move(values[0]), std::move(values[1]), std::move(values[2])};
+  return read_h5_disks(h5file, file, "");
 }
 
 }  // namespace
@@ -239,6 +257,18 @@ void write_disk_file(const std::filesystem::path& path, const core::DiskSet& dis
       file.set_attr("width", geometry->width);
       file.set_attr("height", geometry->height);
       file.set_attr("source", std::string_view(geometry->source));
+      const char* names[2] = {"lower", "upper"};
+      if (geometry->walls[0].size() > 0 || geometry->walls[1].size() > 0) {
+        h5::Group walls = file.create_group("walls");
+        for (std::size_t w = 0; w < 2; ++w) {
+          const core::DiskSet& d = geometry->walls[w];
+          if (d.size() == 0) continue;
+          h5::Group g = walls.create_group(names[w]);
+          g.write("x", d.x).set_attr("unit", std::string_view("m"));
+          g.write("y", d.y).set_attr("unit", std::string_view("m"));
+          g.write("r", d.r).set_attr("unit", std::string_view("m"));
+        }
+      }
     }
     file.close();
   });

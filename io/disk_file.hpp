@@ -1,6 +1,7 @@
 // A user's packing on disk: CSV or HDF5 files of disk centres and radii (x, y, r), read into a core::DiskSet.
 #pragma once
 
+#include <array>
 #include <filesystem>
 #include <string>
 
@@ -20,10 +21,14 @@ namespace tribo::io {
 // The cell a packing was made for, when its file says so: a prepared sample (docs/model.md §6) is an HDF5
 // packing file with root attributes `width` and `height` (m): the period and the distance between the
 // centre lines of the two wall rows it was compacted between. 0 when the file does not say.
+//
+// A prepared sample also holds its walls' disks as compacted (rough walls reload as they were): groups
+// `walls/lower` and `walls/upper`, each with datasets x, y, r in metres, in the sample's frame.
 struct PackingGeometry {
   double width = 0.0;   // m
   double height = 0.0;  // m
   std::string source;   // root attribute `source`: what made the file (written; read back as found)
+  std::array<core::DiskSet, 2> walls;  // m, lower then upper; empty when the file has none
 };
 core::DiskSet read_disk_file(const std::filesystem::path& path, PackingGeometry* geometry = nullptr);
 

@@ -122,6 +122,42 @@ void add_wall(Builder& b, const std::string& name) {
                               "packing.r_mean"),
               0),
         wall_kinds);
+  // Rough walls (docs/model.md §2): the disks of a generated row, from a file, or cut from the packing.
+  kinds(b.add(p + ".file", Type::path,
+              "the wall's disks from a packing file (CSV or HDF5, as packing.file; centres in the cell frame: the "
+              "lower wall's base line is y = 0, the upper's y = packing.height); not with the row keys"),
+        wall_kinds);
+  kinds(at_least(b.add(p + ".count", Type::integer,
+                       "disks in the generated row (absent: from spacing, else round(width / (2 disk_radius)))"),
+                 1),
+        wall_kinds);
+  kinds(above(b.real(p + ".spacing", dim::length, "mm",
+                     "centre-to-centre distance of the row's disks: count = round(width / spacing); a gap wider "
+                     "than the smallest sample diameter is refused; not with count"),
+              0),
+        wall_kinds);
+  KeySpec& r_spread = at_least(with_default(b.real(p + ".r_spread", dim::none, "",
+                                                   "irregular row: radii uniform in disk_radius (1 +- r_spread)"),
+                                            "0"),
+                               0);
+  r_spread.max = 1;
+  r_spread.max_exclusive = true;
+  kinds(r_spread, wall_kinds);
+  kinds(at_least(with_default(b.real(p + ".y_spread", dim::length, "mm",
+                                     "irregular row: centres uniform in the base line +- y_spread"),
+                              "0 mm"),
+                 0),
+        wall_kinds);
+  kinds(at_least(with_default(b.add(p + ".seed", Type::integer, "irregular row: same seed, same row"),
+                              name == core::wall_role_lower ? "1" : "2"),
+                 0),
+        wall_kinds);
+  kinds(at_least(b.real(p + ".cut_depth", dim::length, "mm",
+                        "a wall cut from the packing: after the preparation (before bonding) the particles whose "
+                        "centre lies within this distance of the wall's base line are glued into the wall "
+                        "(absent: none)"),
+                 0),
+        wall_kinds);
   kinds(above(derived_default(b.real(p + ".mass", dim::mass, "kg", "mass of the wall"),
                               "sum of its disks' masses"),
               0),
@@ -317,11 +353,11 @@ std::vector<KeySpec> build_schema() {
   }
   above(b.real("thermal.domains.height", dim::length, "mm",
                "boundary domains (paper §4.4): continuum grids below wall lower and above wall upper, this "
-               "high from the wall's disk centres to a far edge held at T0 (the paper: 10 h); absent: none"),
+               "high from the wall's outer disks' centres to a far edge held at T0 (the paper: 10 h); absent: none"),
         0);
-  at_least(b.add("thermal.domains.cells_x", Type::integer, "grid cells across the period (absent: one per wall disk)"), 1);
+  at_least(b.add("thermal.domains.cells_x", Type::integer, "grid cells across the period (absent: one per outer-disk diameter, whatever the wall's disk count)"), 1);
   above(b.real("thermal.domains.first_dy", dim::length, "mm",
-               "height of the grid row next to the wall (absent: the wall disks' mean diameter)"),
+               "height of the grid row next to the wall (absent: the mean diameter of the wall's outer disks)"),
         0);
   at_least(with_default(b.real("thermal.domains.growth", dim::none, "",
                                "each grid row this much taller than the one before it"),

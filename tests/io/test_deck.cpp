@@ -519,7 +519,7 @@ TEST_CASE("deck: a prepared-sample file fixes its cell and is not prepared again
   std::filesystem::create_directories(dir);
   const double r = 0.019e-3;
   const tribo::core::DiskSet disks{{0.1e-3, 0.2e-3}, {0.05e-3, 0.05e-3}, {r, r}};
-  const tribo::io::PackingGeometry geometry{0.3e-3, 0.27e-3, "a test"};
+  const tribo::io::PackingGeometry geometry{0.3e-3, 0.27e-3, "a test", {}};
   tribo::io::write_disk_file(dir / "prepared.h5", disks, &geometry);
   tribo::io::PackingGeometry back;
   CHECK(tribo::io::read_disk_file(dir / "prepared.h5", &back).x == disks.x);
