@@ -113,7 +113,7 @@ void assemble(const SceneInput& in, Scene& scene, State& state) {
     scene.inv_mx.push_back(inv(wall.dof[0], wall.mass));
     scene.inv_my.push_back(inv(wall.dof[1], wall.mass));
     scene.inv_I.push_back(inv(wall.dof[2], wall.inertia));
-    wall.line_y = wi.line_y - cy;
+    wall.line_y = std::isnan(wi.line_y) ? 0.0 : wi.line_y - cy;
     state.x.push_back(cx);
     state.y.push_back(cy);
     scene.walls.push_back(wall);

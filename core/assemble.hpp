@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -27,7 +28,8 @@ struct WallInput {
   double inertia = 0.0;              // kg m^2 about the centroid; 0: from the disks (scaled by mass / their
                                      // mass when the mass is given)
   Law law{};                         // sample-wall law
-  double line_y = 0.0;               // m, the wall's base line at t = 0 (Wall::line_y, in world y)
+  double line_y = NAN;               // m, the wall's base line at t = 0 (Wall::line_y, in world y); NaN: the
+                                     // disks' centroid (a row's centre line)
 };
 
 struct SceneInput {

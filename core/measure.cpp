@@ -101,7 +101,7 @@ void rolling_profile(const Scene& scene, const State& state, Index wall, double 
 }
 
 WallRoughness wall_roughness(const Scene& scene, const State& state, Index wall, double r_probe) {
-  const WallProfileGrid g = profile_grid(scene, wall, r_probe, r_probe / 64.0);
+  const WallProfileGrid g = profile_grid(scene, wall, r_probe, r_probe / 1024.0);  // valley depth to ~0.1 %
   std::vector<double> c(static_cast<std::size_t>(g.n));
   rolling_profile(scene, state, wall, r_probe, g, c);
   WallRoughness out;

@@ -2,10 +2,10 @@
 #
 # A dense random packing of disks between two rough walls (rows of glued disks), periodic in x. First the
 # packing is compacted under the upper wall's 10 MPa with bonds off (the preparation, docs/model.md §6);
-# then its touching disks, and the disks touching the upper wall, are bonded by the cohesive-zone model with
-# damage (Table 1 of the paper), and the lower wall slides at 1 m/s. Its friction (mu = 0.5) drags the
-# sample: the bonds next to it break, and the freed particles form a third body (cohesive, gamma) within the
-# run. Copy this deck to start your own: `tribosim schema` (or docs/deck.md) lists every key with its unit,
+# the particles next to each wall are glued into it (rough walls), the rest bonded by the cohesive-zone model
+# with damage (Table 1 of the paper), to the upper wall too, and the lower wall slides at 1 m/s. Its rough
+# surface drags the sample (no friction anywhere, as the paper's): the bonds next to it break, and the freed
+# particles form a third body (cohesive, gamma) within the run. Copy this deck to start your own: `tribosim schema` (or docs/deck.md) lists every key with its unit,
 # default and range, and `tribosim check my.yaml` validates a deck and prints what it would run without
 # running it; scripts/run_overview.py RESULTS_DIR draws the run.
 #
@@ -32,16 +32,20 @@ packing:
   height: 0.6 mm            # distance between the centre lines of the two wall rows
   seed: 1                   # same seed, same packing
 
-# Rough walls: rows of disks of radius 0.019 mm (the default is packing.r_mean), each a rigid body.
+# Rough walls: rows of disks of radius 0.019 mm (the default is packing.r_mean), each a rigid body, with
+# the particles within cut_depth of the row glued into it after the preparation (docs/model.md §2): a
+# bonded sample interlocks with their valleys and wears; on a bare row it would ride the bumps.
 # Each degree of freedom (x, y, rotation) is driven by a velocity (default: 0) or a force; y may also be
 # driven by a pressure, which presses the wall onto the sample.
 walls:
   lower:
     disk_radius: 0.019 mm
+    cut_depth: 76 um        # two mean diameters
     x: {velocity: 1 m/s}    # the sliding wall
-    law: {kind: cohesive, gamma: 0.038 N, mu: 0.5}   # the third-body law, with friction (docs/model.md §4.4)
+    law: {kind: cohesive, gamma: 0.038 N, mu: 0}     # the third-body law, frictionless as the paper's
   upper:
     disk_radius: 0.019 mm
+    cut_depth: 76 um
     y: {pressure: 10 MPa}   # a force of 10 MPa * width * depth = 6 N downwards; x and rotation held
     # bonded to the sample it was compacted against, every wall disk (bond_distance 0.5 r_mean)
     law: {kind: czm, C_n: 1e5 MPa/mm, C_t: 1e5 MPa/mm, w: 0.1 mJ/mm^2, gamma: 0.038 N, bond_distance: 9.5 um}

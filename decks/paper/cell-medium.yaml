@@ -1,6 +1,6 @@
 # cell-medium.yaml: the tribological cell of the paper (decks/paper/cell.yaml) at a sixth of its size, for studies.
 #
-# The same physics as cell.yaml (Table 1, the same laws, frictions and law assignment, the preparation,
+# The same physics as cell.yaml (Table 1, the same frictionless laws and rough walls, the preparation,
 # P = 10 MPa, V = 1 m/s, gamma = 0.038 N, h = 1e-8 s) on 998 disks in L = h = 1.2 mm (the paper's area
 # fraction, 0.82) for 2 ms: the runs of docs/paper-reproduction.md (scripts/paper_study.py).
 #
@@ -29,17 +29,23 @@ packing:
   height: 1.2 mm            # h, distance between the centre lines of the two wall rows
   seed: 1                   # same seed, same packing
 
-# Rough walls: rows of disks of radius r_mean (32 disks each), each a rigid body.
+# Rough walls, as the paper's (§2, §5.1): each wall is a row of disks of radius r_mean plus the compacted
+# sample's particles whose centre lies within cut_depth = 2 mean diameters of the row's centre line, glued
+# into it after the preparation and before the bonds are made (docs/model.md §2). Their valleys are
+# 0.9-1.2 d deep for a mean particle, so a bonded sample interlocks with them and wears; on a bare touching
+# row (valleys 0.13 d) it rides the bumps instead (docs/paper-reproduction.md, "Rough walls").
 walls:
   lower:
+    cut_depth: 76 um        # 2 d_mean
     x: {velocity: 1 m/s}    # V, the sliding (moving) wall; y and rotation held
-    # Sample-lower wall: the cohesive unilateral law (docs/model.md §4.2), never bonded. Its friction is
-    # what drags the sample: the paper gives none, the study of docs/paper-reproduction.md chose it (§4.4).
+    # Sample-lower wall: the cohesive unilateral law (docs/model.md §4.2), never bonded, no friction: the
+    # paper's laws are frictionless; the rough wall drags the sample.
     law:
       kind: cohesive
       # cohesion: the deck's cohesion section (below)
-      mu: 0.5
+      mu: 0
   upper:
+    cut_depth: 76 um        # 2 d_mean
     y: {pressure: 10 MPa}   # P: a force of 10 MPa * 1.2 mm * 1 mm = 12 N downwards; x and rotation held
     # Sample-upper wall: bonded like the sample (CZM, then the cohesive law once broken).
     law:

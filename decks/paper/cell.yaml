@@ -1,12 +1,13 @@
 # cell.yaml: the tribological cell of the paper (Riviere, Renouf, Berthier, §5.1 and Table 1).
 #
-# A first body of 6360 polydisperse disks between two rough walls (rows of glued disks), periodic in x. The
-# packing is first compacted under the upper wall's pressure P = 10 MPa with bonds off (the preparation,
-# docs/model.md §6), then bonded by a cohesive zone model with damage (docs/model.md §4.3), to the upper wall
-# too; then the lower wall slides at V = 1 m/s. The sliding wall drags the sample by friction (mu = 0.5, the
-# choice of docs/paper-reproduction.md; bonds and third body frictionless, as the paper says): the bonds next
-# to it damage and break, and the freed particles form a third body governed by the cohesive law
-# (docs/model.md §4.2) between the bulk and the sliding wall.
+# A first body of 6360 polydisperse disks between two rough walls, periodic in x. The packing is first
+# compacted under the upper wall's pressure P = 10 MPa with bonds off (the preparation, docs/model.md §6);
+# the particles within two mean diameters of each wall's row are then glued into that wall (rough walls cut
+# from the packing, docs/model.md §2), the rest bonded by a cohesive zone model with damage (docs/model.md
+# §4.3), to the upper wall too; then the lower wall slides at V = 1 m/s. Every law is frictionless, as the
+# paper's: the rough sliding wall drags the sample by interlocking, the bonds next to it damage and break,
+# and the freed particles form a third body governed by the cohesive law (docs/model.md §4.2) between the
+# bulk and the sliding wall.
 #
 # This is the full-size run: 1e6 steps of 10 ns (10 ms). decks/paper/cell-medium.yaml (998 disks) and
 # cell-small.yaml (294) have the same physics for studies and for CI. `tribosim check decks/paper/cell.yaml`
@@ -37,17 +38,23 @@ packing:
   height: 3 mm              # h, distance between the centre lines of the two wall rows
   seed: 1                   # same seed, same packing
 
-# Rough walls: rows of disks of radius r_mean (79 disks each), each a rigid body.
+# Rough walls, as the paper's (§2, §5.1): each wall is a row of disks of radius r_mean plus the compacted
+# sample's particles whose centre lies within cut_depth = 2 mean diameters of the row's centre line, glued
+# into it after the preparation and before the bonds are made (docs/model.md §2). Their valleys are
+# 0.9-1.2 d deep for a mean particle, so a bonded sample interlocks with them and wears; on a bare touching
+# row (valleys 0.13 d) it rides the bumps instead (docs/paper-reproduction.md, "Rough walls").
 walls:
   lower:
+    cut_depth: 76 um        # 2 d_mean
     x: {velocity: 1 m/s}    # V, the sliding (moving) wall; y and rotation held
-    # Sample-lower wall: the cohesive unilateral law (docs/model.md §4.2), never bonded. Its friction is
-    # what drags the sample: the paper gives none, the study of docs/paper-reproduction.md chose it (§4.4).
+    # Sample-lower wall: the cohesive unilateral law (docs/model.md §4.2), never bonded, no friction: the
+    # paper's laws are frictionless; the rough wall drags the sample.
     law:
       kind: cohesive
       # cohesion: the deck's cohesion section (below)
-      mu: 0.5
+      mu: 0
   upper:
+    cut_depth: 76 um        # 2 d_mean
     y: {pressure: 10 MPa}   # P: a force of 10 MPa * 3 mm * 1 mm = 30 N downwards; x and rotation held
     # Sample-upper wall: bonded like the sample (CZM, then the cohesive law once broken).
     law:
