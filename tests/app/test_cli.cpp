@@ -471,8 +471,8 @@ TEST_CASE("cli: decks/paper/cell-small.yaml runs to the end with the damage meas
   // Heat (issue 4 item 4): the budget closes to 1 % (measured: 3e-13), and the heat generated is the
   // energy the mechanics dissipated (psi = 1) to round-off.
   {
-    const std::size_t n = csv.rows[0].size();
-    const std::size_t q_gen = n - 4, residual = n - 1, d_damage = 14, d_contact = 15;
+    const std::size_t q_gen = column(csv, "Q_gen"), residual = column(csv, "heat_residual"),
+                      d_damage = column(csv, "D_damage"), d_contact = column(csv, "D_contact");
     for (const auto& row : csv.rows) {
       CHECK(std::abs(row[residual]) < 0.01);
       CHECK(row[q_gen] == Approx(row[d_damage] + row[d_contact]).epsilon(1e-9).margin(1e-18));

@@ -257,3 +257,29 @@ TEST_CASE("rough walls: a prepared sample keeps its cut walls and reloads bit fo
                                      {"packing.kind=file", "packing.file=old.h5"});
   CHECK(o.scene.walls[0].disk_count == 8);
 }
+
+TEST_CASE("rough walls: a boundary domain couples to the wall's outer disks, one cell per outer diameter", "[deck][walls][heat]") {
+  const std::string deck = std::string(cell) + "thermal: {domains: {height: 3 mm}}\n";
+  const RunConfig plain = load_deck_text(deck, "cell.yaml", {});
+  const RunConfig cut = load_deck_text(deck, "cell.yaml", {"walls.lower.cut_depth=60 um", "walls.upper.cut_depth=60 um"});
+  REQUIRE(cut.scene.walls[0].disk_count > 8);
+  for (const RunConfig* c : {&plain, &cut}) {
+    const core::ThermalState& th = c->state.heat;
+    REQUIRE(th.domains.size() == 2);
+    for (const core::ThermalDomain& d : th.domains) {
+      // One cell per row-disk diameter across the period, whatever the wall's disk count; the first row
+      // one diameter high.
+      CHECK(d.nx == 8);
+      CHECK(std::abs(d.dy[0] - 2.0 * r) < 1e-15);
+      // The near edge: links from the row's 8 disks only (the glued particles lie inside the wall).
+      const core::Wall& w = c->scene.walls[static_cast<std::size_t>(d.wall)];
+      std::vector<int> linked(static_cast<std::size_t>(w.disk_count), 0);
+      for (std::size_t k = 0; k < th.link_a.size(); ++k) {
+        const core::Index a = th.link_a[k], b = th.link_b[k];
+        const bool a_wall = a >= w.first_disk && a < w.first_disk + w.disk_count;
+        if (a_wall && b >= d.first && b < d.first + d.nx) ++linked[static_cast<std::size_t>(a - w.first_disk)];
+      }
+      for (core::Index k = 0; k < w.disk_count; ++k) CHECK((linked[static_cast<std::size_t>(k)] > 0) == (k < 8));
+    }
+  }
+}
