@@ -137,13 +137,15 @@ TEST_CASE("cli: run writes series.csv, run.h5, snapshots, snapshots.xdmf and run
     CHECK(file.open_group("deck").attr_string("time.h") == "1e-08 s");
   }
 
-  // Snapshots: 232 particles and 2 x 16 wall disks at t = 0, 1 us, 2 us.
+  // Snapshots at t = 0, 1 us, 2 us: the deck's 232 particles and 2 x 16 row disks, the particles within
+  // cut_depth of a row glued into its wall (rough walls, docs/model.md §2).
   for (std::int64_t k = 0; k < 3; ++k) {
     const Snapshot s = read_snapshot(out, k);
     CHECK(s.t == Approx(static_cast<double>(k) * 1e-6).margin(1e-20));
     CHECK(s.x.size() == 264);
-    CHECK(std::count(s.kind.begin(), s.kind.end(), 0) == 232);
-    CHECK(std::count(s.kind.begin(), s.kind.end(), 2) == 32);
+    const auto walls = std::count(s.kind.begin(), s.kind.end(), 2);
+    CHECK(walls > 32 + 20);  // about 28 glued into each wall
+    CHECK(std::count(s.kind.begin(), s.kind.end(), 0) == 264 - walls);
   }
   const std::string xdmf = read_text(out / "snapshots.xdmf");
   CHECK(contains(xdmf, "CollectionType=\"Temporal\""));
@@ -463,8 +465,8 @@ TEST_CASE("cli: decks/paper/cell-small.yaml runs to the end with the damage meas
   // The names scripts rely on (issue 3 item 8), in this order.
   const Csv csv = read_csv(out / "series.csv");
   CHECK(csv.header ==
-        "t[s],mu[-],beta[-],broken_bonds[-],third_body_particles[-],H_3c[m],H_3c_over_h[-],I[-],nlgs_sweeps[-],"
-        "nlgs_residual[-],W_walls[J],W_gravity[J],E_kin[J],E_stored[J],D_damage[J],D_contact[J],"
+        "t[s],mu[-],beta[-],broken_bonds[-],third_body_particles[-],H_3c[m],H_3c_d[-],H_3c_over_h[-],I[-],slip_lw[-],"
+        "nlgs_sweeps[-],nlgs_residual[-],W_walls[J],W_gravity[J],E_kin[J],E_stored[J],D_damage[J],D_contact[J],"
         "E_regap[J],energy_residual[-],energy_error[-],contacts[-],active_contacts[-],F_t[N],F_n[N],upper_wall_y[m],"
         "dT_max[K],T_uw_minus_T_lw[K],Q_gen[J],Q_out[J],E_internal[J],heat_residual[-]");
   REQUIRE(csv.rows.size() == 501);
@@ -546,12 +548,15 @@ TEST_CASE("cli: decks/paper/cell-small.yaml runs to the end with the damage meas
     const h5::Group g = file.open_group(name);
     const std::vector<double> beta_i = g.open_dataset("beta_i").read_doubles();
     const std::vector<std::int32_t> kind = g.open_dataset("kind").read_int32();
+    // The deck's 294 particles and 2 x 17 row disks; the particles within cut_depth of a row are wall disks.
     REQUIRE(beta_i.size() == 294 + 34);
     REQUIRE(kind.size() == beta_i.size());
-    CHECK(std::count(kind.begin(), kind.end(), 2) == 34);
+    const auto n_wall = static_cast<std::size_t>(std::count(kind.begin(), kind.end(), 2));
+    CHECK(n_wall > 34 + 40);  // about 30 glued into each wall
+    const std::size_t np = kind.size() - n_wall;
     for (std::size_t d = 0; d < kind.size(); ++d) {
       INFO("disk " << d);
-      if (d >= 294) {
+      if (d >= np) {
         CHECK(kind[d] == 2);
         CHECK(std::isnan(beta_i[d]));
       } else {
@@ -580,14 +585,22 @@ TEST_CASE("cli: decks/paper/cell-small.yaml runs to the end with the damage meas
     }
     if (k == 0) {
       CHECK(std::count(law.begin(), law.end(), 1) == 0);  // before the first step: bonds only
-      // The prepared sample is bonded to every upper-wall disk (disks 311 to 327; docs/model.md §6).
-      std::vector<int> upper_bonds(17, 0);
+      // The prepared sample holds the upper wall across the period: its bonds to the wall's disks (those
+      // above mid-height) are more than the row's 17 disks, and reach every eighth of the period.
+      const std::vector<double> x = g.open_dataset("x").read_doubles(), y = g.open_dataset("y").read_doubles();
+      const double mid = 0.5 * 0.66e-3;
+      std::vector<int> column(8, 0);
+      int upper_bonds = 0;
       for (std::size_t c = 0; c < law.size(); ++c) {
         for (const std::int32_t d : {i[c], j[c]}) {
-          if (law[c] == 2 && d >= 311) ++upper_bonds[static_cast<std::size_t>(d - 311)];
+          const auto dd = static_cast<std::size_t>(d);
+          if (law[c] != 2 || kind[dd] != 2 || y[dd] < mid) continue;
+          ++upper_bonds;
+          ++column[static_cast<std::size_t>(std::clamp(x[dd] / 0.66e-3 * 8.0, 0.0, 7.0))];
         }
       }
-      CHECK(std::count(upper_bonds.begin(), upper_bonds.end(), 0) == 0);
+      CHECK(upper_bonds > 17);
+      CHECK(std::count(column.begin(), column.end(), 0) == 0);
     }
     // Intact bonds + broken bonds (the series row at this snapshot's time) is the same at every snapshot.
     const std::int64_t broken_now = static_cast<std::int64_t>(csv.rows[static_cast<std::size_t>(k) * 100][broken]);

@@ -426,6 +426,8 @@ TEST_CASE("faults: every shipped deck passes check, every shipped sweep expands"
     const Result r = tribosim(dir, {"sweep", sweep.string(), "-o", (dir / sweep.stem()).string()});
     INFO(r.err);
     CHECK(r.code == 0);
-    CHECK(contains(r.out, sweep.stem() == "stiffness" ? "12 points in " : "24 points in "));
+    const std::string stem = sweep.stem().string();
+    const int points = stem == "stiffness" ? 12 : stem.rfind("rough-", 0) == 0 ? 5 : 24;
+    CHECK(contains(r.out, std::to_string(points) + " points in "));
   }
 }

@@ -295,8 +295,8 @@ inline void check_no_temporaries(const fs::path& out) {
 
 // The quickstart deck's columns (bonded sample: the damage columns; the energy budget always).
 inline const std::string series_header =
-    "t[s],mu[-],beta[-],broken_bonds[-],third_body_particles[-],H_3c[m],H_3c_over_h[-],I[-],nlgs_sweeps[-],"
-    "nlgs_residual[-],W_walls[J],W_gravity[J],E_kin[J],E_stored[J],D_damage[J],"
+    "t[s],mu[-],beta[-],broken_bonds[-],third_body_particles[-],H_3c[m],H_3c_d[-],H_3c_over_h[-],I[-],slip_lw[-],"
+    "nlgs_sweeps[-],nlgs_residual[-],W_walls[J],W_gravity[J],E_kin[J],E_stored[J],D_damage[J],"
     "D_contact[J],E_regap[J],energy_residual[-],energy_error[-],contacts[-],active_contacts[-],F_t[N],F_n[N],upper_wall_y[m]";
 
 // Rows equal value by value, NaN (not measured, e.g. I without a third body) equal to NaN.
