@@ -255,6 +255,8 @@ int run_preparation(io::RunConfig& config, const RunOptions& options, io::RunSum
   // The compacted sample, with its rough walls cut (walls.<name>.cut_depth) before it is bonded.
   core::PreparedSample sample = core::prepared_sample(scene, state, prep.lower, prep.upper);
   const std::array<std::size_t, 2> glued = core::cut_walls(sample, prep.cut_depth);
+  ps.glued_lower = static_cast<std::int64_t>(glued[0]);
+  ps.glued_upper = static_cast<std::int64_t>(glued[1]);
   if (options.progress && glued[0] + glued[1] > 0) {
     std::fprintf(stderr, "tribosim: rough walls cut from the sample: %zu particles glued into the lower wall, %zu into the upper\n",
                  glued[0], glued[1]);

@@ -215,6 +215,8 @@ void write_run_json(const std::filesystem::path& dir, const RunInfo& info, const
                              ", \"height_after_m\": " + json_number(p.height_after) +
                              ", \"mean_sweeps\": " + json_number(p.mean_sweeps) +
                              ", \"capped_steps\": " + json_int(p.capped_steps) +
+                             ", \"glued_into_lower_wall\": " + json_int(p.glued_lower) +
+                             ", \"glued_into_upper_wall\": " + json_int(p.glued_upper) +
                              ", \"wall_time_s\": " + json_number(p.wall_s) + "}");
   }
 

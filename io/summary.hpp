@@ -52,6 +52,7 @@ struct PreparationSummary {
   double mean_sweeps = 0.0;           // -, NLGS sweeps per step
   std::int64_t capped_steps = 0;
   double wall_s = 0.0;                // s
+  std::int64_t glued_lower = 0, glued_upper = 0;  // particles cut into the walls (walls.<name>.cut_depth)
 };
 
 // The figures of a run for run.json.

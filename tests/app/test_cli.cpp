@@ -138,14 +138,17 @@ TEST_CASE("cli: run writes series.csv, run.h5, snapshots, snapshots.xdmf and run
   }
 
   // Snapshots at t = 0, 1 us, 2 us: the deck's 232 particles and 2 x 16 row disks, the particles within
-  // cut_depth of a row glued into its wall (rough walls, docs/model.md §2).
+  // cut_depth of a row glued into its wall (rough walls, docs/model.md §2), as many as run.json says.
+  const std::string prep_json = run_json(out);
+  const auto glued = json_int(prep_json, "glued_into_lower_wall") + json_int(prep_json, "glued_into_upper_wall");
+  CHECK(json_int(prep_json, "glued_into_lower_wall") > 10);  // about 28 into each wall
+  CHECK(json_int(prep_json, "glued_into_upper_wall") > 10);
   for (std::int64_t k = 0; k < 3; ++k) {
     const Snapshot s = read_snapshot(out, k);
     CHECK(s.t == Approx(static_cast<double>(k) * 1e-6).margin(1e-20));
     CHECK(s.x.size() == 264);
-    const auto walls = std::count(s.kind.begin(), s.kind.end(), 2);
-    CHECK(walls > 32 + 20);  // about 28 glued into each wall
-    CHECK(std::count(s.kind.begin(), s.kind.end(), 0) == 264 - walls);
+    CHECK(std::count(s.kind.begin(), s.kind.end(), 2) == 32 + glued);
+    CHECK(std::count(s.kind.begin(), s.kind.end(), 0) == 232 - glued);
   }
   const std::string xdmf = read_text(out / "snapshots.xdmf");
   CHECK(contains(xdmf, "CollectionType=\"Temporal\""));

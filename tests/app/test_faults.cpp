@@ -427,7 +427,6 @@ TEST_CASE("faults: every shipped deck passes check, every shipped sweep expands"
     INFO(r.err);
     CHECK(r.code == 0);
     const std::string stem = sweep.stem().string();
-    const int points = stem == "stiffness" ? 12 : stem.rfind("rough-", 0) == 0 ? 5 : 24;
-    CHECK(contains(r.out, std::to_string(points) + " points in "));
+    CHECK(contains(r.out, stem == "stiffness" ? "12 points in " : stem.rfind("rough-", 0) == 0 ? "5 points in " : "24 points in "));
   }
 }
