@@ -2,6 +2,7 @@
 """Does every member of an ensemble wear? The riding-or-wearing report of a set of runs of the paper's cell.
 
     scripts/rough_walls.py report DIR [DIR ...] [--window 0.25] [--md FILE] [--png FILE]
+    scripts/rough_walls.py paper  DIR [DIR ...] [--md FILE]
 
 Each DIR is a campaign folder (`tribosim sweep`, e.g. decks/sweeps/rough-ensemble.yaml: every subfolder
 with a series.csv is a member) or one run folder. For each member, at the end of its run: beta, the
@@ -14,6 +15,10 @@ length (bins of one d) with a third-body particle within 3 d of the wall's surfa
 beta < 0.95, the cover is at least 0.9 and mean slip_lw is below 0.5. Then the spread (mean, min..max,
 standard deviation) of beta, H_3c and mu across the members. --md writes the table as markdown, --png the
 members' histories (mu, beta, H_3c / d, slip_lw) and the last snapshot of the first member.
+
+`paper` measures each run against the paper's statements (a)-(g) of docs/paper-reproduction.md, with the
+measures of scripts/paper_study.py (the damage rate late over early, where the damage is, H_3c / h and in
+diameters, mu early, mid and late, I, T_uw - T_lw, dT_max against the damage, the third body's heat).
 """
 import argparse
 import glob
@@ -182,6 +187,32 @@ def figure(path, series, first):
     print(f"rough_walls: {path}")
 
 
+def paper(a):
+    import paper_study as ps
+    runs = members(a.dirs)
+    if not runs:
+        sys.exit("rough_walls: no run folder with a series.csv in " + " ".join(a.dirs))
+    results = []
+    for r in runs:
+        m = ps.measures(r)
+        m["name"] = label(r)
+        results.append(m)
+    lines = []
+    for title, cols in ps.TABLES.items():
+        lines.append(f"**{title.capitalize()}**")
+        lines.append("")
+        lines.append("| run | " + " | ".join(h for _, h, _ in cols) + " |")
+        lines.append("|---|" + "---|" * len(cols))
+        for m in results:
+            lines.append(f"| `{m['name']}` | " + " | ".join(ps.fmt(f, m.get(k, float("nan"))) for k, _, f in cols) + " |")
+        lines.append("")
+    text = "\n".join(lines)
+    print(text)
+    if a.md:
+        with open(a.md, "w") as f:
+            f.write(text)
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="cmd", required=True)
@@ -190,8 +221,11 @@ def main():
     r.add_argument("--window", type=float, default=0.25, help="share of each run the means are taken over")
     r.add_argument("--md")
     r.add_argument("--png")
+    q = sub.add_parser("paper")
+    q.add_argument("dirs", nargs="+")
+    q.add_argument("--md")
     a = p.parse_args()
-    report(a)
+    (report if a.cmd == "report" else paper)(a)
 
 
 if __name__ == "__main__":
