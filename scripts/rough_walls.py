@@ -179,7 +179,7 @@ def figure(path, series, first):
         col = draw_disks(ax, snap, snap["beta_i"] + 2.0 * (snap["kind"] == 1), "viridis", 0.0, 2.0)
         ax.set_aspect("equal")
         ax.autoscale_view()
-        ax.set_title(f"{os.path.basename(first)}, t = {snap['t'] * 1e3:.3g} ms:\nbeta_i (0-1), third body yellow, walls grey",
+        ax.set_title(f"{label(first)}, t = {snap['t'] * 1e3:.3g} ms:\nbeta_i (0-1), third body yellow, walls grey",
                      fontsize=9)
         fig.colorbar(col, ax=ax, fraction=0.02)
     fig.tight_layout()

@@ -10,6 +10,7 @@
 base: ../paper/cell-medium.yaml
 set:
   time.duration: 2 ms
+  preparation.max_time: 20 ms   # the irregular row's sample comes to rest after 10.3 ms of compaction
   output.snapshots.interval: 0.25 ms
 axes:
   - variant: {key: title, values: [cut-1d, cut-2d, cut-3d, spaced-row, irregular-row]}
