@@ -161,7 +161,7 @@ def figure(path, series, first):
     grid = fig.add_gridspec(2, 3, width_ratios=[1.0, 1.0, 1.1])
     panels = [("mu", "mu"), ("beta", "beta"), ("H_3c_d", "H_3c / d"), ("slip_lw", "slip_lw (riding indicator)")]
     axes = [fig.add_subplot(grid[k // 2, k % 2]) for k in range(4)]
-    for (key, label), ax in zip(panels, axes):
+    for (key, ylabel), ax in zip(panels, axes):
         for name, s in series:
             if key not in s:
                 continue
@@ -170,7 +170,7 @@ def figure(path, series, first):
                 v = np.convolve(np.nan_to_num(v), np.ones(20) / 20, mode="same")
             ax.plot(s["t"] * 1e3, v, lw=0.8, label=name)
         ax.set_xlabel("t [ms]")
-        ax.set_ylabel(label)
+        ax.set_ylabel(ylabel)
     axes[0].legend(fontsize=7)
     snaps = snapshot_files(first)
     if snaps:
