@@ -235,8 +235,8 @@ const DamageMeasures& DamageMeter::measure(const Scene& scene, const State& stat
   }
   m_.third_body_particles = third;
 
-  if (!has_cell()) {
-    m_.H_3c = m_.h = m_.H_3c_over_h = m_.I = nan;
+  if (!has_cell() || grid_l_.n == 0 || grid_u_.n == 0) {  // (no particles: no mean diameter, no bins)
+    m_.H_3c = m_.H_3c_d = m_.h = m_.H_3c_over_h = m_.I = nan;
     return m_;
   }
 
