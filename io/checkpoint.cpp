@@ -13,11 +13,9 @@
 namespace tribo::io {
 
 namespace {
+
 // The prepared sample's walls in a checkpoint (prepared/<name>), lower then upper.
 constexpr const char* prepared_wall_groups[2] = {"wall_lower", "wall_upper"};
-}  // namespace
-
-namespace {
 
 // A group's scalar attributes: one table that writing and reading share, so that the two cannot drift apart.
 template <class S>
