@@ -577,6 +577,8 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
     perf.contact_sweeps += static_cast<double>(ws.stats.sweeps) * static_cast<double>(ws.stats.n_contacts);
     perf.checks += ws.stats.checks;
     perf.damage_passes += ws.stats.damage_passes;
+    perf.refresh_limited += ws.stats.refresh_limited ? 1 : 0;
+    perf.restarts += ws.stats.restarts;
     ++perf.steps;
     summary.max_sweeps = std::max(summary.max_sweeps, ws.stats.sweeps);
     if (ws.stats.hit_cap) {

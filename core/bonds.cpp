@@ -232,19 +232,31 @@ void build_bond_contacts(const Scene& scene, const BondSet& bonds, BondRecords& 
   }
 }
 
-void bond_sweep(std::span<BondContact> bonds, std::span<SolverBody> bodies, double omega) {
+namespace {
+// Calls sweep(solve) with the bond's local solve, relaxed by omega.
+template <class Sweep>
+inline void with_bond_solve(double omega, Sweep sweep) {
   if (omega == 1.0) {
-    gauss_seidel_sweep(bonds, bodies, [](const BondContact& c, const LocalVelocity& U) { return solve_bond(c, U); });
+    sweep([](const BondContact& c, const LocalVelocity& U) { return solve_bond(c, U); });
     return;
   }
   // Relaxed as a whole, unprojected: the spring part has no constraint, and projecting the unilateral part
   // of the relaxed impulse back onto its cone costs 60 % more per bond than the sweeps it saves (measured
   // on the paper's cell). An iterate may so leave the cone on the way; the converged one does not: the
   // check pass judges the exact local solutions.
-  gauss_seidel_sweep(bonds, bodies, [omega](const BondContact& c, const LocalVelocity& U) {
+  sweep([omega](const BondContact& c, const LocalVelocity& U) {
     const Impulse r = solve_bond(c, U);
     return Impulse{c.R_n + omega * (r.n - c.R_n), c.R_t + omega * (r.t - c.R_t)};
   });
+}
+}  // namespace
+
+void bond_sweep(std::span<BondContact> bonds, std::span<SolverBody> bodies, double omega) {
+  with_bond_solve(omega, [&](auto solve) { gauss_seidel_sweep(bonds, bodies, solve); });
+}
+
+void bond_sweep(std::span<BondContact> bonds, std::span<SolverBody> bodies, double omega, const SweepTap& tap) {
+  with_bond_solve(omega, [&](auto solve) { tapped_sweep(bonds, bodies, tap, solve); });
 }
 
 void bond_check(std::span<const BondContact> bonds, std::span<const SolverBody> bodies, QuadSums& q) {

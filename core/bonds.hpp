@@ -137,6 +137,8 @@ Impulse bond_contact_part(const BondContact& c, const LocalVelocity& U);
 // One Gauss-Seidel pass over the bond records (impulses and body velocities in place), relaxed by omega
 // as nlgs_sweep (the spring part is unconstrained; the check pass judges the exact local solution).
 void bond_sweep(std::span<BondContact> bonds, std::span<SolverBody> bodies, double omega = 1.0);
+// The same, tapped for an accelerated solve (core/local.hpp's SweepTap).
+void bond_sweep(std::span<BondContact> bonds, std::span<SolverBody> bodies, double omega, const SweepTap& tap);
 
 // Quad sums of the bonds for a check pass (added to the contacts' sums).
 void bond_check(std::span<const BondContact> bonds, std::span<const SolverBody> bodies, QuadSums& sums);

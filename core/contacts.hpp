@@ -37,6 +37,9 @@ struct StepStats {
   double residual = 0.0;       // -, max over the Quad criteria of (value / tolerance-scaled bound) * tol
   bool converged = true;
   bool hit_cap = false;
+  bool refresh_limited = false;  // converged with the damage refreshed max_refreshes times: the last refresh
+                                 // changed bonds, so beta may be off by more than solver.damage_tol
+  int restarts = 0;            // accelerated: times the history was dropped (residual grew, singular, refresh)
   Index n_contacts = 0;        // contacts in the local problem
   Index n_active = 0;          // contacts with R != 0
   bool rebuilt = false;        // the Verlet list was rebuilt this step

@@ -61,6 +61,68 @@ inline void gauss_seidel_sweep(std::span<C> records, std::span<SolverBody> bodie
   }
 }
 
+// What an accelerated sweep (core/nlgs.hpp, Anderson) reads and writes beside its records. Before a record's
+// local solve, its pending correction -sum_s gamma_s dG_s is added to its impulse (the history holds `depth`
+// slots of (dF_n, dF_t, dG_n, dG_t) per record; the bodies' velocities were corrected before the sweep); after
+// it, the sweep's change f = R - R_in and output g = R go to compact arrays, so that the passes between sweeps
+// need not read the records again. Pointers at the span's first record.
+struct SweepTap {
+  const double* hist = nullptr;
+  const double* gamma = nullptr;  // nullptr: no correction
+  double* f = nullptr;            // 2 per record
+  double* g = nullptr;
+  int depth = 0;
+};
+
+template <int D, class C, class Solve>
+inline void tapped_sweep(std::span<C> records, std::span<SolverBody> bodies, const SweepTap& tap, Solve solve) {
+  SolverBody* body = bodies.data();
+  double* __restrict f = tap.f;
+  double* __restrict g = tap.g;
+  const double* __restrict hist = tap.hist;
+  double gamma[D > 0 ? D : 1] = {};
+  for (int s = 0; s < D; ++s) gamma[s] = tap.gamma[s];
+  for (std::size_t q = 0; q < records.size(); ++q) {
+    C& c = records[q];
+    if constexpr (D > 0) {
+      const double* __restrict h = hist + q * D * 4;
+      double cn = 0.0, ct = 0.0;
+      for (int s = 0; s < D; ++s) {
+        cn += gamma[s] * h[4 * s + 2];
+        ct += gamma[s] * h[4 * s + 3];
+      }
+      c.R_n -= cn;
+      c.R_t -= ct;
+    }
+    SolverBody& bi = body[c.i];
+    SolverBody& bj = body[c.j];
+    const Impulse R = solve(c, relative_velocity(c, bi, bj));
+    const double dn = R.n - c.R_n, dt = R.t - c.R_t;
+    apply_impulse(c, dn, dt, bi, bj);
+    c.R_n = R.n;
+    c.R_t = R.t;
+    f[2 * q] = dn;
+    f[2 * q + 1] = dt;
+    g[2 * q] = R.n;
+    g[2 * q + 1] = R.t;
+  }
+}
+
+template <class C, class Solve>
+inline void tapped_sweep(std::span<C> records, std::span<SolverBody> bodies, const SweepTap& tap, Solve solve) {
+  switch (tap.gamma == nullptr ? 0 : tap.depth) {
+    case 0: tapped_sweep<0>(records, bodies, tap, solve); break;
+    case 1: tapped_sweep<1>(records, bodies, tap, solve); break;
+    case 2: tapped_sweep<2>(records, bodies, tap, solve); break;
+    case 3: tapped_sweep<3>(records, bodies, tap, solve); break;
+    case 4: tapped_sweep<4>(records, bodies, tap, solve); break;
+    case 5: tapped_sweep<5>(records, bodies, tap, solve); break;
+    case 6: tapped_sweep<6>(records, bodies, tap, solve); break;
+    case 7: tapped_sweep<7>(records, bodies, tap, solve); break;
+    default: tapped_sweep<8>(records, bodies, tap, solve); break;
+  }
+}
+
 // Apply the impulses stored in `records` to the bodies (warm start: v = v_free + M^-1 H R).
 template <class C>
 inline void apply_stored_impulses(std::span<const C> records, std::span<SolverBody> bodies) {

@@ -4,6 +4,15 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <type_traits>
+
+// GCC 12 reports a false -Wmaybe-uninitialized inside its own AVX-512 intrinsics (_mm256_undefined_pd, GCC bug
+// 105593) when Eigen's small dense kernels are built with -march=native.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#pragma GCC diagnostic pop
 
 namespace tribo::core {
 namespace {
@@ -21,15 +30,18 @@ inline Impulse solve_local(const Contact& c, const LocalVelocity& U) {
 
 }  // namespace
 
-void nlgs_sweep(std::span<Contact> contacts, std::span<SolverBody> bodies, double omega) {
+namespace {
+// Calls sweep(solve) with the contact's local solve, relaxed by omega.
+template <class Sweep>
+inline void with_contact_solve(double omega, Sweep sweep) {
   // (a lambda, not a function pointer, so that the local solve inlines into the loop)
   if (omega == 1.0) {
-    gauss_seidel_sweep(contacts, bodies, [](const Contact& c, const LocalVelocity& U) { return solve_local(c, U); });
+    sweep([](const Contact& c, const LocalVelocity& U) { return solve_local(c, U); });
     return;
   }
   // Relaxed: rho = R + shift moved omega of the way to the local solution, then projected back onto the
   // cone (rho_n >= 0, |rho_t| <= mu rho_n), so that every iterate is admissible.
-  gauss_seidel_sweep(contacts, bodies, [omega](const Contact& c, const LocalVelocity& U) {
+  sweep([omega](const Contact& c, const LocalVelocity& U) {
     const Impulse r = solve_local(c, U);
     const double rho_n = std::max(0.0, c.R_n + omega * (r.n - c.R_n) + c.shift);
     const double lim = c.mu * rho_n;
@@ -37,12 +49,26 @@ void nlgs_sweep(std::span<Contact> contacts, std::span<SolverBody> bodies, doubl
     return Impulse{rho_n - c.shift, rho_t};
   });
 }
+}  // namespace
+
+// The kernels below are never inlined: with -march=native the compiler fuses multiplies and adds (FMA) as each
+// inlined copy allows, and a copy inlined into the one-thread path could round differently from the team's
+// (measured: the bonded cell of tests/core/test_threads.cpp parted after 6 steps). One compiled body each
+// keeps the result independent of the team.
+[[gnu::noinline]] void nlgs_sweep(std::span<Contact> contacts, std::span<SolverBody> bodies, double omega) {
+  with_contact_solve(omega, [&](auto solve) { gauss_seidel_sweep(contacts, bodies, solve); });
+}
+
+[[gnu::noinline]] void nlgs_sweep(std::span<Contact> contacts, std::span<SolverBody> bodies, double omega,
+                                  const SweepTap& tap) {
+  with_contact_solve(omega, [&](auto solve) { tapped_sweep(contacts, bodies, tap, solve); });
+}
 
 void apply_impulses(std::span<const Contact> contacts, std::span<SolverBody> bodies) {
   apply_stored_impulses(contacts, bodies);
 }
 
-void apply_impulses(std::span<const BondContact> bonds, std::span<SolverBody> bodies) {
+[[gnu::noinline]] void apply_impulses(std::span<const BondContact> bonds, std::span<SolverBody> bodies) {
   apply_stored_impulses(bonds, bodies);
 }
 
@@ -177,6 +203,43 @@ inline void sweep_member(std::span<Contact> contacts, std::span<BondContact> bon
                  [omega, bodies](std::span<Contact> r) { nlgs_sweep(r, bodies, omega); });
 }
 
+// The same, tapped for Anderson (SweepTap): each record's pending correction, and its change and output
+// into w.f_cur, w.g_cur.
+inline void tapped_sweep_member(std::span<Contact> contacts, std::span<BondContact> bonds,
+                                std::span<SolverBody> bodies, double omega, const SweepPlan& plan, int rank, int size,
+                                Team* team, SolveWork& w) {
+  const std::size_t D = static_cast<std::size_t>(w.depth);
+  const double* gamma = w.m > 0 ? w.gamma.data() : nullptr;
+  auto tap_at = [&](std::size_t r) {
+    SweepTap t;
+    t.hist = w.hist.data() + r * D * 4;
+    t.gamma = gamma;
+    t.f = w.f_cur.data() + 2 * r;
+    t.g = w.g_cur.data() + 2 * r;
+    t.depth = w.depth;
+    return t;
+  };
+  const std::size_t nb = bonds.size();
+  if (size == 1) {
+    if (!bonds.empty()) bond_sweep(bonds, bodies, omega, tap_at(0));
+    if (!contacts.empty()) nlgs_sweep(contacts, bodies, omega, tap_at(nb));
+    return;
+  }
+  for (const SweepSegment& s : plan.bonds) {
+    const RecordRange part = member_part(s, rank, size);
+    if (part.end > part.begin) bond_sweep(bonds.subspan(part.begin, part.end - part.begin), bodies, omega, tap_at(part.begin));
+    team->barrier();
+  }
+  for (const SweepSegment& s : plan.contacts) {
+    const RecordRange part = member_part(s, rank, size);
+    if (part.end > part.begin) {
+      nlgs_sweep(contacts.subspan(part.begin, part.end - part.begin), bodies, omega, tap_at(nb + part.begin));
+    }
+    team->barrier();
+  }
+}
+
+
 }  // namespace
 
 void plan_sweeps(std::span<const Contact> contacts, std::span<const BondContact> bonds, Index n_particles,
@@ -194,7 +257,7 @@ void apply_impulses(std::span<const BondContact> bonds, std::span<SolverBody> bo
   const int size = team != nullptr ? team->size() : 1;
   on_team(team, [&](int rank) {
     sweep_segments(bonds, plan.bonds, rank, size, team,
-                   [bodies](std::span<const BondContact> r) { apply_stored_impulses(r, bodies); });
+                   [bodies](std::span<const BondContact> r) { apply_impulses(r, bodies); });
   });
 }
 
@@ -217,8 +280,11 @@ void nlgs_sweeps(std::span<Contact> contacts, std::span<BondContact> bonds, std:
   });
 }
 
-StepStats nlgs_solve(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,
-                     const SolverSettings& settings, const SweepPlan& plan, Team* team, const Refresh* refresh) {
+namespace {
+
+// Plain sweeps, checked every check_every.
+StepStats plain_solve(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,
+                      const SolverSettings& settings, const SweepPlan& plan, Team* team, const Refresh* refresh) {
   StepStats stats;
   stats.n_contacts = static_cast<Index>(contacts.size() + bonds.size());
   stats.converged = false;
@@ -252,7 +318,11 @@ StepStats nlgs_solve(std::span<Contact> contacts, std::span<BondContact> bonds, 
       if (size > 1) team->barrier();
       if (!converged) continue;
       // Converged on these records: refresh them (the sums above are taken, so the records may change).
-      if (refresh == nullptr || stats.damage_passes >= max_refreshes) return;
+      if (refresh == nullptr) return;
+      if (stats.damage_passes >= max_refreshes) {
+        if (rank == 0) stats.refresh_limited = true;
+        return;
+      }
       changed.fetch_add((*refresh)(rank, size), std::memory_order_relaxed);
       if (size > 1) team->barrier();
       if (rank == 0) {
@@ -273,6 +343,486 @@ StepStats nlgs_solve(std::span<Contact> contacts, std::span<BondContact> bonds, 
     stats.hit_cap = true;
   }
   return stats;
+}
+
+
+// --- Accelerated solve (nlgs.hpp's SolveWork) ---
+//
+// The unknowns are cut into 2 quad_chunks fixed chunks (bonds, then contacts, in record order) and the bodies
+// into as many; member `rank` works on the chunks c = rank, rank + size, ... Every pass is elementwise, so any
+// split gives the same numbers, and the sums are taken per chunk, then added in chunk order by member 0.
+constexpr int accel_chunks = 2 * quad_chunks;
+// Anderson's safeguard: the history is dropped when the change |G(x) - x|^2 is this many times the smallest
+// since the history began (the extrapolation diverges). Not every growth: the residual of an accelerated
+// iteration is not monotone, and dropping the history at every growth (3 sweeps in 4 on the bonded lattice of
+// tests/core/test_relaxation.cpp) loses nearly all of the gain there (35,753 plain sweeps: 32,791 against
+// 18,255); on cell-medium the two differ by 7 %.
+constexpr double growth_limit = 100.0;
+
+struct Range {
+  std::size_t begin = 0, end = 0;
+};
+inline Range chunk_range(std::size_t n, int c) {
+  return {n * static_cast<std::size_t>(c) / accel_chunks, n * static_cast<std::size_t>(c + 1) / accel_chunks};
+}
+
+// Calls fn(records, first) for the records of unknown-chunk c: a span of bonds or contacts and the record
+// index (bonds then contacts) of its first.
+template <class Fn>
+inline void chunk_records(std::span<Contact> contacts, std::span<BondContact> bonds, int c, Fn&& fn) {
+  const std::size_t nb = bonds.size();
+  const Range r = chunk_range(nb + contacts.size(), c);
+  if (r.begin < nb) fn(bonds.subspan(r.begin, std::min(r.end, nb) - r.begin), r.begin);
+  if (r.end > nb) {
+    const std::size_t b = std::max(r.begin, nb);
+    fn(contacts.subspan(b - nb, r.end - b), b);
+  }
+}
+
+// Calls f(std::integral_constant<int, depth>{}): the passes are compiled for each depth.
+template <class F>
+inline void with_depth(int depth, F&& f) {
+  switch (depth) {
+    case 1: f(std::integral_constant<int, 1>{}); break;
+    case 2: f(std::integral_constant<int, 2>{}); break;
+    case 3: f(std::integral_constant<int, 3>{}); break;
+    case 4: f(std::integral_constant<int, 4>{}); break;
+    case 5: f(std::integral_constant<int, 5>{}); break;
+    case 6: f(std::integral_constant<int, 6>{}); break;
+    case 7: f(std::integral_constant<int, 7>{}); break;
+    default: f(std::integral_constant<int, 8>{}); break;
+  }
+}
+
+inline void load_velocity(const SolverBody& b, double* v) {
+  v[0] = b.vx;
+  v[1] = b.vy;
+  v[2] = b.omega;
+}
+
+// Start of a solve, one chunk: the impulses and velocities the solve starts from.
+template <class C>
+void start_records(std::span<const C> recs, std::size_t first, SolveWork& w) {
+  for (std::size_t q = 0; q < recs.size(); ++q) {
+    const std::size_t u = 2 * (first + q);
+    w.x_in[u] = w.R0[u] = recs[q].R_n;
+    w.x_in[u + 1] = w.R0[u + 1] = recs[q].R_t;
+  }
+}
+
+// After sweep k (output g = the records' impulses, input x_in), one chunk: f = g - x_in and, for Anderson
+// with a previous sweep, the new history column dF = f - f_prev, dG = g - g_prev in slot w.head, with its
+// products with every slot and with f.
+template <int D>
+void anderson_collect(Range rr, SolveWork& w, SolveWork::Dots& d) {
+  const std::size_t s_new = static_cast<std::size_t>(w.head);
+  const bool prev = w.has_prev;
+  const double* __restrict f_cur = w.f_cur.data();
+  const double* __restrict g_cur = w.g_cur.data();
+  double* __restrict f_prev = w.f_prev.data();
+  double* __restrict g_prev = w.g_prev.data();
+  double* __restrict hist = w.hist.data();
+  double ff = 0.0;
+  std::array<double, D> gram{}, rhs{};
+  for (std::size_t r = rr.begin; r < rr.end; ++r) {
+    const double fn = f_cur[2 * r], ft = f_cur[2 * r + 1];
+    const double gn = g_cur[2 * r], gt = g_cur[2 * r + 1];
+    ff += fn * fn + ft * ft;
+    if (prev) {
+      double* __restrict h = hist + r * D * 4;
+      const double dfn = fn - f_prev[2 * r], dft = ft - f_prev[2 * r + 1];
+      h[4 * s_new] = dfn;
+      h[4 * s_new + 1] = dft;
+      h[4 * s_new + 2] = gn - g_prev[2 * r];
+      h[4 * s_new + 3] = gt - g_prev[2 * r + 1];
+      for (int s = 0; s < D; ++s) {
+        gram[static_cast<std::size_t>(s)] += h[4 * s] * dfn + h[4 * s + 1] * dft;
+        rhs[static_cast<std::size_t>(s)] += h[4 * s] * fn + h[4 * s + 1] * ft;
+      }
+    }
+    f_prev[2 * r] = fn;
+    f_prev[2 * r + 1] = ft;
+    g_prev[2 * r] = gn;
+    g_prev[2 * r + 1] = gt;
+  }
+  d.ff += ff;
+  for (int s = 0; s < D; ++s) {
+    d.gram[static_cast<std::size_t>(s)] += gram[static_cast<std::size_t>(s)];
+    d.rhs[static_cast<std::size_t>(s)] += rhs[static_cast<std::size_t>(s)];
+  }
+}
+
+// NNCG after sweep k, one chunk: f = g - x_in into f_prev.
+template <class C>
+void nncg_collect(std::span<const C> recs, std::size_t first, SolveWork& w, SolveWork::Dots& d) {
+  for (std::size_t q = 0; q < recs.size(); ++q) {
+    const std::size_t u = 2 * (first + q);
+    const double fn = recs[q].R_n - w.x_in[u], ft = recs[q].R_t - w.x_in[u + 1];
+    d.ff += fn * fn + ft * ft;
+    w.f_prev[u] = fn;
+    w.f_prev[u + 1] = ft;
+  }
+}
+
+// Before sweep k + 1, one chunk: the extrapolated impulses x = g - dG gamma (Anderson) or g + beta p (NNCG,
+// then p = f + beta p, the step from x_k to x_k+1), stored as the sweep's input.
+template <class C>
+void nncg_extrapolate(std::span<C> recs, std::size_t first, SolveWork& w) {
+  const double beta = w.beta;
+  for (std::size_t q = 0; q < recs.size(); ++q) {
+    const std::size_t r = first + q, u = 2 * r;
+    C& c = recs[q];
+    double* p = &w.hist[4 * r];
+    const double cn = beta * p[0], ct = beta * p[1];
+    c.R_n += cn;
+    c.R_t += ct;
+    p[0] = w.f_prev[u] + cn;
+    p[1] = w.f_prev[u + 1] + ct;
+    w.x_in[u] = c.R_n;
+    w.x_in[u + 1] = c.R_t;
+  }
+}
+
+// The bodies' side of the passes above, on bodies [b, e).
+template <int D>
+void anderson_collect_bodies(std::span<const SolverBody> bodies, Range br, SolveWork& w) {
+  const std::size_t s_new = static_cast<std::size_t>(w.head);
+  const bool prev = w.has_prev;
+  double* __restrict v_prev = w.v_prev.data();
+  double* __restrict vhist = w.vhist.data();
+  for (std::size_t k = br.begin; k < br.end; ++k) {
+    const double v[3] = {bodies[k].vx, bodies[k].vy, bodies[k].omega};
+    double* __restrict vp = v_prev + 3 * k;
+    if (prev) {
+      double* __restrict h = vhist + (k * D + s_new) * 3;
+      for (int a = 0; a < 3; ++a) h[a] = v[a] - vp[a];
+    }
+    for (int a = 0; a < 3; ++a) vp[a] = v[a];
+  }
+}
+
+template <int D>
+void anderson_extrapolate_bodies(std::span<SolverBody> bodies, Range br, const SolveWork& w) {
+  if (w.m == 0) return;
+  std::array<double, D> gamma;
+  for (int s = 0; s < D; ++s) gamma[static_cast<std::size_t>(s)] = w.gamma[static_cast<std::size_t>(s)];
+  const double* __restrict vhist = w.vhist.data();
+  for (std::size_t k = br.begin; k < br.end; ++k) {
+    const double* __restrict h = vhist + k * D * 3;
+    double c[3] = {0.0, 0.0, 0.0};
+    for (int s = 0; s < D; ++s) {
+      for (int a = 0; a < 3; ++a) c[a] += gamma[static_cast<std::size_t>(s)] * h[3 * s + a];
+    }
+    bodies[k].vx -= c[0];
+    bodies[k].vy -= c[1];
+    bodies[k].omega -= c[2];
+  }
+}
+
+// NNCG: v_prev = the sweep's velocity change; then v += beta V(p), V(p) = change + beta V(p), v_in = v.
+void nncg_collect_bodies(std::span<const SolverBody> bodies, Range br, SolveWork& w) {
+  for (std::size_t k = br.begin; k < br.end; ++k) {
+    double v[3];
+    load_velocity(bodies[k], v);
+    for (int a = 0; a < 3; ++a) w.v_prev[3 * k + a] = v[a] - w.v_in[3 * k + a];
+  }
+}
+
+void nncg_extrapolate_bodies(std::span<SolverBody> bodies, Range br, SolveWork& w) {
+  const double beta = w.beta;
+  for (std::size_t k = br.begin; k < br.end; ++k) {
+    double* vp = &w.vhist[3 * k];
+    double c[3];
+    for (int a = 0; a < 3; ++a) {
+      c[a] = beta * vp[a];
+      vp[a] = w.v_prev[3 * k + a] + c[a];
+    }
+    bodies[k].vx += c[0];
+    bodies[k].vy += c[1];
+    bodies[k].omega += c[2];
+    load_velocity(bodies[k], &w.v_in[3 * k]);
+  }
+}
+
+// Member 0, after a collect: the new Anderson coefficients (or NNCG's beta) from the chunks' sums; returns
+// |f|^2. Drops the history (restarts) when |f| grew, or when the least-squares problem is singular.
+double accelerate_coefficients(Acceleration kind, SolveWork& w, StepStats& stats) {
+  const int D = w.depth;
+  double ff = 0.0;
+  for (const SolveWork::Dots& d : w.dots) ff += d.ff;
+  auto restart = [&]() {
+    w.ff_min = ff;
+    w.m = 0;
+    w.gamma.fill(0.0);
+    w.beta = 0.0;
+    ++stats.restarts;
+  };
+  if (!w.has_prev) {
+    w.has_prev = true;
+    w.m = 0;
+    w.gamma.fill(0.0);
+    w.beta = 0.0;
+    w.ff_prev = ff;
+    w.ff_min = ff;
+    return ff;
+  }
+  const double ff_old = w.ff_prev;
+  w.ff_prev = ff;
+  if (kind == Acceleration::nncg) {
+    // Fletcher-Reeves on the change; beta > 1 (the change grew) restarts.
+    if (ff > ff_old || !(ff_old > 0.0)) {
+      restart();
+    } else {
+      w.beta = ff / ff_old;
+    }
+    return ff;
+  }
+  // The new column's products with every slot (row and column `head` of the ring's Gram matrix).
+  const int h = w.head;
+  for (int t = 0; t < D; ++t) {
+    double g = 0.0;
+    for (const SolveWork::Dots& d : w.dots) g += d.gram[static_cast<std::size_t>(t)];
+    w.gram[static_cast<std::size_t>(h * D + t)] = g;
+    w.gram[static_cast<std::size_t>(t * D + h)] = g;
+  }
+  w.m = std::min(w.m + 1, D);
+  w.head = (h + 1) % D;
+  const bool grew = ff > growth_limit * w.ff_min;
+  w.ff_min = std::min(w.ff_min, ff);
+  if (grew) {
+    restart();
+    return ff;
+  }
+  // min |f - dF gamma| over the m newest slots: (dF^T dF + eps tr I) gamma = dF^T f.
+  using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, SolveWork::max_depth, SolveWork::max_depth>;
+  using SmallVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, SolveWork::max_depth, 1>;
+  const int m = w.m;
+  std::array<int, SolveWork::max_depth> slot{};
+  for (int j = 0; j < m; ++j) slot[static_cast<std::size_t>(j)] = ((h - j) % D + D) % D;
+  Small A(m, m);
+  SmallVec b(m);
+  double trace = 0.0;
+  for (int j = 0; j < m; ++j) {
+    const int sj = slot[static_cast<std::size_t>(j)];
+    double r = 0.0;
+    for (const SolveWork::Dots& d : w.dots) r += d.rhs[static_cast<std::size_t>(sj)];
+    b(j) = r;
+    for (int l = 0; l < m; ++l) A(j, l) = w.gram[static_cast<std::size_t>(sj * D + slot[static_cast<std::size_t>(l)])];
+    trace += A(j, j);
+  }
+  for (int j = 0; j < m; ++j) A(j, j) += 1e-12 * trace;
+  const Eigen::LDLT<Small> ldlt(A);
+  const SmallVec x = ldlt.solve(b);
+  if (ldlt.info() != Eigen::Success || !(trace > 0.0) || !x.allFinite()) {
+    restart();
+    return ff;
+  }
+  w.gamma.fill(0.0);
+  for (int j = 0; j < m; ++j) w.gamma[static_cast<std::size_t>(slot[static_cast<std::size_t>(j)])] = x(j);
+  return ff;
+}
+
+// The impulses' changes since the start, R - R0, applied to the bodies (one compiled body: see nlgs_sweep).
+template <class C>
+[[gnu::noinline]] void apply_changes_since(std::span<C> recs, std::size_t first, const std::vector<double>& R0,
+                                           std::span<SolverBody> bodies) {
+  for (std::size_t q = 0; q < recs.size(); ++q) {
+    const C& c = recs[q];
+    const std::size_t u = 2 * (first + q);
+    const double dn = c.R_n - R0[u], dt = c.R_t - R0[u + 1];
+    if (dn != 0.0 || dt != 0.0) apply_impulse(c, dn, dt, bodies[c.i], bodies[c.j]);
+  }
+}
+
+StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,
+                            const SolverSettings& settings, const SweepPlan& plan, Team* team, const Refresh* refresh,
+                            SolveWork& w) {
+  StepStats stats;
+  stats.n_contacts = static_cast<Index>(contacts.size() + bonds.size());
+  stats.converged = false;
+  const Acceleration kind = settings.acceleration;
+  const int size = team != nullptr ? team->size() : 1;
+  const double omega = settings.relaxation;
+  const int every = std::max(1, settings.check_every);
+  // Sizing (the vectors keep their capacity from solve to solve).
+  w.depth = kind == Acceleration::nncg ? 1 : std::clamp(settings.depth, 1, SolveWork::max_depth);
+  const std::size_t n = bonds.size() + contacts.size(), nbody = bodies.size();
+  for (std::vector<double>* v : {&w.x_in, &w.g_prev, &w.f_prev, &w.g_cur, &w.f_cur, &w.R0}) v->resize(2 * n);
+  w.hist.resize(4 * n * static_cast<std::size_t>(w.depth));
+  for (std::vector<double>* v : {&w.v0, &w.v_in, &w.v_prev}) v->resize(3 * nbody);
+  w.vhist.resize(3 * nbody * static_cast<std::size_t>(w.depth));
+  w.m = 0;
+  w.head = 0;
+  w.has_prev = false;
+  w.gamma.fill(0.0);
+  w.beta = 0.0;
+
+  std::array<QuadSums, 2 * quad_chunks> chunks{};
+  std::atomic<int> changed{0};
+  bool converged = false, check = false;  // written by member 0 between two barriers
+  double calibration = 0.0;               // the last check's residual over its sweep's change
+  double theta = 1.0;                     // predicted checks: below theta tol (0.1 once damage changed)
+  int last_check = 0;
+  auto sync = [&]() {
+    if (size > 1) team->barrier();
+  };
+  auto member = [&](int rank) {
+    for (int c = rank; c < accel_chunks; c += size) {
+      chunk_records(contacts, bonds, c, [&](auto recs, std::size_t first) {
+        start_records(std::span<const typename decltype(recs)::value_type>(recs), first, w);
+      });
+      const Range br = chunk_range(nbody, c);
+      for (std::size_t k = br.begin; k < br.end; ++k) {
+        load_velocity(bodies[k], &w.v0[3 * k]);
+        load_velocity(bodies[k], &w.v_in[3 * k]);
+      }
+    }
+    sync();
+    for (int sweep = 1; sweep <= settings.max_sweeps; ++sweep) {
+      if (kind == Acceleration::nncg) {
+        sweep_member(contacts, bonds, bodies, omega, plan, rank, size, team);
+      } else {
+        tapped_sweep_member(contacts, bonds, bodies, omega, plan, rank, size, team, w);
+      }
+      // The sweep's change and the new history column.
+      for (int c = rank; c < accel_chunks; c += size) {
+        SolveWork::Dots& d = w.dots[static_cast<std::size_t>(c)];
+        d = SolveWork::Dots{};
+        if (kind == Acceleration::nncg) {
+          chunk_records(contacts, bonds, c, [&](auto recs, std::size_t first) {
+            nncg_collect(std::span<const typename decltype(recs)::value_type>(recs), first, w, d);
+          });
+        } else {
+          const Range rr = chunk_range(n, c);
+          with_depth(w.depth, [&](auto D) { anderson_collect<decltype(D)::value>(rr, w, d); });
+        }
+        const Range br = chunk_range(nbody, c);
+        if (kind == Acceleration::nncg) {
+          nncg_collect_bodies(bodies, br, w);
+        } else {
+          with_depth(w.depth, [&](auto D) { anderson_collect_bodies<decltype(D)::value>(bodies, br, w); });
+        }
+      }
+      sync();
+      if (rank == 0) {
+        const double change = std::sqrt(accelerate_coefficients(kind, w, stats));
+        check = sweep - last_check >= every || sweep == settings.max_sweeps ||
+                (settings.predict_checks && calibration > 0.0 && calibration * change < theta * settings.tol);
+        if (check) {
+          last_check = sweep;
+          calibration = change > 0.0 ? 1.0 / change : 0.0;  // times the residual, below
+        }
+      }
+      sync();
+      if (check) {
+        for (int c = rank; c < 2 * quad_chunks; c += size) {
+          chunks[static_cast<std::size_t>(c)] = quad_chunk(contacts, bonds, bodies, c);
+        }
+        sync();
+        if (rank == 0) {
+          const QuadCheck q = quad_residual(chunks);
+          stats.sweeps = sweep;
+          ++stats.checks;
+          stats.residual = q.residual;
+          stats.n_active = q.n_active;
+          calibration *= q.residual;
+          converged = q.residual < settings.tol;
+          stats.converged = converged;
+        }
+        sync();
+        if (converged) {
+          if (refresh == nullptr) return;
+          if (stats.damage_passes >= max_refreshes) {
+            if (rank == 0) stats.refresh_limited = true;
+            return;
+          }
+          changed.fetch_add((*refresh)(rank, size), std::memory_order_relaxed);
+          sync();
+          if (rank == 0) {
+            const int moved = changed.exchange(0, std::memory_order_relaxed);
+            if (moved > 0) {
+              ++stats.damage_passes;
+              stats.converged = false;
+              // The map changed: its history no longer describes it.
+              w.has_prev = false;
+              w.m = 0;
+              w.gamma.fill(0.0);
+              w.beta = 0.0;
+              theta = 0.1;
+            }
+            converged = stats.converged;
+          }
+          sync();
+          if (converged) return;
+        }
+      }
+      // The next sweep's start.
+      for (int c = rank; c < accel_chunks; c += size) {
+        // (Anderson: the records' corrections are made by the next sweep, each before its local solve)
+        if (kind == Acceleration::nncg) {
+          chunk_records(contacts, bonds, c, [&](auto recs, std::size_t first) { nncg_extrapolate(recs, first, w); });
+        }
+        const Range br = chunk_range(nbody, c);
+        if (kind == Acceleration::nncg) {
+          nncg_extrapolate_bodies(bodies, br, w);
+        } else {
+          with_depth(w.depth, [&](auto D) { anderson_extrapolate_bodies<decltype(D)::value>(bodies, br, w); });
+        }
+      }
+      sync();
+    }
+  };
+  on_team(team, member);
+  if (!stats.converged) {
+    stats.sweeps = settings.max_sweeps;
+    stats.hit_cap = true;
+  }
+  // The velocities again from the impulses, v = v_start + M^-1 H^T (R - R_start): the extrapolations moved them
+  // by stored differences, whose rounding would otherwise add up from step to step.
+  on_team(team, [&](int rank) {
+    for (int c = rank; c < accel_chunks; c += size) {
+      const Range br = chunk_range(nbody, c);
+      for (std::size_t k = br.begin; k < br.end; ++k) {
+        bodies[k].vx = w.v0[3 * k];
+        bodies[k].vy = w.v0[3 * k + 1];
+        bodies[k].omega = w.v0[3 * k + 2];
+      }
+    }
+    sync();
+    auto apply_changes = [&](auto recs, std::size_t first) { apply_changes_since(recs, first, w.R0, bodies); };
+    const std::size_t nb = bonds.size();
+    if (size == 1) {
+      apply_changes(bonds, 0);
+      apply_changes(contacts, nb);
+      return;
+    }
+    for (const SweepSegment& s : plan.bonds) {
+      const RecordRange part = member_part(s, rank, size);
+      if (part.end > part.begin) apply_changes(bonds.subspan(part.begin, part.end - part.begin), part.begin);
+      team->barrier();
+    }
+    for (const SweepSegment& s : plan.contacts) {
+      const RecordRange part = member_part(s, rank, size);
+      if (part.end > part.begin) {
+        apply_changes(contacts.subspan(part.begin, part.end - part.begin), nb + part.begin);
+      }
+      team->barrier();
+    }
+  });
+  return stats;
+}
+
+}  // namespace
+
+StepStats nlgs_solve(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,
+                     const SolverSettings& settings, const SweepPlan& plan, Team* team, const Refresh* refresh,
+                     SolveWork* work) {
+  if (settings.acceleration == Acceleration::none || (contacts.empty() && bonds.empty())) {
+    return plain_solve(contacts, bonds, bodies, settings, plan, team, refresh);
+  }
+  if (work != nullptr) return accelerated_solve(contacts, bonds, bodies, settings, plan, team, refresh, *work);
+  SolveWork temporary;
+  return accelerated_solve(contacts, bonds, bodies, settings, plan, team, refresh, temporary);
 }
 
 }  // namespace tribo::core

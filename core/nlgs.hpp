@@ -107,6 +107,8 @@ struct QuadCheck {
 // omega != 1 each impulse moves omega of the way from its stored value to the local solution and is
 // projected back onto the admissible set (omega < 1 damps, 1 < omega < 2 over-relaxes).
 void nlgs_sweep(std::span<Contact> contacts, std::span<SolverBody> bodies, double omega = 1.0);
+// The same, tapped for an accelerated solve (core/local.hpp's SweepTap).
+void nlgs_sweep(std::span<Contact> contacts, std::span<SolverBody> bodies, double omega, const SweepTap& tap);
 
 // Check pass: solve each contact (and bond) once more without updating; return the Quad residual.
 QuadCheck nlgs_check(std::span<const Contact> contacts, std::span<const BondContact> bonds,
@@ -134,6 +136,36 @@ class Refresh {
 // Refreshes that may change something, per solve: past them the records are left as they are.
 inline constexpr int max_refreshes = 20;
 
+// What an accelerated solve keeps between its sweeps (Workspace::solve, sized by the first solve, reused).
+// Unknowns: the impulses (R_n, R_t) of the bonds, then of the contacts, in record order (record r, entries 2r
+// and 2r + 1); the body velocities are affine in them (v = v_free + M^-1 H^T R), so every change of the
+// unknowns made outside a sweep is made to the velocities at once, from stored velocity changes.
+struct SolveWork {
+  int depth = 0;                          // slots of the history
+  std::vector<double> x_in;               // per unknown: the impulses the sweep started from
+  std::vector<double> g_prev, f_prev;     // per unknown: the last sweep's output G(x) and change G(x) - x
+  std::vector<double> g_cur, f_cur;       // per unknown: this sweep's (Anderson: written by the tapped sweep)
+  std::vector<double> hist;               // per record, `depth` slots of (dF_n, dF_t, dG_n, dG_t) (Anderson)
+                                          // or the step p (NNCG, slot 0)
+  std::vector<double> R0;                 // per unknown: the impulses at the start (velocity resync)
+  std::vector<double> v0, v_in, v_prev;   // per body (vx, vy, omega): at the start, before and after a sweep
+  std::vector<double> vhist;              // per body, `depth` slots of dV (Anderson) or V(p) (NNCG)
+  // Per chunk of the unknowns (fixed, whatever the team): |f|^2, dF_new . dF_s and dF_s . f per slot.
+  static constexpr int max_depth = 8;
+  struct Dots {
+    double ff = 0.0;
+    std::array<double, max_depth> gram{}, rhs{};
+  };
+  std::array<Dots, 2 * quad_chunks> dots{};
+  // The small dense problem, kept by member 0.
+  std::array<double, max_depth * max_depth> gram{};  // dF_s . dF_t over the ring
+  std::array<double, max_depth> gamma{};             // Anderson coefficients (0 for empty slots)
+  double beta = 0.0;                                 // NNCG: the step's share of the last one
+  double ff_prev = 0.0, ff_min = 0.0;                // |f|^2 of the last sweep, smallest since the history began
+  int m = 0, head = 0;                               // slots in use, the slot the next column goes to
+  bool has_prev = false;                             // f_prev and g_prev hold a sweep of this map
+};
+
 // Sweeps until the Quad residual is below settings.tol (checked every check_every sweeps) or the cap.
 // The bodies must already hold the free velocities plus the warm-start impulses' contribution. Each sweep
 // visits the bonds first, then the contacts, split over `team` (nullptr: this thread) as `plan` says
@@ -143,9 +175,20 @@ inline constexpr int max_refreshes = 20;
 // with a softening law the fixed point reached depends on the path, and iterates that are not converged
 // (over-relaxed ones overshoot) can land on a more damaged one (measured on the bonded lattice of
 // tests/core/test_relaxation.cpp, whose over-relaxed run then stalled).
+//
+// Accelerated (settings.acceleration, docs/model.md §3): after each sweep x -> G(x), the next sweep starts from
+// an extrapolation of the last sweeps, Anderson's G(x_k) - dG gamma (gamma the least-squares fit of the
+// change f = G(x) - x by the history of its differences dF, depth `settings.depth`), or NNCG's
+// G(x_k) + beta p (beta = |f_k|^2 / |f_k-1|^2, p the last step). The history is dropped when |f| grows, when
+// its least-squares problem is singular (Anderson), when beta > 1 (NNCG) and when a refresh changed records.
+// Every iterate checked or returned is a sweep's output (admissible); the velocities are recomputed from the
+// impulses at the end. With settings.predict_checks, a check is also made when the residual predicted from
+// the sweep's change (scaled by the last check's residual over its change) is below tol (0.1 tol once a
+// refresh changed records in this solve). All sums are over fixed chunks in a fixed order: the result does
+// not depend on the team. `work` (nullptr: a temporary) keeps the history.
 StepStats nlgs_solve(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,
                      const SolverSettings& settings, const SweepPlan& plan, Team* team = nullptr,
-                     const Refresh* refresh = nullptr);
+                     const Refresh* refresh = nullptr, SolveWork* work = nullptr);
 
 // Apply the impulses stored in `contacts` to the bodies (warm start: v = v_free + M^-1 H R).
 void apply_impulses(std::span<const Contact> contacts, std::span<SolverBody> bodies);

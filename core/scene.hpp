@@ -63,6 +63,11 @@ struct Wall {
 };
 
 // Nonlinear Gauss-Seidel settings (docs/model.md §3).
+// How the sweeps are accelerated (core/nlgs.hpp, docs/model.md §3): plain sweeps; Anderson acceleration of the
+// sweep's fixed-point map (Walker and Ni 2011, type II); the nonsmooth nonlinear conjugate gradient (NNCG,
+// Silcowitz, Niebe and Erleben 2010).
+enum class Acceleration : std::uint8_t { none, anderson, nncg };
+
 struct SolverSettings {
   double tol = 1.666e-4;       // -, LMGC90 `Quad` tolerance
   int max_sweeps = 1000;       // sweep cap per step
@@ -70,6 +75,9 @@ struct SolverSettings {
   double relaxation = 1.0;     // -, omega of the sweep: R <- R + omega (R_local - R), projected (LMGC90's RELAX)
   bool cap_is_error = false;   // a step reaching the cap stops the run (else: counted, warned)
   double damage_tol = 1e-6;    // -, a check converges only if no bond's beta moved by more than this of itself
+  Acceleration acceleration = Acceleration::anderson;
+  int depth = 3;               // Anderson: sweeps remembered (1-8)
+  bool predict_checks = true;  // accelerated: check also when the sweep's own change predicts convergence
 };
 
 struct Material {

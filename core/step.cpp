@@ -391,7 +391,7 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
     };
     const Refresh damage(update);
     ws.stats = nlgs_solve(ws.contacts.hot, bonds.hot, ws.bodies, scene.solver, ws.plan, team,
-                          bonds.empty() ? nullptr : &damage);
+                          bonds.empty() ? nullptr : &damage, &ws.solve);
     ws.stats.rebuilt = rebuilt;
     store_impulses(ws.contacts, state.contacts);
   }

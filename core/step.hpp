@@ -49,6 +49,7 @@ struct Workspace {
   Team* team = nullptr;                      // threads the solve splits over (nullptr: this thread alone);
                                              // the results are the same whatever the team (core/nlgs.hpp)
   SweepPlan plan;                            // how this step's sweeps split over the team
+  SolveWork solve;                           // the accelerated solver's history (core/nlgs.hpp)
   Index parallel_from = 4096;                // contacts + bonds from which the team is used (below, the
                                              // barriers cost more than the split saves: cell-medium's 2,235
                                              // records took 2.67 ms a step on two threads, 2.26 on one)

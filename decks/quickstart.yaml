@@ -75,7 +75,7 @@ solver:
   tol: 1.666e-4             # LMGC90's Quad tolerance
   max_sweeps: 1000
   on_cap: warn              # a step reaching max_sweeps is counted and reported
-  relaxation: 1.6           # over-relaxed sweeps: on bonded samples ~40 % fewer sweeps at the same tol (README)
+  acceleration: anderson    # each sweep starts from the extrapolation of the last 3: about half the sweeps (README)
 
 # What to write (into the run's output directory).
 output:

@@ -104,6 +104,14 @@ class SceneBuilder : public DeckValues {
     in.solver.relaxation = real("solver.relaxation");
     in.solver.damage_tol = real("solver.damage_tol");
     in.solver.cap_is_error = text("solver.on_cap") == "error";
+    {
+      const std::string a = text("solver.acceleration");
+      in.solver.acceleration = a == "anderson" ? core::Acceleration::anderson
+                               : a == "nncg"   ? core::Acceleration::nncg
+                                               : core::Acceleration::none;
+    }
+    in.solver.depth = static_cast<int>(integer("solver.depth"));
+    in.solver.predict_checks = value("solver.predict_checks").boolean;
     in.mechanics = value("time.mechanics").boolean;
     if (section_exists("thermal")) {
       core::ThermalSettings& t = in.thermal;

@@ -373,7 +373,23 @@ class DeckChecker : public DeckValues {
   }
 
   // Time: duration or steps; outputs no more often than the step; an energy check needs the series it reads.
+  // Over-relaxation and an accelerated iteration do not mix (docs/model.md §3): measured on cell-medium,
+  // Anderson with relaxation 1.6 needs more sweeps than with 1, and a step of cell-small stalls at the cap.
+  void check_solver() {
+    if (!valid("solver.relaxation") || !valid("solver.acceleration") || !present("solver.relaxation")) return;
+    if (text("solver.acceleration") != "none" && real("solver.relaxation") != 1.0) {
+      warning(value("solver.relaxation").mark, "solver.relaxation",
+              "over-relaxed sweeps under solver.acceleration " + text("solver.acceleration") +
+                  ": the extrapolation assumes the plain sweep (relaxation 1); measured, this needs more sweeps "
+                  "and can stall at the sweep cap");
+    }
+    if (present("solver.depth") && valid("solver.acceleration") && text("solver.acceleration") != "anderson") {
+      warning(key_mark_of("solver.depth"), "solver.depth", "ignored: solver.acceleration is not anderson");
+    }
+  }
+
   void check_time_and_outputs() {
+    check_solver();
     if (present("checks.energy_error") && !present("output.series.interval")) {
       error(key_mark_of("checks.energy_error"), "checks.energy_error",
             "needs output.series: the energy balance is measured at the series' rows");

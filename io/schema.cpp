@@ -382,6 +382,22 @@ std::vector<KeySpec> build_schema() {
                             "of itself (a smaller move is not applied, so beta lags by at most this)"),
                      "1e-6"),
         0);
+  KeySpec& accel = with_default(
+      b.add("solver.acceleration", Type::choice,
+            "how the sweeps are accelerated (docs/model.md §3): none; anderson, each sweep started from the "
+            "least-squares extrapolation of the last `depth` sweeps; nncg, the nonsmooth nonlinear conjugate "
+            "gradient. Every iterate checked or kept is a sweep's output, and the Quad check is the same"),
+      "anderson");
+  accel.choices = {"none", "anderson", "nncg"};
+  KeySpec& depth = at_least(
+      with_default(b.add("solver.depth", Type::integer, "acceleration anderson: sweeps its extrapolation remembers"),
+                   "3"),
+      1);
+  depth.max = 8;
+  with_default(b.add("solver.predict_checks", Type::boolean,
+                     "accelerated: check also when the residual predicted from the sweep's change (scaled at the "
+                     "last check) is below tol, not only every check_every sweeps"),
+               "true");
   KeySpec& on_cap = with_default(b.add("solver.on_cap", Type::choice, "what a step reaching the cap does"), "warn");
   on_cap.choices = {"warn", "error"};
 

@@ -179,6 +179,8 @@ std::string performance_json(const Performance& p) {
          ", \"rest_in_sweeps\": " + json_number(ratio(ratio(p.step_s() - p.solve_s(), steps), per_sweep)) +
          ", \"checks_per_step\": " + json_number(ratio(p.checks, steps)) +
          ", \"damage_passes_per_step\": " + json_number(ratio(p.damage_passes, steps)) +
+         ", \"refresh_limited_steps\": " + json_int(p.refresh_limited) +
+         ", \"restarts_per_step\": " + json_number(ratio(p.restarts, steps)) +
          ", \"phase_s\": " + phases + "}";
 }
 

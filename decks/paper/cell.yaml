@@ -101,7 +101,7 @@ solver:
   tol: 1.666e-4             # LMGC90's Quad tolerance
   max_sweeps: 1000
   on_cap: warn              # a step reaching max_sweeps is counted and reported
-  relaxation: 1.6           # over-relaxed sweeps: on bonded samples ~40 % fewer sweeps at the same tol (README)
+  acceleration: anderson    # each sweep starts from the extrapolation of the last 3: about half the sweeps (README)
 
 # Heat (docs/model.md §5): generation from each contact's dissipation, conduction through bonds (H^c, H^e) and
 # contacts (H^d), explicit Euler every 100 steps (dt_th = 1 us, far below the ~5e-5 s stability bound).

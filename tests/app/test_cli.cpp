@@ -635,7 +635,7 @@ laws:
   sample: {kind: czm, C_n: 1e5 MPa/mm, C_t: 1e5 MPa/mm, w: 0.1 mJ/mm^2, gamma: 0.038 N, mu: 0.3}
 preparation: {h: 1e-7 s, max_time: 2 ms}
 time: {h: 1e-8 s, duration: 2 us}
-solver: {relaxation: 1.6}
+solver: {acceleration: anderson, depth: 3}
 thermal: {T0: 300 K, every: 20}
 output:
   series: {interval: 1e-7 s}

@@ -22,7 +22,7 @@ struct Lattice {
   core::Scene scene;
   core::State state;
   core::Workspace ws;
-  Lattice(double omega, double tol) {
+  Lattice(double omega, double tol, core::Acceleration accel = core::Acceleration::none) {
     const int cols = 8, rows = 6;
     const core::Law law = test::paper_czm();
     test::SceneSpec spec;
@@ -36,6 +36,7 @@ struct Lattice {
     spec.solver.max_sweeps = 100000;
     spec.solver.check_every = 1;
     spec.solver.relaxation = omega;
+    spec.solver.acceleration = accel;
     test::build(spec, scene, state);
   }
 };
@@ -67,6 +68,40 @@ TEST_CASE("nlgs: over-relaxed sweeps reach the same bonded-lattice state as plai
   CHECK(worst < 1e-4 * scale);
   // (How many sweeps relaxation saves depends on the size: none on this 48-disk lattice, 40 % on the
   // paper's 6360-disk cell; that is a benchmark figure, tests/bench, not a property to test.)
+}
+
+TEST_CASE("nlgs: accelerated sweeps (Anderson, NNCG) reach the plain sweeps' bonded-lattice state, Anderson in fewer sweeps",
+          "[nlgs][czm][accel]") {
+  const auto accel = GENERATE(core::Acceleration::anderson, core::Acceleration::nncg);
+  const double tol = 1e-6;
+  Lattice plain(1.0, tol), fast(1.0, tol, accel);
+  plain.scene.solver.check_every = 1;
+  fast.scene.solver.check_every = 1;
+  long plain_sweeps = 0, fast_sweeps = 0, restarts = 0, passes = 0;
+  for (int k = 0; k < 100; ++k) {
+    REQUIRE(core::step(plain.scene, plain.state, plain.ws) == core::StepStatus::ok);
+    REQUIRE(core::step(fast.scene, fast.state, fast.ws) == core::StepStatus::ok);
+    INFO("step " << k << ": sweeps " << plain.ws.stats.sweeps << " plain, " << fast.ws.stats.sweeps << " accelerated");
+    REQUIRE(plain.ws.stats.converged);
+    REQUIRE(fast.ws.stats.converged);
+    REQUIRE_FALSE(fast.ws.stats.refresh_limited);
+    plain_sweeps += plain.ws.stats.sweeps;
+    fast_sweeps += fast.ws.stats.sweeps;
+    restarts += fast.ws.stats.restarts;
+    passes += fast.ws.stats.damage_passes;
+  }
+  // The same fixed point: every body within 1e-4 of the displacement scale (3.5 um) after 100 steps.
+  const double scale = 3.5e-6;
+  double worst = 0.0;
+  for (std::size_t b = 0; b < plain.state.x.size(); ++b) {
+    worst = std::max({worst, std::abs(plain.state.x[b] - fast.state.x[b]), std::abs(plain.state.y[b] - fast.state.y[b])});
+  }
+  INFO("largest position difference " << worst << " m; sweeps " << plain_sweeps << " plain, " << fast_sweeps
+                                      << " accelerated; restarts " << restarts << ", damage passes " << passes);
+  CHECK(worst < 1e-4 * scale);
+  // On this nearly linear problem Anderson's extrapolation pays: at least a third fewer sweeps than plain ones
+  // (measured 18,561 against 35,753). NNCG does not (42,724, restarted at 59 % of its sweeps: beta > 1).
+  if (accel == core::Acceleration::anderson) CHECK(static_cast<double>(fast_sweeps) < 0.67 * static_cast<double>(plain_sweeps));
 }
 
 TEST_CASE("nlgs: relaxed contact sweeps keep every impulse admissible (R_n + gamma h >= 0, |R_t| <= mu rho_n)",

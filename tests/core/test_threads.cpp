@@ -36,8 +36,13 @@ TEST_CASE("team: every member runs the job, and no member passes a barrier befor
 TEST_CASE("nlgs: steps solved by a team of two threads are the serial steps, bit for bit", "[threads][nlgs]") {
   // A bonded, sheared, frictional cell of 1200 disks (the paper's laws: CZM bonds, cohesion on the lower
   // wall), solved serially and by two threads from the same state, the team used however small the step.
+  // Each iteration: plain, Anderson and NNCG (their passes between sweeps are split too).
+  const auto accel = GENERATE(core::Acceleration::anderson, core::Acceleration::none, core::Acceleration::nncg);
   bench::Cell serial;
   bench::make_cell(serial, 0.3, 0, 1200, 1.4e-3, true);
+  serial.scene.solver.acceleration = accel;
+  INFO("acceleration " << static_cast<int>(accel));
+  if (accel != core::Acceleration::none) serial.scene.solver.relaxation = 1.0;
   // With heat (the bonds' damage and the contacts' dissipation deposited on the disks, in record order).
   serial.scene.thermal.enabled = true;
   serial.scene.thermal.every = 10;
@@ -54,6 +59,10 @@ TEST_CASE("nlgs: steps solved by a team of two threads are the serial steps, bit
     REQUIRE(core::step(threaded.scene, threaded.state, threaded.ws) == core::StepStatus::ok);
     REQUIRE(threaded.ws.stats.sweeps == serial.ws.stats.sweeps);
     REQUIRE(threaded.ws.stats.damage_passes == serial.ws.stats.damage_passes);
+    INFO("step " << k << " sweeps " << serial.ws.stats.sweeps << " checks " << serial.ws.stats.checks << " rebuilt " << serial.ws.stats.rebuilt);
+    REQUIRE(threaded.state.bonds.R_n == serial.state.bonds.R_n);
+    REQUIRE(threaded.state.contacts.cand_R_n == serial.state.contacts.cand_R_n);
+    REQUIRE(threaded.state.x == serial.state.x);
     damage_passes += serial.ws.stats.damage_passes;
     for (const auto& s : threaded.ws.plan.bonds) parallel_bond_segments += s.parallel ? 1 : 0;
     for (const auto& s : threaded.ws.plan.contacts) parallel_contact_segments += s.parallel ? 1 : 0;
