@@ -203,8 +203,7 @@ inline void sweep_member(std::span<Contact> contacts, std::span<BondContact> bon
                  [omega, bodies](std::span<Contact> r) { nlgs_sweep(r, bodies, omega); });
 }
 
-// The same, tapped for Anderson (SweepTap): each record's pending correction, and its change and output
-// into w.f_cur, w.g_cur.
+// The same, tapped for Anderson (SweepTap): each record's pending correction, and the new history column.
 inline void tapped_sweep_member(std::span<Contact> contacts, std::span<BondContact> bonds,
                                 std::span<SolverBody> bodies, double omega, const SweepPlan& plan, int rank, int size,
                                 Team* team, SolveWork& w) {
@@ -214,9 +213,10 @@ inline void tapped_sweep_member(std::span<Contact> contacts, std::span<BondConta
     SweepTap t;
     t.hist = w.hist.data() + r * D * 4;
     t.gamma = gamma;
-    t.f = w.f_cur.data() + 2 * r;
-    t.g = w.g_cur.data() + 2 * r;
+    t.f_prev = w.f_last.data() + 2 * r;
     t.depth = w.depth;
+    t.slot = w.head;
+    t.column = w.has_prev;
     return t;
   };
   const std::size_t nb = bonds.size();
@@ -405,45 +405,41 @@ template <class C>
 void start_records(std::span<const C> recs, std::size_t first, SolveWork& w) {
   for (std::size_t q = 0; q < recs.size(); ++q) {
     const std::size_t u = 2 * (first + q);
-    w.x_in[u] = w.R0[u] = recs[q].R_n;
-    w.x_in[u + 1] = w.R0[u + 1] = recs[q].R_t;
+    w.R0[u] = recs[q].R_n;
+    w.R0[u + 1] = recs[q].R_t;
+    if (!w.x_in.empty()) {  // NNCG
+      w.x_in[u] = recs[q].R_n;
+      w.x_in[u + 1] = recs[q].R_t;
+    }
   }
 }
 
-// After sweep k (output g = the records' impulses, input x_in), one chunk: f = g - x_in and, for Anderson
-// with a previous sweep, the new history column dF = f - f_prev, dG = g - g_prev in slot w.head, with its
-// products with every slot and with f.
+// After sweep k, one chunk of the unknowns: |f|^2 and, when the sweep wrote a new history column (slot
+// w.head), its products with every slot and each slot's product with f.
 template <int D>
-void anderson_collect(Range rr, SolveWork& w, SolveWork::Dots& d) {
+void anderson_dots(Range rr, const SolveWork& w, SolveWork::Dots& d) {
   const std::size_t s_new = static_cast<std::size_t>(w.head);
-  const bool prev = w.has_prev;
-  const double* __restrict f_cur = w.f_cur.data();
-  const double* __restrict g_cur = w.g_cur.data();
-  double* __restrict f_prev = w.f_prev.data();
-  double* __restrict g_prev = w.g_prev.data();
-  double* __restrict hist = w.hist.data();
+  const float* __restrict f = w.f_last.data();
+  const float* __restrict hist = w.hist.data();
   double ff = 0.0;
   std::array<double, D> gram{}, rhs{};
-  for (std::size_t r = rr.begin; r < rr.end; ++r) {
-    const double fn = f_cur[2 * r], ft = f_cur[2 * r + 1];
-    const double gn = g_cur[2 * r], gt = g_cur[2 * r + 1];
-    ff += fn * fn + ft * ft;
-    if (prev) {
-      double* __restrict h = hist + r * D * 4;
-      const double dfn = fn - f_prev[2 * r], dft = ft - f_prev[2 * r + 1];
-      h[4 * s_new] = dfn;
-      h[4 * s_new + 1] = dft;
-      h[4 * s_new + 2] = gn - g_prev[2 * r];
-      h[4 * s_new + 3] = gt - g_prev[2 * r + 1];
+  if (w.has_prev) {
+    for (std::size_t r = rr.begin; r < rr.end; ++r) {
+      const double fn = f[2 * r], ft = f[2 * r + 1];  // (float to double)
+      const float* __restrict h = hist + r * D * 4;
+      const double dfn = h[4 * s_new], dft = h[4 * s_new + 1];
+      ff += fn * fn + ft * ft;
       for (int s = 0; s < D; ++s) {
-        gram[static_cast<std::size_t>(s)] += h[4 * s] * dfn + h[4 * s + 1] * dft;
-        rhs[static_cast<std::size_t>(s)] += h[4 * s] * fn + h[4 * s + 1] * ft;
+        const double an = h[4 * s], at = h[4 * s + 1];
+        gram[static_cast<std::size_t>(s)] += an * dfn + at * dft;
+        rhs[static_cast<std::size_t>(s)] += an * fn + at * ft;
       }
     }
-    f_prev[2 * r] = fn;
-    f_prev[2 * r + 1] = ft;
-    g_prev[2 * r] = gn;
-    g_prev[2 * r + 1] = gt;
+  } else {
+    for (std::size_t r = rr.begin; r < rr.end; ++r) {
+      const double fn = f[2 * r], ft = f[2 * r + 1];
+      ff += fn * fn + ft * ft;
+    }
   }
   d.ff += ff;
   for (int s = 0; s < D; ++s) {
@@ -472,7 +468,7 @@ void nncg_extrapolate(std::span<C> recs, std::size_t first, SolveWork& w) {
   for (std::size_t q = 0; q < recs.size(); ++q) {
     const std::size_t r = first + q, u = 2 * r;
     C& c = recs[q];
-    double* p = &w.hist[4 * r];
+    double* p = &w.p[u];
     const double cn = beta * p[0], ct = beta * p[1];
     c.R_n += cn;
     c.R_t += ct;
@@ -489,13 +485,13 @@ void anderson_collect_bodies(std::span<const SolverBody> bodies, Range br, Solve
   const std::size_t s_new = static_cast<std::size_t>(w.head);
   const bool prev = w.has_prev;
   double* __restrict v_prev = w.v_prev.data();
-  double* __restrict vhist = w.vhist.data();
+  float* __restrict vhist = w.vhist.data();
   for (std::size_t k = br.begin; k < br.end; ++k) {
     const double v[3] = {bodies[k].vx, bodies[k].vy, bodies[k].omega};
     double* __restrict vp = v_prev + 3 * k;
     if (prev) {
-      double* __restrict h = vhist + (k * D + s_new) * 3;
-      for (int a = 0; a < 3; ++a) h[a] = v[a] - vp[a];
+      float* __restrict h = vhist + (k * D + s_new) * 3;
+      for (int a = 0; a < 3; ++a) h[a] = static_cast<float>(v[a] - vp[a]);
     }
     for (int a = 0; a < 3; ++a) vp[a] = v[a];
   }
@@ -506,12 +502,12 @@ void anderson_extrapolate_bodies(std::span<SolverBody> bodies, Range br, const S
   if (w.m == 0) return;
   std::array<double, D> gamma;
   for (int s = 0; s < D; ++s) gamma[static_cast<std::size_t>(s)] = w.gamma[static_cast<std::size_t>(s)];
-  const double* __restrict vhist = w.vhist.data();
+  const float* __restrict vhist = w.vhist.data();
   for (std::size_t k = br.begin; k < br.end; ++k) {
-    const double* __restrict h = vhist + k * D * 3;
+    const float* __restrict h = vhist + k * D * 3;
     double c[3] = {0.0, 0.0, 0.0};
     for (int s = 0; s < D; ++s) {
-      for (int a = 0; a < 3; ++a) c[a] += gamma[static_cast<std::size_t>(s)] * h[3 * s + a];
+      for (int a = 0; a < 3; ++a) c[a] += gamma[static_cast<std::size_t>(s)] * static_cast<double>(h[3 * s + a]);
     }
     bodies[k].vx -= c[0];
     bodies[k].vy -= c[1];
@@ -531,7 +527,7 @@ void nncg_collect_bodies(std::span<const SolverBody> bodies, Range br, SolveWork
 void nncg_extrapolate_bodies(std::span<SolverBody> bodies, Range br, SolveWork& w) {
   const double beta = w.beta;
   for (std::size_t k = br.begin; k < br.end; ++k) {
-    double* vp = &w.vhist[3 * k];
+    double* vp = &w.vp[3 * k];
     double c[3];
     for (int a = 0; a < 3; ++a) {
       c[a] = beta * vp[a];
@@ -647,10 +643,19 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
   // Sizing (the vectors keep their capacity from solve to solve).
   w.depth = kind == Acceleration::nncg ? 1 : std::clamp(settings.depth, 1, SolveWork::max_depth);
   const std::size_t n = bonds.size() + contacts.size(), nbody = bodies.size();
-  for (std::vector<double>* v : {&w.x_in, &w.g_prev, &w.f_prev, &w.g_cur, &w.f_cur, &w.R0}) v->resize(2 * n);
-  w.hist.resize(4 * n * static_cast<std::size_t>(w.depth));
+  w.R0.resize(2 * n);
   for (std::vector<double>* v : {&w.v0, &w.v_in, &w.v_prev}) v->resize(3 * nbody);
-  w.vhist.resize(3 * nbody * static_cast<std::size_t>(w.depth));
+  if (kind == Acceleration::nncg) {
+    w.x_in.resize(2 * n);
+    w.f_prev.resize(2 * n);
+    w.p.resize(2 * n);
+    w.vp.resize(3 * nbody);
+  } else {
+    w.x_in.clear();
+    w.f_last.resize(2 * n);
+    w.hist.resize(4 * n * static_cast<std::size_t>(w.depth));
+    w.vhist.resize(3 * nbody * static_cast<std::size_t>(w.depth));
+  }
   w.m = 0;
   w.head = 0;
   w.has_prev = false;
@@ -694,7 +699,7 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
           });
         } else {
           const Range rr = chunk_range(n, c);
-          with_depth(w.depth, [&](auto D) { anderson_collect<decltype(D)::value>(rr, w, d); });
+          with_depth(w.depth, [&](auto D) { anderson_dots<decltype(D)::value>(rr, w, d); });
         }
         const Range br = chunk_range(nbody, c);
         if (kind == Acceleration::nncg) {

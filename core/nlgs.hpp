@@ -142,14 +142,13 @@ inline constexpr int max_refreshes = 20;
 // unknowns made outside a sweep is made to the velocities at once, from stored velocity changes.
 struct SolveWork {
   int depth = 0;                          // slots of the history
-  std::vector<double> x_in;               // per unknown: the impulses the sweep started from
-  std::vector<double> g_prev, f_prev;     // per unknown: the last sweep's output G(x) and change G(x) - x
-  std::vector<double> g_cur, f_cur;       // per unknown: this sweep's (Anderson: written by the tapped sweep)
-  std::vector<double> hist;               // per record, `depth` slots of (dF_n, dF_t, dG_n, dG_t) (Anderson)
-                                          // or the step p (NNCG, slot 0)
+  std::vector<float> f_last;              // Anderson, per unknown: the last sweep's change G(x) - x
+  std::vector<float> hist;                // Anderson, per record: `depth` slots of (dF_n, dF_t, dG_n, dG_t)
+  std::vector<float> vhist;               // Anderson, per body: `depth` slots of dV (vx, vy, omega)
+  std::vector<double> x_in, f_prev, p;    // NNCG, per unknown: the sweep's start and change, the last step
+  std::vector<double> vp;                 // NNCG, per body: the last step's velocity change
   std::vector<double> R0;                 // per unknown: the impulses at the start (velocity resync)
   std::vector<double> v0, v_in, v_prev;   // per body (vx, vy, omega): at the start, before and after a sweep
-  std::vector<double> vhist;              // per body, `depth` slots of dV (Anderson) or V(p) (NNCG)
   // Per chunk of the unknowns (fixed, whatever the team): |f|^2, dF_new . dF_s and dF_s . f per slot.
   static constexpr int max_depth = 8;
   struct Dots {

@@ -427,6 +427,6 @@ TEST_CASE("faults: every shipped deck passes check, every shipped sweep expands"
     INFO(r.err);
     CHECK(r.code == 0);
     const std::string stem = sweep.stem().string();
-    CHECK(contains(r.out, stem == "stiffness" ? "12 points in " : stem.rfind("rough-", 0) == 0 ? "5 points in " : "24 points in "));
+    CHECK(contains(r.out, stem == "stiffness" ? "12 points in " : stem == "accel-ensemble" ? "10 points in " : stem.rfind("rough-", 0) == 0 ? "5 points in " : "24 points in "));
   }
 }

@@ -1,6 +1,7 @@
 // NLGS throughput (contact updates per second) and the cost of a whole step on the paper's cell.
 #include <benchmark/benchmark.h>
 
+#include <array>
 #include <map>
 #include <memory>
 
@@ -54,6 +55,24 @@ void BM_bond_sweep(benchmark::State& st) {
              [omega](auto& bonds, auto& bodies) { core::bond_sweep(bonds, bodies, omega); });
 }
 
+// One sweep over the bonds of the paper's cell tapped for Anderson (core/local.hpp's SweepTap), args: depth of the
+// correction (0: none) and whether the new history column is written: the accelerator's cost inside a sweep.
+void BM_bond_tapped(benchmark::State& st) {
+  const bench::Cell& cell = loaded_cell(-1);
+  const int depth = static_cast<int>(std::max<std::int64_t>(1, st.range(0)));
+  std::vector<float> hist(cell.ws.bonds.hot.size() * 4 * static_cast<std::size_t>(depth), 1e-9f);
+  std::vector<float> f(cell.ws.bonds.hot.size() * 2, 0.0f);
+  std::array<double, 8> gamma{};
+  core::SweepTap tap;
+  tap.hist = hist.data();
+  tap.gamma = st.range(0) > 0 ? gamma.data() : nullptr;
+  tap.f_prev = f.data();
+  tap.depth = depth;
+  tap.column = st.range(1) != 0;
+  time_sweep(st, cell.ws.bonds.hot, cell.ws.bodies, "bond",
+             [&tap](auto& bonds, auto& bodies) { core::bond_sweep(bonds, bodies, 1.0, tap); });
+}
+
 // One sweep over the bonds and contacts of the paper's cell (the paper's laws, omega 1.6) split over a team of
 // arg threads, as a step solves them (core/nlgs.hpp): real time, ns per record update. The sweep's result is
 // the same for any team.
@@ -89,6 +108,7 @@ void BM_step(benchmark::State& st) {
   // decks/paper/cell.yaml)
   bench::Cell cell = loaded_cell(st.range(0) == -3 ? -1 : static_cast<int>(st.range(0)));
   cell.scene.solver.relaxation = static_cast<double>(st.range(1)) / 100.0;
+  cell.scene.solver.acceleration = static_cast<core::Acceleration>(st.range(2));
   if (st.range(0) == -3) {
     cell.scene.thermal.enabled = true;
     cell.scene.thermal.every = 100;
@@ -134,15 +154,50 @@ void BM_step(benchmark::State& st) {
 
 }  // namespace
 
+// The cost of one iteration of the solve, plain or accelerated (args: 0 none, 1 anderson, 2 nncg; depth), on the paper's
+// cell (its laws, theta 0.5), one thread: 40 iterations from the same state with no check before the last
+// (tol 0), so that ns per record-iteration compares the accelerator's passes with a plain sweep's cost.
+void BM_iteration(benchmark::State& st) {
+  const bench::Cell& cell = loaded_cell(-1);
+  core::SolverSettings settings = cell.scene.solver;
+  settings.acceleration = static_cast<core::Acceleration>(st.range(0));
+  settings.depth = static_cast<int>(st.range(1));
+  settings.relaxation = 1.0;
+  settings.tol = 0.0;
+  settings.max_sweeps = static_cast<int>(st.range(2));
+  settings.check_every = 1000;
+  settings.predict_checks = false;
+  std::vector<core::Contact> contacts = cell.ws.contacts.hot;
+  std::vector<core::BondContact> bonds = cell.ws.bonds.hot;
+  std::vector<core::SolverBody> bodies = cell.ws.bodies;
+  core::SweepPlan plan;
+  core::SolveWork work;
+  for (auto _ : st) {
+    st.PauseTiming();
+    contacts = cell.ws.contacts.hot;
+    bonds = cell.ws.bonds.hot;
+    bodies = cell.ws.bodies;
+    st.ResumeTiming();
+    benchmark::DoNotOptimize(core::nlgs_solve(contacts, bonds, bodies, settings, plan, nullptr, nullptr, &work));
+  }
+  const double n = static_cast<double>(contacts.size() + bonds.size()) * settings.max_sweeps;
+  st.counters["ns_per_record_iteration"] =
+      benchmark::Counter(n, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
 // Argument: 10 mu (0: frictionless; 3: mu = 0.3 everywhere), or the paper's laws (CZM bonds, cohesion) with
-// bond springs at theta 0.5 (-1) or 1 (-2); BM_step's second argument is 100 x the relaxation omega.
+// bond springs at theta 0.5 (-1) or 1 (-2); BM_step's second argument is 100 x the relaxation omega, its third
+// the acceleration (0 none, 1 anderson).
 BENCHMARK(BM_nlgs_sweep)->Arg(0)->Arg(3)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_bond_sweep)->Arg(100)->Arg(160)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_bond_tapped)->Args({0, 0})->Args({0, 1})->Args({3, 0})->Args({3, 1})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_team_sweep)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_iteration)->ArgsProduct({{0, 1, 2}, {3}, {10, 40}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_step)
-    ->ArgsProduct({{0, 3, -1, -2}, {100}})
-    ->ArgsProduct({{0, 3, -1}, {130, 160}})
-    ->ArgsProduct({{-3}, {160}})
+    ->ArgsProduct({{0, 3, -1, -2}, {100}, {0, 1}})
+    ->ArgsProduct({{0, 3, -1}, {130, 160}, {0}})
+    ->ArgsProduct({{-3}, {160}, {0}})
+    ->ArgsProduct({{-3}, {100}, {1}})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(200);
 

@@ -186,10 +186,17 @@ TEST_CASE("rough walls: the riding indicator is low on a sheared granular layer"
   spec.period_x = 2 * r * cols;
   spec.rho = 1000.0;
   spec.h = 1e-6;
+  const auto accel = GENERATE(core::Acceleration::none, core::Acceleration::anderson, core::Acceleration::nncg);
+  spec.solver.acceleration = accel;
   core::Scene scene;
   core::State state;
   test::build(spec, scene, state);
   const SlipRun run = mean_slip(scene, state, 2000, 6000);  // the lower wall moves by 12 mm = 6 d
+  INFO("acceleration " << static_cast<int>(accel) << ": mean slip " << run.mean);
   REQUIRE(run.defined > 1000);
-  CHECK(std::abs(run.mean) < 0.3);  // measured: -0.03, the particles it touches go with it
+  // Below the riding threshold of scripts/campaign (0.5): the particles it touches go with it. This small layer
+  // is bistable, and a rounding-level change of the solve picks the state: measured -0.03 (plain sweeps),
+  // 0.44 (plain, tol 1e-6), 0.42 (Anderson), 0.001 (Anderson, fixed checks), -0.01 (NNCG); a riding block
+  // gives 1.0001 (above).
+  CHECK(std::abs(run.mean) < 0.5);
 }

@@ -1,0 +1,101 @@
+#!/usr/bin/python3
+"""Does a solver setting change the physics beyond the chaos of the shear? (docs/accuracy.md)
+
+    scripts/solver_ensemble.py CAMPAIGN [--axis solver] [--md FILE]
+
+CAMPAIGN is an expanded sweep whose first axis is the solver setting (decks/sweeps/accel-ensemble.yaml: each
+setting run as an ensemble of members that differ by a perturbation of the sliding velocity far below any
+physical question). For every group (one value of --axis) and quantity (convergence.py's: windowed mean mu,
+beta at the end, windowed H_3c/h, dT_max and T_uw - T_lw) it gives the members' mean and spread (max - min);
+the difference of two groups' means is within the chaos when it is below the larger spread. Also each group's
+cost (run.json's performance block: sweeps and ms per step, capped steps, steps at the refresh limit) and the
+worst energy error. Standard library only.
+"""
+import argparse
+import importlib.util
+import math
+import os
+from importlib.machinery import SourceFileLoader
+
+
+def load(name, file):
+    loader = SourceFileLoader(name, os.path.join(os.path.dirname(os.path.abspath(__file__)), file))
+    module = importlib.util.module_from_spec(importlib.util.spec_from_loader(name, loader))
+    loader.exec_module(module)
+    return module
+
+
+convergence = load("convergence", "convergence.py")
+campaign = convergence.campaign
+
+
+def fmt(x, digits=4):
+    return convergence.fmt(x, digits)
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("campaign")
+    p.add_argument("--axis", default="solver", help="the point-name parameter that names a group")
+    p.add_argument("--md", help="write the table to this file too")
+    a = p.parse_args()
+    groups = {}
+    unfinished = []
+    for point in campaign.points(a.campaign):
+        params = dict(kv.split("=", 1) for kv in os.path.basename(point).split("_") if "=" in kv)
+        m = convergence.measure(point)
+        if m is None:
+            unfinished.append(os.path.basename(point))
+            continue
+        run = campaign.summary(point) or {}
+        perf = run.get("performance", {})
+        m["ms_per_step"] = perf.get("ms_per_step", math.nan)
+        m["capped"] = run.get("nlgs", {}).get("capped_steps", math.nan)
+        m["refresh_limited"] = perf.get("refresh_limited_steps", math.nan)
+        groups.setdefault(params.get(a.axis, "?"), []).append(m)
+    names = [q[0] for q in convergence.QUANTITIES]
+    lines = [f"| {a.axis} | members | " + " | ".join(f"{n}: mean (spread)" for n in names) +
+             " | sweeps/step | ms/step | capped | at refresh limit | max energy error |",
+             "|" + "---|" * (len(names) + 7)]
+    summary = {}
+    for g, ms in groups.items():
+        cells = []
+        for n in names:
+            xs = [m[n] for m in ms if n in m and not math.isnan(m[n])]
+            mean = sum(xs) / len(xs) if xs else math.nan
+            spread = max(xs) - min(xs) if xs else math.nan
+            summary.setdefault(n, {})[g] = (mean, spread)
+            cells.append(f"{fmt(mean)} ({fmt(spread, 2)})")
+
+        def avg(key):
+            xs = [m[key] for m in ms if not math.isnan(m.get(key, math.nan))]
+            return sum(xs) / len(xs) if xs else math.nan
+
+        def total(key):
+            return sum(m[key] for m in ms if not math.isnan(m.get(key, math.nan)))
+
+        lines.append(f"| {g} | {len(ms)} | " + " | ".join(cells) +
+                     f" | {fmt(avg('sweeps'), 3)} | {fmt(avg('ms_per_step'), 3)} | {total('capped'):.0f} |"
+                     f" {total('refresh_limited'):.0f} | {fmt(max(m['energy_error'] for m in ms), 2)} |")
+    # Each pair of groups: the difference of means against the larger spread.
+    gs = list(groups)
+    verdicts = []
+    for i in range(len(gs)):
+        for j in range(i + 1, len(gs)):
+            for n in names:
+                (ma, sa), (mb, sb) = summary[n][gs[i]], summary[n][gs[j]]
+                d = ma - mb
+                floor = max(sa, sb)
+                word = "within the spread" if abs(d) <= floor else "OUTSIDE the spread"
+                verdicts.append(f"- {n}: {gs[i]} - {gs[j]} = {fmt(d, 3)}, spread {fmt(floor, 3)}: {word}")
+    text = "\n".join(lines + [""] + verdicts)
+    if unfinished:
+        text += "\n\nnot finished: " + ", ".join(unfinished)
+    print(text)
+    if a.md:
+        with open(a.md, "w") as f:
+            f.write(text + "\n")
+
+
+if __name__ == "__main__":
+    main()
