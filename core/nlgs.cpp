@@ -358,6 +358,12 @@ constexpr int accel_chunks = 2 * quad_chunks;
 // tests/core/test_relaxation.cpp) loses nearly all of the gain there (35,753 plain sweeps: 32,791 against
 // 18,255); on cell-medium the two differ by 7 %.
 constexpr double growth_limit = 100.0;
+// ... and when a coefficient exceeds this in magnitude. The history is single precision, so the velocity
+// correction -dV gamma and the impulses' -dG gamma agree to about 6e-8 |gamma| of a sweep's change; at
+// round-off the least-squares problem is ill-conditioned and its coefficients run to 1e7 (measured on a
+// single contact of tests/core/test_mechanics.cpp), which would leave velocities that do not match the
+// impulses. Bounded, the mismatch stays below 3e-6 of a sweep's change, far below the Quad tolerance.
+constexpr double gamma_limit = 50.0;
 
 struct Range {
   std::size_t begin = 0, end = 0;
@@ -609,7 +615,7 @@ double accelerate_coefficients(Acceleration kind, SolveWork& w, StepStats& stats
   for (int j = 0; j < m; ++j) A(j, j) += 1e-12 * trace;
   const Eigen::LDLT<Small> ldlt(A);
   const SmallVec x = ldlt.solve(b);
-  if (ldlt.info() != Eigen::Success || !(trace > 0.0) || !x.allFinite()) {
+  if (ldlt.info() != Eigen::Success || !(trace > 0.0) || !x.allFinite() || x.cwiseAbs().maxCoeff() > gamma_limit) {
     restart();
     return ff;
   }
