@@ -62,16 +62,18 @@ inline void gauss_seidel_sweep(std::span<C> records, std::span<SolverBody> bodie
 }
 
 // What an accelerated sweep (core/nlgs.hpp, Anderson) reads and writes beside its records. The history holds
-// `depth` slots of (dF_n, dF_t, dG_n, dG_t) per record, in single precision (it only steers the extrapolation:
-// every iterate checked or kept is a sweep's output, so its rounding cannot make one inadmissible, and half the
-// bytes is what keeps an iteration near a plain sweep's cost on the full cell). Before a record's local solve,
+// `depth` slots of (dF_n, dF_t, dG_n, dG_t) per record, in double precision: the bodies' correction -dV gamma
+// must match the impulses' -dG gamma, and the coefficients grow large when the sweeps converge slowly (beyond
+// 50 on the bonded lattice of tests/core/test_relaxation.cpp), so single precision left velocities that did
+// not match the impulses (measured: a single contact ended at the wrong velocities). Before a record's local solve,
 // its pending correction -sum_s gamma_s dG_s is added to its impulse (the bodies' velocities were corrected
 // before the sweep); after it, the sweep's change f = R - R_in gives the new column, dF = f - f_prev and
 // dG = G(x_k) - G(x_k-1) = f + c (c the correction just added, since x_k = G(x_k-1) + c), in slot `slot` (when
-// `column`), and becomes f_prev (single precision too: only differences and products of it are used).
+// `column`), and becomes f_prev (single precision: it only enters dF and the least-squares fit, which steer
+// the extrapolation, not the velocities).
 // Pointers at the span's first record.
 struct SweepTap {
-  float* hist = nullptr;
+  double* hist = nullptr;
   const double* gamma = nullptr;  // nullptr: no correction
   float* f_prev = nullptr;        // 2 per record
   int depth = 0;
@@ -83,19 +85,19 @@ template <int D, class C, class Solve>
 inline void tapped_sweep(std::span<C> records, std::span<SolverBody> bodies, const SweepTap& tap, Solve solve) {
   SolverBody* body = bodies.data();
   float* __restrict f_prev = tap.f_prev;
-  float* __restrict hist = tap.hist;
+  double* __restrict hist = tap.hist;
   const std::size_t depth = static_cast<std::size_t>(tap.depth), slot = static_cast<std::size_t>(tap.slot);
   const bool column = tap.column;
   double gamma[D > 0 ? D : 1] = {};
   for (int s = 0; s < D; ++s) gamma[s] = tap.gamma[s];
   for (std::size_t q = 0; q < records.size(); ++q) {
     C& c = records[q];
-    float* __restrict h = hist + q * depth * 4;
+    double* __restrict h = hist + q * depth * 4;
     double cn = 0.0, ct = 0.0;
     if constexpr (D > 0) {
       for (int s = 0; s < D; ++s) {
-        cn += gamma[s] * static_cast<double>(h[4 * s + 2]);
-        ct += gamma[s] * static_cast<double>(h[4 * s + 3]);
+        cn += gamma[s] * h[4 * s + 2];
+        ct += gamma[s] * h[4 * s + 3];
       }
       c.R_n -= cn;
       c.R_t -= ct;
@@ -108,10 +110,10 @@ inline void tapped_sweep(std::span<C> records, std::span<SolverBody> bodies, con
     c.R_n = R.n;
     c.R_t = R.t;
     if (column) {
-      h[4 * slot] = static_cast<float>(dn - static_cast<double>(f_prev[2 * q]));
-      h[4 * slot + 1] = static_cast<float>(dt - static_cast<double>(f_prev[2 * q + 1]));
-      h[4 * slot + 2] = static_cast<float>(dn - cn);
-      h[4 * slot + 3] = static_cast<float>(dt - ct);
+      h[4 * slot] = dn - static_cast<double>(f_prev[2 * q]);
+      h[4 * slot + 1] = dt - static_cast<double>(f_prev[2 * q + 1]);
+      h[4 * slot + 2] = dn - cn;
+      h[4 * slot + 3] = dt - ct;
     }
     f_prev[2 * q] = static_cast<float>(dn);
     f_prev[2 * q + 1] = static_cast<float>(dt);

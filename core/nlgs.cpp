@@ -358,12 +358,9 @@ constexpr int accel_chunks = 2 * quad_chunks;
 // tests/core/test_relaxation.cpp) loses nearly all of the gain there (35,753 plain sweeps: 32,791 against
 // 18,255); on cell-medium the two differ by 7 %.
 constexpr double growth_limit = 100.0;
-// ... and when a coefficient exceeds this in magnitude. The history is single precision, so the velocity
-// correction -dV gamma and the impulses' -dG gamma agree to about 6e-8 |gamma| of a sweep's change; at
-// round-off the least-squares problem is ill-conditioned and its coefficients run to 1e7 (measured on a
-// single contact of tests/core/test_mechanics.cpp), which would leave velocities that do not match the
-// impulses. Bounded, the mismatch stays below 3e-6 of a sweep's change, far below the Quad tolerance.
-constexpr double gamma_limit = 50.0;
+// ... and when a coefficient exceeds this in magnitude (a sanity bound: the coefficients of a slowly
+// converging bonded lattice pass 50, those of a least-squares problem at round-off reach 1e7).
+constexpr double gamma_limit = 1e6;
 
 struct Range {
   std::size_t begin = 0, end = 0;
@@ -426,13 +423,13 @@ template <int D>
 void anderson_dots(Range rr, const SolveWork& w, SolveWork::Dots& d) {
   const std::size_t s_new = static_cast<std::size_t>(w.head);
   const float* __restrict f = w.f_last.data();
-  const float* __restrict hist = w.hist.data();
+  const double* __restrict hist = w.hist.data();
   double ff = 0.0;
   std::array<double, D> gram{}, rhs{};
   if (w.has_prev) {
     for (std::size_t r = rr.begin; r < rr.end; ++r) {
       const double fn = f[2 * r], ft = f[2 * r + 1];  // (float to double)
-      const float* __restrict h = hist + r * D * 4;
+      const double* __restrict h = hist + r * D * 4;
       const double dfn = h[4 * s_new], dft = h[4 * s_new + 1];
       ff += fn * fn + ft * ft;
       for (int s = 0; s < D; ++s) {
@@ -491,13 +488,13 @@ void anderson_collect_bodies(std::span<const SolverBody> bodies, Range br, Solve
   const std::size_t s_new = static_cast<std::size_t>(w.head);
   const bool prev = w.has_prev;
   double* __restrict v_prev = w.v_prev.data();
-  float* __restrict vhist = w.vhist.data();
+  double* __restrict vhist = w.vhist.data();
   for (std::size_t k = br.begin; k < br.end; ++k) {
     const double v[3] = {bodies[k].vx, bodies[k].vy, bodies[k].omega};
     double* __restrict vp = v_prev + 3 * k;
     if (prev) {
-      float* __restrict h = vhist + (k * D + s_new) * 3;
-      for (int a = 0; a < 3; ++a) h[a] = static_cast<float>(v[a] - vp[a]);
+      double* __restrict h = vhist + (k * D + s_new) * 3;
+      for (int a = 0; a < 3; ++a) h[a] = v[a] - vp[a];
     }
     for (int a = 0; a < 3; ++a) vp[a] = v[a];
   }
@@ -508,12 +505,12 @@ void anderson_extrapolate_bodies(std::span<SolverBody> bodies, Range br, const S
   if (w.m == 0) return;
   std::array<double, D> gamma;
   for (int s = 0; s < D; ++s) gamma[static_cast<std::size_t>(s)] = w.gamma[static_cast<std::size_t>(s)];
-  const float* __restrict vhist = w.vhist.data();
+  const double* __restrict vhist = w.vhist.data();
   for (std::size_t k = br.begin; k < br.end; ++k) {
-    const float* __restrict h = vhist + k * D * 3;
+    const double* __restrict h = vhist + k * D * 3;
     double c[3] = {0.0, 0.0, 0.0};
     for (int s = 0; s < D; ++s) {
-      for (int a = 0; a < 3; ++a) c[a] += gamma[static_cast<std::size_t>(s)] * static_cast<double>(h[3 * s + a]);
+      for (int a = 0; a < 3; ++a) c[a] += gamma[static_cast<std::size_t>(s)] * h[3 * s + a];
     }
     bodies[k].vx -= c[0];
     bodies[k].vy -= c[1];

@@ -143,8 +143,8 @@ inline constexpr int max_refreshes = 20;
 struct SolveWork {
   int depth = 0;                          // slots of the history
   std::vector<float> f_last;              // Anderson, per unknown: the last sweep's change G(x) - x
-  std::vector<float> hist;                // Anderson, per record: `depth` slots of (dF_n, dF_t, dG_n, dG_t)
-  std::vector<float> vhist;               // Anderson, per body: `depth` slots of dV (vx, vy, omega)
+  std::vector<double> hist;               // Anderson, per record: `depth` slots of (dF_n, dF_t, dG_n, dG_t)
+  std::vector<double> vhist;              // Anderson, per body: `depth` slots of dV (vx, vy, omega)
   std::vector<double> x_in, f_prev, p;    // NNCG, per unknown: the sweep's start and change, the last step
   std::vector<double> vp;                 // NNCG, per body: the last step's velocity change
   std::vector<double> R0;                 // per unknown: the impulses at the start (velocity resync)

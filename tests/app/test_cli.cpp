@@ -715,10 +715,23 @@ TEST_CASE("cli: a prepared run starts from its compacted, bonded sample, the sam
       if (d >= 60) ++upper_bonds[static_cast<std::size_t>(d - 60)];
     }
   }
+  // Every upper-wall disk within the bond distance (9.5 um) of a sample disk is bonded to it, and the row rests
+  // on the sample: most of its disks are bonded (which ones depends on the compacted packing).
+  const std::vector<double> r0 = f0.open_group("snap_000000").open_dataset("r").read_doubles();
+  int bonded = 0;
   for (std::size_t k = 0; k < 8; ++k) {
-    INFO("upper-wall disk " << k);
-    CHECK(upper_bonds[k] >= 1);
+    const std::size_t d = 60 + k;
+    double gap = 1e300;
+    for (std::size_t p = 0; p < 52; ++p) {
+      const double L = 0.3e-3;
+      const double dx = s0.x[p] - s0.x[d] - L * std::round((s0.x[p] - s0.x[d]) / L);
+      gap = std::min(gap, std::hypot(dx, s0.y[p] - s0.y[d]) - r0[p] - r0[d]);
+    }
+    INFO("upper-wall disk " << k << ": nearest gap " << gap << " m");
+    if (gap < 9.5e-6) CHECK(upper_bonds[k] >= 1);
+    bonded += upper_bonds[k] >= 1 ? 1 : 0;
   }
+  CHECK(bonded >= 6);
 
   // preparation.enabled=false: the shear starts from the packing as generated (no "preparation" in run.json).
   const Result raw = tribosim(dir, {"run", "cell.yaml", "-o", "raw", "-q", "--set", "preparation.enabled=false"});

@@ -60,7 +60,7 @@ void BM_bond_sweep(benchmark::State& st) {
 void BM_bond_tapped(benchmark::State& st) {
   const bench::Cell& cell = loaded_cell(-1);
   const int depth = static_cast<int>(std::max<std::int64_t>(1, st.range(0)));
-  std::vector<float> hist(cell.ws.bonds.hot.size() * 4 * static_cast<std::size_t>(depth), 1e-9f);
+  std::vector<double> hist(cell.ws.bonds.hot.size() * 4 * static_cast<std::size_t>(depth), 1e-9);
   std::vector<float> f(cell.ws.bonds.hot.size() * 2, 0.0f);
   std::array<double, 8> gamma{};
   core::SweepTap tap;
