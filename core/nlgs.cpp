@@ -349,7 +349,8 @@ StepStats plain_solve(std::span<Contact> contacts, std::span<BondContact> bonds,
 // --- Accelerated solve (nlgs.hpp's SolveWork) ---
 //
 // The unknowns are cut into 2 quad_chunks fixed chunks (bonds, then contacts, in record order) and the bodies
-// into as many; member `rank` works on the chunks c = rank, rank + size, ... Every pass is elementwise, so any
+// into as many; member `rank` works on a contiguous block of them (the particles are numbered in spatial order,
+// so a block's bodies are near the ones it swept). Every pass is elementwise, so any
 // split gives the same numbers, and the sums are taken per chunk, then added in chunk order by member 0.
 constexpr int accel_chunks = 2 * quad_chunks;
 // Anderson's safeguard: the history is dropped when the change |G(x) - x|^2 is this many times the smallest
@@ -675,7 +676,7 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
     if (size > 1) team->barrier();
   };
   auto member = [&](int rank) {
-    for (int c = rank; c < accel_chunks; c += size) {
+    for (int c = accel_chunks * rank / size; c < accel_chunks * (rank + 1) / size; ++c) {
       chunk_records(contacts, bonds, c, [&](auto recs, std::size_t first) {
         start_records(std::span<const typename decltype(recs)::value_type>(recs), first, w);
       });
@@ -693,7 +694,7 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
         tapped_sweep_member(contacts, bonds, bodies, omega, plan, rank, size, team, w);
       }
       // The sweep's change and the new history column.
-      for (int c = rank; c < accel_chunks; c += size) {
+      for (int c = accel_chunks * rank / size; c < accel_chunks * (rank + 1) / size; ++c) {
         SolveWork::Dots& d = w.dots[static_cast<std::size_t>(c)];
         d = SolveWork::Dots{};
         if (kind == Acceleration::nncg) {
@@ -765,7 +766,7 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
         }
       }
       // The next sweep's start.
-      for (int c = rank; c < accel_chunks; c += size) {
+      for (int c = accel_chunks * rank / size; c < accel_chunks * (rank + 1) / size; ++c) {
         // (Anderson: the records' corrections are made by the next sweep, each before its local solve)
         if (kind == Acceleration::nncg) {
           chunk_records(contacts, bonds, c, [&](auto recs, std::size_t first) { nncg_extrapolate(recs, first, w); });
@@ -788,7 +789,7 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
   // The velocities again from the impulses, v = v_start + M^-1 H^T (R - R_start): the extrapolations moved them
   // by stored differences, whose rounding would otherwise add up from step to step.
   on_team(team, [&](int rank) {
-    for (int c = rank; c < accel_chunks; c += size) {
+    for (int c = accel_chunks * rank / size; c < accel_chunks * (rank + 1) / size; ++c) {
       const Range br = chunk_range(nbody, c);
       for (std::size_t k = br.begin; k < br.end; ++k) {
         bodies[k].vx = w.v0[3 * k];
