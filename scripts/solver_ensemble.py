@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Does a solver setting change the physics beyond the chaos of the shear? (docs/accuracy.md)
 
-    scripts/solver_ensemble.py CAMPAIGN [--axis solver] [--md FILE]
+    scripts/solver_ensemble.py CAMPAIGN [--axis solver] [--md FILE] [--png FILE]
 
 CAMPAIGN is an expanded sweep whose first axis is the solver setting (decks/sweeps/accel-ensemble.yaml: each
 setting run as an ensemble of members that differ by a perturbation of the sliding velocity far below any
@@ -9,7 +9,8 @@ physical question). For every group (one value of --axis) and quantity (converge
 beta at the end, windowed H_3c/h, dT_max and T_uw - T_lw) it gives the members' mean and spread (max - min);
 the difference of two groups' means is within the chaos when it is below the larger spread. Also each group's
 cost (run.json's performance block: sweeps and ms per step, capped steps, steps at the refresh limit) and the
-worst energy error. Standard library only.
+worst energy error. --png draws each member's mu, beta, H_3c/h and dT_max against time, one colour a group
+(matplotlib).
 """
 import argparse
 import importlib.util
@@ -38,8 +39,10 @@ def main():
     p.add_argument("campaign")
     p.add_argument("--axis", default="solver", help="the point-name parameter that names a group")
     p.add_argument("--md", help="write the table to this file too")
+    p.add_argument("--png", help="draw the members' histories to this file")
     a = p.parse_args()
     groups = {}
+    histories = {}
     unfinished = []
     for point in campaign.points(a.campaign):
         params = dict(kv.split("=", 1) for kv in os.path.basename(point).split("_") if "=" in kv)
@@ -53,6 +56,7 @@ def main():
         m["capped"] = run.get("nlgs", {}).get("capped_steps", math.nan)
         m["refresh_limited"] = perf.get("refresh_limited_steps", math.nan)
         groups.setdefault(params.get(a.axis, "?"), []).append(m)
+        histories.setdefault(params.get(a.axis, "?"), []).append(campaign.read_series(point))
     names = [q[0] for q in convergence.QUANTITIES]
     lines = [f"| {a.axis} | members | " + " | ".join(f"{n}: mean (spread)" for n in names) +
              " | sweeps/step | ms/step | capped | at refresh limit | max energy error |",
@@ -95,6 +99,29 @@ def main():
     if a.md:
         with open(a.md, "w") as f:
             f.write(text + "\n")
+    if a.png:
+        plot(histories, a.png)
+
+
+def plot(histories, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    panels = [("mu", "mu"), ("beta", "beta"), ("H_3c_over_h", "H_3c / h"), ("dT_max", "dT_max [K]")]
+    fig, axes = plt.subplots(1, len(panels), figsize=(4 * len(panels), 3.2))
+    colours = ["tab:red", "tab:blue", "tab:green", "tab:orange"]
+    for (group, series), colour in zip(histories.items(), colours):
+        for k, s in enumerate(series):
+            t = [x * 1e3 for x in s["t"]]
+            for ax, (col, title) in zip(axes, panels):
+                if col in s:
+                    ax.plot(t, s[col], color=colour, lw=0.6, alpha=0.8, label=group if k == 0 else None)
+    for ax, (col, title) in zip(axes, panels):
+        ax.set_title(title)
+        ax.set_xlabel("t [ms]")
+    axes[0].legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
 
 
 if __name__ == "__main__":
