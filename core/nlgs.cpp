@@ -219,25 +219,18 @@ inline void tapped_sweep_member(std::span<Contact> contacts, std::span<BondConta
     t.column = w.has_prev;
     return t;
   };
+  // (a part's first record: its offset in the records, bonds then contacts)
+  const BondContact* b0 = bonds.data();
+  const Contact* c0 = contacts.data();
   const std::size_t nb = bonds.size();
-  if (size == 1) {
-    if (!bonds.empty()) bond_sweep(bonds, bodies, omega, tap_at(0));
-    if (!contacts.empty()) nlgs_sweep(contacts, bodies, omega, tap_at(nb));
-    return;
-  }
-  for (const SweepSegment& s : plan.bonds) {
-    const RecordRange part = member_part(s, rank, size);
-    if (part.end > part.begin) bond_sweep(bonds.subspan(part.begin, part.end - part.begin), bodies, omega, tap_at(part.begin));
-    team->barrier();
-  }
-  for (const SweepSegment& s : plan.contacts) {
-    const RecordRange part = member_part(s, rank, size);
-    if (part.end > part.begin) {
-      nlgs_sweep(contacts.subspan(part.begin, part.end - part.begin), bodies, omega, tap_at(nb + part.begin));
-    }
-    team->barrier();
-  }
+  sweep_segments(bonds, plan.bonds, rank, size, team, [&](std::span<BondContact> r) {
+    bond_sweep(r, bodies, omega, tap_at(static_cast<std::size_t>(r.data() - b0)));
+  });
+  sweep_segments(contacts, plan.contacts, rank, size, team, [&](std::span<Contact> r) {
+    nlgs_sweep(r, bodies, omega, tap_at(nb + static_cast<std::size_t>(r.data() - c0)));
+  });
 }
+
 
 
 }  // namespace
@@ -282,6 +275,58 @@ void nlgs_sweeps(std::span<Contact> contacts, std::span<BondContact> bonds, std:
 
 namespace {
 
+// A check pass and, at a converged check, the refresh: what both solves do at a check. Every member of the
+// team calls run(); it returns true when the solve is done (converged and nothing refreshed, or converged with
+// the refreshes used up). When the refresh changed records, member 0 calls moved() (the accelerated solve drops
+// its history there) and the sweeps go on.
+struct CheckPass {
+  std::array<QuadSums, 2 * quad_chunks> chunks{};
+  std::atomic<int> changed{0};  // records the members' refresh changed at this check (nothing allocated per solve)
+  bool converged = false;       // written by member 0 between two barriers, read by all after the second
+
+  template <class Moved>
+  bool run(std::span<const Contact> contacts, std::span<const BondContact> bonds, std::span<const SolverBody> bodies,
+           double tol, const Refresh* refresh, StepStats& stats, int sweep, int rank, int size, Team* team,
+           Moved moved) {
+    auto sync = [&]() {
+      if (size > 1) team->barrier();
+    };
+    for (int c = rank; c < 2 * quad_chunks; c += size) {
+      chunks[static_cast<std::size_t>(c)] = quad_chunk(contacts, bonds, bodies, c);
+    }
+    sync();
+    if (rank == 0) {
+      const QuadCheck q = quad_residual(chunks);
+      stats.sweeps = sweep;
+      ++stats.checks;
+      stats.residual = q.residual;
+      stats.n_active = q.n_active;
+      converged = q.residual < tol;
+      stats.converged = converged;
+    }
+    sync();
+    if (!converged) return false;
+    // Converged on these records: refresh them (the sums above are taken, so the records may change).
+    if (refresh == nullptr) return true;
+    if (stats.damage_passes >= max_refreshes) {
+      if (rank == 0) stats.refresh_limited = true;
+      return true;
+    }
+    changed.fetch_add((*refresh)(rank, size), std::memory_order_relaxed);
+    sync();
+    if (rank == 0) {
+      if (changed.exchange(0, std::memory_order_relaxed) > 0) {
+        ++stats.damage_passes;
+        stats.converged = false;
+        moved();
+      }
+      converged = stats.converged;
+    }
+    sync();
+    return converged;
+  }
+};
+
 // Plain sweeps, checked every check_every.
 StepStats plain_solve(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,
                       const SolverSettings& settings, const SweepPlan& plan, Team* team, const Refresh* refresh) {
@@ -295,46 +340,12 @@ StepStats plain_solve(std::span<Contact> contacts, std::span<BondContact> bonds,
   const int size = team != nullptr ? team->size() : 1;
   const double omega = settings.relaxation;
   const int every = std::max(1, settings.check_every);
-  std::array<QuadSums, 2 * quad_chunks> chunks{};
-  std::atomic<int> changed{0};  // records the members' refresh changed at this check (nothing allocated per solve)
-  bool converged = false;  // written by rank 0 between two barriers, read by all after the second
+  CheckPass check;
   auto member = [&](int rank) {
     for (int sweep = 1; sweep <= settings.max_sweeps; ++sweep) {
       sweep_member(contacts, bonds, bodies, omega, plan, rank, size, team);
       if (sweep % every != 0 && sweep != settings.max_sweeps) continue;
-      for (int c = rank; c < 2 * quad_chunks; c += size) {
-        chunks[static_cast<std::size_t>(c)] = quad_chunk(contacts, bonds, bodies, c);
-      }
-      if (size > 1) team->barrier();
-      if (rank == 0) {
-        const QuadCheck q = quad_residual(chunks);
-        stats.sweeps = sweep;
-        ++stats.checks;
-        stats.residual = q.residual;
-        stats.n_active = q.n_active;
-        converged = q.residual < settings.tol;
-        stats.converged = converged;
-      }
-      if (size > 1) team->barrier();
-      if (!converged) continue;
-      // Converged on these records: refresh them (the sums above are taken, so the records may change).
-      if (refresh == nullptr) return;
-      if (stats.damage_passes >= max_refreshes) {
-        if (rank == 0) stats.refresh_limited = true;
-        return;
-      }
-      changed.fetch_add((*refresh)(rank, size), std::memory_order_relaxed);
-      if (size > 1) team->barrier();
-      if (rank == 0) {
-        const int moved = changed.exchange(0, std::memory_order_relaxed);
-        if (moved > 0) {
-          ++stats.damage_passes;
-          stats.converged = false;
-        }
-        converged = stats.converged;
-      }
-      if (size > 1) team->barrier();
-      if (converged) return;
+      if (check.run(contacts, bonds, bodies, settings.tol, refresh, stats, sweep, rank, size, team, [] {})) return;
     }
   };
   on_team(team, member);
@@ -405,13 +416,14 @@ inline void load_velocity(const SolverBody& b, double* v) {
 }
 
 // Start of a solve, one chunk: the impulses and velocities the solve starts from.
+// (NNCG also takes them as its first sweep's start.)
 template <class C>
-void start_records(std::span<const C> recs, std::size_t first, SolveWork& w) {
+void start_records(std::span<const C> recs, std::size_t first, bool nncg, SolveWork& w) {
   for (std::size_t q = 0; q < recs.size(); ++q) {
     const std::size_t u = 2 * (first + q);
     w.R0[u] = recs[q].R_n;
     w.R0[u + 1] = recs[q].R_t;
-    if (!w.x_in.empty()) {  // NNCG
+    if (nncg) {
       w.x_in[u] = recs[q].R_n;
       w.x_in[u + 1] = recs[q].R_t;
     }
@@ -464,8 +476,8 @@ void nncg_collect(std::span<const C> recs, std::size_t first, SolveWork& w, Solv
   }
 }
 
-// Before sweep k + 1, one chunk: the extrapolated impulses x = g - dG gamma (Anderson) or g + beta p (NNCG,
-// then p = f + beta p, the step from x_k to x_k+1), stored as the sweep's input.
+// NNCG before sweep k + 1, one chunk: the extrapolated impulses x = g + beta p, then p = f + beta p (the step
+// from x_k to x_k+1), x stored as the sweep's input. (Anderson's corrections are made by the tapped sweep.)
 template <class C>
 void nncg_extrapolate(std::span<C> recs, std::size_t first, SolveWork& w) {
   const double beta = w.beta;
@@ -648,14 +660,14 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
   w.depth = kind == Acceleration::nncg ? 1 : std::clamp(settings.depth, 1, SolveWork::max_depth);
   const std::size_t n = bonds.size() + contacts.size(), nbody = bodies.size();
   w.R0.resize(2 * n);
-  for (std::vector<double>* v : {&w.v0, &w.v_in, &w.v_prev}) v->resize(3 * nbody);
+  for (std::vector<double>* v : {&w.v0, &w.v_prev}) v->resize(3 * nbody);
   if (kind == Acceleration::nncg) {
+    w.v_in.resize(3 * nbody);
     w.x_in.resize(2 * n);
     w.f_prev.resize(2 * n);
     w.p.resize(2 * n);
     w.vp.resize(3 * nbody);
   } else {
-    w.x_in.clear();
     w.f_last.resize(2 * n);
     w.hist.resize(4 * n * static_cast<std::size_t>(w.depth));
     w.vhist.resize(3 * nbody * static_cast<std::size_t>(w.depth));
@@ -666,9 +678,8 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
   w.gamma.fill(0.0);
   w.beta = 0.0;
 
-  std::array<QuadSums, 2 * quad_chunks> chunks{};
-  std::atomic<int> changed{0};
-  bool converged = false, check = false;  // written by member 0 between two barriers
+  CheckPass checker;
+  bool check = false;                     // written by member 0 between two barriers
   double calibration = 0.0;               // the last check's residual over its sweep's change
   double theta = 1.0;                     // predicted checks: below theta tol (0.1 once damage changed)
   int last_check = 0;
@@ -678,12 +689,12 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
   auto member = [&](int rank) {
     for (int c = accel_chunks * rank / size; c < accel_chunks * (rank + 1) / size; ++c) {
       chunk_records(contacts, bonds, c, [&](auto recs, std::size_t first) {
-        start_records(std::span<const typename decltype(recs)::value_type>(recs), first, w);
+        start_records(std::span<const typename decltype(recs)::value_type>(recs), first, kind == Acceleration::nncg, w);
       });
       const Range br = chunk_range(nbody, c);
       for (std::size_t k = br.begin; k < br.end; ++k) {
         load_velocity(bodies[k], &w.v0[3 * k]);
-        load_velocity(bodies[k], &w.v_in[3 * k]);
+        if (kind == Acceleration::nncg) load_velocity(bodies[k], &w.v_in[3 * k]);
       }
     }
     sync();
@@ -724,46 +735,16 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
       }
       sync();
       if (check) {
-        for (int c = rank; c < 2 * quad_chunks; c += size) {
-          chunks[static_cast<std::size_t>(c)] = quad_chunk(contacts, bonds, bodies, c);
-        }
-        sync();
-        if (rank == 0) {
-          const QuadCheck q = quad_residual(chunks);
-          stats.sweeps = sweep;
-          ++stats.checks;
-          stats.residual = q.residual;
-          stats.n_active = q.n_active;
-          calibration *= q.residual;
-          converged = q.residual < settings.tol;
-          stats.converged = converged;
-        }
-        sync();
-        if (converged) {
-          if (refresh == nullptr) return;
-          if (stats.damage_passes >= max_refreshes) {
-            if (rank == 0) stats.refresh_limited = true;
-            return;
-          }
-          changed.fetch_add((*refresh)(rank, size), std::memory_order_relaxed);
-          sync();
-          if (rank == 0) {
-            const int moved = changed.exchange(0, std::memory_order_relaxed);
-            if (moved > 0) {
-              ++stats.damage_passes;
-              stats.converged = false;
-              // The map changed: its history no longer describes it.
-              w.has_prev = false;
-              w.m = 0;
-              w.gamma.fill(0.0);
-              w.beta = 0.0;
-              theta = 0.1;
-            }
-            converged = stats.converged;
-          }
-          sync();
-          if (converged) return;
-        }
+        // A refresh that changed records changed the map: its history no longer describes it.
+        const bool done = checker.run(contacts, bonds, bodies, settings.tol, refresh, stats, sweep, rank, size, team, [&] {
+          w.has_prev = false;
+          w.m = 0;
+          w.gamma.fill(0.0);
+          w.beta = 0.0;
+          theta = 0.1;
+        });
+        if (done) return;
+        if (rank == 0) calibration *= stats.residual;
       }
       // The next sweep's start.
       for (int c = accel_chunks * rank / size; c < accel_chunks * (rank + 1) / size; ++c) {
@@ -798,25 +779,13 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
       }
     }
     sync();
-    auto apply_changes = [&](auto recs, std::size_t first) { apply_changes_since(recs, first, w.R0, bodies); };
     const std::size_t nb = bonds.size();
-    if (size == 1) {
-      apply_changes(bonds, 0);
-      apply_changes(contacts, nb);
-      return;
-    }
-    for (const SweepSegment& s : plan.bonds) {
-      const RecordRange part = member_part(s, rank, size);
-      if (part.end > part.begin) apply_changes(bonds.subspan(part.begin, part.end - part.begin), part.begin);
-      team->barrier();
-    }
-    for (const SweepSegment& s : plan.contacts) {
-      const RecordRange part = member_part(s, rank, size);
-      if (part.end > part.begin) {
-        apply_changes(contacts.subspan(part.begin, part.end - part.begin), nb + part.begin);
-      }
-      team->barrier();
-    }
+    sweep_segments(bonds, plan.bonds, rank, size, team, [&](std::span<BondContact> r) {
+      apply_changes_since(r, static_cast<std::size_t>(r.data() - bonds.data()), w.R0, bodies);
+    });
+    sweep_segments(contacts, plan.contacts, rank, size, team, [&](std::span<Contact> r) {
+      apply_changes_since(r, nb + static_cast<std::size_t>(r.data() - contacts.data()), w.R0, bodies);
+    });
   });
   return stats;
 }
