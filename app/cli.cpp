@@ -113,6 +113,11 @@ int expand(const std::string& file, const std::string& out_dir) {
   } catch (const std::filesystem::filesystem_error& e) {
     std::fprintf(stderr, "tribosim: %s; the sweep %s was not fully written\n", e.what(), file.c_str());
     return exit_bad_input;
+  } catch (const core::Interrupted& e) {
+    // (a stop while a point's random packing is generated, or between two points' validations: before
+    // anything is written)
+    std::fprintf(stderr, "tribosim: %s; nothing was written\n", e.what());
+    return exit_interrupted;
   }
 }
 

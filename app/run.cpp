@@ -310,6 +310,9 @@ void install_stop_signals() {
   // A file-size limit (ulimit -f) makes write(2) fail with EFBIG, reported like a full disk, instead of
   // killing the process.
   std::signal(SIGXFSZ, SIG_IGN);
+  // A closed stderr (`| head`, a dead `tee`) makes a message's write fail with EPIPE instead of killing the
+  // run at its next progress line: the run goes on and ends as it would (its files are the record).
+  std::signal(SIGPIPE, SIG_IGN);
 }
 
 int run_deck(io::RunConfig& config, const RunOptions& options) {
@@ -349,6 +352,27 @@ int run_deck(io::RunConfig& config, const RunOptions& options) {
       std::fprintf(stderr, "tribosim: cannot restart: %s; nothing was run\n", e.what());
       return exit_bad_input;
     }
+    if (resume && !resume->info.progress.run_id.empty()) {
+      // The checkpoint must be the folder's run's: one left by an earlier run (or copied in) would cut or
+      // continue another run's files.
+      const std::string folder_run = io::run_json_id(out);
+      if (!folder_run.empty() && folder_run != resume->info.progress.run_id) {
+        std::fprintf(stderr,
+                     "tribosim: cannot restart: %s belongs to run %s, but %s/run.json is run %s (a later run into "
+                     "this folder, or a checkpoint copied in); nothing was run\n",
+                     resume->path.string().c_str(), resume->info.progress.run_id.c_str(), out.string().c_str(),
+                     folder_run.c_str());
+        return exit_bad_input;
+      }
+    }
+    if (resume && resume->info.progress.series_rows == 0 && config.output.series_interval > 0.0 &&
+        std::filesystem::exists(out / "series.csv")) {
+      std::fprintf(stderr,
+                   "tribosim: cannot restart: %s covers no series (its run wrote none), but %s/series.csv exists: "
+                   "it is another run's; move it away to restart; nothing was run\n",
+                   resume->path.string().c_str(), out.string().c_str());
+      return exit_bad_input;
+    }
     if (!resume) {
       std::fprintf(stderr, "tribosim: warning: no checkpoint in %s: the run starts from the beginning\n",
                    out.string().c_str());
@@ -357,6 +381,20 @@ int run_deck(io::RunConfig& config, const RunOptions& options) {
                            "(extend the run with --set time.duration=...)\n",
                    static_cast<long long>(resume->step), static_cast<long long>(config.scene.n_steps));
       return exit_ok;
+    }
+  }
+  // The run's id: a restart continues the checkpoint's run; a fresh run is a new one, and the checkpoints an
+  // earlier run left in the folder are retired (a later --restart must not continue them over this run).
+  summary.run_id = resume && !resume->info.progress.run_id.empty() ? resume->info.progress.run_id : io::new_run_id();
+  if (!resume) {
+    for (const char* name : {"checkpoint.h5", "checkpoint.prev.h5"}) {
+      std::error_code ec;
+      std::filesystem::remove(out / name, ec);
+      if (ec) {
+        std::fprintf(stderr, "tribosim: cannot retire the earlier run's %s/%s: %s; nothing was run\n",
+                     out.string().c_str(), name, ec.message().c_str());
+        return exit_output;
+      }
     }
   }
   try {
@@ -389,6 +427,15 @@ namespace {
 int run_stages(io::RunConfig& config, const RunOptions& options, const io::OutputDir& dir, io::RunSummary& summary,
                const io::DeckIdentity& identity, const std::optional<io::LoadedCheckpoint>& resume) {
   const auto& out = options.out_dir;
+  // run.json says "running" (with the pid and host) from the start, so that a run killed before its end is
+  // not taken for the folder's earlier, finished one (a restart says so once its checkpoint is restored).
+  auto announce = [&] {
+    summary.status = io::RunStatus::running;
+    dir.check();
+    io::write_run_json(out, run_info(config, options), summary);
+    summary.status = io::RunStatus::completed;
+  };
+  if (!resume) announce();
   // The sample the shear stage starts from: the checkpoint's (a restart does not prepare again), or the
   // preparation's.
   std::optional<core::PreparedSample> prepared;
@@ -440,13 +487,20 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
     const io::RunProgress& p = resume->info.progress;
     try {
       io::restore_state(resume->path, scene, state);
-      if (series) series->resume(static_cast<std::size_t>(p.series_rows), p.series_bytes);
+      // (a checkpoint of an earlier build has no run id and no hash: its series prefix is checked by length)
+      if (series) {
+        series->resume(static_cast<std::size_t>(p.series_rows), p.series_bytes,
+                       p.run_id.empty() ? std::nullopt : std::optional<std::uint64_t>(p.series_hash));
+      }
     } catch (const std::exception& e) {
       throw RestartFailed(e.what());
     }
     if (snaps) snaps->resume(p.snapshots);
     last_series = p.last_series;
     last_snap = p.last_snap;
+    // A restart that turns the series on starts it at the next row: a row at the checkpoint's step would
+    // carry no solve (mu, sweeps and residual of a step not made here).
+    if (series && p.series_rows == 0) last_series = state.step;
     sweeps_total = p.sweeps_total;
     summary.max_sweeps = static_cast<int>(p.max_sweeps);
     summary.capped_steps = p.capped_steps;
@@ -458,6 +512,7 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
       std::fprintf(stderr, "tribosim: restarting from %s at step %lld (t = %s s)\n", resume->path.string().c_str(),
                    static_cast<long long>(state.step), format_6g(state.t).c_str());
     }
+    announce();
   } else {
     // The energy budget (docs/model.md §8) from t = 0: its initial terms now, its increments in every step
     // when a time series reports it.
@@ -476,8 +531,10 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
     ci.deck = identity;
     ci.prepared = prepared;
     io::RunProgress& p = ci.progress;
+    p.run_id = summary.run_id;
     p.series_rows = series ? static_cast<std::int64_t>(series->rows()) : 0;
     p.series_bytes = series ? series->bytes() : 0;
+    p.series_hash = series ? series->hash() : io::fnv_offset;
     p.last_series = last_series;
     p.last_snap = last_snap;
     if (snaps) p.snapshots = snaps->entries();

@@ -223,6 +223,8 @@ void write_checkpoint(const std::filesystem::path& dir, const core::State& state
     const RunProgress& p = info.progress;
     h5::Group g = f.create_group("progress");
     write_scalars(g, p, progress_scalars);
+    g.set_attr("run_id", p.run_id);
+    g.set_attr("series_hash", std::to_string(p.series_hash));
     g.set_attr("segments", joined(p.segments));
     std::vector<double> snap_t;
     std::vector<std::string> snap_lines;
@@ -287,6 +289,18 @@ LoadedCheckpoint read_info(const std::filesystem::path& path) {
   const h5::Group g = f.open_group("progress");
   RunProgress& p = c.info.progress;
   read_scalars(g, p, progress_scalars);
+  // (a checkpoint of an earlier build has neither: its series prefix is then checked by length only)
+  if (g.has_attr("run_id")) p.run_id = g.attr_string("run_id");
+  if (g.has_attr("series_hash")) {
+    const std::string h = g.attr_string("series_hash");
+    try {
+      std::size_t used = 0;
+      p.series_hash = std::stoull(h, &used);
+      if (used != h.size()) throw std::invalid_argument(h);
+    } catch (const std::exception&) {
+      throw std::runtime_error(path.string() + ": progress/series_hash is not a number");
+    }
+  }
   p.segments = split_lines(g.attr_string("segments"));
   const std::vector<double> snap_t = g.open_dataset("snapshot_t").read_doubles();
   const std::vector<std::string> snap_lines = split_lines(g.attr_string("snapshot_fields"));

@@ -20,8 +20,10 @@ inline constexpr std::int64_t checkpoint_format_version = 2;
 
 // Where the outputs of the run stood at the checkpoint, and its bookkeeping so far.
 struct RunProgress {
+  std::string run_id;              // the run's (io::new_run_id, also in run.json): a restart continues only it
   std::int64_t series_rows = 0;    // rows in series.csv (header excluded)
   std::int64_t series_bytes = 0;   // its size in bytes
+  std::uint64_t series_hash = 0;   // FNV-1a of those bytes (SeriesWriter::hash): a restart checks them
   std::int64_t last_series = -1;   // step of the last row, of the last snapshot
   std::int64_t last_snap = -1;
   std::vector<SnapshotWriter::Entry> snapshots;

@@ -14,6 +14,7 @@
 #include <cstring>
 #include <set>
 #include <stdexcept>
+#include <vector>
 
 namespace tribo::io {
 
@@ -74,6 +75,7 @@ void SeriesWriter::write_whole(const std::string& text) {
     done += static_cast<std::size_t>(n);
   }
   size_ += static_cast<std::int64_t>(text.size());
+  hash_ = fnv1a(hash_, text.data(), text.size());
 }
 
 void SeriesWriter::open() {
@@ -87,7 +89,7 @@ void SeriesWriter::open() {
   write_whole(header());
 }
 
-void SeriesWriter::resume(std::size_t rows, std::int64_t bytes) {
+void SeriesWriter::resume(std::size_t rows, std::int64_t bytes, std::optional<std::uint64_t> hash) {
   if (rows == 0 && bytes == 0) return;  // no series before the checkpoint: a new one from the first row
   const std::filesystem::path path = csv_path();
   fd_ = ::open(path.c_str(), O_RDWR | O_NOFOLLOW | O_CLOEXEC | O_APPEND);
@@ -101,10 +103,25 @@ void SeriesWriter::resume(std::size_t rows, std::int64_t bytes) {
   std::string head(expected.size(), '\0');
   if (::pread(fd_, head.data(), head.size(), 0) != static_cast<ssize_t>(head.size()) || head != expected)
     throw std::runtime_error(path.string() + ": its columns are not this run's: it cannot be continued");
+  // The prefix the checkpoint covers, byte for byte (by its hash): another run's rows are not cut or continued.
+  std::uint64_t h = fnv_offset;
+  std::vector<char> block(1 << 16);
+  for (std::int64_t at = 0; at < bytes;) {
+    const std::size_t want = static_cast<std::size_t>(std::min<std::int64_t>(bytes - at, static_cast<std::int64_t>(block.size())));
+    const ssize_t n = ::pread(fd_, block.data(), want, at);
+    if (n <= 0) throw std::runtime_error("cannot read " + path.string() + ": " + std::strerror(n < 0 ? errno : EIO));
+    h = fnv1a(h, block.data(), static_cast<std::size_t>(n));
+    at += n;
+  }
+  if (hash && h != *hash) {
+    throw std::runtime_error(path.string() + ": its first " + std::to_string(bytes) + " bytes (" + std::to_string(rows) +
+                             " rows) are not the rows the checkpoint covers (another run wrote them): it cannot be continued");
+  }
   if (::ftruncate(fd_, bytes) != 0)
     throw std::runtime_error("cannot cut " + path.string() + " back to the checkpoint: " + std::strerror(errno));
   size_ = bytes;
   rows_ = rows;
+  hash_ = h;
 }
 
 void SeriesWriter::append(std::span<const double> row) {

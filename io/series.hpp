@@ -3,9 +3,10 @@
 #pragma once
 
 #include <cstdint>
-#include <functional>
 #include <filesystem>
+#include <functional>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -18,6 +19,14 @@ struct Column {
   std::string name;
   std::string unit;
 };
+
+// FNV-1a, 64 bits: the running hash of what a SeriesWriter wrote (a checkpoint keeps it, a restart checks the
+// series prefix it covers against it). Not cryptographic: it tells another run's rows, not an attacker's.
+inline constexpr std::uint64_t fnv_offset = 14695981039346656037ull;
+inline std::uint64_t fnv1a(std::uint64_t h, const char* data, std::size_t n) {
+  for (std::size_t k = 0; k < n; ++k) h = (h ^ static_cast<unsigned char>(data[k])) * 1099511628211ull;
+  return h;
+}
 
 class SeriesWriter {
  public:
@@ -38,11 +47,14 @@ class SeriesWriter {
   // Continues the series.csv of a restarted run: cut back to its first `bytes` bytes (`rows` rows, the
   // checkpoint's), then appended to; with no rows at the checkpoint (the run had no series), a new file. Throws std::runtime_error when the file is shorter or its header
   // is not these columns'.
-  void resume(std::size_t rows, std::int64_t bytes);
+  // With `hash` (the checkpoint's hash()), the first `bytes` bytes must hash to it: otherwise another run
+  // wrote them, and std::runtime_error says so before anything is changed.
+  void resume(std::size_t rows, std::int64_t bytes, std::optional<std::uint64_t> hash = std::nullopt);
 
   const std::vector<Column>& columns() const { return columns_; }
   std::size_t rows() const { return rows_; }
   std::int64_t bytes() const { return size_; }  // whole lines in the file
+  std::uint64_t hash() const { return hash_; }  // FNV-1a (64 bits) of those bytes
   std::filesystem::path csv_path() const { return dir_ / "series.csv"; }
 
  private:
@@ -55,6 +67,7 @@ class SeriesWriter {
   std::size_t rows_ = 0;
   int fd_ = -1;
   std::int64_t size_ = 0;  // bytes of whole lines in the file
+  std::uint64_t hash_ = fnv_offset;
   std::string line_;       // the row being formatted (its capacity reused)
 };
 

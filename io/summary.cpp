@@ -1,10 +1,16 @@
 // run.h5 (provenance, resolved deck, time series) and run.json (summary), both written atomically.
 #include "io/summary.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <chrono>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <random>
 
 #include "io/atomic_file.hpp"
 #include "io/h5.hpp"
@@ -52,6 +58,27 @@ void write_run_h5(const std::filesystem::path& dir, const RunInfo& info, const S
 }
 
 // --- JSON ---
+std::string new_run_id() {
+  std::random_device device;
+  std::uint64_t v = (static_cast<std::uint64_t>(device()) << 32) ^ device();
+  v ^= static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count());
+  v ^= static_cast<std::uint64_t>(getpid()) << 17;
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(v));
+  return text;
+}
+
+std::string run_json_id(const std::filesystem::path& dir) {
+  std::ifstream in(dir / "run.json", std::ios::binary);
+  if (!in) return {};
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string key = "\"run_id\": \"";
+  const std::size_t at = text.find(key);
+  if (at == std::string::npos) return {};
+  const std::size_t begin = at + key.size(), end = text.find('"', begin);
+  return end == std::string::npos ? std::string() : text.substr(begin, end - begin);
+}
+
 std::string_view to_string(RunStatus status) {
   switch (status) {
     case RunStatus::completed: return "completed";
@@ -59,6 +86,7 @@ std::string_view to_string(RunStatus status) {
     case RunStatus::numerical_failure: return "numerical_failure";
     case RunStatus::preparation_failed: return "preparation_failed";
     case RunStatus::output_failure: return "output_failure";
+    case RunStatus::running: return "running";
   }
   return "unknown";
 }
@@ -193,6 +221,13 @@ void write_run_json(const std::filesystem::path& dir, const RunInfo& info, const
     out += "  " + json_string(key) + ": " + value + ",\n";
   };
   field("status", json_string(to_string(summary.status)));
+  field("run_id", json_string(summary.run_id));
+  if (summary.status == RunStatus::running) {
+    char host[256] = {};
+    if (gethostname(host, sizeof host - 1) != 0) host[0] = '\0';
+    field("pid", std::to_string(static_cast<long long>(getpid())));
+    field("host", json_string(host));
+  }
   field("message", json_string(summary.message));
   field("version", json_string(info.version));
   field("command_line", json_string(info.command_line));

@@ -34,7 +34,9 @@ struct RunInfo {
 // Creates `dir` if missing. Call it again to refresh the file (the run does so at each flush).
 void write_run_h5(const std::filesystem::path& dir, const RunInfo& info, const SeriesWriter* series);
 
-enum class RunStatus { completed, interrupted, numerical_failure, preparation_failed, output_failure };
+// `running`: written at a run's start (with its pid and host), replaced when it ends; a run.json that still
+// says running with no live process holding the directory's lock is a run that was killed.
+enum class RunStatus { completed, interrupted, numerical_failure, preparation_failed, output_failure, running };
 std::string_view to_string(RunStatus status);
 
 // The preparation stage's figures (docs/model.md §6), for run.json.
@@ -74,6 +76,7 @@ struct Performance {
 
 struct RunSummary {
   RunStatus status = RunStatus::completed;
+  std::string run_id;                 // the run's (new_run_id); its checkpoints carry it too
   std::string message;                // why it stopped (empty when completed)
   double wall_s = 0.0;                // s, wall-clock time of the run
   std::int64_t steps_done = 0;
@@ -93,7 +96,7 @@ struct RunSummary {
   Performance performance;
 };
 
-// Writes `dir`/run.json atomically. Layout: {"status", "message", "version", "command_line", "deck",
+// Writes `dir`/run.json atomically. Layout: {"status", "run_id", ("pid", "host" while running), "message", "version", "command_line", "deck",
 // "wall_time_s", "steps_done", "steps_planned", "simulated_time_s", "nlgs": {"mean_sweeps", "max_sweeps",
 // "capped_steps"}, "series_rows", "snapshots", "warnings": [...], with a preparation "preparation": {"at_rest",
 // "steps", "simulated_time_s", "h_s", "E_kin_J", "E_ref_J", "rest_fraction", "height_before_m",
@@ -106,6 +109,12 @@ struct RunSummary {
 // A resolved value is written as a JSON number when its text is a JSON number, as a boolean for
 // true/false, as a string otherwise. Non-finite numbers are written as null. Creates `dir` if missing.
 void write_run_json(const std::filesystem::path& dir, const RunInfo& info, const RunSummary& summary);
+
+// A new run id: 16 hex digits from std::random_device, the clock and the pid (what tells two runs into one
+// folder apart).
+std::string new_run_id();
+// The "run_id" of `dir`/run.json; empty when there is none (no file, or one of an earlier build).
+std::string run_json_id(const std::filesystem::path& dir);
 
 // JSON helpers, exposed for tests: a quoted, escaped string literal; a number (shortest exact
 // round-trip text, null if not finite).

@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "core/stop.hpp"
 #include "io/atomic_file.hpp"
 #include "io/schema.hpp"
 
@@ -32,12 +33,17 @@ class SweepReader {
   void error(const YAML::Node& n, const std::string& key, const std::string& message) { error(mark(n), key, message); }
 
   // A scalar's text (a YAML scalar: numbers and values with units alike).
+  // A control character (a newline, say) is refused: values are written into each point's deck, a line each.
   bool scalar(const YAML::Node& n, const std::string& key, std::string& out) {
     if (!n.IsScalar()) {
       error(n, key, "expected a value");
       return false;
     }
     out = n.Scalar();
+    if (std::any_of(out.begin(), out.end(), [](unsigned char c) { return c < 0x20 || c == 0x7f; })) {
+      error(n, key, "holds a control character (a newline, a tab, ...): a value is one line of text");
+      return false;
+    }
     return true;
   }
 
@@ -80,8 +86,10 @@ class SweepReader {
         }
       } else if (key == "axes") {
         read_axes(v, sweep);
+      } else if (key == "limits") {
+        read_limits(v, sweep);
       } else {
-        error(it->first, key, "unknown key '" + key + "'; valid keys here: base, output, set, axes");
+        error(it->first, key, "unknown key '" + key + "'; valid keys here: base, output, set, axes, limits");
       }
     }
     if (!doc["base"]) error(doc, "base", "missing: the base deck, relative to the sweep file");
@@ -95,6 +103,29 @@ class SweepReader {
   }
 
  private:
+  // limits: {points: N}
+  void read_limits(const YAML::Node& v, Sweep& sweep) {
+    if (!v.IsMap()) {
+      error(v, "limits", "expected a map, e.g. {points: 20000}");
+      return;
+    }
+    for (auto it = v.begin(); it != v.end(); ++it) {
+      const std::string key = "limits." + it->first.Scalar();
+      std::string text;
+      if (it->first.Scalar() != "points") {
+        error(it->first, key, "unknown key; valid keys here: points");
+      } else if (scalar(it->second, key, text)) {
+        const bool digits = !text.empty() && text.size() <= 9 &&
+                            std::all_of(text.begin(), text.end(), [](unsigned char c) { return std::isdigit(c); });
+        if (!digits || std::stoul(text) == 0) {
+          error(it->second, key, "expected a whole number of points, 1 to 999999999");
+        } else {
+          sweep.max_points = std::stoul(text);
+        }
+      }
+    }
+  }
+
   void read_axes(const YAML::Node& axes, Sweep& sweep) {
     if (!axes.IsSequence() || axes.size() == 0) {
       error(axes, "axes", "expected a list of axes, each a map of name: {key, values}");
@@ -160,8 +191,19 @@ class SweepReader {
       if (axis_length.size() <= p.axis) axis_length.resize(p.axis + 1, 0);
       axis_length[p.axis] = p.values.size();
     }
+    // The count, checked before anything is made of it (four axes of 65,536 values are 2^64 points).
     std::size_t count = 1;
-    for (std::size_t n : axis_length) count *= n;
+    bool overflow = false;
+    for (std::size_t n : axis_length) overflow = overflow || __builtin_mul_overflow(count, n, &count);
+    if (overflow || count > sweep.max_points) {
+      std::string sizes;
+      for (std::size_t n : axis_length) sizes += (sizes.empty() ? "" : " x ") + std::to_string(n);
+      error(Mark{path_, 1, 1}, "axes",
+            sizes + " values make " + (overflow ? std::string("more than 2^64") : std::to_string(count)) +
+                " points, more than limits.points (" + std::to_string(sweep.max_points) +
+                "); a sweep that large is set with limits: {points: N} in the sweep file");
+      return;
+    }
     std::map<std::string, std::size_t> seen;
     for (std::size_t i = 0; i < count; ++i) {
       // index of each axis: the last axis varies fastest
@@ -228,6 +270,17 @@ void rebase_paths(Node& n, const std::string& path, const fs::path& from, const 
 }
 
 // A small text file (a point's run.json), "" when unreadable.
+// A CSV field, quoted, its quotes doubled (RFC 4180).
+std::string csv_field(const std::string& v) {
+  std::string out(1, '"');
+  for (const char c : v) {
+    out += c;
+    if (c == '"') out += c;
+  }
+  out += '"';
+  return out;
+}
+
 std::string read_text(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::stringstream s;
@@ -296,6 +349,7 @@ ExpandResult expand_sweep(const Sweep& sweep) {
   std::vector<DeckError> errors;
   std::vector<std::string> decks;
   for (const SweepPoint& point : sweep.points) {
+    core::throw_if_stop_requested("while the sweep's points were validated");
     try {
       load_deck_text(base_text, sweep.base.string(), point.overrides);
     } catch (const DeckErrors& e) {
@@ -352,9 +406,13 @@ ExpandResult expand_sweep(const Sweep& sweep) {
       write_file_atomic(sweep.output / point.name / "deck.yaml", decks[i]);
     }
     csv += point.name;
-    for (const std::string& v : point.values) csv += ",\"" + v + "\"";
+    for (const std::string& v : point.values) {
+      csv += ',';
+      csv += csv_field(v);
+    }
     csv += "\n";
-    list += (sweep.output / point.name).string() + "\n";
+    list += point.name;  // relative to the campaign folder: the campaign works from anywhere
+    list += '\n';
   }
   write_file_atomic(sweep.output / "points.csv", csv);
   write_file_atomic(sweep.output / "points.list", list);

@@ -37,12 +37,17 @@ struct SweepPoint {
   std::vector<Mark> marks;                // of each override in the sweep file
 };
 
+// The most points a sweep expands to unless its `limits: {points: N}` says otherwise: a campaign of more is
+// almost always a typo (each point is a run folder, validated on expansion).
+inline constexpr std::size_t default_max_points = 10000;
+
 struct Sweep {
   std::string file;                       // the sweep file
   std::string text;                       // its text (copied into the campaign folder)
   std::filesystem::path base;             // the base deck
   std::filesystem::path output;           // the campaign folder
   std::size_t n_set = 0;                  // the first n_set overrides of every point are the sweep's set
+  std::size_t max_points = default_max_points;  // limits.points: a larger product of the axes is refused
   std::vector<SweepParam> params;         // every axis's parameters, axes in order
   std::vector<SweepPoint> points;         // the product of the axes, the first axis outermost
 };

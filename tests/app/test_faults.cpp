@@ -235,6 +235,25 @@ TEST_CASE("faults: an output directory removed during a run stops it (exit 74), 
   CHECK_FALSE(fs::exists(out));
 }
 
+TEST_CASE("faults: a closed stderr (| head) does not kill the run: it ends whole, run.json, lock released",
+          "[faults]") {
+  // `head -c 1` reads a byte of the first line ("results in ...", printed at the start) and exits: every later
+  // message goes to a pipe nobody reads (by default that is SIGPIPE, killing the run at its next message).
+  const fs::path dir = fresh_dir("faults_sigpipe");
+  const std::string command = "cd " + quoted(dir.string()) + " && " + quoted(exe) + " run " + quoted(quickstart) +
+                              " -q --set preparation.enabled=false --set 'time.duration=20 us' 2>&1 >/dev/null"
+                              " | head -c 1 >/dev/null; exit ${PIPESTATUS[0]}";
+  const int status = std::system(("bash -c " + quoted(command)).c_str());
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 0);
+  const std::vector<std::string> runs = names_in(dir / "results");
+  REQUIRE(runs.size() == 1);
+  const fs::path out = dir / "results" / runs[0];
+  CHECK(json_raw(run_json(out), "status") == "\"completed\"");
+  CHECK(read_csv(out / "series.csv").rows.size() == 201);  // t = 0 to 20 us, a row every 0.1 us
+  CHECK_FALSE(fs::exists(out / "tribosim.lock"));
+}
+
 TEST_CASE("faults: an output directory belongs to one run, and a killed run does not block the next", "[faults]") {
   const fs::path dir = fresh_dir("faults_lock");
   const fs::path out = dir / "out";

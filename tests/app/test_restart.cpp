@@ -2,7 +2,10 @@
 // and a run of N steps continued for N more are the same run, bit for bit, on cell-small with its
 // preparation, heat and broken bonds; a stop on request writes a checkpoint and exits 75; a checkpoint of
 // another deck or of another format version is refused.
+#include <signal.h>
+
 #include <cstdio>
+#include <fstream>
 
 #include "io/checkpoint.hpp"
 #include "io/h5.hpp"
@@ -155,4 +158,116 @@ TEST_CASE("restart: a checkpoint of another deck or another format is refused, n
   const Result fresh = tribosim(dir, cell_run("2e-6 s", "--restart", out));
   CHECK(fresh.code == 0);
   CHECK(contains(fresh.err, "warning: no checkpoint in " + out.string() + ": the run starts from the beginning"));
+}
+
+TEST_CASE("restart: a checkpoint continues only its own run: a later run retires it, another run's is refused",
+          "[restart]") {
+  const fs::path dir = fresh_dir("restart_identity");
+  const fs::path out = dir / "out";
+  auto plain_run = [&](const std::string& duration, const std::string& flag, const fs::path& o) {
+    return std::vector<std::string>{"run", cell_small, flag, o.string(), "-q", "--set", "time.duration=" + duration};
+  };
+  // 1. A run with checkpoints, then a fresh run into the same folder without them: the fresh run retires the
+  // earlier run's checkpoints, so a later --restart cannot cut its series back to the earlier run's.
+  REQUIRE(tribosim(dir, cell_run("10 us", "-o", out)).code == 0);
+  REQUIRE(fs::exists(out / "checkpoint.h5"));
+  REQUIRE(tribosim(dir, plain_run("20 us", "-o", out)).code == 0);
+  CHECK_FALSE(fs::exists(out / "checkpoint.h5"));
+  CHECK_FALSE(fs::exists(out / "checkpoint.prev.h5"));
+  const std::string completed = read_text(out / "series.csv");
+  REQUIRE(read_csv(out / "series.csv").rows.size() == 201);
+  const Result again = tribosim(dir, plain_run("30 us", "--restart", out));
+  INFO(again.err);
+  REQUIRE(again.code == 0);
+  CHECK(contains(again.err, "no checkpoint in " + out.string() + ": the run starts from the beginning"));
+  const std::string longer = read_text(out / "series.csv");
+  CHECK(read_csv(out / "series.csv").rows.size() == 301);
+  CHECK(longer.substr(0, completed.size()) == completed);  // the completed run's rows, recomputed, the same
+
+  // 2. Another run's checkpoint copied into a finished folder: refused by the run ids, nothing changed.
+  const fs::path other = dir / "other";
+  REQUIRE(tribosim(dir, cell_run("10 us", "-o", other)).code == 0);
+  const fs::path mine = dir / "mine";
+  REQUIRE(tribosim(dir, cell_run("20 us", "-o", mine)).code == 0);
+  const std::string series = read_text(mine / "series.csv"), json = read_text(mine / "run.json");
+  fs::copy_file(other / "checkpoint.h5", mine / "checkpoint.h5", fs::copy_options::overwrite_existing);
+  fs::remove(mine / "checkpoint.prev.h5");
+  const Result copied = tribosim(dir, cell_run("30 us", "--restart", mine));
+  CHECK(copied.code == 2);
+  CHECK(contains(copied.err, "tribosim: cannot restart: " + (mine / "checkpoint.h5").string() + " belongs to run "));
+  CHECK(contains(copied.err, "/run.json is run "));
+  CHECK(read_text(mine / "series.csv") == series);
+  CHECK(read_text(mine / "run.json") == json);
+
+  // 3. The series prefix a checkpoint covers is checked byte for byte: one digit changed in it is refused
+  // (the checkpoint is the folder's own run's), nothing changed.
+  const fs::path edited = dir / "edited";
+  REQUIRE(tribosim(dir, cell_run("10 us", "-o", edited)).code == 0);
+  std::string text = read_text(edited / "series.csv");
+  const std::size_t row2 = text.find('\n', text.find('\n') + 1) + 1;  // the second data row
+  text[row2] = text[row2] == '1' ? '2' : '1';
+  std::ofstream(edited / "series.csv", std::ios::binary) << text;
+  const Result bad = tribosim(dir, cell_run("20 us", "--restart", edited));
+  CHECK(bad.code == 2);
+  CHECK(contains(bad.err, "are not the rows the checkpoint covers (another run wrote them)"));
+  CHECK(read_text(edited / "series.csv") == text);
+
+  // 4. A checkpoint of a run without a series, in a folder whose series.csv another run wrote: refused.
+  const fs::path noseries = dir / "noseries";
+  std::string deck = read_text(cell_small);
+  const std::size_t at = deck.find("  series:\n");
+  REQUIRE(at != std::string::npos);
+  deck.erase(at, deck.find("  snapshots:", at) - at);  // the same deck without its time series
+  const fs::path deck_file = dir / "noseries.yaml";
+  std::ofstream(deck_file) << deck;
+  std::vector<std::string> quiet = cell_run("10 us", "-o", noseries);
+  quiet[1] = deck_file.string();
+  REQUIRE(tribosim(dir, quiet).code == 0);
+  REQUIRE_FALSE(fs::exists(noseries / "series.csv"));
+  fs::copy_file(edited / "series.csv", noseries / "series.csv");
+  const Result cover = tribosim(dir, cell_run("20 us", "--restart", noseries));
+  CHECK(cover.code == 2);
+  CHECK(contains(cover.err, "covers no series (its run wrote none), but "));
+  CHECK(read_text(noseries / "series.csv") == text);
+
+  // 5. Without that file, the restart turns the series on from its next row: no row of a step it did not
+  // solve (mu 0, no sweeps), the first at 10.1 us.
+  fs::remove(noseries / "series.csv");
+  const Result on = tribosim(dir, cell_run("11 us", "--restart", noseries));
+  INFO(on.err);
+  REQUIRE(on.code == 0);
+  const Csv rows = read_csv(noseries / "series.csv");
+  REQUIRE(rows.rows.size() == 10);
+  CHECK(rows.rows[0][column(rows, "t")] == Approx(10.1e-6).epsilon(1e-9));
+  CHECK(rows.rows[0][column(rows, "nlgs_sweeps")] >= 1);
+  CHECK(rows.rows[0][column(rows, "mu")] != 0.0);
+}
+
+TEST_CASE("restart: run.json says running from the start: a killed rerun of a finished folder is not finished",
+          "[restart]") {
+  const fs::path dir = fresh_dir("restart_running");
+  const fs::path out = dir / "out";
+  const std::vector<std::string> first = {"run", cell_small, "-o", out.string(), "-q", "--set", "time.duration=2 us"};
+  REQUIRE(tribosim(dir, first).code == 0);
+  REQUIRE(json_raw(run_json(out), "status") == "\"completed\"");
+  // A rerun without a checkpoint starts from t = 0; killed after some rows, its run.json must not say completed.
+  const Spawned p = spawn_tribosim(dir, {"run", cell_small, "--restart", out.string(), "-q", "--set", "time.duration=1 ms"});
+  REQUIRE(wait_until(p, [&] { return read_csv(out / "series.csv").rows.size() >= 40; }));
+  kill(p.pid, SIGKILL);
+  CHECK(exit_code(p) == -1);
+  const std::string json = run_json(out);
+  CHECK(json_raw(json, "status") == "\"running\"");
+  CHECK(json_int(json, "pid") == p.pid);
+  CHECK(json_raw(json, "run_id").size() == 18);  // 16 hex digits, quoted
+  // The campaign scripts see a killed run, and campaign-point reruns it.
+  const std::string status = "/usr/bin/python3 -c " +
+                             quoted("import importlib.machinery as m, sys; c = m.SourceFileLoader('c', sys.argv[1]).load_module(); "
+                                    "print(c.state(sys.argv[2]))") +
+                             " " + quoted(source_dir + "/scripts/campaign") + " " + quoted(out.string());
+  FILE* pipe = popen(status.c_str(), "r");
+  REQUIRE(pipe != nullptr);
+  char line[64] = {};
+  CHECK(std::fgets(line, sizeof line, pipe) != nullptr);
+  pclose(pipe);
+  CHECK(std::string(line) == "killed\n");
 }

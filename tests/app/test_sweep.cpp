@@ -4,8 +4,13 @@
 // what is not finished, and collects them into campaign.csv.
 #include <catch2/catch.hpp>
 
+#include <sys/file.h>
+
+#include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
+#include <thread>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -75,11 +80,9 @@ TEST_CASE("sweep: a point's deck is the base deck with its overrides, and reads 
   const tribo::io::ExpandResult r = tribo::io::expand_sweep(s);
   REQUIRE(r.state.size() == 4);
   for (const auto st : r.state) CHECK(st == tribo::io::PointState::created);
+  // (relative to the campaign folder: the campaign works from any working directory)
   CHECK(read_text(dir / "campaign/points.list") ==
-        (dir / "campaign/P=5MPa_V=2m-s_gamma=0N").string() + "\n" +
-            (dir / "campaign/P=5MPa_V=2m-s_gamma=3.8e-2N").string() + "\n" +
-            (dir / "campaign/P=10MPa_V=1m-s_gamma=0N").string() + "\n" +
-            (dir / "campaign/P=10MPa_V=1m-s_gamma=3.8e-2N").string() + "\n");
+        "P=5MPa_V=2m-s_gamma=0N\nP=5MPa_V=2m-s_gamma=3.8e-2N\nP=10MPa_V=1m-s_gamma=0N\nP=10MPa_V=1m-s_gamma=3.8e-2N\n");
   CHECK(lines_of(read_text(dir / "campaign/points.csv"))[2] == "P=5MPa_V=2m-s_gamma=3.8e-2N,\"5 MPa\",\"2 m/s\",\"3.8e-2 N\"");
   const fs::path point = dir / "campaign/P=5MPa_V=2m-s_gamma=3.8e-2N";
   const tribo::io::RunConfig written = tribo::io::load_deck((point / "deck.yaml").string(), {});
@@ -131,6 +134,74 @@ TEST_CASE("sweep: errors name the sweep file, line and column, and the point", "
   CHECK_FALSE(fs::exists(dir / "out"));
 }
 
+TEST_CASE("sweep: values are one line each, the point count is checked and bounded, points.csv is CSV",
+          "[sweep]") {
+  const fs::path dir = fresh_dir("sweep_hostile");
+  const std::string base = "base: " + source_dir + "/decks/paper/cell-small.yaml\n";
+  // A value with a newline would write a line of its own into every point's deck (gravity here): refused,
+  // as a flow scalar and as a block scalar.
+  const fs::path newline = write_sweep(dir, base + "set: {title: \"a\\ngravity: {y: -1e9 m/s^2}\\n#\"}\n"
+                                                   "axes:\n  - gamma: {key: cohesion.gamma, values: [0 N]}\n", "newline.yaml");
+  const auto e1 = sweep_errors(newline);
+  REQUIRE(e1.size() == 1);
+  CHECK(contains(e1[0], newline.string() + ":2:14: set.title: holds a control character"));
+  const fs::path block = write_sweep(dir, base + "set:\n  title: |\n    two\n    lines\n"
+                                                 "axes:\n  - gamma: {key: cohesion.gamma, values: [0 N]}\n", "block.yaml");
+  const auto e2 = sweep_errors(block);
+  REQUIRE(e2.size() == 1);
+  CHECK(contains(e2[0], "set.title: holds a control character"));
+  // 8 axes of 300 values are more than 2^64 points; 4 of 1000 are 1e12: both refused at once, in numbers.
+  auto axes = [&](int n_axes, int n_values) {
+    std::string text = base + "axes:\n";
+    for (int a = 0; a < n_axes; ++a) {
+      text += "  - p";
+      text += std::to_string(a);
+      text += ": {key: k";
+      text += std::to_string(a);
+      text += ", values: [";
+      for (int v = 0; v < n_values; ++v) {
+        if (v > 0) text += ',';
+        text += std::to_string(v);
+      }
+      text += "]}\n";
+    }
+    return text;
+  };
+  const auto e3 = sweep_errors(write_sweep(dir, axes(8, 300), "overflow.yaml"));
+  REQUIRE(e3.size() == 1);
+  CHECK(contains(e3[0], "axes: 300 x 300 x 300 x 300 x 300 x 300 x 300 x 300 values make more than 2^64 points, "
+                        "more than limits.points (10000)"));
+  const auto e4 = sweep_errors(write_sweep(dir, axes(4, 1000), "huge.yaml"));
+  REQUIRE(e4.size() == 1);
+  CHECK(contains(e4[0], "1000 x 1000 x 1000 x 1000 values make 1000000000000 points, more than limits.points (10000)"));
+  // The bound is the sweep's to raise or lower.
+  const auto e5 = sweep_errors(write_sweep(dir, small_sweep() + "limits: {points: 3}\n", "three.yaml"));
+  REQUIRE(e5.size() == 1);
+  CHECK(contains(e5[0], "2 x 2 values make 4 points, more than limits.points (3)"));
+  CHECK(sweep_errors(write_sweep(dir, small_sweep() + "limits: {points: 4}\n", "four.yaml")).empty());
+  // A value with a quote is one CSV field (its quote doubled).
+  const fs::path quote = write_sweep(dir, base + "set: {time.duration: 1 us}\n"
+                                               "axes:\n  - t: {key: title, values: ['say \"hi\"', plain]}\n", "quote.yaml");
+  const Result r = tribosim(dir, {"sweep", quote.string(), "-o", (dir / "q").string()});
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  CHECK(lines_of(read_text(dir / "q/points.csv"))[1] == "t=say-hi-,\"say \"\"hi\"\"\"");
+}
+
+TEST_CASE("sweep: SIGINT while a point's packing is generated ends it cleanly (exit 130), nothing written",
+          "[sweep][faults]") {
+  const fs::path dir = fresh_dir("sweep_sigint");
+  // 150,000 disks: the first point's validation generates them for tens of seconds.
+  const fs::path file = write_sweep(dir, "base: " + quickstart + "\nset: {packing.count: 150000, packing.width: 15 mm, "
+                                         "packing.height: 15 mm}\naxes:\n  - d: {key: time.duration, values: [1 us, 2 us]}\n");
+  const Spawned p = spawn_tribosim(dir, {"sweep", file.string(), "-o", (dir / "c").string()});
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  kill(p.pid, SIGINT);
+  CHECK(exit_code(p, 120) == 130);
+  CHECK(contains(p.err(), "tribosim: interrupted by signal 2 while generating the random packing; nothing was written\n"));
+  CHECK_FALSE(fs::exists(dir / "c"));
+}
+
 TEST_CASE("campaign: GNU parallel runs every point, a rerun redoes only the unfinished, collect gathers them",
           "[sweep][campaign]") {
   const fs::path dir = fresh_dir("campaign_parallel");
@@ -170,6 +241,66 @@ TEST_CASE("campaign: GNU parallel runs every point, a rerun redoes only the unfi
   CHECK(std::stod(eta) == Approx(0.2).epsilon(0.002));
   CHECK(contains(rows[2], ",0.005-0.01,"));  // a run shorter than 4 ms: its second half
   CHECK(contains(rows[4], ",finished"));
+}
+
+TEST_CASE("campaign: values and folder names are arguments, never shell text; one campaign run at a time",
+          "[sweep][campaign]") {
+  // A campaign folder whose name holds a space and shell text, expanded and run from another folder.
+  const fs::path dir = fresh_dir("campaign_hostile");
+  const fs::path out = dir / "camp a$(touch HERE)";
+  const fs::path elsewhere = dir / "elsewhere";
+  fs::create_directories(elsewhere);
+  const Result r = tribosim(dir, {"sweep", write_sweep(dir, small_sweep("2 us")).string(), "-o", out.string()});
+  INFO(r.out << r.err);
+  REQUIRE(r.code == 0);
+  const std::string env = "cd " + quoted(elsewhere.string()) + " && TRIBOSIM=" + quoted(exe) + " ";
+  const std::string campaign = quoted(source_dir + "/scripts/campaign");
+  const std::string log_file = (dir / "campaign.txt").string();
+  const std::string log = " > " + quoted(log_file) + " 2>&1";
+  auto no_shell_ran = [&] {
+    for (const fs::path& p : {dir / "HERE", out / "HERE", elsewhere / "HERE", fs::current_path() / "HERE"}) {
+      INFO(p);
+      CHECK_FALSE(fs::exists(p));
+    }
+  };
+  // A value with shell text is refused by tribosim at every point, as a value, and runs nothing.
+  CHECK(shell(env + campaign + " run " + quoted(out.string()) + " --set 'time.duration=3us$(touch HERE)'" + log) != 0);
+  no_shell_ran();
+  CHECK(contains(read_text(out / "P=5MPa_V=2m-s_gamma=0N" / "tribosim.log"), "time.duration"));
+  // The README's form: a value with a space is one argument; the points run to 4 us (41 rows, one every 0.1 us).
+  REQUIRE(shell(env + campaign + " run " + quoted(out.string()) + " --set 'time.duration=4 us'" + log) == 0);
+  for (const char* p : {"P=5MPa_V=2m-s_gamma=0N", "P=10MPa_V=1m-s_gamma=3.8e-2N"}) {
+    INFO(p << "\n" << read_text(log_file));
+    CHECK(contains(read_text(out / p / "run.json"), "\"status\": \"completed\""));
+    CHECK(read_csv(out / p / "series.csv").rows.size() == 41);
+  }
+  // status, from another folder, sees them finished
+  REQUIRE(shell(env + campaign + " status " + quoted(out.string()) + log) == 0);
+  CHECK(contains(read_text(log_file), "campaign: 4 finished"));
+  // A control character in a value is refused before anything runs.
+  CHECK(shell(env + campaign + " run " + quoted(out.string()) + " --set $'title=a\\nb'" + log) != 0);
+  CHECK(contains(read_text(log_file), "holds a control character; refused"));
+  // The Slurm job script names no path of the campaign and quotes the values: run as a task would be (in
+  // the folder, task 1; no Slurm needed for that), it extends point 1 to 5 us and runs no shell text.
+  REQUIRE(shell(env + campaign + " slurm " + quoted(out.string()) +
+                " --time 00:10:00 --no-submit --set 'time.duration=5 us'" + log) == 0);
+  const std::string script = read_text(out / "slurm.sbatch");
+  CHECK_FALSE(contains(script, out.string()));
+  CHECK(contains(script, " 'time.duration=5 us' &"));
+  CHECK(contains(read_text(log_file), "sbatch --chdir="));
+  REQUIRE(shell("cd " + quoted(out.string()) + " && SLURM_ARRAY_TASK_ID=1 SLURM_CPUS_PER_TASK=1 TRIBOSIM=" +
+                quoted(exe) + " bash slurm.sbatch" + log) == 0);
+  CHECK(read_csv(out / "P=5MPa_V=2m-s_gamma=0N" / "series.csv").rows.size() == 51);
+  CHECK(read_csv(out / "P=5MPa_V=2m-s_gamma=3.8e-2N" / "series.csv").rows.size() == 41);
+  no_shell_ran();
+  // While one campaign run holds the folder, a second stops at once and says so.
+  const int fd = open((out / "campaign.lock").c_str(), O_RDWR | O_CREAT, 0644);
+  REQUIRE(fd >= 0);
+  REQUIRE(flock(fd, LOCK_EX | LOCK_NB) == 0);
+  CHECK(shell(env + campaign + " run " + quoted(out.string()) + log) != 0);
+  CHECK(contains(read_text(log_file), "another campaign run works on this folder"));
+  close(fd);
+  REQUIRE(shell(env + campaign + " run " + quoted(out.string()) + log) == 0);
 }
 
 TEST_CASE("cli: check --probe times the first steps, projects the whole run and writes nothing", "[cli][sweep]") {

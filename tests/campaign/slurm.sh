@@ -89,12 +89,13 @@ sinfo -h -o %T | grep -q idle || fail "the node did not come up (logs in $scratc
 echo "slurm.sh: one-node cluster up ($host, $cpus CPUs; $scratch)"
 
 # 3. the sweep, as a job array; the long point gets a time limit of 1 minute
-out=$scratch/campaign
+# (a folder name with a space and shell text in it: the job script must not run it, nor split at the space)
+out="$scratch/camp a\$(touch HERE)"
 "$TRIBOSIM" sweep tests/campaign/slurm.yaml -o "$out"
-long=$(sed -n 3p "$out/points.list")
+long="$out/$(sed -n 3p "$out/points.list")"
 # USR1 40 s before the limit (Slurm sends it up to a minute early: a segment of the long point may be short)
 scripts/campaign slurm "$out" --time 00:10:00 --throttle 2 --signal-before 40 --no-submit
-job=$(sbatch --parsable --export "ALL,TRIBOSIM=$TRIBOSIM" "$out/slurm.sbatch")
+job=$(sbatch --parsable --chdir="$out" --export "ALL,TRIBOSIM=$TRIBOSIM" "$out/slurm.sbatch")
 echo "slurm.sh: submitted array job $job"
 scontrol update JobId="${job}_3" TimeLimit=00:01:00 || fail "could not shorten the limit of task 3"
 squeue -h -j "$job" -o "%i %l %T" || true
@@ -107,11 +108,13 @@ done
 
 # 5. every point finished; the long one in several segments, through its checkpoints
 while read -r p; do
+  p="$out/$p"
   grep -q '"status": "completed"' "$p/run.json" || fail "$p did not finish: $(cat "$p/tribosim.log")"
   echo "slurm.sh: finished $p"
 done <"$out/points.list"
 segments=$(/usr/bin/python3 -c "import json,sys; print(len(json.load(open(sys.argv[1]))['segments']))" "$long/run.json")
 [ "$segments" -ge 2 ] || fail "$long ran in $segments segment(s): its time limit did not stop it"
+for f in "$out/HERE" "$scratch/HERE" HERE; do [ ! -e "$f" ] || fail "the folder's name ran as shell text ($f)"; done
 requeues=$(grep -c "requeued" "$out"/slurm-*_3.out || true)
 [ "$requeues" -ge 1 ] || fail "task 3 was never requeued"
 # the series of the long point is one continuous run: strictly increasing times, one row per interval

@@ -457,11 +457,13 @@ TEST_CASE("run.json: every field, string escaping, non-finite numbers", "[output
   perf.contact_sweeps = 6.3375e7;
   perf.checks = 7500.0;         // 5 per step
   perf.damage_passes = 3000.0;  // 2 per step
+  summary.run_id = "0123456789abcdef";
   write_run_json(dir, info, summary);
   CHECK(no_temporaries(dir));
 
   const std::string expected = R"({
   "status": "interrupted",
+  "run_id": "0123456789abcdef",
   "message": "interrupted by signal 2",
   "version": "0.1.0",
   "command_line": "tribosim run x\\y",
@@ -502,6 +504,10 @@ TEST_CASE("run.json: every field, string escaping, non-finite numbers", "[output
   CHECK(json_number(-2.5e-300) == "-2.5e-300");
   CHECK(to_string(RunStatus::numerical_failure) == "numerical_failure");
   CHECK(to_string(RunStatus::completed) == "completed");
+  CHECK(to_string(RunStatus::running) == "running");
+  CHECK(run_json_id(dir) == "0123456789abcdef");
+  CHECK(new_run_id().size() == 16);
+  CHECK(new_run_id() != new_run_id());
 
   // An empty resolved list still gives valid JSON.
   write_run_json(dir, RunInfo{"v", "d", "c", {}}, RunSummary{});
