@@ -352,6 +352,11 @@ int run_deck(io::RunConfig& config, const RunOptions& options) {
       std::fprintf(stderr, "tribosim: cannot restart: %s; nothing was run\n", e.what());
       return exit_bad_input;
     }
+    if (resume && !resume->skipped.empty()) {
+      std::fprintf(stderr, "tribosim: warning: %s; continuing from %s, the checkpoint before it\n",
+                   resume->skipped.c_str(), resume->path.string().c_str());
+      summary.warnings.push_back(resume->skipped + "; continued from " + resume->path.string());
+    }
     if (resume && !resume->info.progress.run_id.empty()) {
       // The checkpoint must be the folder's run's: one left by an earlier run (or copied in) would cut or
       // continue another run's files.
@@ -441,7 +446,13 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
   std::optional<core::PreparedSample> prepared;
   if (resume && resume->info.prepared) {
     prepared = resume->info.prepared;
-    config = io::load_deck_text(config.deck_text, config.deck_path, config.overrides, &*prepared);
+    try {
+      config = io::load_deck_text(config.deck_text, config.deck_path, config.overrides, &*prepared);
+    } catch (const io::DeckErrors& e) {
+      // (the checkpoint's sample is not one this deck accepts: a damaged or foreign checkpoint, a bad input)
+      throw RestartFailed(resume->path.string() + ": its prepared sample is refused: " +
+                          (e.errors.empty() ? std::string("?") : e.errors.front().message));
+    }
   } else if (config.preparation) {
     const int code = run_preparation(config, options, summary, prepared);
     if (code != exit_ok || options.prepare_only) {

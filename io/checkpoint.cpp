@@ -3,12 +3,16 @@
 
 #include <array>
 #include <cstdio>
+#include <fstream>
+#include <string_view>
+#include <vector>
 #include <sstream>
 #include <stdexcept>
 #include <system_error>
 
 #include "io/atomic_file.hpp"
 #include "io/h5.hpp"
+#include "io/series.hpp"
 
 namespace tribo::io {
 
@@ -111,13 +115,54 @@ std::vector<std::int32_t> ints(const h5::Group& g, const std::string& key, std::
 }
 constexpr std::size_t any_size = static_cast<std::size_t>(-1);
 
-std::uint64_t fnv1a(const std::string& text) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (const char c : text) {
-    h ^= static_cast<unsigned char>(c);
-    h *= 1099511628211ULL;
+// The deck identity's hash (its seed, one digit short of FNV's offset basis, is kept: it is in every
+// checkpoint written so far).
+std::uint64_t deck_hash(const std::string& text) { return io::fnv1a(1469598103934665603ULL, text.data(), text.size()); }
+
+// The seal (format version 3): the first seal_block bytes of the file are HDF5's user block, which holds
+// seal_tag, then the FNV-1a hash (16 hex digits) of every byte after the block, then a newline. Every byte
+// of the data, attributes and HDF5's own metadata is so covered: a damaged checkpoint is found before it
+// is read, and the one before is used instead.
+constexpr std::size_t seal_block = 512;
+constexpr std::string_view seal_tag = "tribosim checkpoint seal fnv1a64 ";
+
+std::uint64_t hash_after_seal(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  in.seekg(static_cast<std::streamoff>(seal_block));
+  std::uint64_t h = io::fnv_offset;
+  std::vector<char> block(1 << 16);
+  while (in) {
+    in.read(block.data(), static_cast<std::streamsize>(block.size()));
+    h = io::fnv1a(h, block.data(), static_cast<std::size_t>(in.gcount()));
   }
+  if (in.bad()) throw std::runtime_error("cannot read " + path.string());
   return h;
+}
+
+void seal(const std::filesystem::path& path) {
+  char text[seal_tag.size() + 18];
+  std::snprintf(text, sizeof text, "%s%016llx\n", std::string(seal_tag).c_str(),
+                static_cast<unsigned long long>(hash_after_seal(path)));
+  std::fstream f(path, std::ios::binary | std::ios::in | std::ios::out);
+  f.seekp(0);
+  f.write(text, static_cast<std::streamsize>(seal_tag.size() + 17));
+  f.close();
+  if (!f) throw std::runtime_error("cannot seal " + path.string());
+}
+
+// Whether `path` carries a seal; throws when the seal does not match the bytes.
+bool check_seal(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string head(seal_tag.size() + 17, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  if (!in || head.compare(0, seal_tag.size(), seal_tag) != 0) return false;
+  const std::string want = head.substr(seal_tag.size(), 16);
+  char got[17];
+  std::snprintf(got, sizeof got, "%016llx", static_cast<unsigned long long>(hash_after_seal(path)));
+  if (want != got) {
+    throw std::runtime_error(path.string() + " is damaged: its seal says " + want + ", its bytes hash to " + got);
+  }
+  return true;
 }
 
 }  // namespace
@@ -129,7 +174,7 @@ DeckIdentity deck_identity(const RunConfig& config) {
     if (p == "time.duration" || p == "time.steps" || p.rfind("output.", 0) == 0 || p.rfind("limits.", 0) == 0) continue;
     id.text += p + " = " + e.value_si + (e.unit_si.empty() ? "" : " " + e.unit_si) + "\n";
   }
-  id.hash = fnv1a(id.text);
+  id.hash = deck_hash(id.text);
   return id;
 }
 
@@ -138,7 +183,7 @@ void write_checkpoint(const std::filesystem::path& dir, const core::State& state
   const std::filesystem::path tmp_final = dir / "checkpoint.h5.new";
   // Write the new one beside the current, then: current -> prev, new -> current (each a rename).
   replace_file_atomic(tmp_final, [&](const std::filesystem::path& tmp) {
-    h5::File f = h5::File::create(tmp);
+    h5::File f = h5::File::create(tmp, seal_block);
     f.set_attr("format", std::string_view(format_name));
     f.set_attr("format_version", checkpoint_format_version);
     f.set_attr("version", info.version);
@@ -237,6 +282,7 @@ void write_checkpoint(const std::filesystem::path& dir, const core::State& state
     g.write("snapshot_t", snap_t);
     g.set_attr("snapshot_fields", joined(snap_lines));
     f.close();
+    seal(tmp);
   });
   std::error_code ec;
   if (std::filesystem::exists(path)) {
@@ -250,15 +296,17 @@ void write_checkpoint(const std::filesystem::path& dir, const core::State& state
 namespace {
 
 LoadedCheckpoint read_info(const std::filesystem::path& path) {
+  const bool sealed = check_seal(path);  // (before HDF5 reads a byte of it)
   const h5::File f = h5::File::open_read(path);
   if (!f.has_attr("format") || f.attr_string("format") != format_name)
     throw std::runtime_error(path.string() + " is not a tribosim checkpoint");
   const std::int64_t version = f.attr_int64("format_version");
-  if (version != checkpoint_format_version) {
+  if (version != checkpoint_format_version && version != 2) {
     throw std::runtime_error(path.string() + " is a checkpoint of format version " + std::to_string(version) +
                              " (tribosim " + f.attr_string("version") + "); this tribosim reads version " +
                              std::to_string(checkpoint_format_version));
   }
+  if (version >= 3 && !sealed) throw std::runtime_error(path.string() + " is damaged: its seal is missing");
   LoadedCheckpoint c;
   c.path = path;
   c.step = f.attr_int64("step");
@@ -324,9 +372,15 @@ std::optional<LoadedCheckpoint> find_checkpoint(const std::filesystem::path& dir
   std::string first_error;
   for (const char* name : {"checkpoint.h5", "checkpoint.prev.h5"}) {
     const std::filesystem::path path = dir / name;
-    if (!std::filesystem::exists(path)) continue;
+    std::error_code ec;
+    const std::filesystem::file_status st = std::filesystem::symlink_status(path, ec);
+    if (ec || !std::filesystem::exists(st)) continue;
     try {
-      return read_info(path);
+      // (a FIFO or a device would hang or flood the reader; a link is not a checkpoint this run wrote)
+      if (!std::filesystem::is_regular_file(st)) throw std::runtime_error(path.string() + " is not a regular file");
+      LoadedCheckpoint c = read_info(path);
+      c.skipped = first_error;
+      return c;
     } catch (const std::exception& e) {
       // A version mismatch is an answer, not damage: say so. A damaged file: try the one before.
       if (std::string(e.what()).find("format version") != std::string::npos) throw;
@@ -363,6 +417,15 @@ void restore_state(const std::filesystem::path& checkpoint, const core::Scene& s
   cs.cand_R_n = doubles(c, "cand_R_n", nc);
   cs.cand_R_t = doubles(c, "cand_R_t", nc);
   cs.cand_bond = ints(c, "cand_bond", state.bonds.empty() ? 0 : nc);
+  // Indices, range-checked (a damaged or crafted file must not index past the bodies or the bonds).
+  for (std::size_t k = 0; k < nc; ++k) {
+    if (cs.cand_a[k] < 0 || cs.cand_b[k] <= cs.cand_a[k] || static_cast<std::size_t>(cs.cand_b[k]) >= nd)
+      throw std::runtime_error(checkpoint.string() + ": contacts/cand_a, cand_b[" + std::to_string(k) +
+                               "] is not a pair of this scene's disks: not a checkpoint of this run");
+    if (!cs.cand_bond.empty() && (cs.cand_bond[k] < -1 || cs.cand_bond[k] >= static_cast<core::Index>(state.bonds.size())))
+      throw std::runtime_error(checkpoint.string() + ": contacts/cand_bond[" + std::to_string(k) +
+                               "] is not a bond of this scene: not a checkpoint of this run");
+  }
   cs.ref_x = doubles(c, "ref_x", cs.valid ? nd : 0);
   cs.ref_y = doubles(c, "ref_y", cs.valid ? nd : 0);
 

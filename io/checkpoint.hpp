@@ -16,7 +16,9 @@
 
 namespace tribo::io {
 
-inline constexpr std::int64_t checkpoint_format_version = 2;
+// 3: sealed (the FNV-1a hash of every byte after the HDF5 user block, written into it); 2 is still read,
+// unverified.
+inline constexpr std::int64_t checkpoint_format_version = 3;
 
 // Where the outputs of the run stood at the checkpoint, and its bookkeeping so far.
 struct RunProgress {
@@ -59,6 +61,7 @@ struct LoadedCheckpoint {
   std::filesystem::path path;
   CheckpointInfo info;
   std::int64_t step = 0;
+  std::string skipped;  // why the newer checkpoint.h5 was not used (empty: it was), for a warning
 };
 std::optional<LoadedCheckpoint> find_checkpoint(const std::filesystem::path& dir);
 

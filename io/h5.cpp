@@ -374,6 +374,17 @@ File File::create(const std::filesystem::path& path) {
               where);
 }
 
+File File::create(const std::filesystem::path& path, std::size_t userblock) {
+  init();
+  Handle fapl = strong_close_access();
+  const std::string where = path.string() + ":/";
+  Handle fcpl(check_id(H5Pcreate(H5P_FILE_CREATE), "H5Pcreate", "file creation list"), H5Pclose);
+  check(H5Pset_userblock(fcpl.id(), static_cast<hsize_t>(userblock)), "H5Pset_userblock", where);
+  return File(Handle(check_id(H5Fcreate(path.c_str(), H5F_ACC_EXCL, fcpl.id(), fapl.id()), "H5Fcreate", where),
+                     H5Fclose),
+              where);
+}
+
 File File::open_read(const std::filesystem::path& path) {
   init();
   Handle fapl = strong_close_access();

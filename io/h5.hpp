@@ -106,6 +106,9 @@ class Group : public Object {
 class File : public Group {
  public:
   static File create(const std::filesystem::path& path);  // a new file: fails if `path` exists (or is a link)
+  // The same, with the first `userblock` bytes (a power of 2, at least 512) left to the caller (HDF5's user
+  // block: the library skips them on open).
+  static File create(const std::filesystem::path& path, std::size_t userblock);
   static File open_read(const std::filesystem::path& path);
   // Closes the file now, reporting failure; use before renaming a file just written.
   void close();

@@ -271,3 +271,57 @@ TEST_CASE("restart: run.json says running from the start: a killed rerun of a fi
   pclose(pipe);
   CHECK(std::string(line) == "killed\n");
 }
+
+TEST_CASE("restart: a damaged checkpoint is found by its seal: the one before is used, else refused; never a "
+          "different series", "[restart][faults]") {
+  const fs::path dir = fresh_dir("restart_byteflip");
+  // The reference: cell-small to 3 us in one go. The damaged runs: to 2 us with checkpoints at 1 and 2 us,
+  // one byte of checkpoint.h5 flipped, continued to 3 us.
+  const fs::path whole = dir / "whole", base = dir / "base";
+  auto run = [&](const std::string& duration, const std::string& flag, const fs::path& out) {
+    return std::vector<std::string>{"run", cell_small, flag, out.string(), "-q", "--set", "time.duration=" + duration,
+                                    "--set", "output.checkpoint.interval=1 us", "--set", "output.snapshots.interval=1 us"};
+  };
+  REQUIRE(tribosim(dir, run("3 us", "-o", whole)).code == 0);
+  REQUIRE(tribosim(dir, run("2 us", "-o", base)).code == 0);
+  const std::string reference = read_text(whole / "series.csv");
+  const std::uintmax_t size = fs::file_size(base / "checkpoint.h5");
+  REQUIRE(size > 4096);
+  // 40 offsets: the seal itself, HDF5's superblock, and a seeded spread over the rest of the file.
+  std::vector<std::uintmax_t> offsets = {0, 10, 40, 47, 512, 520, 600};
+  std::uint64_t seed = 12345;
+  while (offsets.size() < 40) {
+    seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
+    offsets.push_back(512 + (seed >> 20) % (size - 512));
+  }
+  int identical = 0, refused = 0, fell_back = 0;
+  for (const std::uintmax_t at : offsets) {
+    INFO("byte " << at << " of " << size);
+    const fs::path out = dir / "flip";
+    fs::remove_all(out);
+    fs::copy(base, out, fs::copy_options::recursive);
+    fs::remove(out / "tribosim.lock");
+    {
+      std::fstream f(out / "checkpoint.h5", std::ios::binary | std::ios::in | std::ios::out);
+      f.seekg(static_cast<std::streamoff>(at));
+      char c = 0;
+      f.get(c);
+      f.seekp(static_cast<std::streamoff>(at));
+      f.put(static_cast<char>(c ^ 0x10));
+    }
+    const std::string series_before = read_text(out / "series.csv");
+    const Result r = tribosim(dir, run("3 us", "--restart", out));
+    INFO(r.err);
+    if (r.code == 0) {
+      CHECK(read_text(out / "series.csv") == reference);  // restored exactly, from it or from the one before
+      ++identical;
+      fell_back += contains(r.err, "continuing from " + (out / "checkpoint.prev.h5").string()) ? 1 : 0;
+    } else {
+      CHECK(r.code == 2);
+      CHECK(read_text(out / "series.csv") == series_before);
+      ++refused;
+    }
+  }
+  CHECK(identical + refused == 40);
+  CHECK(fell_back >= 30);  // nearly every flip is caught by the seal, and the checkpoint before it is used
+}
