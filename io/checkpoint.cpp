@@ -12,7 +12,7 @@
 
 #include "io/atomic_file.hpp"
 #include "io/h5.hpp"
-#include "io/series.hpp"
+#include "io/hash.hpp"
 
 namespace tribo::io {
 
@@ -173,6 +173,12 @@ DeckIdentity deck_identity(const RunConfig& config) {
     const std::string& p = e.path;
     if (p == "time.duration" || p == "time.steps" || p.rfind("output.", 0) == 0 || p.rfind("limits.", 0) == 0) continue;
     id.text += p + " = " + e.value_si + (e.unit_si.empty() ? "" : " " + e.unit_si) + "\n";
+  }
+  // The disks the deck's files gave (a file edited between two segments is another deck, whatever its name).
+  for (const auto& [key, h] : config.file_hashes) {
+    char hex[17];
+    std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+    id.text += key + " disks = " + hex + "\n";
   }
   id.hash = deck_hash(id.text);
   return id;

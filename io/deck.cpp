@@ -23,6 +23,7 @@
 #include "io/deck_tree.hpp"
 #include "io/deck_values.hpp"
 #include "io/disk_file.hpp"
+#include "io/hash.hpp"
 #include "io/schema.hpp"
 #include "io/units.hpp"
 
@@ -54,6 +55,15 @@ DeckErrors::DeckErrors(std::vector<DeckError> errors_, std::vector<DeckError> wa
 
 namespace {
 
+// The disks of a disk file, hashed (RunConfig::file_hashes): their centres and radii as read.
+std::uint64_t disks_hash(const core::DiskSet& d) {
+  std::uint64_t h = fnv_offset;
+  for (const std::vector<double>* v : {&d.x, &d.y, &d.r}) {
+    h = fnv1a(h, reinterpret_cast<const char*>(v->data()), v->size() * sizeof(double));
+  }
+  return h;
+}
+
 // Phase 6: the scene, its initial state and the run's settings from the checked values.
 class SceneBuilder : public DeckValues {
  public:
@@ -67,6 +77,8 @@ class SceneBuilder : public DeckValues {
   }
 
  private:
+  std::vector<std::pair<std::string, std::uint64_t>> file_hashes_;  // RunConfig::file_hashes
+
   // ---- Phase 6: Scene and State ----
   RunConfig build() {
     RunConfig config;
@@ -170,7 +182,8 @@ class SceneBuilder : public DeckValues {
       config.area_fraction = std::numbers::pi / 4.0;
     } else if (kind == "file") {
       try {
-        in.particles = read_disk_file(packing_file_path(), &geometry);
+        in.particles = read_disk_file(packing_file_path(), &geometry, max_file_disks());
+        file_hashes_.emplace_back("packing.file", disks_hash(in.particles));
       } catch (const std::exception& e) {
         error(value("packing.file").mark, "packing.file", e.what());
         return config;
@@ -365,6 +378,7 @@ class SceneBuilder : public DeckValues {
     }
 
     config.resolved = resolved_list();
+    config.file_hashes = file_hashes_;
     return config;
   }
 
@@ -507,7 +521,8 @@ class SceneBuilder : public DeckValues {
       const std::string key = p + ".file";
       core::DiskSet d;
       try {
-        d = read_disk_file(deck_file_path(key));
+        d = read_disk_file(deck_file_path(key), nullptr, max_file_disks());
+        file_hashes_.emplace_back(key, disks_hash(d));
       } catch (const std::exception& e) {
         error(value(key).mark, key, e.what());
         return std::nullopt;
@@ -581,6 +596,13 @@ class SceneBuilder : public DeckValues {
                       (given("limits.memory") ? std::string() : " (half of this machine's memory)") +
                       "; make the scene smaller or raise limits.memory");
     return false;
+  }
+
+  // The most disks limits.memory lets a packing or wall file declare (checked before its values are read).
+  std::size_t max_file_disks() {
+    const double per_disk = estimated_memory_bytes(1.0, present("thermal")) - estimated_memory_bytes(0.0, present("thermal"));
+    const double n = memory_limit_gib() * 1073741824.0 / per_disk;
+    return n >= 1e15 ? static_cast<std::size_t>(1e15) : static_cast<std::size_t>(n);
   }
 
   // limits.memory in GiB: given, or half the machine's physical memory (recorded in `resolved`).

@@ -82,6 +82,9 @@ struct RunConfig {
   std::optional<PreparationConfig> preparation;
   std::string deck_text;
   std::vector<std::string> overrides;
+  // The disk files the deck read (packing.file, walls.*.file) and the FNV-1a hash of their disks (x, y, r):
+  // part of the restart identity, so a file edited between two segments is another deck.
+  std::vector<std::pair<std::string, std::uint64_t>> file_hashes;
 };
 
 // What a deck can be: at most this many bytes, flow collections nested at most this deep, at most this many

@@ -84,7 +84,7 @@ bool parse_number(std::string_view field, double& value, std::string& error) {
 }
 
 // --- CSV ---
-core::DiskSet read_csv(const std::filesystem::path& path) {
+core::DiskSet read_csv(const std::filesystem::path& path, std::size_t max_disks) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path.string() + ": cannot open the packing file");
   const std::string file = path.string();
@@ -147,6 +147,8 @@ core::DiskSet read_csv(const std::filesystem::path& path) {
     }
     if (!(value[2] > 0.0))
       fail(line_no, "r must be > 0, got '" + std::string(fields[static_cast<std::size_t>(column[2])]) + "'");
+    if (disks.x.size() >= max_disks)
+      fail(line_no, "more than " + std::to_string(max_disks) + " disks, more than limits.memory allows");
     disks.x.push_back(value[0]);
     disks.y.push_back(value[1]);
     disks.r.push_back(value[2]);
@@ -161,7 +163,8 @@ core::DiskSet read_csv(const std::filesystem::path& path) {
 // The disks of one group (the root, or a prepared sample's walls/<name>): datasets x, y, r, 1D, of equal
 // length, finite, r > 0, in metres unless a dataset's `unit` attribute says otherwise. `where` names the
 // group in messages ("" for the root).
-core::DiskSet read_h5_disks(const h5::Group& group, const std::string& file, const std::string& where) {
+core::DiskSet read_h5_disks(const h5::Group& group, const std::string& file, const std::string& where,
+                            std::size_t max_disks) {
   std::array<std::vector<double>, 3> values;
   for (std::size_t c = 0; c < required_columns.size(); ++c) {
     const std::string name = required_columns[c];
@@ -170,6 +173,10 @@ core::DiskSet read_h5_disks(const h5::Group& group, const std::string& file, con
     if (!group.has(name)) throw std::runtime_error(file + ": missing dataset '" + label + "'");
     const h5::Dataset set = group.open_dataset(name);
     if (set.dims().size() != 1) throw std::runtime_error(file + ": dataset '" + label + "' must be 1D");
+    if (set.dims()[0] > max_disks) {
+      throw std::runtime_error(file + ": dataset '" + label + "' declares " + std::to_string(set.dims()[0]) +
+                               " disks, more than limits.memory allows (" + std::to_string(max_disks) + ")");
+    }
     values[c] = set.read_doubles();
     double scale = 1.0;
     if (set.has_attr("unit")) {
@@ -194,7 +201,7 @@ core::DiskSet read_h5_disks(const h5::Group& group, const std::string& file, con
   return core::DiskSet{std::move(values[0]), std::move(values[1]), std::move(values[2])};
 }
 
-core::DiskSet read_h5(const std::filesystem::path& path, PackingGeometry* geometry) {
+core::DiskSet read_h5(const std::filesystem::path& path, PackingGeometry* geometry, std::size_t max_disks) {
   const std::string file = path.string();
   const h5::File h5file = h5::File::open_read(path);
   if (geometry != nullptr) {
@@ -214,19 +221,25 @@ core::DiskSet read_h5(const std::filesystem::path& path, PackingGeometry* geomet
     const char* names[2] = {"lower", "upper"};
     for (std::size_t w = 0; w < 2; ++w) {
       if (walls.has(names[w])) {
-        geometry->walls[w] = read_h5_disks(walls.open_group(names[w]), file, std::string("walls/") + names[w] + "/");
+        geometry->walls[w] =
+            read_h5_disks(walls.open_group(names[w]), file, std::string("walls/") + names[w] + "/", max_disks);
       }
     }
   }
-  return read_h5_disks(h5file, file, "");
+  return read_h5_disks(h5file, file, "", max_disks);
 }
 
 }  // namespace
 
-core::DiskSet read_disk_file(const std::filesystem::path& path, PackingGeometry* geometry) {
-  if (h5::is_hdf5(path)) return read_h5(path, geometry);
+core::DiskSet read_disk_file(const std::filesystem::path& path, PackingGeometry* geometry, std::size_t max_disks) {
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::status(path, ec);
+  if (!ec && std::filesystem::exists(st) && !std::filesystem::is_regular_file(st)) {
+    throw std::runtime_error(path.string() + ": not a regular file (a FIFO, a device or a folder): not a packing file");
+  }
+  if (h5::is_hdf5(path)) return read_h5(path, geometry, max_disks);
   if (geometry != nullptr) *geometry = PackingGeometry{};
-  return read_csv(path);
+  return read_csv(path, max_disks);
 }
 
 void write_disk_file(const std::filesystem::path& path, const core::DiskSet& disks, const PackingGeometry* geometry) {

@@ -30,7 +30,10 @@ struct PackingGeometry {
   std::string source;   // root attribute `source`: what made the file (written; read back as found)
   std::array<core::DiskSet, 2> walls;  // m, lower then upper; empty when the file has none
 };
-core::DiskSet read_disk_file(const std::filesystem::path& path, PackingGeometry* geometry = nullptr);
+// At most `max_disks` disks (a file declaring more is refused before its values are allocated, so that the
+// deck's limits.memory holds); a path that is not a regular file (a FIFO, a device) is refused unopened.
+core::DiskSet read_disk_file(const std::filesystem::path& path, PackingGeometry* geometry = nullptr,
+                             std::size_t max_disks = static_cast<std::size_t>(-1));
 
 // Writes a packing atomically: a ".csv" path as CSV `x[m],y[m],r[m]` with %.17g values (exact round
 // trip); any other path as HDF5 with datasets x, y, r (attribute unit = "m") and, with `geometry`, the root

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "io/hash.hpp"
+
 namespace tribo::io {
 
 // One time-series column: `name` is [A-Za-z0-9_]+ (a CSV header, an HDF5 dataset name, a Python
@@ -19,14 +21,6 @@ struct Column {
   std::string name;
   std::string unit;
 };
-
-// FNV-1a, 64 bits: the running hash of what a SeriesWriter wrote (a checkpoint keeps it, a restart checks the
-// series prefix it covers against it). Not cryptographic: it tells another run's rows, not an attacker's.
-inline constexpr std::uint64_t fnv_offset = 14695981039346656037ull;
-inline std::uint64_t fnv1a(std::uint64_t h, const char* data, std::size_t n) {
-  for (std::size_t k = 0; k < n; ++k) h = (h ^ static_cast<unsigned char>(data[k])) * 1099511628211ull;
-  return h;
-}
 
 class SeriesWriter {
  public:

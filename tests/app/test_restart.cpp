@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "io/checkpoint.hpp"
+#include "io/disk_file.hpp"
 #include "io/h5.hpp"
 #include "support/cli.hpp"
 
@@ -272,7 +273,7 @@ TEST_CASE("restart: run.json says running from the start: a killed rerun of a fi
   CHECK(std::string(line) == "killed\n");
 }
 
-TEST_CASE("restart: a damaged checkpoint is found by its seal: the one before is used, else refused; never a "
+TEST_CASE("restart: a damaged checkpoint is found by its seal: the one before is used, else refused, never a "
           "different series", "[restart][faults]") {
   const fs::path dir = fresh_dir("restart_byteflip");
   // The reference: cell-small to 3 us in one go. The damaged runs: to 2 us with checkpoints at 1 and 2 us,
@@ -324,4 +325,29 @@ TEST_CASE("restart: a damaged checkpoint is found by its seal: the one before is
   }
   CHECK(identical + refused == 40);
   CHECK(fell_back >= 30);  // nearly every flip is caught by the seal, and the checkpoint before it is used
+}
+
+TEST_CASE("restart: the packing file's disks are part of the deck: an edited file is another deck", "[restart]") {
+  const fs::path dir = fresh_dir("restart_packing_file");
+  const fs::path prep = dir / "prep", out = dir / "out";
+  REQUIRE(tribosim(dir, {"prepare", cell_small, "-o", prep.string(), "-q"}).code == 0);
+  const fs::path file = prep / "prepared.h5";
+  auto run = [&](const std::string& duration, const std::string& flag) {
+    return std::vector<std::string>{"run", cell_small, flag, out.string(), "-q", "--set", "time.duration=" + duration,
+                                    "--set", "packing.kind=file", "--set", "packing.file=" + file.string(),
+                                    "--set", "output.checkpoint.interval=1 us"};
+  };
+  REQUIRE(tribosim(dir, run("2 us", "-o")).code == 0);
+  // Two radii moved by +-2e-8 m (their sum kept), the file rewritten under its name.
+  tribo::io::PackingGeometry geometry;
+  tribo::core::DiskSet disks = tribo::io::read_disk_file(file, &geometry);
+  disks.r[3] += 2e-8;
+  disks.r[4] -= 2e-8;
+  tribo::io::write_disk_file(file, disks, &geometry);
+  const std::string before = read_text(out / "series.csv");
+  const Result r = tribosim(dir, run("3 us", "--restart"));
+  INFO(r.err);
+  CHECK(r.code == 2);
+  CHECK(contains(r.err, "is the checkpoint of another deck (it has packing.file disks = "));
+  CHECK(read_text(out / "series.csv") == before);
 }

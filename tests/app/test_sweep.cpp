@@ -243,7 +243,7 @@ TEST_CASE("campaign: GNU parallel runs every point, a rerun redoes only the unfi
   CHECK(contains(rows[4], ",finished"));
 }
 
-TEST_CASE("campaign: values and folder names are arguments, never shell text; one campaign run at a time",
+TEST_CASE("campaign: values and folder names are arguments, never shell text, and one campaign run at a time",
           "[sweep][campaign]") {
   // A campaign folder whose name holds a space and shell text, expanded and run from another folder.
   const fs::path dir = fresh_dir("campaign_hostile");

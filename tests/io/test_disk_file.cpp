@@ -1,6 +1,8 @@
 // Packing files: CSV with units in the header and HDF5, read into metres; every error names file and line.
 #include <catch2/catch.hpp>
 
+#include <sys/stat.h>
+
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -181,4 +183,55 @@ TEST_CASE("disk file: each HDF5 error names the file, the dataset and the index"
     file.close();
   }
   CHECK(error_of(dir / "two_d.h5") == d + "two_d.h5: dataset 'x' must be 1D");
+}
+
+TEST_CASE("disk file: declared sizes are bounded before reading, and only regular files are read",
+          "[output][disk_file][faults]") {
+  const fs::path dir = fresh_dir("disk_file_bounds");
+  // Three chunked datasets of 2e8 declared, unwritten elements: a few kB on disk, 4.8 GB if read.
+  const fs::path big = dir / "big.h5";
+  {
+    h5::File file = h5::File::create(big);
+    const hsize_t dims[1] = {200000000}, chunk[1] = {4096};
+    h5::Handle space = h5::make_simple_space(dims);
+    h5::Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    REQUIRE(H5Pset_chunk(dcpl.id(), 1, chunk) >= 0);
+    for (const char* name : {"x", "y", "r"}) {
+      h5::Handle set(H5Dcreate2(file.id(), name, H5T_IEEE_F64LE, space.id(), H5P_DEFAULT, dcpl.id(), H5P_DEFAULT),
+                     H5Dclose);
+      REQUIRE(set.valid());
+    }
+    file.close();
+  }
+  REQUIRE(fs::file_size(big) < 100000);
+  try {
+    read_disk_file(big, nullptr, 1000000);
+    FAIL("a file declaring 2e8 disks was read");
+  } catch (const std::runtime_error& e) {
+    CHECK(std::string(e.what()) == big.string() + ": dataset 'x' declares 200000000 disks, more than limits.memory allows (1000000)");
+  }
+  // A CSV longer than the bound stops at the first row past it.
+  {
+    std::ofstream csv(dir / "long.csv");
+    csv << "x[m],y[m],r[m]\n";
+    for (int k = 0; k < 5; ++k) csv << k << ",0,0.1\n";
+  }
+  try {
+    read_disk_file(dir / "long.csv", nullptr, 3);
+    FAIL("a CSV of 5 disks was read with a bound of 3");
+  } catch (const std::runtime_error& e) {
+    CHECK(std::string(e.what()) == (dir / "long.csv").string() + ":5: more than 3 disks, more than limits.memory allows");
+  }
+  // A FIFO (it would block the reader) and a device (it would stream for ever) are refused unopened.
+  const fs::path fifo = dir / "packing.fifo";
+  REQUIRE(mkfifo(fifo.c_str(), 0600) == 0);
+  for (const fs::path& p : {fifo, fs::path("/dev/zero")}) {
+    INFO(p);
+    try {
+      read_disk_file(p);
+      FAIL("read a non-regular file");
+    } catch (const std::runtime_error& e) {
+      CHECK(std::string(e.what()).find("not a regular file") != std::string::npos);
+    }
+  }
 }
