@@ -211,7 +211,12 @@ int main(int argc, char** argv) {
   RunOptions options;
   options.prepare_only = prepare->parsed();
   if (options.prepare_only && !config.preparation) {
-    std::fprintf(stderr, "tribosim: %s has no preparation section: nothing to prepare; nothing was run\n", deck.c_str());
+    // (a deck whose packing is a prepared sample has its preparation skipped: say that, not "no section")
+    const bool prepared_file = std::any_of(config.warnings.begin(), config.warnings.end(), [](const io::DeckError& w) {
+      return w.key == "preparation" && w.message.find("prepared sample") != std::string::npos;
+    });
+    std::fprintf(stderr, "tribosim: %s %s: nothing to prepare; nothing was run\n", deck.c_str(),
+                 prepared_file ? "starts from a prepared sample (its packing file)" : "has no preparation section");
     return exit_bad_input;
   }
   const std::string stem = std::filesystem::path(deck).stem().string() + (options.prepare_only ? "-prepared" : "") +
@@ -221,7 +226,19 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "tribosim: results in %s\n", options.out_dir.c_str());
   }
   if (!restart_dir.empty()) {
-    if (!out_dir.empty() && std::filesystem::path(out_dir) != std::filesystem::path(restart_dir)) {
+    // (the same folder however spelt: out1, out1/, ./out1)
+    const auto same_folder = [](const std::string& a, const std::string& b) {
+      std::error_code ec;
+      const auto norm = [&](const std::string& p) {
+        std::filesystem::path q = std::filesystem::weakly_canonical(std::filesystem::absolute(p), ec);
+        return (ec ? std::filesystem::absolute(p) : q).lexically_normal().string();
+      };
+      std::string x = norm(a), y = norm(b);
+      while (x.size() > 1 && x.back() == '/') x.pop_back();
+      while (y.size() > 1 && y.back() == '/') y.pop_back();
+      return x == y;
+    };
+    if (!out_dir.empty() && !same_folder(out_dir, restart_dir)) {
       std::fprintf(stderr, "tribosim: --restart %s continues that directory; -o %s names another; nothing was run\n",
                    restart_dir.c_str(), out_dir.c_str());
       return exit_bad_input;

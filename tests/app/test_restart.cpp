@@ -350,4 +350,17 @@ TEST_CASE("restart: the packing file's disks are part of the deck: an edited fil
   CHECK(r.code == 2);
   CHECK(contains(r.err, "is the checkpoint of another deck (it has packing.file disks = "));
   CHECK(read_text(out / "series.csv") == before);
+
+  // The same folder spelt two ways (-o out/ --restart out) is one folder (the restart then runs or, here,
+  // is refused for the edited file, not for the spelling).
+  std::vector<std::string> spelt = run("3 us", "--restart");
+  spelt.insert(spelt.end(), {"-o", out.string() + "/"});
+  const Result s = tribosim(dir, spelt);
+  CHECK_FALSE(contains(s.err, "names another"));
+  CHECK(contains(s.err, "is the checkpoint of another deck"));
+  // `prepare` on a deck that starts from a prepared file says so.
+  const Result p = tribosim(dir, {"prepare", cell_small, "-o", (dir / "again").string(), "-q", "--set",
+                                  "packing.kind=file", "--set", "packing.file=" + file.string()});
+  CHECK(p.code == 2);
+  CHECK(contains(p.err, " starts from a prepared sample (its packing file): nothing to prepare; nothing was run"));
 }
