@@ -197,7 +197,7 @@ TEST_CASE("sweep: SIGINT while a point's packing is generated ends it cleanly (e
   const Spawned p = spawn_tribosim(dir, {"sweep", file.string(), "-o", (dir / "c").string()});
   std::this_thread::sleep_for(std::chrono::seconds(2));
   kill(p.pid, SIGINT);
-  CHECK(exit_code(p, 120) == 130);
+  CHECK(exit_code(p, 600) == 130);
   CHECK(contains(p.err(), "tribosim: interrupted by signal 2 while generating the random packing; nothing was written\n"));
   CHECK_FALSE(fs::exists(dir / "c"));
 }

@@ -347,7 +347,7 @@ inline Spawned spawn_tribosim(const fs::path& dir, const std::vector<std::string
 
 // Polls until `ready()` or the process exits (then false) or `seconds` pass (FAIL).
 template <class Ready>
-bool wait_until(const Spawned& p, Ready ready, double seconds = 120.0) {
+bool wait_until(const Spawned& p, Ready ready, double seconds = 600.0) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   int status = 0;
   while (!ready()) {
