@@ -402,11 +402,38 @@ int run_deck(io::RunConfig& config, const RunOptions& options) {
       }
     }
   }
+  // A newest checkpoint that reads but cannot be restored into this scene (its seal holds, its contents do
+  // not fit: a crafted or foreign file) is skipped for the one before it, when that one is the same run's.
+  // (RestartFailed is thrown before anything is written: run_stages restarts from the deck's config.)
+  std::optional<io::RunConfig> pristine;
+  if (resume && resume->path.filename() == "checkpoint.h5") pristine = config;
   try {
-    return run_stages(config, options, *dir, summary, identity, resume);
-  } catch (const RestartFailed& e) {
-    std::fprintf(stderr, "tribosim: cannot restart: %s; nothing was run\n", e.what());
-    return exit_bad_input;
+    try {
+      return run_stages(config, options, *dir, summary, identity, resume);
+    } catch (const RestartFailed& e) {
+      std::optional<io::LoadedCheckpoint> prev;
+      if (pristine) {
+        try {
+          prev = io::read_checkpoint(out / "checkpoint.prev.h5");
+        } catch (const std::exception&) {
+          prev.reset();  // (no prev, or an unreadable one: the first reason is the one to give)
+        }
+      }
+      if (!prev || prev->info.deck.hash != identity.hash || prev->info.progress.run_id != resume->info.progress.run_id) {
+        std::fprintf(stderr, "tribosim: cannot restart: %s; nothing was run\n", e.what());
+        return exit_bad_input;
+      }
+      std::fprintf(stderr, "tribosim: warning: %s; continuing from %s, the checkpoint before it\n", e.what(),
+                   prev->path.string().c_str());
+      summary.warnings.push_back(std::string(e.what()) + "; continued from " + prev->path.string());
+      config = std::move(*pristine);
+      try {
+        return run_stages(config, options, *dir, summary, identity, prev);
+      } catch (const RestartFailed& again) {
+        std::fprintf(stderr, "tribosim: cannot restart: %s; and %s; nothing was run\n", e.what(), again.what());
+        return exit_bad_input;
+      }
+    }
   } catch (const std::exception& e) {
     // An output could not be written (a full disk, the directory removed): what is on disk stays as
     // written (every file is whole), run.json says why when the directory is still there.

@@ -374,17 +374,23 @@ LoadedCheckpoint read_info(const std::filesystem::path& path) {
 
 }  // namespace
 
+LoadedCheckpoint read_checkpoint(const std::filesystem::path& path) {
+  // (a FIFO or a device would hang or flood the reader; a link is not a checkpoint this run wrote)
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::symlink_status(path, ec);
+  if (ec || !std::filesystem::exists(st)) throw std::runtime_error(path.string() + ": no such file");
+  if (!std::filesystem::is_regular_file(st)) throw std::runtime_error(path.string() + " is not a regular file");
+  return read_info(path);
+}
+
 std::optional<LoadedCheckpoint> find_checkpoint(const std::filesystem::path& dir) {
   std::string first_error;
   for (const char* name : {"checkpoint.h5", "checkpoint.prev.h5"}) {
     const std::filesystem::path path = dir / name;
     std::error_code ec;
-    const std::filesystem::file_status st = std::filesystem::symlink_status(path, ec);
-    if (ec || !std::filesystem::exists(st)) continue;
+    if (!std::filesystem::exists(std::filesystem::symlink_status(path, ec)) || ec) continue;
     try {
-      // (a FIFO or a device would hang or flood the reader; a link is not a checkpoint this run wrote)
-      if (!std::filesystem::is_regular_file(st)) throw std::runtime_error(path.string() + " is not a regular file");
-      LoadedCheckpoint c = read_info(path);
+      LoadedCheckpoint c = read_checkpoint(path);
       c.skipped = first_error;
       return c;
     } catch (const std::exception& e) {

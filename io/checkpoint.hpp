@@ -64,6 +64,9 @@ struct LoadedCheckpoint {
   std::string skipped;  // why the newer checkpoint.h5 was not used (empty: it was), for a warning
 };
 std::optional<LoadedCheckpoint> find_checkpoint(const std::filesystem::path& dir);
+// One checkpoint file, checked as find_checkpoint checks each (seal, format); std::runtime_error when it is
+// missing, not a regular file, damaged or of another format.
+LoadedCheckpoint read_checkpoint(const std::filesystem::path& path);
 
 // Restores the checkpoint's state into `state`, which must be the initial state of the same scene (same
 // bodies, bonds and thermal nodes: std::runtime_error otherwise).

@@ -2,14 +2,17 @@
 // and a run of N steps continued for N more are the same run, bit for bit, on cell-small with its
 // preparation, heat and broken bonds; a stop on request writes a checkpoint and exits 75; a checkpoint of
 // another deck or of another format version is refused.
+#include <hdf5.h>
 #include <signal.h>
 
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 
 #include "io/checkpoint.hpp"
 #include "io/disk_file.hpp"
 #include "io/h5.hpp"
+#include "io/hash.hpp"
 #include "support/cli.hpp"
 
 using namespace cli_test;
@@ -363,4 +366,63 @@ TEST_CASE("restart: the packing file's disks are part of the deck: an edited fil
                                   "packing.kind=file", "--set", "packing.file=" + file.string()});
   CHECK(p.code == 2);
   CHECK(contains(p.err, " starts from a prepared sample (its packing file): nothing to prepare; nothing was run"));
+}
+
+namespace {
+// Rewrites one value of checkpoint `path`'s int32 dataset `name` and seals the file again as tribosim does
+// (io/checkpoint.cpp: the FNV-1a of every byte after the 512-byte user block, behind the tag): a checkpoint
+// whose seal holds but whose contents do not fit the scene.
+void craft(const fs::path& path, const char* name, std::int32_t value) {
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  REQUIRE(f >= 0);
+  const hid_t d = H5Dopen2(f, name, H5P_DEFAULT);
+  REQUIRE(d >= 0);
+  const hid_t space = H5Dget_space(d);
+  std::vector<std::int32_t> v(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)));
+  REQUIRE(!v.empty());
+  REQUIRE(H5Dread(d, H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) >= 0);
+  v[0] = value;
+  REQUIRE(H5Dwrite(d, H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) >= 0);
+  H5Sclose(space);
+  H5Dclose(d);
+  H5Fclose(f);
+  const std::string bytes = read_text(path);
+  char seal[64];
+  std::snprintf(seal, sizeof seal, "tribosim checkpoint seal fnv1a64 %016llx\n",
+                static_cast<unsigned long long>(tribo::io::fnv1a(tribo::io::fnv_offset, bytes.data() + 512, bytes.size() - 512)));
+  std::fstream out(path, std::ios::binary | std::ios::in | std::ios::out);
+  out.write(seal, static_cast<std::streamsize>(std::strlen(seal)));
+}
+}  // namespace
+
+TEST_CASE("restart: a sealed checkpoint whose contents do not fit the scene is skipped for the one before",
+          "[restart][faults]") {
+  const fs::path dir = fresh_dir("restart_crafted");
+  const fs::path whole = dir / "whole", out = dir / "out";
+  auto run = [&](const std::string& duration, const std::string& flag, const fs::path& o) {
+    return std::vector<std::string>{"run", cell_small, flag, o.string(), "-q", "--set", "time.duration=" + duration,
+                                    "--set", "output.checkpoint.interval=1 us"};
+  };
+  REQUIRE(tribosim(dir, run("3 us", "-o", whole)).code == 0);
+  REQUIRE(tribosim(dir, run("2 us", "-o", out)).code == 0);
+  const fs::path backup = dir / "prev.h5";
+  fs::copy_file(out / "checkpoint.prev.h5", backup);
+  // A candidate pair naming a disk the scene does not have (a segfault before the range checks).
+  craft(out / "checkpoint.h5", "contacts/cand_a", 1000000);
+  const Result r = tribosim(dir, run("3 us", "--restart", out));
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  CHECK(contains(r.err, "contacts/cand_a, cand_b[0] is not a pair of this scene's disks"));
+  CHECK(contains(r.err, "continuing from " + (out / "checkpoint.prev.h5").string() + ", the checkpoint before it"));
+  CHECK(read_text(out / "series.csv") == read_text(whole / "series.csv"));
+  // Both crafted: refused, both reasons given, nothing changed.
+  REQUIRE(tribosim(dir, run("2 us", "-o", out)).code == 0);
+  craft(out / "checkpoint.h5", "contacts/cand_a", 1000000);
+  craft(out / "checkpoint.prev.h5", "contacts/cand_b", -5);
+  const std::string before = read_text(out / "series.csv");
+  const Result both = tribosim(dir, run("3 us", "--restart", out));
+  CHECK(both.code == 2);
+  CHECK(contains(both.err, "cand_b[0] is not a pair of this scene's disks: not a checkpoint of this run; and "));
+  CHECK(contains(both.err, "; nothing was run\n"));
+  CHECK(read_text(out / "series.csv") == before);
 }
