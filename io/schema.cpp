@@ -245,8 +245,9 @@ std::vector<KeySpec> build_schema() {
   radius.required_for = {"lattice"};
   kinds(radius, {"lattice"});
   KeySpec& file = b.add("packing.file", Type::path,
-                        "CSV (header x[mm],y[mm],r[mm] or [m]) or HDF5 (datasets x, y, r in m), relative to "
-                        "the deck's folder");
+                        "CSV (header x[mm],y[mm],r[mm] or [m]) or HDF5 (datasets x, y, r in m); a relative path "
+                        "is taken from the deck's folder when the deck gives it, from the working directory when "
+                        "a --set does");
   file.required_for = {"file"};
   kinds(file, {"file"});
 

@@ -361,6 +361,11 @@ TEST_CASE("restart: the packing file's disks are part of the deck: an edited fil
   const Result s = tribosim(dir, spelt);
   CHECK_FALSE(contains(s.err, "names another"));
   CHECK(contains(s.err, "is the checkpoint of another deck"));
+  // A relative path in a --set is the working directory's (here dir: prep/prepared.h5), not the deck's folder's.
+  const Result rel = tribosim(dir, {"check", cell_small, "--set", "packing.kind=file", "--set", "packing.file=prep/prepared.h5"},
+                              dir);
+  INFO(rel.err);
+  CHECK(rel.code == 0);
   // `prepare` on a deck that starts from a prepared file says so.
   const Result p = tribosim(dir, {"prepare", cell_small, "-o", (dir / "again").string(), "-q", "--set",
                                   "packing.kind=file", "--set", "packing.file=" + file.string()});
