@@ -14,6 +14,7 @@
 #include "io/columns.hpp"
 #include "io/deck.hpp"
 #include "io/describe.hpp"
+#include "io/schema.hpp"
 #include "io/sweep.hpp"
 #include "tribo/version.hpp"
 
@@ -57,9 +58,34 @@ void print_errors(const io::DeckErrors& e, const std::string& what, const char* 
 }
 
 // Loads a deck, printing every warning; on errors prints them all and returns false.
+// The --set overrides with every relative path of a path key (packing.file, walls.*.file) made absolute
+// from the working directory: a path typed on the command line means the file where it was typed (the
+// deck's own paths stay relative to the deck's folder). Quoted as a YAML single-quoted scalar.
+std::vector<std::string> absolute_paths(const std::vector<std::string>& sets) {
+  std::vector<std::string> out;
+  for (const std::string& s : sets) {
+    const std::size_t eq = s.find('=');
+    const io::KeySpec* spec = eq == std::string::npos ? nullptr : io::find_key(s.substr(0, eq));
+    const std::string v = eq == std::string::npos ? std::string() : s.substr(eq + 1);
+    if (spec == nullptr || spec->type != io::Type::path || v.empty() || v.front() == '\'' || v.front() == '"' ||
+        std::filesystem::path(v).is_absolute()) {
+      out.push_back(s);
+      continue;
+    }
+    std::string quoted = "'";
+    for (const char c : std::filesystem::absolute(v).lexically_normal().string()) {
+      quoted += c;
+      if (c == '\'') quoted += c;
+    }
+    quoted += '\'';
+    out.push_back(s.substr(0, eq + 1) + quoted);
+  }
+  return out;
+}
+
 bool load(const std::string& deck, const std::vector<std::string>& sets, io::RunConfig& config) {
   try {
-    config = io::load_deck(deck, sets);
+    config = io::load_deck(deck, absolute_paths(sets));
   } catch (const io::DeckErrors& e) {
     print_errors(e, deck, "nothing was run");
     return false;

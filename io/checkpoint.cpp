@@ -1,6 +1,7 @@
 // Checkpoints: write, find, restore (layout in checkpoint.hpp's comments and docs in the README).
 #include "io/checkpoint.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <fstream>
@@ -172,6 +173,10 @@ DeckIdentity deck_identity(const RunConfig& config) {
   for (const auto& e : config.resolved) {
     const std::string& p = e.path;
     if (p == "time.duration" || p == "time.steps" || p.rfind("output.", 0) == 0 || p.rfind("limits.", 0) == 0) continue;
+    // A disk file counts by its disks (below), not by how its path is spelt.
+    if (std::any_of(config.file_hashes.begin(), config.file_hashes.end(), [&](const auto& f) { return f.first == p; })) {
+      continue;
+    }
     id.text += p + " = " + e.value_si + (e.unit_si.empty() ? "" : " " + e.unit_si) + "\n";
   }
   // The disks the deck's files gave (a file edited between two segments is another deck, whatever its name).

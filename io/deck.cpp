@@ -479,12 +479,11 @@ class SceneBuilder : public DeckValues {
 
   std::filesystem::path packing_file_path() const { return deck_file_path("packing.file"); }
 
-  // A path key's file: absolute; relative to the deck's folder when the deck gives it; relative to the
-  // working directory when a --set gives it (where the user typed it: `--set packing.file=results/p.h5`
-  // from the repository means that file, whatever folder the deck is in).
+  // A path key's file: absolute, or relative to the deck's folder (the command line makes a --set's relative
+  // path absolute first, app/cli.cpp).
   std::filesystem::path deck_file_path(const std::string& key) const {
     const std::filesystem::path file(text(key));
-    if (file.is_absolute() || value(key).mark.file == "--set") return file;
+    if (file.is_absolute()) return file;
     return std::filesystem::path(path_).parent_path() / file;
   }
 

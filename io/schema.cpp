@@ -247,7 +247,7 @@ std::vector<KeySpec> build_schema() {
   KeySpec& file = b.add("packing.file", Type::path,
                         "CSV (header x[mm],y[mm],r[mm] or [m]) or HDF5 (datasets x, y, r in m); a relative path "
                         "is taken from the deck's folder when the deck gives it, from the working directory when "
-                        "a --set does");
+                        "a --set on the command line does");
   file.required_for = {"file"};
   kinds(file, {"file"});
 

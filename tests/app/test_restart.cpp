@@ -341,6 +341,15 @@ TEST_CASE("restart: the packing file's disks are part of the deck: an edited fil
                                     "--set", "output.checkpoint.interval=1 us"};
   };
   REQUIRE(tribosim(dir, run("2 us", "-o")).code == 0);
+  // The same file spelt another way (relative, from the working directory) is the same deck.
+  std::vector<std::string> spelt_rel = run("2.5 us", "--restart");
+  for (std::string& a : spelt_rel) {
+    if (a == "packing.file=" + file.string()) a = "packing.file=prep/prepared.h5";
+  }
+  const Result same = tribosim(dir, spelt_rel, dir);
+  INFO(same.err);
+  CHECK(same.code == 0);
+  CHECK(read_csv(out / "series.csv").rows.size() == 26);  // t = 0 to 2.5 us, a row every 0.1 us
   // Two radii moved by +-2e-8 m (their sum kept), the file rewritten under its name.
   tribo::io::PackingGeometry geometry;
   tribo::core::DiskSet disks = tribo::io::read_disk_file(file, &geometry);
