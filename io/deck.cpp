@@ -26,6 +26,7 @@
 #include "io/hash.hpp"
 #include "io/schema.hpp"
 #include "io/units.hpp"
+#include "io/utf8.hpp"
 
 namespace tribo::io {
 
@@ -198,7 +199,7 @@ class SceneBuilder : public DeckValues {
         if (present(key) && std::abs(*deck_value - file_value) > 1e-9 * file_value) {
           warning(value(key).mark, key,
                   "ignored: the packing file fixes it at " + format_si(file_value, dim::length) + " (" +
-                      (geometry.source.empty() ? std::string("a prepared sample") : geometry.source) + ")");
+                      (geometry.source.empty() ? std::string("a prepared sample") : printable(geometry.source)) + ")");
         }
         *deck_value = file_value;
       }
@@ -207,7 +208,7 @@ class SceneBuilder : public DeckValues {
       if (file_is_prepared && preparing()) {
         warning(key_mark_of("preparation"), "preparation",
                 "skipped: the packing file is a prepared sample (" +
-                    (geometry.source.empty() ? std::string("it carries its cell's height") : geometry.source) + ")");
+                    (geometry.source.empty() ? std::string("it carries its cell's height") : printable(geometry.source)) + ")");
       }
       if (wall_exists(core::wall_role_lower) || wall_exists(core::wall_role_upper)) {
         if (height <= 0.0) missing("packing.height", "a file packing with walls needs it");

@@ -14,6 +14,7 @@
 
 #include "io/atomic_file.hpp"
 #include "io/h5.hpp"
+#include "io/utf8.hpp"
 #include "io/units.hpp"
 
 namespace tribo::io {
@@ -46,12 +47,12 @@ double length_scale(const std::string& unit, std::string& error) {
   try {
     const Quantity q = parse_quantity("1 " + unit);
     if (!(q.dim == dim::length)) {
-      error = "unit '" + unit + "' is not a length";
+      error = "unit '" + printable(unit) + "' is not a length";
       return 0.0;
     }
     return q.value_si;
   } catch (const UnitError& e) {
-    error = "bad unit '" + unit + "': " + e.what();
+    error = "bad unit '" + printable(unit) + "': " + printable(e.what(), 200);
     return 0.0;
   }
 }

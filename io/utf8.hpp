@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <string_view>
 
 namespace tribo::io {
@@ -41,6 +42,25 @@ inline std::size_t invalid_utf8_at(std::string_view text) {
     i += n;
   }
   return std::string_view::npos;
+}
+
+// `text` fit to be echoed in a message: control characters (an ANSI escape, a newline) and bytes that are
+// not UTF-8 as '?', at most `max` bytes of it, then "... (N bytes)".
+inline std::string printable(std::string_view text, std::size_t max = 120) {
+  std::string out;
+  for (std::size_t i = 0; i < text.size() && out.size() < max;) {
+    const std::size_t n = utf8_sequence_at(text, i);
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (n == 0 || (n == 1 && (c < 0x20 || c == 0x7f))) {
+      out += '?';
+      ++i;
+    } else {
+      out.append(text.substr(i, n));
+      i += n;
+    }
+  }
+  if (out.size() >= max && text.size() > out.size()) out += "... (" + std::to_string(text.size()) + " bytes)";
+  return out;
 }
 
 }  // namespace tribo::io

@@ -11,6 +11,7 @@
 
 #include "io/disk_file.hpp"
 #include "io/h5.hpp"
+#include "io/utf8.hpp"
 
 namespace fs = std::filesystem;
 using namespace tribo::io;
@@ -233,5 +234,31 @@ TEST_CASE("disk file: declared sizes are bounded before reading, and only regula
     } catch (const std::runtime_error& e) {
       CHECK(std::string(e.what()).find("not a regular file") != std::string::npos);
     }
+  }
+}
+
+TEST_CASE("disk file: what a file says is echoed printable and short (no ANSI escapes, no megabytes)",
+          "[output][disk_file][faults]") {
+  CHECK(tribo::io::printable("ok \xc2\xb5m") == "ok \xc2\xb5m");
+  CHECK(tribo::io::printable("\x1b[31mred\n\xff") == "?[31mred??");
+  CHECK(tribo::io::printable(std::string(1000, 'x'), 10) == "xxxxxxxxxx... (1000 bytes)");
+  // A unit attribute of an escape and a megabyte of text: the error names it in a line.
+  const fs::path dir = fresh_dir("disk_file_echo");
+  const fs::path path = dir / "packing.h5";
+  {
+    h5::File file = h5::File::create(path);
+    for (const char* name : {"x", "y", "r"}) {
+      file.write(name, std::vector<double>{1.0, 2.0}).set_attr("unit", std::string_view("\x1b[2J" + std::string(1 << 20, 'm')));
+    }
+    file.close();
+  }
+  try {
+    read_disk_file(path);
+    FAIL("a megabyte unit was accepted");
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    CHECK(what.find('\x1b') == std::string::npos);
+    CHECK(what.size() < 600);
+    CHECK(what.find("bad unit '?[2Jmmm") != std::string::npos);
   }
 }
