@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <stdexcept>
 #include <string>
+#include <map>
 #include <optional>
 #include <sstream>
 #include <vector>
@@ -339,13 +340,34 @@ int run_deck(io::RunConfig& config, const RunOptions& options) {
     try {
       resume = io::find_checkpoint(out);
       if (resume && resume->info.deck.hash != identity.hash) {
-        // Name the first key that differs.
-        std::istringstream a(resume->info.deck.text), b(identity.text);
-        std::string la, lb;
-        while (std::getline(a, la) && std::getline(b, lb) && la == lb) {
+        // Name the keys that differ (up to 4: a changed key drags the keys derived from it along, e.g. a
+        // pressure its walls' eta, and the one the user changed must be among those named).
+        const auto lines = [](const std::string& text) {
+          std::map<std::string, std::string> m;
+          std::istringstream in(text);
+          for (std::string l; std::getline(in, l);) m[l.substr(0, l.find(" = "))] = l;
+          return m;
+        };
+        const std::map<std::string, std::string> had = lines(resume->info.deck.text), has = lines(identity.text);
+        std::string it_has, this_has;
+        int named = 0;
+        for (const auto& [key, line] : has) {
+          const auto old = had.find(key);
+          if (old != had.end() && old->second == line) continue;
+          if (named++ == 4) break;
+          it_has += (it_has.empty() ? "" : ", ") + (old == had.end() ? key + " unset" : old->second);
+          this_has += (this_has.empty() ? "" : ", ") + line;
+        }
+        for (const auto& [key, line] : had) {
+          if (named < 4 && !has.count(key)) {
+            ++named;
+            it_has += (it_has.empty() ? "" : ", ") + line;
+            this_has += (this_has.empty() ? "" : ", ") + key + " unset";
+          }
         }
         throw std::runtime_error(resume->path.string() + " is the checkpoint of another deck (it has " +
-                                 (la.empty() ? std::string("?") : la) + ", this deck " + (lb.empty() ? std::string("?") : lb) +
+                                 (it_has.empty() ? std::string("?") : it_has) + ", this deck " +
+                                 (this_has.empty() ? std::string("?") : this_has) +
                                  "); only time.duration, time.steps, output.* and limits.* may change on a restart");
       }
     } catch (const std::exception& e) {

@@ -142,6 +142,13 @@ TEST_CASE("restart: a checkpoint of another deck or another format is refused, n
                             " is the checkpoint of another deck (it has laws.sample.mu = 0, this deck laws.sample.mu = 0.3)"));
   CHECK(contains(r.err, "; nothing was run\n"));
   CHECK(read_text(out / "series.csv") == before);
+  // A changed pressure is named, not only the walls' eta derived from it.
+  std::vector<std::string> pressed = cell_run("4e-6 s", "--restart", out);
+  pressed.insert(pressed.end(), {"--set", "walls.upper.y.pressure=5 MPa"});
+  const Result p = tribosim(dir, pressed);
+  CHECK(p.code == 2);
+  CHECK(contains(p.err, "this deck "));
+  CHECK(contains(p.err.substr(p.err.find("this deck ")), "walls.upper.y.pressure = "));
 
   // A checkpoint of another format version: refused with both versions named.
   for (const char* name : {"checkpoint.h5", "checkpoint.prev.h5"}) fs::remove(out / name);
