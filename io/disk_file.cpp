@@ -172,7 +172,14 @@ core::DiskSet read_h5_disks(const h5::Group& group, const std::string& file, con
     const std::string label = where + name;
     // A 1D dataset, in metres unless its `unit` attribute says otherwise.
     if (!group.has(name)) throw std::runtime_error(file + ": missing dataset '" + label + "'");
+    // (a link to another file, or values stored outside the file, could open a FIFO or a device)
+    if (!group.is_hard_link(name)) {
+      throw std::runtime_error(file + ": dataset '" + label + "' is a link to elsewhere: a packing file holds its own data");
+    }
     const h5::Dataset set = group.open_dataset(name);
+    if (set.stored_outside()) {
+      throw std::runtime_error(file + ": dataset '" + label + "' is stored in other files: a packing file holds its own data");
+    }
     if (set.dims().size() != 1) throw std::runtime_error(file + ": dataset '" + label + "' must be 1D");
     if (set.dims()[0] > max_disks) {
       throw std::runtime_error(file + ": dataset '" + label + "' declares " + std::to_string(set.dims()[0]) +

@@ -297,6 +297,19 @@ bool Group::has(const std::string& key) const {
   return exists > 0;
 }
 
+bool Group::is_hard_link(const std::string& key) const {
+  H5L_info_t info;
+  if (H5Lget_info(id(), key.c_str(), &info, H5P_DEFAULT) < 0) fail("H5Lget_info", child_name(name_, key));
+  return info.type == H5L_TYPE_HARD;
+}
+
+bool Dataset::stored_outside() const {
+  Handle dcpl(check_id(H5Dget_create_plist(id()), "H5Dget_create_plist", name()), H5Pclose);
+  const int count = H5Pget_external_count(dcpl.id());
+  if (count < 0) fail("H5Pget_external_count", name());
+  return count > 0;
+}
+
 Dataset Group::open_dataset(const std::string& key) const {
   const std::string where = child_name(name_, key);
   return Dataset(Handle(check_id(H5Dopen2(id(), key.c_str(), H5P_DEFAULT), "H5Dopen2", where), H5Dclose), where);

@@ -72,6 +72,8 @@ class Dataset : public Object {
   // Stored element type: its class (H5T_FLOAT, H5T_INTEGER, ...) and size in bytes.
   H5T_class_t type_class() const;
   std::size_t element_size() const;
+  // Whether its values are stored in other files (HDF5's external storage): they could be a FIFO or a device.
+  bool stored_outside() const;
   // The whole dataset converted to double / int32 (HDF5 converts from the stored type).
   std::vector<double> read_doubles() const;
   std::vector<std::int32_t> read_int32() const;
@@ -89,6 +91,9 @@ class Group : public Object {
   Group open_group(const std::string& key) const;
   // True when a link of that name exists directly in this group.
   bool has(const std::string& key) const;
+  // Whether `key` is a hard link in this file, not a link to another file or a path (H5L_TYPE_SOFT,
+  // H5L_TYPE_EXTERNAL): what a reader may follow without opening anything else.
+  bool is_hard_link(const std::string& key) const;
   Dataset open_dataset(const std::string& key) const;
 
   // 1D datasets (length may be 0) and a row-major rows x cols double dataset.

@@ -262,3 +262,44 @@ TEST_CASE("disk file: what a file says is echoed printable and short (no ANSI es
     CHECK(what.find("bad unit '?[2Jmmm") != std::string::npos);
   }
 }
+
+TEST_CASE("disk file: a dataset linked to another file or stored outside it is refused unread", "[output][disk_file][faults]") {
+  const fs::path dir = fresh_dir("disk_file_links");
+  const fs::path fifo = dir / "values.fifo";
+  REQUIRE(mkfifo(fifo.c_str(), 0600) == 0);
+  // x an external link (to a file that need not exist); y, r plain.
+  const fs::path linked = dir / "linked.h5";
+  {
+    h5::File file = h5::File::create(linked);
+    REQUIRE(H5Lcreate_external(fifo.c_str(), "/x", file.id(), "x", H5P_DEFAULT, H5P_DEFAULT) >= 0);
+    file.write("y", std::vector<double>{1.0});
+    file.write("r", std::vector<double>{1.0});
+    file.close();
+  }
+  try {
+    read_disk_file(linked);
+    FAIL("an external link was followed");
+  } catch (const std::runtime_error& e) {
+    CHECK(std::string(e.what()) == linked.string() + ": dataset 'x' is a link to elsewhere: a packing file holds its own data");
+  }
+  // x with its values in external storage: the FIFO (reading it would block).
+  const fs::path outside = dir / "outside.h5";
+  {
+    h5::File file = h5::File::create(outside);
+    const hsize_t dims[1] = {1};
+    h5::Handle space = h5::make_simple_space(dims);
+    h5::Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    REQUIRE(H5Pset_external(dcpl.id(), fifo.c_str(), 0, H5F_UNLIMITED) >= 0);
+    h5::Handle set(H5Dcreate2(file.id(), "x", H5T_IEEE_F64LE, space.id(), H5P_DEFAULT, dcpl.id(), H5P_DEFAULT), H5Dclose);
+    REQUIRE(set.valid());
+    file.write("y", std::vector<double>{1.0});
+    file.write("r", std::vector<double>{1.0});
+    file.close();
+  }
+  try {
+    read_disk_file(outside);
+    FAIL("external storage was read");
+  } catch (const std::runtime_error& e) {
+    CHECK(std::string(e.what()) == outside.string() + ": dataset 'x' is stored in other files: a packing file holds its own data");
+  }
+}
