@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <mutex>
 #include <numbers>
 #include <array>
 #include <optional>
@@ -55,6 +56,49 @@ DeckErrors::DeckErrors(std::vector<DeckError> errors_, std::vector<DeckError> wa
     : std::runtime_error(join_errors(errors_)), errors(std::move(errors_)), warnings(std::move(warnings_)) {}
 
 namespace {
+
+// The last random packing generated, with what it was generated from: dense_random_packing is a pure,
+// bitwise-deterministic function of them, and the points of a sweep (validated one by one, each a full
+// load) mostly share their packing keys, so they share its generation (93 % of a cell-small load) instead
+// of repeating it. One entry: bounded, and a sweep's packing axes vary slowest or not at all.
+struct PackingMemo {
+  std::mutex lock;
+  bool valid = false;
+  core::RandomPackingParams params;
+  core::DiskSet obstacles, packing;
+  core::PackingReport report;
+  std::int64_t generated = 0;
+};
+PackingMemo& packing_memo() {
+  static PackingMemo memo;
+  return memo;
+}
+
+bool same_params(const core::RandomPackingParams& a, const core::RandomPackingParams& b) {
+  return a.count == b.count && a.r_mean == b.r_mean && a.r_spread == b.r_spread && a.width == b.width &&
+         a.y_min == b.y_min && a.y_max == b.y_max && a.periodic_x == b.periodic_x && a.seed == b.seed &&
+         a.max_overlap == b.max_overlap && a.max_iterations == b.max_iterations && a.attempts == b.attempts &&
+         a.nest_in_obstacles == b.nest_in_obstacles;
+}
+
+core::DiskSet memo_random_packing(const core::RandomPackingParams& p, const core::DiskSet& obstacles,
+                                  core::PackingReport& report) {
+  PackingMemo& m = packing_memo();
+  const std::lock_guard<std::mutex> guard(m.lock);
+  if (m.valid && same_params(m.params, p) && m.obstacles.x == obstacles.x && m.obstacles.y == obstacles.y &&
+      m.obstacles.r == obstacles.r) {
+    report = m.report;
+    return m.packing;
+  }
+  m.valid = false;
+  m.packing = core::dense_random_packing(p, obstacles, &m.report);  // (an exception leaves nothing cached)
+  ++m.generated;
+  m.params = p;
+  m.obstacles = obstacles;
+  m.valid = true;
+  report = m.report;
+  return m.packing;
+}
 
 // The disks of a disk file, hashed (RunConfig::file_hashes): their centres and radii as read.
 std::uint64_t disks_hash(const core::DiskSet& d) {
@@ -265,7 +309,7 @@ class SceneBuilder : public DeckValues {
       }
       core::PackingReport report;
       try {
-        in.particles = core::dense_random_packing(p, obstacles, &report);
+        in.particles = memo_random_packing(p, obstacles, report);
       } catch (const core::Interrupted&) {
         throw;
       } catch (const std::exception& e) {
@@ -825,6 +869,12 @@ RunConfig load_deck_text(const std::string& text, const std::string& path, const
   config.deck_text = text;
   config.overrides = overrides;
   return config;
+}
+
+std::int64_t random_packings_generated() {
+  PackingMemo& m = packing_memo();
+  const std::lock_guard<std::mutex> guard(m.lock);
+  return m.generated;
 }
 
 double estimated_memory_bytes(double n_disks, bool heat) {

@@ -115,6 +115,9 @@ void check_deck_text(const std::string& text, const std::string& path);
 // estimate is 1.2-1.8 times these.
 inline constexpr double base_bytes = 20e6, per_disk_bytes = 1200.0, per_disk_heat_bytes = 800.0;
 double estimated_memory_bytes(double n_disks, bool heat);
+// How many random packings this process has generated (a load whose packing keys equal the last load's
+// reuses its packing, bit for bit: what keeps a sweep's validation of many points fast).
+std::int64_t random_packings_generated();
 // A packing file's disks may overlap by at most this fraction of the smaller radius (a compacted sample
 // has overlaps of a few % up to ~16 % of a radius here; more than half a radius is a broken file).
 inline constexpr double max_file_overlap = 0.5;

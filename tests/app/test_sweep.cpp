@@ -188,6 +188,34 @@ TEST_CASE("sweep: values are one line each, the point count is checked and bound
   CHECK(lines_of(read_text(dir / "q/points.csv"))[1] == "t=say-hi-,\"say \"\"hi\"\"\"");
 }
 
+TEST_CASE("sweep: points that share the packing keys share its generation, bit for bit", "[sweep]") {
+  // A fresh generation and a reused one are the same disks.
+  const std::string cell_small = source_dir + "/decks/paper/cell-small.yaml";
+  const tribo::io::RunConfig a = tribo::io::load_deck(cell_small, {});
+  tribo::io::load_deck(quickstart, {});  // another packing: the next load of cell-small generates it again
+  const std::int64_t before_fresh = tribo::io::random_packings_generated();
+  const tribo::io::RunConfig b = tribo::io::load_deck(cell_small, {});
+  CHECK(tribo::io::random_packings_generated() == before_fresh + 1);
+  const tribo::io::RunConfig c = tribo::io::load_deck(cell_small, {"walls.lower.x.velocity=2 m/s"});
+  CHECK(tribo::io::random_packings_generated() == before_fresh + 1);  // reused
+  CHECK(a.state.x == b.state.x);
+  CHECK(b.state.x == c.state.x);
+  CHECK(b.state.y == c.state.y);
+  // 300 points that differ in the sliding velocity: validated in full, one packing generated.
+  const fs::path dir = fresh_dir("sweep_shared_packing");
+  std::string values;
+  for (int k = 0; k < 300; ++k) values += (k ? ", " : "") + std::to_string(100 + k) + " cm/s";
+  const fs::path file = write_sweep(dir, "base: " + cell_small + "\naxes:\n  - V: {key: walls.lower.x.velocity, values: [" +
+                                             values + "]}\n");
+  tribo::io::Sweep sweep = tribo::io::read_sweep(file.string());
+  sweep.output = dir / "c";
+  const std::int64_t before = tribo::io::random_packings_generated();
+  const tribo::io::ExpandResult r = tribo::io::expand_sweep(sweep);
+  CHECK(r.state.size() == 300);
+  CHECK(tribo::io::random_packings_generated() - before <= 1);
+  CHECK(lines_of(read_text(dir / "c/points.list")).size() == 300);
+}
+
 TEST_CASE("sweep: SIGINT while a point's packing is generated ends it cleanly (exit 130), nothing written",
           "[sweep][faults]") {
   const fs::path dir = fresh_dir("sweep_sigint");
