@@ -3,10 +3,13 @@
 // preparation, heat and broken bonds; a stop on request writes a checkpoint and exits 75; a checkpoint of
 // another deck or of another format version is refused.
 #include <hdf5.h>
+#include <sys/stat.h>
 #include <signal.h>
 
 #include <cstdio>
+#include <cmath>
 #include <cstring>
+#include <type_traits>
 #include <fstream>
 
 #include "io/checkpoint.hpp"
@@ -393,17 +396,19 @@ namespace {
 // Rewrites one value of checkpoint `path`'s int32 dataset `name` and seals the file again as tribosim does
 // (io/checkpoint.cpp: the FNV-1a of every byte after the 512-byte user block, behind the tag): a checkpoint
 // whose seal holds but whose contents do not fit the scene.
-void craft(const fs::path& path, const char* name, std::int32_t value) {
+template <class T>
+void craft(const fs::path& path, const char* name, T value) {
+  const hid_t type = std::is_same_v<T, double> ? H5T_NATIVE_DOUBLE : H5T_NATIVE_INT32;
   const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
   REQUIRE(f >= 0);
   const hid_t d = H5Dopen2(f, name, H5P_DEFAULT);
   REQUIRE(d >= 0);
   const hid_t space = H5Dget_space(d);
-  std::vector<std::int32_t> v(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)));
+  std::vector<T> v(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)));
   REQUIRE(!v.empty());
-  REQUIRE(H5Dread(d, H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) >= 0);
+  REQUIRE(H5Dread(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) >= 0);
   v[0] = value;
-  REQUIRE(H5Dwrite(d, H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) >= 0);
+  REQUIRE(H5Dwrite(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) >= 0);
   H5Sclose(space);
   H5Dclose(d);
   H5Fclose(f);
@@ -429,7 +434,7 @@ TEST_CASE("restart: a sealed checkpoint whose contents do not fit the scene is s
   const fs::path backup = dir / "prev.h5";
   fs::copy_file(out / "checkpoint.prev.h5", backup);
   // A candidate pair naming a disk the scene does not have (a segfault before the range checks).
-  craft(out / "checkpoint.h5", "contacts/cand_a", 1000000);
+  craft<std::int32_t>(out / "checkpoint.h5", "contacts/cand_a", 1000000);
   const Result r = tribosim(dir, run("3 us", "--restart", out));
   INFO(r.err);
   REQUIRE(r.code == 0);
@@ -438,12 +443,31 @@ TEST_CASE("restart: a sealed checkpoint whose contents do not fit the scene is s
   CHECK(read_text(out / "series.csv") == read_text(whole / "series.csv"));
   // Both crafted: refused, both reasons given, nothing changed.
   REQUIRE(tribosim(dir, run("2 us", "-o", out)).code == 0);
-  craft(out / "checkpoint.h5", "contacts/cand_a", 1000000);
-  craft(out / "checkpoint.prev.h5", "contacts/cand_b", -5);
+  craft<std::int32_t>(out / "checkpoint.h5", "contacts/cand_a", 1000000);
+  craft<std::int32_t>(out / "checkpoint.prev.h5", "contacts/cand_b", -5);
   const std::string before = read_text(out / "series.csv");
   const Result both = tribosim(dir, run("3 us", "--restart", out));
   CHECK(both.code == 2);
   CHECK(contains(both.err, "cand_b[0] is not a pair of this scene's disks: not a checkpoint of this run; and "));
   CHECK(contains(both.err, "; nothing was run\n"));
   CHECK(read_text(out / "series.csv") == before);
+
+  // A prepared sample with a NaN radius inside the newest checkpoint: a refused restore (not an output
+  // failure), the one before used.
+  REQUIRE(tribosim(dir, run("2 us", "-o", out)).code == 0);
+  craft<double>(out / "checkpoint.h5", "prepared/r", std::nan(""));
+  const Result nan = tribosim(dir, run("3 us", "--restart", out));
+  INFO(nan.err);
+  CHECK(nan.code == 0);
+  CHECK(contains(nan.err, "its prepared sample is refused"));
+  CHECK(read_text(out / "series.csv") == read_text(whole / "series.csv"));
+
+  // A FIFO where checkpoint.h5 should be is not opened (it would block the restart): the one before is used.
+  REQUIRE(tribosim(dir, run("2 us", "-o", out)).code == 0);
+  fs::remove(out / "checkpoint.h5");
+  REQUIRE(mkfifo((out / "checkpoint.h5").c_str(), 0600) == 0);
+  const Spawned fifo = spawn_tribosim(dir, run("3 us", "--restart", out));
+  CHECK(exit_code(fifo) == 0);
+  CHECK(contains(fifo.err(), "checkpoint.h5 is not a regular file; continuing from "));
+  CHECK(read_text(out / "series.csv") == read_text(whole / "series.csv"));
 }
