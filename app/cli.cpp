@@ -118,6 +118,9 @@ int expand(const std::string& file, const std::string& out_dir) {
   try {
     io::Sweep sweep = io::read_sweep(file);
     if (!out_dir.empty()) sweep.output = out_dir;
+    // (the count, before the work: each point's deck is validated in full before anything is written)
+    std::fprintf(stderr, "tribosim: %zu points (limits.points %zu); validating every point's deck\n",
+                 sweep.points.size(), sweep.max_points);
     const io::ExpandResult r = io::expand_sweep(sweep);
     int created = 0, finished = 0;
     for (std::size_t i = 0; i < sweep.points.size(); ++i) {

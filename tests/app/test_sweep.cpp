@@ -238,6 +238,7 @@ TEST_CASE("campaign: GNU parallel runs every point, a rerun redoes only the unfi
   INFO(r.out << r.err);
   REQUIRE(r.code == 0);
   CHECK(contains(r.out, "4 points in " + out.string() + ": 4 new, 0 finished, 4 to run"));
+  CHECK(contains(r.err, "tribosim: 4 points (limits.points 10000); validating every point's deck\n"));
   const std::string env = "TRIBOSIM=" + quoted(exe) + " ";
   const std::string campaign = quoted(source_dir + "/scripts/campaign");
   const std::string log = " > " + quoted((dir / "campaign.txt").string()) + " 2>&1";
