@@ -10,6 +10,7 @@ namespace tribo::core {
 struct DiskSet {
   std::vector<double> x, y, r;  // m
   std::size_t size() const { return r.size(); }
+  bool operator==(const DiskSet&) const = default;
 };
 
 // nx x ny disks of radius r touching on a square grid of pitch 2r; the lower-left disk's centre at (x0, y0).
@@ -56,6 +57,7 @@ struct RandomPackingParams {
   int attempts = 3;              // random starts tried before a jammed packing is declared too dense
   bool nest_in_obstacles = false; // true: the lines bound the centres only (y_min <= y <= y_max), so disks
                                   // settle into the hollows of the obstacle rows (interlocking with walls)
+  bool operator==(const RandomPackingParams&) const = default;
 };
 
 struct PackingReport {

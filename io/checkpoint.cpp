@@ -141,12 +141,10 @@ std::uint64_t hash_after_seal(const std::filesystem::path& path) {
 }
 
 void seal(const std::filesystem::path& path) {
-  char text[seal_tag.size() + 18];
-  std::snprintf(text, sizeof text, "%s%016llx\n", std::string(seal_tag).c_str(),
-                static_cast<unsigned long long>(hash_after_seal(path)));
+  const std::string text = std::string(seal_tag) + hex16(hash_after_seal(path)) + "\n";
   std::fstream f(path, std::ios::binary | std::ios::in | std::ios::out);
   f.seekp(0);
-  f.write(text, static_cast<std::streamsize>(seal_tag.size() + 17));
+  f.write(text.data(), static_cast<std::streamsize>(text.size()));
   f.close();
   if (!f) throw std::runtime_error("cannot seal " + path.string());
 }
@@ -157,9 +155,7 @@ bool check_seal(const std::filesystem::path& path) {
   std::string head(seal_tag.size() + 17, '\0');
   in.read(head.data(), static_cast<std::streamsize>(head.size()));
   if (!in || head.compare(0, seal_tag.size(), seal_tag) != 0) return false;
-  const std::string want = head.substr(seal_tag.size(), 16);
-  char got[17];
-  std::snprintf(got, sizeof got, "%016llx", static_cast<unsigned long long>(hash_after_seal(path)));
+  const std::string want = head.substr(seal_tag.size(), 16), got = hex16(hash_after_seal(path));
   if (want != got) {
     throw std::runtime_error(path.string() + " is damaged: its seal says " + want + ", its bytes hash to " + got);
   }
@@ -180,11 +176,7 @@ DeckIdentity deck_identity(const RunConfig& config) {
     id.text += p + " = " + e.value_si + (e.unit_si.empty() ? "" : " " + e.unit_si) + "\n";
   }
   // The disks the deck's files gave (a file edited between two segments is another deck, whatever its name).
-  for (const auto& [key, h] : config.file_hashes) {
-    char hex[17];
-    std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
-    id.text += key + " disks = " + hex + "\n";
-  }
+  for (const auto& [key, h] : config.file_hashes) id.text += key + " disks = " + hex16(h) + "\n";
   id.hash = deck_hash(id.text);
   return id;
 }

@@ -74,19 +74,11 @@ PackingMemo& packing_memo() {
   return memo;
 }
 
-bool same_params(const core::RandomPackingParams& a, const core::RandomPackingParams& b) {
-  return a.count == b.count && a.r_mean == b.r_mean && a.r_spread == b.r_spread && a.width == b.width &&
-         a.y_min == b.y_min && a.y_max == b.y_max && a.periodic_x == b.periodic_x && a.seed == b.seed &&
-         a.max_overlap == b.max_overlap && a.max_iterations == b.max_iterations && a.attempts == b.attempts &&
-         a.nest_in_obstacles == b.nest_in_obstacles;
-}
-
 core::DiskSet memo_random_packing(const core::RandomPackingParams& p, const core::DiskSet& obstacles,
                                   core::PackingReport& report) {
   PackingMemo& m = packing_memo();
   const std::lock_guard<std::mutex> guard(m.lock);
-  if (m.valid && same_params(m.params, p) && m.obstacles.x == obstacles.x && m.obstacles.y == obstacles.y &&
-      m.obstacles.r == obstacles.r) {
+  if (m.valid && m.params == p && m.obstacles == obstacles) {
     report = m.report;
     return m.packing;
   }

@@ -4,6 +4,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
+#include <string>
 
 namespace tribo::io {
 
@@ -12,6 +14,13 @@ inline constexpr std::uint64_t fnv_offset = 14695981039346656037ull;
 inline std::uint64_t fnv1a(std::uint64_t h, const char* data, std::size_t n) {
   for (std::size_t k = 0; k < n; ++k) h = (h ^ static_cast<unsigned char>(data[k])) * 1099511628211ull;
   return h;
+}
+
+// A 64-bit hash (or id) as the 16 lower-case hex digits it is written as everywhere.
+inline std::string hex16(std::uint64_t v) {
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(v));
+  return text;
 }
 
 }  // namespace tribo::io

@@ -14,6 +14,7 @@
 
 #include "io/atomic_file.hpp"
 #include "io/h5.hpp"
+#include "io/hash.hpp"
 #include "io/utf8.hpp"
 
 namespace tribo::io {
@@ -63,9 +64,7 @@ std::string new_run_id() {
   std::uint64_t v = (static_cast<std::uint64_t>(device()) << 32) ^ device();
   v ^= static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count());
   v ^= static_cast<std::uint64_t>(getpid()) << 17;
-  char text[17];
-  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(v));
-  return text;
+  return hex16(v);
 }
 
 std::string run_json_id(const std::filesystem::path& dir) {

@@ -308,7 +308,7 @@ TEST_CASE("restart: a damaged checkpoint is found by its seal: the one before is
     seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
     offsets.push_back(512 + (seed >> 20) % (size - 512));
   }
-  int identical = 0, refused = 0, fell_back = 0;
+  int fell_back = 0;
   for (const std::uintmax_t at : offsets) {
     INFO("byte " << at << " of " << size);
     const fs::path out = dir / "flip";
@@ -328,15 +328,12 @@ TEST_CASE("restart: a damaged checkpoint is found by its seal: the one before is
     INFO(r.err);
     if (r.code == 0) {
       CHECK(read_text(out / "series.csv") == reference);  // restored exactly, from it or from the one before
-      ++identical;
       fell_back += contains(r.err, "continuing from " + (out / "checkpoint.prev.h5").string()) ? 1 : 0;
     } else {
       CHECK(r.code == 2);
       CHECK(read_text(out / "series.csv") == series_before);
-      ++refused;
     }
   }
-  CHECK(identical + refused == 40);
   CHECK(fell_back >= 30);  // nearly every flip is caught by the seal, and the checkpoint before it is used
 }
 

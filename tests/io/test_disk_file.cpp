@@ -276,12 +276,8 @@ TEST_CASE("disk file: a dataset linked to another file or stored outside it is r
     file.write("r", std::vector<double>{1.0});
     file.close();
   }
-  try {
-    read_disk_file(linked);
-    FAIL("an external link was followed");
-  } catch (const std::runtime_error& e) {
-    CHECK(std::string(e.what()) == linked.string() + ": dataset 'x' is a link to elsewhere: a packing file holds its own data");
-  }
+  CHECK_THROWS_WITH(read_disk_file(linked),
+                    linked.string() + ": dataset 'x' is a link to elsewhere: a packing file holds its own data");
   // x with its values in external storage: the FIFO (reading it would block).
   const fs::path outside = dir / "outside.h5";
   {
@@ -296,10 +292,6 @@ TEST_CASE("disk file: a dataset linked to another file or stored outside it is r
     file.write("r", std::vector<double>{1.0});
     file.close();
   }
-  try {
-    read_disk_file(outside);
-    FAIL("external storage was read");
-  } catch (const std::runtime_error& e) {
-    CHECK(std::string(e.what()) == outside.string() + ": dataset 'x' is stored in other files: a packing file holds its own data");
-  }
+  CHECK_THROWS_WITH(read_disk_file(outside),
+                    outside.string() + ": dataset 'x' is stored in other files: a packing file holds its own data");
 }
