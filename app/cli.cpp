@@ -166,6 +166,10 @@ int main(int argc, char** argv) {
   run->add_option("-o,--output", out_dir, "Output directory (default: results/<deck name>)");
   run->add_option("--set", sets, "Override a deck key: --set key.path=value (repeatable)");
   run->add_flag("-q,--quiet", quiet, "No progress line");
+  bool overwrite = false;
+  run->add_flag("--overwrite", overwrite,
+                "Replace the outputs of another run in the output directory (removed first; without it such a "
+                "directory is refused)");
   int threads = 0;
   const std::string threads_help = "Threads the NLGS solver splits over (default: the machine's " +
                                    std::to_string(core::Team::hardware_threads()) +
@@ -182,6 +186,7 @@ int main(int argc, char** argv) {
   prepare->add_option("-o,--output", out_dir, "Output directory (default: results/<deck name>-prepared)");
   prepare->add_option("--set", sets, "Override a deck key: --set key.path=value (repeatable)");
   prepare->add_flag("-q,--quiet", quiet, "No progress line");
+  prepare->add_flag("--overwrite", overwrite, "Replace the outputs of an earlier run in the output directory");
   prepare->add_option("--threads", threads, threads_help)->check(CLI::Range(1, 256));
 
   CLI::App* check = app.add_subcommand("check", "Validate a deck and print the resolved scene without running");
@@ -267,6 +272,11 @@ int main(int argc, char** argv) {
       while (y.size() > 1 && y.back() == '/') y.pop_back();
       return x == y;
     };
+    if (overwrite) {
+      std::fprintf(stderr, "tribosim: --restart continues the run in %s, --overwrite would remove it: give one of "
+                           "them; nothing was run\n", restart_dir.c_str());
+      return exit_bad_input;
+    }
     if (!out_dir.empty() && !same_folder(out_dir, restart_dir)) {
       std::fprintf(stderr, "tribosim: --restart %s continues that directory; -o %s names another; nothing was run\n",
                    restart_dir.c_str(), out_dir.c_str());
@@ -277,6 +287,7 @@ int main(int argc, char** argv) {
   }
   options.command_line = joined_command_line(argc, argv);
   options.progress = !quiet;
+  options.overwrite = overwrite;
   core::Team team(threads > 0 ? threads : core::Team::hardware_threads());
   options.team = &team;
   return run_deck(config, options);

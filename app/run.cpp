@@ -400,28 +400,71 @@ int run_deck(io::RunConfig& config, const RunOptions& options) {
                    resume->path.string().c_str(), out.string().c_str());
       return exit_bad_input;
     }
+    // A completed run (its run.json says so, and the checkpoint, if any, is its own) is done unless the
+    // deck's end is later than where it ended.
+    const bool completed = io::run_json_value(out, "status") == "completed" &&
+                           (!resume || resume->info.progress.run_id.empty() ||
+                            io::run_json_id(out) == resume->info.progress.run_id);
+    const std::int64_t done = completed ? std::atoll(io::run_json_value(out, "steps_done").c_str()) : 0;
+    if (completed && done >= config.scene.n_steps) {
+      std::fprintf(stderr, "tribosim: %s is a completed run (step %lld, t = %s s), the deck's end is step %lld: "
+                           "nothing to do (extend it with --set time.duration=...)\n",
+                   out.string().c_str(), static_cast<long long>(done),
+                   io::run_json_value(out, "simulated_time_s").c_str(), static_cast<long long>(config.scene.n_steps));
+      return exit_ok;
+    }
     if (!resume) {
-      std::fprintf(stderr, "tribosim: warning: no checkpoint in %s: the run starts from the beginning\n",
-                   out.string().c_str());
+      // (a campaign point's first start is a --restart into a folder with only its deck: nothing to warn of)
+      if (!io::run_outputs(out).empty()) {
+        std::fprintf(stderr, "tribosim: warning: no checkpoint in %s: the run starts from the beginning%s\n",
+                     out.string().c_str(), completed ? " (its earlier run kept no checkpoint)" : "");
+      }
     } else if (resume->step >= config.scene.n_steps) {
       std::fprintf(stderr, "tribosim: the checkpoint is at step %lld, the deck's end is step %lld: nothing to do "
                            "(extend the run with --set time.duration=...)\n",
                    static_cast<long long>(resume->step), static_cast<long long>(config.scene.n_steps));
       return exit_ok;
+    } else if (completed && resume->step < done) {
+      std::fprintf(stderr, "tribosim: warning: the newest checkpoint of %s is at step %lld, before the run's end at "
+                           "step %lld (output.checkpoint is off): steps %lld to %lld are computed again\n",
+                   out.string().c_str(), static_cast<long long>(resume->step), static_cast<long long>(done),
+                   static_cast<long long>(resume->step), static_cast<long long>(done));
     }
+  } else if (const std::vector<std::string> found = io::run_outputs(out); !found.empty() && !options.overwrite) {
+    // One run per folder: a fresh run does not mix its files with another run's.
+    const std::string id = io::run_json_id(out), status = io::run_json_value(out, "status");
+    std::string listed;
+    for (std::size_t k = 0; k < found.size() && k < 4; ++k) listed += (k > 0 ? ", " : "") + found[k];
+    if (found.size() > 4) listed += ", ...";
+    std::fprintf(stderr,
+                 "tribosim: %s holds another run's outputs (%zu files: %s%s%s%s); --overwrite removes them first, "
+                 "--restart %s continues that run; nothing was run\n",
+                 out.string().c_str(), found.size(), listed.c_str(), status.empty() ? "" : "; run.json: ",
+                 status.c_str(), id.empty() ? "" : (", run " + id).c_str(), out.string().c_str());
+    return exit_bad_input;
   }
   // The run's id: a restart continues the checkpoint's run; a fresh run is a new one, and the checkpoints an
   // earlier run left in the folder are retired (a later --restart must not continue them over this run).
   summary.run_id = resume && !resume->info.progress.run_id.empty() ? resume->info.progress.run_id : io::new_run_id();
   if (!resume) {
-    for (const char* name : {"checkpoint.h5", "checkpoint.prev.h5"}) {
-      std::error_code ec;
-      std::filesystem::remove(out / name, ec);
-      if (ec) {
-        std::fprintf(stderr, "tribosim: cannot retire the earlier run's %s/%s: %s; nothing was run\n",
-                     out.string().c_str(), name, ec.message().c_str());
-        return exit_output;
+    // (--overwrite, or a --restart with no checkpoint to continue: the folder's earlier outputs go first, so
+    // none of its later snapshots or checkpoints is left beside this run's; not a file this run reads)
+    for (const std::filesystem::path& file : config.input_files) {
+      for (const std::string& name : io::run_outputs(out)) {
+        std::error_code ec;
+        if (std::filesystem::equivalent(file, out / name, ec)) {
+          std::fprintf(stderr, "tribosim: %s is an input of this deck and an output of the run in %s: it is "
+                               "not removed; move it out of the folder or choose another -o; nothing was run\n",
+                       file.c_str(), out.string().c_str());
+          return exit_bad_input;
+        }
       }
+    }
+    try {
+      io::remove_run_outputs(out);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "tribosim: %s (the earlier run's output); nothing was run\n", e.what());
+      return exit_output;
     }
   }
   // A newest checkpoint that reads but cannot be restored into this scene (its seal holds, its contents do

@@ -15,6 +15,7 @@ struct RunOptions {
   bool progress = true;            // progress line on stderr
   bool prepare_only = false;       // run the deck's preparation only and write prepared.h5 (tribosim prepare)
   bool restart = false;            // continue the run in out_dir from its newest checkpoint (run --restart)
+  bool overwrite = false;          // a fresh run into a folder with another run's outputs removes them first
   core::Team* team = nullptr;      // threads the solver splits over (--threads; nullptr: one)
 };
 

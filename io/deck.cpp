@@ -115,6 +115,7 @@ class SceneBuilder : public DeckValues {
 
  private:
   std::vector<std::pair<std::string, std::uint64_t>> file_hashes_;  // RunConfig::file_hashes
+  std::vector<std::filesystem::path> input_files_;                   // RunConfig::input_files
 
   // ---- Phase 6: Scene and State ----
   RunConfig build() {
@@ -221,6 +222,7 @@ class SceneBuilder : public DeckValues {
       try {
         in.particles = read_disk_file(packing_file_path(), &geometry, max_file_disks());
         file_hashes_.emplace_back("packing.file", disks_hash(in.particles));
+        input_files_.push_back(packing_file_path());
       } catch (const std::exception& e) {
         error(value("packing.file").mark, "packing.file", e.what());
         return config;
@@ -416,6 +418,7 @@ class SceneBuilder : public DeckValues {
 
     config.resolved = resolved_list();
     config.file_hashes = file_hashes_;
+    config.input_files = input_files_;
     return config;
   }
 
@@ -561,6 +564,7 @@ class SceneBuilder : public DeckValues {
       try {
         d = read_disk_file(deck_file_path(key), nullptr, max_file_disks());
         file_hashes_.emplace_back(key, disks_hash(d));
+        input_files_.push_back(deck_file_path(key));
       } catch (const std::exception& e) {
         error(value(key).mark, key, e.what());
         return std::nullopt;

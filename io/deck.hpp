@@ -1,8 +1,9 @@
 // Deck loading: YAML deck + --set overrides -> validated, SI, immutable Scene and initial State.
 #pragma once
 
-#include <cstdint>
 #include <array>
+#include <cstdint>
+#include <filesystem>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -85,6 +86,8 @@ struct RunConfig {
   // The disk files the deck read (packing.file, walls.*.file) and the FNV-1a hash of their disks (x, y, r):
   // part of the restart identity, so a file edited between two segments is another deck.
   std::vector<std::pair<std::string, std::uint64_t>> file_hashes;
+  // Those files' paths, as opened (absolute, or the deck's folder's): a run never removes one of them.
+  std::vector<std::filesystem::path> input_files;
 };
 
 // What a deck can be: at most this many bytes, flow collections nested at most this deep, at most this many

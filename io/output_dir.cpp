@@ -6,6 +6,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <ctime>
@@ -109,6 +110,41 @@ void OutputDir::check() const {
   if (stat(path_.c_str(), &now) != 0 || fstat(dir_fd_, &mine) != 0 || !same_file(now, mine)) {
     alive_ = false;
     throw OutputGone("output directory " + path_.string() + " was removed or replaced during the run");
+  }
+}
+
+namespace {
+
+bool is_run_output(std::string name) {
+  if (name.size() > 4 && name.ends_with(".tmp")) name.resize(name.size() - 4);
+  for (const char* fixed : {"run.json", "run.h5", "series.csv", "snapshots.xdmf", "checkpoint.h5", "checkpoint.prev.h5",
+                            "prepared.h5"}) {
+    if (name == fixed) return true;
+  }
+  // snap_NNNNNN.h5 (six digits or more)
+  if (!name.starts_with("snap_") || !name.ends_with(".h5") || name.size() < 14) return false;
+  const std::string digits = name.substr(5, name.size() - 8);
+  return digits.find_first_not_of("0123456789") == std::string::npos;
+}
+
+}  // namespace
+
+std::vector<std::string> run_outputs(const std::filesystem::path& dir) {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (std::filesystem::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    std::string name = it->path().filename().string();
+    if (is_run_output(name)) names.push_back(std::move(name));
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+void remove_run_outputs(const std::filesystem::path& dir) {
+  for (const std::string& name : run_outputs(dir)) {
+    std::error_code ec;
+    std::filesystem::remove(dir / name, ec);
+    if (ec) throw std::runtime_error("cannot remove " + (dir / name).string() + ": " + ec.message());
   }
 }
 

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace tribo::io {
 
@@ -45,5 +46,14 @@ class OutputDir {
   int dir_fd_ = -1, lock_fd_ = -1;
   mutable bool alive_ = true;
 };
+
+// The files a run writes into its directory that are present in `dir` (file names, sorted): run.json, run.h5,
+// series.csv, snapshots.xdmf, snap_NNNNNN.h5, checkpoint.h5, checkpoint.prev.h5, prepared.h5 and their
+// ".tmp" siblings. Other files (a campaign point's deck.yaml and tribosim.log, the user's own) are not a
+// run's outputs.
+std::vector<std::string> run_outputs(const std::filesystem::path& dir);
+
+// Removes run_outputs(dir); throws std::runtime_error naming the file that could not be removed.
+void remove_run_outputs(const std::filesystem::path& dir);
 
 }  // namespace tribo::io

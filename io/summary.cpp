@@ -67,16 +67,26 @@ std::string new_run_id() {
   return hex16(v);
 }
 
-std::string run_json_id(const std::filesystem::path& dir) {
+std::string run_json_value(const std::filesystem::path& dir, std::string_view key) {
   std::ifstream in(dir / "run.json", std::ios::binary);
   if (!in) return {};
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const std::string key = "\"run_id\": \"";
-  const std::size_t at = text.find(key);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // (the summary's own keys come first, before the segments' and the resolved deck's)
+  std::string quoted = "\"";
+  quoted += key;
+  quoted += "\": ";
+  const std::size_t at = text.find(quoted);
   if (at == std::string::npos) return {};
-  const std::size_t begin = at + key.size(), end = text.find('"', begin);
+  std::size_t begin = at + quoted.size();
+  if (begin < text.size() && text[begin] == '"') {
+    const std::size_t end = text.find('"', ++begin);
+    return end == std::string::npos ? std::string() : text.substr(begin, end - begin);
+  }
+  const std::size_t end = text.find_first_of(",}\n", begin);
   return end == std::string::npos ? std::string() : text.substr(begin, end - begin);
 }
+
+std::string run_json_id(const std::filesystem::path& dir) { return run_json_value(dir, "run_id"); }
 
 std::string_view to_string(RunStatus status) {
   switch (status) {

@@ -115,6 +115,9 @@ void write_run_json(const std::filesystem::path& dir, const RunInfo& info, const
 std::string new_run_id();
 // The "run_id" of `dir`/run.json; empty when there is none (no file, or one of an earlier build).
 std::string run_json_id(const std::filesystem::path& dir);
+// A top-level scalar of `dir`/run.json as text (a string's contents, a number's digits), e.g. "status",
+// "steps_done"; empty when the file or the key is missing.
+std::string run_json_value(const std::filesystem::path& dir, std::string_view key);
 
 // JSON helpers, exposed for tests: a quoted, escaped string literal; a number (shortest exact
 // round-trip text, null if not finite).

@@ -33,11 +33,6 @@ bool located(const std::string& err, const std::string& file) {
 // The quickstart deck with its preparation off, a short run, no snapshots: a fast run for the output faults.
 const std::vector<std::string> short_run = {"-q", "--set", "preparation.enabled=false", "--set", "time.duration=2e-5 s"};
 
-std::vector<std::string> concat(std::vector<std::string> a, const std::vector<std::string>& b) {
-  a.insert(a.end(), b.begin(), b.end());
-  return a;
-}
-
 }  // namespace
 
 TEST_CASE("faults: what cannot be a deck is refused at once, located, exit 2", "[faults]") {
@@ -278,10 +273,58 @@ TEST_CASE("faults: an output directory belongs to one run, and a killed run does
   const Csv csv = read_csv(out / "series.csv");
   CHECK(csv.rows.size() >= rows_before);
   for (std::size_t k = 1; k < csv.rows.size(); ++k) CHECK(csv.rows[k][0] > csv.rows[k - 1][0]);
-  const Result next = tribosim(second_dir, concat({"run", quickstart, "-o", out.string()}, short_run));
+  // (the killed run's outputs are another run's: --overwrite replaces them)
+  const Result next = tribosim(second_dir, concat({"run", quickstart, "-o", out.string(), "--overwrite"}, short_run));
   INFO(next.err);
   CHECK(next.code == 0);
   CHECK_FALSE(fs::exists(out / "tribosim.lock"));  // removed by the run that ends
+}
+
+TEST_CASE("faults: one run per folder: another run's outputs are refused unless --overwrite, which removes them all",
+          "[faults]") {
+  const fs::path dir = fresh_dir("faults_one_run");
+  const fs::path out = dir / "out";
+  const std::vector<std::string> snapshots = {"--set", "output.snapshots.interval=5e-6 s"};
+  REQUIRE(tribosim(dir, concat(concat({"run", quickstart, "-o", out.string()}, short_run), snapshots)).code == 0);
+  REQUIRE(fs::exists(out / "snap_000004.h5"));  // t = 0, 5, 10, 15, 20 us
+  write_text(out / "notes.txt", "mine\n");
+  const std::string series = read_text(out / "series.csv"), json = read_text(out / "run.json");
+  // A second run (a shorter one, with fewer snapshots) into the folder: refused, nothing changed.
+  std::vector<std::string> shorter = concat(concat({"run", quickstart, "-o", out.string()}, short_run), snapshots);
+  shorter.insert(shorter.end(), {"--set", "time.duration=1e-5 s"});
+  const Result refused = tribosim(dir, shorter);
+  CHECK(refused.code == 2);
+  CHECK(contains(refused.err, "tribosim: " + out.string() + " holds another run's outputs (9 files: run.h5, run.json, "
+                                  "series.csv, snap_000000.h5, ...; run.json: completed, run "));
+  CHECK(contains(refused.err, "--overwrite removes them first, --restart " + out.string() +
+                                  " continues that run; nothing was run\n"));
+  CHECK(read_text(out / "series.csv") == series);
+  CHECK(read_text(out / "run.json") == json);
+  // With --overwrite: the earlier run's files go (its later snapshots too), the user's own stay.
+  const Result replaced = tribosim(dir, concat(shorter, {"--overwrite"}));
+  INFO(replaced.err);
+  REQUIRE(replaced.code == 0);
+  CHECK(fs::exists(out / "snap_000002.h5"));
+  CHECK_FALSE(fs::exists(out / "snap_000003.h5"));
+  CHECK_FALSE(fs::exists(out / "snap_000004.h5"));
+  CHECK(read_text(out / "snapshots.xdmf").find("snap_000003") == std::string::npos);
+  CHECK(read_text(out / "notes.txt") == "mine\n");
+  CHECK(read_csv(out / "series.csv").rows.size() == 101);  // t = 0 to 10 us, a row every 0.1 us
+  // --overwrite and --restart contradict each other.
+  const Result both = tribosim(dir, concat({"run", quickstart, "--restart", out.string(), "--overwrite"}, short_run));
+  CHECK(both.code == 2);
+  CHECK(contains(both.err, "--overwrite would remove it: give one of them; nothing was run"));
+  // A file the deck reads is not removed by --overwrite: the prepared sample of a prepare into the folder.
+  const std::string cell_small = source_dir + "/decks/paper/cell-small.yaml";
+  const fs::path prep = dir / "prep";
+  REQUIRE(tribosim(dir, {"prepare", cell_small, "-o", prep.string(), "-q"}).code == 0);
+  REQUIRE(fs::exists(prep / "prepared.h5"));
+  const Result input = tribosim(dir, {"run", cell_small, "-o", prep.string(), "--overwrite", "-q", "--set",
+                                      "packing.kind=file", "--set", "packing.file=" + (prep / "prepared.h5").string(),
+                                      "--set", "time.duration=1 us"});
+  CHECK(input.code == 2);
+  CHECK(contains(input.err, "prepared.h5 is an input of this deck and an output of the run in " + prep.string()));
+  CHECK(fs::exists(prep / "prepared.h5"));
 }
 
 TEST_CASE("faults: links in the output directory are replaced, never written through", "[faults]") {
@@ -292,7 +335,12 @@ TEST_CASE("faults: links in the output directory are replaced, never written thr
   for (const char* name : {"series.csv", "run.json", "run.h5", "snap_000000.h5", "run.h5.tmp"}) {
     fs::create_symlink(dir / "precious.txt", out / name);
   }
-  const Result r = tribosim(dir, concat({"run", quickstart, "-o", out.string()}, short_run));
+  // Files at the outputs' names are another run's: refused, then removed (the links, not what they point
+  // at) by --overwrite.
+  const Result refused = tribosim(dir, concat({"run", quickstart, "-o", out.string()}, short_run));
+  CHECK(refused.code == 2);
+  CHECK(read_text(dir / "precious.txt") == "precious\n");
+  const Result r = tribosim(dir, concat({"run", quickstart, "-o", out.string(), "--overwrite"}, short_run));
   INFO(r.err);
   CHECK(r.code == 0);
   CHECK(read_text(dir / "precious.txt") == "precious\n");

@@ -167,11 +167,19 @@ TEST_CASE("restart: a checkpoint of another deck or another format is refused, n
   CHECK(contains(v.err, "is a checkpoint of format version 99 (tribosim 9.9.9); this tribosim reads version " + std::to_string(tribo::io::checkpoint_format_version)));
   CHECK(read_text(out / "series.csv") == before);
 
-  // No checkpoint at all: the run starts from the beginning, and says so.
+  // No checkpoint at all: a restart to the completed run's end does nothing and says so; one that extends
+  // it starts from the beginning, and says so.
   fs::remove(out / "checkpoint.h5");
-  const Result fresh = tribosim(dir, cell_run("2e-6 s", "--restart", out));
+  const Result done = tribosim(dir, cell_run("2e-6 s", "--restart", out));
+  CHECK(done.code == 0);
+  CHECK(contains(done.err, "tribosim: " + out.string() + " is a completed run (step 200, t = "));
+  CHECK(contains(done.err, "nothing to do (extend it with --set time.duration=...)"));
+  CHECK(read_text(out / "series.csv") == before);
+  const Result fresh = tribosim(dir, cell_run("3e-6 s", "--restart", out));
   CHECK(fresh.code == 0);
-  CHECK(contains(fresh.err, "warning: no checkpoint in " + out.string() + ": the run starts from the beginning"));
+  CHECK(contains(fresh.err, "warning: no checkpoint in " + out.string() +
+                                ": the run starts from the beginning (its earlier run kept no checkpoint)"));
+  CHECK(read_text(out / "series.csv").substr(0, before.size()) == before);
 }
 
 TEST_CASE("restart: a checkpoint continues only its own run: a later run retires it, another run's is refused",
@@ -185,7 +193,8 @@ TEST_CASE("restart: a checkpoint continues only its own run: a later run retires
   // earlier run's checkpoints, so a later --restart cannot cut its series back to the earlier run's.
   REQUIRE(tribosim(dir, cell_run("10 us", "-o", out)).code == 0);
   REQUIRE(fs::exists(out / "checkpoint.h5"));
-  REQUIRE(tribosim(dir, plain_run("20 us", "-o", out)).code == 0);
+  REQUIRE(tribosim(dir, plain_run("20 us", "-o", out)).code == 2);  // one run per folder
+  REQUIRE(tribosim(dir, concat(plain_run("20 us", "-o", out), {"--overwrite"})).code == 0);
   CHECK_FALSE(fs::exists(out / "checkpoint.h5"));
   CHECK_FALSE(fs::exists(out / "checkpoint.prev.h5"));
   const std::string completed = read_text(out / "series.csv");
@@ -266,7 +275,8 @@ TEST_CASE("restart: run.json says running from the start: a killed rerun of a fi
   REQUIRE(json_raw(run_json(out), "status") == "\"completed\"");
   // A rerun without a checkpoint starts from t = 0; killed after some rows, its run.json must not say completed.
   const Spawned p = spawn_tribosim(dir, {"run", cell_small, "--restart", out.string(), "-q", "--set", "time.duration=1 ms"});
-  REQUIRE(wait_until(p, [&] { return read_csv(out / "series.csv").rows.size() >= 40; }));
+  // (the rerun removes the finished run's outputs first: the series is missing for a moment)
+  REQUIRE(wait_until(p, [&] { return lines_of(read_text(out / "series.csv")).size() >= 41; }));
   kill(p.pid, SIGKILL);
   CHECK(exit_code(p) == -1);
   const std::string json = run_json(out);
@@ -439,7 +449,7 @@ TEST_CASE("restart: a sealed checkpoint whose contents do not fit the scene is s
   CHECK(contains(r.err, "continuing from " + (out / "checkpoint.prev.h5").string() + ", the checkpoint before it"));
   CHECK(read_text(out / "series.csv") == read_text(whole / "series.csv"));
   // Both crafted: refused, both reasons given, nothing changed.
-  REQUIRE(tribosim(dir, run("2 us", "-o", out)).code == 0);
+  REQUIRE(tribosim(dir, concat(run("2 us", "-o", out), {"--overwrite"})).code == 0);
   craft<std::int32_t>(out / "checkpoint.h5", "contacts/cand_a", 1000000);
   craft<std::int32_t>(out / "checkpoint.prev.h5", "contacts/cand_b", -5);
   const std::string before = read_text(out / "series.csv");
@@ -451,7 +461,7 @@ TEST_CASE("restart: a sealed checkpoint whose contents do not fit the scene is s
 
   // A prepared sample with a NaN radius inside the newest checkpoint: a refused restore (not an output
   // failure), the one before used.
-  REQUIRE(tribosim(dir, run("2 us", "-o", out)).code == 0);
+  REQUIRE(tribosim(dir, concat(run("2 us", "-o", out), {"--overwrite"})).code == 0);
   craft<double>(out / "checkpoint.h5", "prepared/r", std::nan(""));
   const Result nan = tribosim(dir, run("3 us", "--restart", out));
   INFO(nan.err);
@@ -460,7 +470,7 @@ TEST_CASE("restart: a sealed checkpoint whose contents do not fit the scene is s
   CHECK(read_text(out / "series.csv") == read_text(whole / "series.csv"));
 
   // A FIFO where checkpoint.h5 should be is not opened (it would block the restart): the one before is used.
-  REQUIRE(tribosim(dir, run("2 us", "-o", out)).code == 0);
+  REQUIRE(tribosim(dir, concat(run("2 us", "-o", out), {"--overwrite"})).code == 0);
   fs::remove(out / "checkpoint.h5");
   REQUIRE(mkfifo((out / "checkpoint.h5").c_str(), 0600) == 0);
   const Spawned fifo = spawn_tribosim(dir, run("3 us", "--restart", out));

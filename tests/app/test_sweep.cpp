@@ -255,9 +255,12 @@ TEST_CASE("campaign: GNU parallel runs every point, a rerun redoes only the unfi
   const std::string series_before = read_text(out / "P=5MPa_V=2m-s_gamma=0N" / "series.csv");
   REQUIRE(shell(env + campaign + " run " + quoted(out.string()) + log) == 0);
   CHECK(contains(read_text(lost / "run.json"), "\"status\": \"completed\""));
-  // two attempts, each a start line, "no checkpoint: the run starts from the beginning" and the summary
-  CHECK(lines_of(read_text(lost / "tribosim.log")).size() == 6);
-  CHECK(lines_of(read_text(out / "P=5MPa_V=2m-s_gamma=0N" / "tribosim.log")).size() == 3);
+  // two attempts, each a start line and the summary, the second with "no checkpoint: the run starts from the
+  // beginning" between (a first start, into a folder with only its deck, has nothing to warn of)
+  CHECK(lines_of(read_text(lost / "tribosim.log")).size() == 5);
+  CHECK(contains(read_text(lost / "tribosim.log"), "warning: no checkpoint in "));
+  CHECK(lines_of(read_text(out / "P=5MPa_V=2m-s_gamma=0N" / "tribosim.log")).size() == 2);
+  CHECK_FALSE(contains(read_text(out / "P=5MPa_V=2m-s_gamma=0N" / "tribosim.log"), "warning"));
   CHECK(read_text(out / "P=5MPa_V=2m-s_gamma=0N" / "series.csv") == series_before);
   // campaign.csv: one row a point, with its parameters, eta and the paper's figures
   REQUIRE(shell(env + campaign + " collect " + quoted(out.string()) + log) == 0);

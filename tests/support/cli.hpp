@@ -65,6 +65,12 @@ inline std::vector<std::string> lines_of(const std::string& text) {
   return lines;
 }
 
+// `a` then `b`: a command line and more options.
+inline std::vector<std::string> concat(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
 inline bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
 struct Result {
