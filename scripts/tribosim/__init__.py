@@ -1,0 +1,33 @@
+"""tribosim: read a tribosim run folder or campaign folder into numpy arrays.
+
+Needs numpy; h5py for the snapshots and run.h5 (imported when they are first read, so a series-only
+reader runs without it); pandas only for Run.series_frame() (optional). The figure tools of scripts/
+(run_overview.py, ...) need matplotlib too; this package does not.
+
+Import it with the scripts folder of a checkout on the path, or after `cmake --install`, from
+<prefix>/lib/tribosim/python:
+
+    PYTHONPATH=<checkout>/scripts /usr/bin/python3 -c 'import tribosim'
+
+    import tribosim
+    run = tribosim.load("results/quickstart")       # a Run (FileNotFoundError if not a run folder)
+    run.status, run.info["wall_time_s"]             # run.json
+    run.series.t, run.series.mu, run.units["mu"]    # series.csv as a record array, SI
+    "dT_max" in run.series                          # which columns the deck has
+    run.value("walls.upper.y.pressure")             # 1e7 (Pa): the resolved deck, SI
+    snap = run.snapshot(-1)                         # or run.snapshot(t=1e-4): the nearest
+    snap.t, snap.x, snap["beta_i"], "T" in snap     # per-disk arrays of snap_NNNNNN.h5
+    snap.contacts.i, snap.contacts.law_codes        # None when output.contacts is off
+
+    camp = tribosim.load_campaign("results/paper-sweep")
+    camp.points.P, camp.results.mu_mean            # points.csv, campaign.csv as record arrays
+    camp.run(camp.names[0]).series.beta
+"""
+from .campaign import Campaign, load_campaign
+from .quantity import Quantity
+from .run import Run, load
+from .series import Series, parse_header, read_series, read_table
+from .snapshot import Contacts, Snapshot, parse_law_codes, snapshot_files
+
+__all__ = ["load", "load_campaign", "Run", "Campaign", "Snapshot", "Contacts", "Quantity", "Series",
+           "read_series", "read_table", "parse_header", "parse_law_codes", "snapshot_files"]
