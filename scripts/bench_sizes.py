@@ -14,10 +14,12 @@ at the end), ms per step, sweeps per step, ns per contact-sweep and the rest of 
 Run it on an idle machine: it times.
 """
 import argparse
-import json
 import os
 import subprocess
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import tribosim  # noqa: E402
 
 DECK = "decks/paper/cell.yaml"
 R_MEAN_MM = 0.019
@@ -59,14 +61,10 @@ def main():
             run([a.bin, "run", DECK, "-o", out, "-q", "--threads", n] + overrides(k) +
                 ["--set", "packing.kind=file", "--set", f"packing.file={os.path.abspath(os.path.join(prep, 'prepared.h5'))}",
                  "--set", f"time.duration={a.steps * h:.6g} s"])
-            with open(os.path.join(out, "run.json")) as f:
-                j = json.load(f)
+            result = tribosim.load(out)
+            j = result.info
             p = j["performance"]
-            with open(os.path.join(out, "series.csv")) as f:
-                last = f.read().strip().splitlines()[-1].split(",")
-                head = open(os.path.join(out, "series.csv")).readline().strip().split(",")
-            col = {name.split("[")[0]: i for i, name in enumerate(head)}
-            rows.append({"disks": count(k), "threads": int(n), "records": int(float(last[col["contacts"]])),
+            rows.append({"disks": count(k), "threads": int(n), "records": int(result.series.contacts[-1]),
                          "ms": p["ms_per_step"], "sweeps": p["sweeps_per_step"], "ns": p["ns_per_contact_sweep"],
                          "rest": p["rest_in_sweeps"], "capped": j["nlgs"]["capped_steps"]})
     lines = ["| disks | threads | records | ms/step | sweeps/step | ns/contact-sweep | rest (sweeps) | capped |",

@@ -17,7 +17,6 @@ Reads DIR/campaign.csv (scripts/campaign collect DIR) and each point's series.cs
 eta = 0 is drawn at the left end of the log axis (marked "0").
 """
 import argparse
-import csv
 import math
 import os
 import sys
@@ -30,31 +29,31 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 import run_overview as ro  # noqa: E402
-
-
-def num(v):
-    try:
-        return float(v)
-    except (TypeError, ValueError):
-        return math.nan
+import tribosim  # noqa: E402
 
 
 def load(folder):
-    with open(os.path.join(folder, "campaign.csv")) as f:
-        rows = list(csv.DictReader(f))
-    for r in rows:
-        for k in list(r):
-            if k not in ("point", "status", "mu_window_ms"):
-                r[k + "#"] = num(r[k])
-        path = os.path.join(folder, r["point"])
-        r["series"] = ro.load_series(path) if os.path.exists(os.path.join(path, "series.csv")) else None
-        r["dir"] = path
+    """campaign.csv's rows as dicts (numbers as floats, NaN where empty), each with its point's "run"
+    (a tribosim.Run, None while not run) and "series" (None without a series.csv)."""
+    camp = tribosim.load_campaign(folder)
+    table = camp.results
+    rows = []
+    for rec in table:
+        r = {k: (str(v) if isinstance(v, str) else float(v)) for k, v in zip(table.dtype.names, rec)}
+        for k in ("P_MPa", "V_m_s", "eta", "beta_final", "mu_mean", "dT_max_final_K", "H3c_h_end"):
+            r.setdefault(k, math.nan)
+        try:
+            r["run"] = camp.run(r["point"])
+            r["series"] = r["run"].series
+        except (FileNotFoundError, KeyError):
+            r["run"], r["series"] = None, None
+        rows.append(r)
     return rows
 
 
 def couples(rows):
     """The (P, V) couples, highest P first (as the paper lists them: 10/1 ... 1/10)."""
-    return sorted({(r["P_MPa#"], r["V_m_s#"]) for r in rows}, key=lambda c: -c[0])
+    return sorted({(r["P_MPa"], r["V_m_s"]) for r in rows}, key=lambda c: -c[0])
 
 
 def couple_label(c):
@@ -63,7 +62,7 @@ def couple_label(c):
 
 def eta_axis(ax, rows):
     """A log eta axis; eta = 0 sits a decade below the smallest non-zero eta."""
-    nz = [r["eta#"] for r in rows if r["eta#"] > 0]
+    nz = [r["eta"] for r in rows if r["eta"] > 0]
     zero = (min(nz) / 10.0) if nz else 1e-3
     ax.set_xscale("log")
     ax.set_xlabel("eta [-]  (leftmost: eta = 0)")
@@ -73,7 +72,7 @@ def eta_axis(ax, rows):
 
 def by_couple(rows):
     for c in couples(rows):
-        pts = sorted([r for r in rows if (r["P_MPa#"], r["V_m_s#"]) == c], key=lambda r: r["eta#"])
+        pts = sorted([r for r in rows if (r["P_MPa"], r["V_m_s"]) == c], key=lambda r: r["eta"])
         yield c, pts
 
 
@@ -81,8 +80,8 @@ def against_eta(rows, key, ylabel, title, out, transform=lambda v: v):
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     zero = eta_axis(ax, rows)
     for c, pts in by_couple(rows):
-        x = [r["eta#"] if r["eta#"] > 0 else zero for r in pts]
-        y = [transform(r[key + "#"]) for r in pts]
+        x = [r["eta"] if r["eta"] > 0 else zero for r in pts]
+        y = [transform(r[key]) for r in pts]
         ax.plot(x, y, "o-", label=couple_label(c))
     ax.set_ylabel(ylabel)
     ax.set_title(title)
@@ -105,7 +104,7 @@ def against_time(rows, key, ylabel, title, out, running=None):
             t, v = s["t"] * 1e3, s[key]
             if running:
                 t, v = ro.running_mean(t, v, running)
-            ax.plot(t, v, lw=0.9, color=cmap(k / max(1, len(pts) - 1)), label="eta = %.3g" % r["eta#"])
+            ax.plot(t, v, lw=0.9, color=cmap(k / max(1, len(pts) - 1)), label="eta = %.3g" % r["eta"])
         ax.set_title(couple_label(c), fontsize=9)
         ax.set_xlabel("t [ms]")
         ax.grid(alpha=0.3)
@@ -120,7 +119,7 @@ def against_time(rows, key, ylabel, title, out, running=None):
 def scatter(rows, xkey, ykey, xlabel, ylabel, title, out, xform=lambda v: v):
     fig, ax = plt.subplots(figsize=(6.0, 4.4))
     for c, pts in by_couple(rows):
-        ax.plot([xform(r[xkey + "#"]) for r in pts], [r[ykey + "#"] for r in pts], "o", label=couple_label(c))
+        ax.plot([xform(r[xkey]) for r in pts], [r[ykey] for r in pts], "o", label=couple_label(c))
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.set_title(title)
@@ -160,15 +159,16 @@ def snapshot(rows, name, out):
             sys.exit("campaign_figures: no point %s in the campaign" % name)
         r = pick[0]
     else:
-        top = max(r["P_MPa#"] for r in rows)
-        r = min([r for r in rows if r["P_MPa#"] == top], key=lambda r: r["beta_final#"])
-    snaps = ro.snapshot_files(r["dir"])
-    if not snaps:
+        top = max(r["P_MPa"] for r in rows)
+        r = min([r for r in rows if r["P_MPa"] == top], key=lambda r: r["beta_final"])
+    if not r["run"].snapshot_files:
         print("campaign_figures: %s has no snapshot; no Fig. 6" % r["point"])
         return
-    fig, axes = plt.subplots(1, 2, figsize=(13, 5.2))
-    ro.snapshot_panels(axes, ro.load_snapshot(snaps[-1]))
-    fig.suptitle("Fig. 6: %s (eta = %.3g)" % (r["point"], r["eta#"]))
+    snap = r["run"].snapshot(-1)
+    panels = ro.snapshot_panel_names(snap, ("damage", "temperature"))
+    fig, axes = plt.subplots(1, len(panels), figsize=(6.5 * len(panels), 5.2), squeeze=False)
+    ro.snapshot_panels(axes[0], snap, r["run"].value("thermal.T0", 300.0), panels)
+    fig.suptitle("Fig. 6: %s (eta = %.3g)" % (r["point"], r["eta"]))
     fig.tight_layout()
     fig.savefig(out, dpi=110)
     plt.close(fig)
@@ -182,7 +182,7 @@ def main():
     a = ap.parse_args()
     every = load(a.dir)
     # a point that has not finished has no run.json yet, so no resolved P and V: left out, and said
-    rows = [r for r in every if r["series"] is not None and not math.isnan(r["P_MPa#"])]
+    rows = [r for r in every if r["series"] is not None and not math.isnan(r["P_MPa"])]
     if len(rows) < len(every):
         print("campaign_figures: %d of %d points left out (not run, or no run.json yet)" % (len(every) - len(rows), len(every)))
     if not rows:

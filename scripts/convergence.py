@@ -30,13 +30,17 @@ report
     DIR/convergence.md), error against wall time to --png (default DIR/convergence.png), one panel a quantity.
 """
 import argparse
-import csv
 import json
 import math
 import os
 import re
 import subprocess
 import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import tribosim  # noqa: E402
 
 # The paper's quantities: (label, series column, how: "window" mean over the window or "end" value).
 QUANTITIES = [
@@ -49,7 +53,7 @@ QUANTITIES = [
 
 
 def load_campaign():
-    """scripts/campaign as a module: its series reader, run.json reader and tribosim binary are the ones used here."""
+    """scripts/campaign as a module: its tribosim binary and point list are the ones used here."""
     import importlib.util
     from importlib.machinery import SourceFileLoader
     loader = SourceFileLoader("campaign", os.path.join(os.path.dirname(os.path.abspath(__file__)), "campaign"))
@@ -146,29 +150,31 @@ def cmd_plan(a):
     print(f"convergence: {len(points)} runs; run them with: scripts/campaign run {a.out}/runs --jobs 2 --threads 1")
 
 
+def nan_mean(v):
+    """The mean of v's finite values (NaN when there is none)."""
+    v = v[np.isfinite(v)]
+    return float(v.mean()) if len(v) else math.nan
+
+
 def measure(point):
     """The run's quantities, energy error and cost; None when it has not finished."""
-    run = campaign.summary(point)
-    if run is None or run.get("status") != "completed":
+    try:
+        run = tribosim.load(point)
+    except (FileNotFoundError, ValueError):
         return None
-    s = campaign.read_series(point)
-    t = s["t"]
-    t_end = t[-1]
-    win = [i for i, x in enumerate(t) if x >= 0.5 * t_end]
+    if run.status != "completed":
+        return None
+    s = run.series
+    win = s.t >= 0.5 * s.t[-1]
     out = {}
     for name, col, how in QUANTITIES:
         if col not in s:
             continue
-        v = s[col]
-        if how == "end":
-            out[name] = v[-1]
-        else:
-            xs = [v[i] for i in win if not math.isnan(v[i])]
-            out[name] = sum(xs) / len(xs) if xs else math.nan
-    out["energy_error"] = max((x for x in s.get("energy_error", []) if not math.isnan(x)), default=math.nan)
-    out["wall_s"] = run.get("wall_time_s", math.nan)
-    perf = run.get("performance", {})
-    out["sweeps"] = perf.get("sweeps_per_step", math.nan)
+        out[name] = float(s[col][-1]) if how == "end" else nan_mean(s[col][win])
+    err = s.energy_error[np.isfinite(s.energy_error)] if "energy_error" in s else []
+    out["energy_error"] = float(err.max()) if len(err) else math.nan
+    out["wall_s"] = run.info.get("wall_time_s", math.nan)
+    out["sweeps"] = run.info.get("performance", {}).get("sweeps_per_step", math.nan)
     return out
 
 
@@ -182,8 +188,7 @@ def cmd_report(a):
     with open(os.path.join(a.dir, "study.json")) as f:
         study = json.load(f)
     runs = os.path.join(a.dir, "runs")
-    with open(os.path.join(runs, "points.csv")) as f:
-        pts = list(csv.DictReader(f))
+    pts = list(campaign.parameters(runs).values())  # points.csv's rows
     pkey, pbase = study["perturb"]
     ladders = study["ladders"]
     keys = [k for k, _, _ in ladders]
@@ -305,13 +310,13 @@ def cmd_report(a):
     for name, folder in curves:
         if measure(folder) is None:
             continue
-        s = campaign.read_series(folder)
-        t = [x * 1e3 for x in s["t"]]
+        s = tribosim.load(folder).series
+        t = s.t * 1e3
         for j, (q, col) in enumerate(shown):
             v = s[col]
             if col == "mu":  # mean over 0.05 ms: a step's mu swings
                 n = max(1, int(len(v) * 0.05 / max(t[-1], 1e-30)))
-                v = [sum(v[max(0, i - n):i + 1]) / len(v[max(0, i - n):i + 1]) for i in range(len(v))]
+                v = np.array([v[max(0, i - n):i + 1].mean() for i in range(len(v))])
             axes[0][j].plot(t, v, lw=1.2 if name.startswith("base") else 0.8,
                             ls="-" if name.startswith("base") else "--", label=name)
     for j, (q, col) in enumerate(shown):

@@ -18,12 +18,13 @@ mean mu over [window, end], beta, H_3c/h and dT_max at the end, with sweeps per 
 run.json. A setting whose means lie inside the reference ensemble's spread is not distinguishable from it.
 """
 import argparse
-import csv
-import json
 import os
 import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import tribosim  # noqa: E402
 
 
 def member_cmd(a, k, prep):
@@ -44,9 +45,8 @@ def member_cmd(a, k, prep):
 
 def done(out):
     try:
-        with open(os.path.join(out, "run.json")) as f:
-            return json.load(f)["status"] == "completed"
-    except (OSError, ValueError, KeyError):
+        return tribosim.load(out).status == "completed"
+    except (FileNotFoundError, ValueError):
         return False
 
 
@@ -75,18 +75,12 @@ def run(a):
 
 
 def measures(member, window):
-    with open(os.path.join(member, "series.csv")) as f:
-        rows = list(csv.reader(f))
-    head = [h.split("[")[0] for h in rows[0]]
-    col = {h: i for i, h in enumerate(head)}
-    data = [[float(x) for x in r] for r in rows[1:]]
-    t = [r[col["t"]] for r in data]
-    mu = [r[col["mu"]] for r in data if r[col["t"]] >= window]
-    last = data[-1]
-    with open(os.path.join(member, "run.json")) as f:
-        p = json.load(f)["performance"]
-    return {"t_end": t[-1], "mu": sum(mu) / max(1, len(mu)), "beta": last[col["beta"]],
-            "H3c_h": last[col["H_3c_over_h"]], "dT_max": last[col["dT_max"]] if "dT_max" in col else float("nan"),
+    run = tribosim.load(member)
+    s = run.series
+    mu = s.mu[s.t >= window]
+    p = run.info["performance"]
+    return {"t_end": float(s.t[-1]), "mu": float(mu.sum()) / max(1, len(mu)), "beta": float(s.beta[-1]),
+            "H3c_h": float(s.H_3c_over_h[-1]), "dT_max": float(s.dT_max[-1]) if "dT_max" in s else float("nan"),
             "sweeps": p["sweeps_per_step"], "ms": p["ms_per_step"]}
 
 

@@ -27,7 +27,6 @@ The measures, with the paper's statement each one tests:
 """
 import argparse
 import csv
-import json
 import os
 import re
 import subprocess
@@ -38,6 +37,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import run_overview as ro  # noqa: E402
+import tribosim  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 EXE = os.path.join(ROOT, "build", "native", "tribosim")
@@ -108,9 +108,8 @@ GROUPS = {
 
 def status_of(run_dir):
     try:
-        with open(os.path.join(run_dir, "run.json")) as f:
-            return json.load(f).get("status", "")
-    except (OSError, ValueError):
+        return tribosim.load(run_dir).status or ""
+    except (FileNotFoundError, ValueError):
         return ""
 
 
@@ -156,14 +155,17 @@ def spearman(a, b):
     return float(np.corrcoef(ra, rb)[0, 1])
 
 
-def measures(run_dir, T0=300.0):
-    s = ro.load_series(run_dir)
+def measures(run_dir, T0=None):
+    """The measures (a)-(g) of one run folder; T0 (K) defaults to the deck's thermal.T0, else 300 K."""
+    run = tribosim.load(run_dir)
+    if T0 is None:
+        T0 = run.value("thermal.T0", 300.0)
+    s = run.series
     t = s["t"] * 1e3  # ms
     T = float(t[-1])
     q = 0.75 * T
     m = {"t_end_ms": T}
-    with open(os.path.join(run_dir, "run.json")) as f:
-        info = json.load(f)
+    info = run.info
     m["status"] = info.get("status", "")
     m["wall_h"] = info.get("wall_time_s", float("nan")) / 3600.0
     m["sweeps"] = info.get("nlgs", {}).get("mean_sweeps", float("nan"))
@@ -191,9 +193,8 @@ def measures(run_dir, T0=300.0):
         # (meaningless while nothing is damaged)
         m["f_corr_dTmax_damage"] = spearman(D, s["dT_max"]) if D[-1] > 1e-3 else float("nan")
     m["energy_residual_max"] = float(np.nanmax(np.abs(s["energy_residual"])))
-    snaps = ro.snapshot_files(run_dir)
-    if snaps:
-        snap = ro.load_snapshot(snaps[-1])
+    if run.snapshot_files:
+        snap = run.snapshot(-1)
         kind, y, beta_i = snap["kind"], snap["y"], snap["beta_i"]
         walls = kind == 2
         y_lo = y[walls].min()
@@ -294,9 +295,11 @@ def report(out, docs, extra_runs):
     for group, members in by_group.items():
         if group in ("D", "E", "F", "G", "H", "S", "full"):
             members = [(n, d) for g in "AB" for n, d in by_group.get(g, []) if n in (REF_NAME, "A_mu0.5")] + members
-        fig, axes = plt.subplots(1, 4, figsize=(17, 3.8))
-        ro.series_panels(axes, [(n, ro.load_series(d)) for n, d in members], mu_window=0.15)
-        axes[0].legend(fontsize=7)
+        runs = [(n, tribosim.load(d).series) for n, d in members]
+        keys = ro.series_keys(runs, ("mu", "beta", "H_3c_over_h", "dT_max"))
+        fig, axes = plt.subplots(1, len(keys), figsize=(4.25 * len(keys), 3.8), squeeze=False)
+        ro.series_panels(axes[0], runs, mu_window=0.15, keys=keys)
+        axes[0][0].legend(fontsize=7)
         fig.suptitle(GROUPS.get(group, group))
         fig.tight_layout()
         fig.savefig(os.path.join(docs, "figures", "study_%s.png" % group), dpi=100)
@@ -305,11 +308,16 @@ def report(out, docs, extra_runs):
     return results
 
 
-def snapshot_figure(run_dir, png, T0=300.0):
+def snapshot_figure(run_dir, png, T0=None):
+    """The last snapshot of a run coloured by beta_i and, with heat, by T - T0 (T0: the deck's thermal.T0)."""
     import matplotlib.pyplot as plt
-    snap = ro.load_snapshot(ro.snapshot_files(run_dir)[-1])
-    fig, axes = plt.subplots(1, 2, figsize=(13, 6))
-    ro.snapshot_panels(axes, snap, T0)
+    run = tribosim.load(run_dir)
+    if T0 is None:
+        T0 = run.value("thermal.T0", 300.0)
+    snap = run.snapshot(-1)
+    panels = ro.snapshot_panel_names(snap, ("damage", "temperature"))
+    fig, axes = plt.subplots(1, len(panels), figsize=(6.5 * len(panels), 6), squeeze=False)
+    ro.snapshot_panels(axes[0], snap, T0, panels)
     fig.tight_layout()
     fig.savefig(png, dpi=110)
     plt.close(fig)

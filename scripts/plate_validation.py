@@ -37,8 +37,8 @@ Choices
 - On a square stack the script also solves the stack's own particle network exactly, for the run's
   integrator and step (T_net_K; see lattice_network): T_sim - T_net is then the implementation's error
   (round-off), T_net - T_exact the model's (the 2r spacing, nu, the time step). NaN on a random stack.
-- Material (k_th, rho, c) and T_0, T_s are read from the resolved deck in run.h5 (/deck attributes) when
-  present, else from the options (defaults: Table 1, 300 K, 1000 K).
+- Material (k_th, rho, c) and T_0, T_s are read from the run's resolved deck (run.json, by the tribosim
+  package) when present, else from the options (defaults: Table 1, 300 K, 1000 K).
 - error_K = T_sim_K - T_exact_K. The summary gives per run and probe the largest |error| over the
   snapshots after t = 0 and its RMS; the plot shows the largest |error| against the run's wall time.
 - A run tribosim refuses (exit 2: a bad deck or override) is reported as refused and skipped, and one
@@ -75,16 +75,18 @@ import glob
 import json
 import math
 import os
-import re
 import subprocess
 import sys
 import time
 
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import tribosim  # noqa: E402
+
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
-# Table 1 (docs/model.md §1) and the plate's temperatures (§4.2), used when run.h5 does not say.
+# Table 1 (docs/model.md §1) and the plate's temperatures (§4.2), used when the run's deck does not say.
 DEFAULTS = {"k_th": 10.0, "rho": 1750.0, "c": 1500.0, "T0": 300.0, "Ts": 1000.0}  # W/(m K), kg/m^3, J/(kg K), K, K
 
 
@@ -269,41 +271,22 @@ def launch(tribosim, deck, out_dir, integrator, dt, duration, snap_interval, ext
     return p, time.monotonic(), cmd
 
 
-def attr_number(v):
-    """A /deck attribute as a float: numbers as they are, strings by their leading number."""
-    if isinstance(v, bytes):
-        v = v.decode()
-    if isinstance(v, str):
-        m = re.match(r"\s*([-+0-9.eE]+)", v)
-        return float(m.group(1)) if m else None
-    try:
-        return float(np.asarray(v).ravel()[0])
-    except (TypeError, ValueError, IndexError):
-        return None
-
-
 def read_params(run_dir, opts):
-    """k_th, rho, c, T0, Ts from run.h5's /deck (resolved, SI) when there, else the options."""
+    """k_th, rho, c, T0, Ts from the run's resolved deck (SI) when there, else the options."""
     p = {"k_th": opts.k_th, "rho": opts.rho, "c": opts.c, "T0": opts.T0, "Ts": opts.Ts}
     keys = {"k_th": ["material.k_th"], "rho": ["material.rho"], "c": ["material.c"],
             "T0": ["thermal.T0"], "nu": ["thermal.nu"], "Ts": ["thermal.fixed.lower", "thermal.hold_T"], "hold_below": ["thermal.hold_below"]}
-    path = os.path.join(run_dir, "run.h5")
+    try:
+        deck = tribosim.load(run_dir).deck
+    except (FileNotFoundError, ValueError, OSError):
+        deck = {}
     found = {}
-    if os.path.exists(path):
-        import h5py
-        try:
-            with h5py.File(path, "r") as f:
-                if "deck" in f:
-                    attrs = f["deck"].attrs
-                    for name, ks in keys.items():
-                        for k in ks:
-                            if k in attrs:
-                                v = attr_number(attrs[k])
-                                if v is not None and not math.isnan(v):
-                                    found[name] = v
-                                    break
-        except OSError:
-            pass
+    for name, ks in keys.items():
+        for k in ks:
+            q = deck.get(k)
+            if q is not None and q.is_number() and not math.isnan(q.value):
+                found[name] = q.value
+                break
     p.update(found)
     return p, sorted(found)
 
@@ -311,34 +294,30 @@ def read_params(run_dir, opts):
 def read_snapshots(run_dir):
     """[(t, x, y, r, kind, T)] of the run's snapshots in time order, and the disks with an intact bond in the
     first snapshot's contact network (None when the snapshots carry no contacts)."""
-    import h5py
     snaps, bonded = [], None
-    for path in sorted(glob.glob(os.path.join(run_dir, "snap_*.h5"))):
-        name = os.path.splitext(os.path.basename(path))[0]
-        with h5py.File(path, "r") as f:
-            g = f[name] if name in f else f[list(f.keys())[0]]
-            if "T" not in g:
-                raise RuntimeError(f"{path}: no dataset T (a build without the thermal model?)")
-            snaps.append((float(g.attrs["t"]), g["x"][()], g["y"][()], g["r"][()], g["kind"][()], g["T"][()]))
-            if bonded is None and "contacts" in g and "law" in g["contacts"]:
-                c = g["contacts"]
-                intact = c["law"][()] == 2
-                bonded = np.zeros(len(g["x"]), dtype=bool)
-                bonded[c["i"][()][intact]] = True
-                bonded[c["j"][()][intact]] = True
+    for path in tribosim.snapshot_files(run_dir):
+        g = tribosim.Snapshot(path)
+        if "T" not in g:
+            raise RuntimeError(f"{path}: no dataset T (a build without the thermal model?)")
+        snaps.append((g.t, g.x, g.y, g.r, g.kind, g.T))
+        c = g.contacts
+        if bonded is None and c is not None and "law" in c:
+            intact = c.law == 2
+            bonded = np.zeros(g.n, dtype=bool)
+            bonded[c.i[intact]] = True
+            bonded[c.j[intact]] = True
     order = sorted(range(len(snaps)), key=lambda k: snaps[k][0])
     return [snaps[k] for k in order], bonded
 
 
 def read_wall_time(run_dir, fallback):
     try:
-        with open(os.path.join(run_dir, "run.json")) as f:
-            j = json.load(f)
-        for k in ("wall_s", "wall_time_s"):
-            if k in j:
-                return float(j[k])
-    except (OSError, ValueError):
-        pass
+        j = tribosim.load(run_dir).info
+    except (FileNotFoundError, ValueError):
+        return fallback
+    for k in ("wall_s", "wall_time_s"):
+        if k in j:
+            return float(j[k])
     return fallback
 
 
@@ -684,11 +663,11 @@ def main(argv=None):
     ap.add_argument("--slab-length", type=float, help="slab length L in m (default: from the snapshot)")
     ap.add_argument("--fd-cells", type=int, default=2000, help="cells of the FD reference (default 2000)")
     ap.add_argument("--fd-dt", type=float, default=1e-4, help="time step of the FD reference in s (default 1e-4)")
-    ap.add_argument("--k-th", type=float, default=DEFAULTS["k_th"], help="W/(m K), if run.h5 does not say")
-    ap.add_argument("--rho", type=float, default=DEFAULTS["rho"], help="kg/m^3, if run.h5 does not say")
-    ap.add_argument("--c", type=float, default=DEFAULTS["c"], help="J/(kg K), if run.h5 does not say")
-    ap.add_argument("--T0", type=float, default=DEFAULTS["T0"], help="K, if run.h5 does not say")
-    ap.add_argument("--Ts", type=float, default=DEFAULTS["Ts"], help="K, if run.h5 does not say")
+    ap.add_argument("--k-th", type=float, default=DEFAULTS["k_th"], help="W/(m K), if the run's deck does not say")
+    ap.add_argument("--rho", type=float, default=DEFAULTS["rho"], help="kg/m^3, if the run's deck does not say")
+    ap.add_argument("--c", type=float, default=DEFAULTS["c"], help="J/(kg K), if the run's deck does not say")
+    ap.add_argument("--T0", type=float, default=DEFAULTS["T0"], help="K, if the run's deck does not say")
+    ap.add_argument("--Ts", type=float, default=DEFAULTS["Ts"], help="K, if the run's deck does not say")
     ap.add_argument("--selftest", action="store_true", help="check the references and the table/plot code, no tribosim")
     opts = ap.parse_args(argv)
 

@@ -22,14 +22,13 @@ diameters, mu early, mid and late, I, T_uw - T_lw, dT_max against the damage, th
 """
 import argparse
 import glob
-import json
 import os
 import sys
 
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from run_overview import load_series, load_snapshot, snapshot_files  # noqa: E402
+import tribosim  # noqa: E402
 
 
 def members(dirs):
@@ -42,14 +41,10 @@ def members(dirs):
     return out
 
 
-def deck_velocity(run_dir, s):
-    """The walls' sliding speed: from run.json's resolved deck when there, else 1 m/s."""
-    try:
-        with open(os.path.join(run_dir, "run.json")) as f:
-            resolved = json.load(f)["resolved"]
-        return abs(float(resolved["walls.lower.x.velocity"]["value"]))
-    except (OSError, KeyError, ValueError, TypeError):
-        return 1.0
+def deck_velocity(run):
+    """The walls' sliding speed: from the run's resolved deck when there, else 1 m/s."""
+    v = run.value("walls.lower.x.velocity", 1.0)
+    return abs(v) if isinstance(v, float) else 1.0
 
 
 def autocorrelation(x, lag):
@@ -96,12 +91,12 @@ def label(run_dir):
 
 
 def member_row(run_dir, window):
-    s = load_series(run_dir)
+    run = tribosim.load(run_dir)
+    s = run.series
     t = s["t"]
     keep = t >= t[-1] * (1.0 - window)
-    V = deck_velocity(run_dir, s)
-    snaps = snapshot_files(run_dir)
-    cover, d = band_cover(load_snapshot(snaps[-1])) if snaps else (float("nan"), float("nan"))
+    V = deck_velocity(run)
+    cover, d = band_cover(run.snapshot(-1)) if run.snapshot_files else (float("nan"), float("nan"))
     dt = float(np.median(np.diff(t))) if len(t) > 1 else float("nan")
     lag = int(round(d / V / dt)) if np.isfinite(d) and dt > 0 else 0
     row = {
@@ -156,7 +151,7 @@ def figure(path, series, first):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from run_overview import draw_disks
+    import run_overview as ro
     fig = plt.figure(figsize=(15, 7))
     grid = fig.add_gridspec(2, 3, width_ratios=[1.0, 1.0, 1.1])
     panels = [("mu", "mu"), ("beta", "beta"), ("H_3c_d", "H_3c / d"), ("slip_lw", "slip_lw (riding indicator)")]
@@ -172,16 +167,12 @@ def figure(path, series, first):
         ax.set_xlabel("t [ms]")
         ax.set_ylabel(ylabel)
     axes[0].legend(fontsize=7)
-    snaps = snapshot_files(first)
-    if snaps:
+    run = tribosim.load(first)
+    if run.snapshot_files:
         ax = fig.add_subplot(grid[:, 2])
-        snap = load_snapshot(snaps[-1])
-        col = draw_disks(ax, snap, snap["beta_i"] + 2.0 * (snap["kind"] == 1), "viridis", 0.0, 2.0)
-        ax.set_aspect("equal")
-        ax.autoscale_view()
-        ax.set_title(f"{label(first)}, t = {snap['t'] * 1e3:.3g} ms:\nbeta_i (0-1), third body yellow, walls grey",
-                     fontsize=9)
-        fig.colorbar(col, ax=ax, fraction=0.02)
+        snap = run.snapshot(-1)
+        ro.snapshot_panels([ax], snap, panels=ro.snapshot_panel_names(snap, ("damage",)) or ["speed"])
+        ax.set_title(f"{label(first)}: {ax.get_title()}", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     print(f"rough_walls: {path}")

@@ -16,7 +16,11 @@ import argparse
 import importlib.util
 import math
 import os
+import sys
 from importlib.machinery import SourceFileLoader
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import tribosim  # noqa: E402
 
 
 def load(name, file):
@@ -50,13 +54,13 @@ def main():
         if m is None:
             unfinished.append(os.path.basename(point))
             continue
-        run = campaign.summary(point) or {}
-        perf = run.get("performance", {})
+        run = tribosim.load(point)  # (measure() read it: a completed run)
+        perf = run.info.get("performance", {})
         m["ms_per_step"] = perf.get("ms_per_step", math.nan)
-        m["capped"] = run.get("nlgs", {}).get("capped_steps", math.nan)
+        m["capped"] = run.info.get("nlgs", {}).get("capped_steps", math.nan)
         m["refresh_limited"] = perf.get("refresh_limited_steps", math.nan)
         groups.setdefault(params.get(a.axis, "?"), []).append(m)
-        histories.setdefault(params.get(a.axis, "?"), []).append(campaign.read_series(point))
+        histories.setdefault(params.get(a.axis, "?"), []).append(run.series)
     names = [q[0] for q in convergence.QUANTITIES]
     lines = [f"| {a.axis} | members | " + " | ".join(f"{n}: mean (spread)" for n in names) +
              " | sweeps/step | ms/step | capped | at refresh limit | max energy error |",
@@ -112,7 +116,7 @@ def plot(histories, path):
     colours = ["tab:red", "tab:blue", "tab:green", "tab:orange"]
     for (group, series), colour in zip(histories.items(), colours):
         for k, s in enumerate(series):
-            t = [x * 1e3 for x in s["t"]]
+            t = s["t"] * 1e3
             for ax, (col, title) in zip(axes, panels):
                 if col in s:
                     ax.plot(t, s[col], color=colour, lw=0.6, alpha=0.8, label=group if k == 0 else None)
