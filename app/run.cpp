@@ -103,7 +103,7 @@ class SnapshotTaker {
     }
     fill_network(scene, state, ws);
     const std::vector<io::SnapshotField> net_extra = {{"beta", "-", c_beta_}};
-    const io::SnapshotContacts net{c_i_, c_j_, c_Rn_, c_Rt_, c_law_, net_extra, law_codes};
+    const io::SnapshotContacts net{c_i_, c_j_, c_Rn_, c_Rt_, c_law_, net_extra, law_codes, scene.period_x};
     writer_.write(state.t, state.step, disks, extra, &net);
   }
   std::size_t count() const { return writer_.count(); }

@@ -280,6 +280,11 @@ void write_checkpoint(const std::filesystem::path& dir, const core::State& state
       snap_t.push_back(s.t);
       std::string line = std::to_string(s.n);
       for (const auto& [name, is_int] : s.fields) line += " " + name + (is_int ? ":i" : ":d");
+      // (the contact lines in the index: "| M field:type ...")
+      if (s.m > 0) {
+        line += " | " + std::to_string(s.m);
+        for (const auto& [name, is_int] : s.contact_fields) line += " " + name + (is_int ? ":i" : ":d");
+      }
       snap_lines.push_back(line);
     }
     g.write("snapshot_t", snap_t);
@@ -361,8 +366,15 @@ LoadedCheckpoint read_info(const std::filesystem::path& path) {
     SnapshotWriter::Entry e;
     e.t = snap_t[k];
     in >> e.n;
+    auto* fields = &e.fields;
     for (std::string field; in >> field;) {
-      e.fields.emplace_back(field.substr(0, field.size() - 2), field.back() == 'i');
+      if (field == "|") {
+        in >> e.m;
+        fields = &e.contact_fields;
+        continue;
+      }
+      if (field.size() < 3) throw std::runtime_error(path.string() + ": progress/snapshot_fields: '" + field + "'");
+      fields->emplace_back(field.substr(0, field.size() - 2), field.back() == 'i');
     }
     p.snapshots.push_back(std::move(e));
   }

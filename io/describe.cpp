@@ -114,14 +114,15 @@ RunEstimate estimate_run(const RunConfig& config) {
   e.snapshots = output_count(output_every_steps(config.output.snapshot_interval, s.h), s.n_steps);
   const double disks = static_cast<double>(s.n_disks());
   e.memory_bytes = estimated_memory_bytes(disks, config.state.heat.enabled());
-  // Series: the scene's columns (io/columns.hpp); about 14 B per value in series.csv and 8 B in run.h5. Snapshots: per disk x, y, r, vx, vy, omega, xyz (8 B each, xyz 3), kind
-  // and connectivity (4 + 8 B), beta_i with bonds; the contact network, about 2 contacts per disk of 36 B;
-  // 8 kB of HDF5 structure per file. (Seen: 614 kB estimated for decks/paper/cell-small.yaml's 680 kB, 1.33 MB for the quickstart's 1.40 MB.)
+  // Series: the scene's columns (io/columns.hpp); about 14 B per value in series.csv and 8 B in run.h5.
+  // Snapshots: per disk x, y, r, vx, vy, omega, v and xyz (8 B each, v and xyz 3), kind and connectivity
+  // (4 + 8 B), beta_i with bonds, T with heat; the contact network, about 2 contacts per disk of 92 B (i, j,
+  // R_n, R_t, law, beta and the XDMF's two ends and line); 8 kB of HDF5 structure per file.
   const bool bonds = !config.state.bonds.empty();
   const bool heat = config.state.heat.enabled();  // T per disk
   const auto columns = static_cast<double>(series_columns(scene_features(s, config.state)).size());
-  const double per_disk = 8.0 * 9.0 + 12.0 + (bonds ? 8.0 : 0.0) + (heat ? 8.0 : 0.0) +
-                          (config.output.contacts ? 2.0 * 36.0 : 0.0);
+  const double per_disk = 8.0 * 12.0 + 12.0 + (bonds ? 8.0 : 0.0) + (heat ? 8.0 : 0.0) +
+                          (config.output.contacts ? 2.0 * 92.0 : 0.0);
   e.output_bytes = static_cast<double>(e.series_rows) * columns * 22.0 +
                    static_cast<double>(e.snapshots) * (disks * per_disk + 8192.0);
   return e;

@@ -327,13 +327,28 @@ Dataset Group::write(const std::string& key, std::span<const std::int32_t> value
   return Dataset(write_dataset(id(), key, H5T_NATIVE_INT32, dims, values.data(), values.empty(), where), where);
 }
 
-Dataset Group::write_2d(const std::string& key, std::span<const double> values, hsize_t rows, hsize_t cols) {
-  const std::string where = child_name(name_, key);
+namespace {
+
+template <class T>
+Handle write_2d_of(hid_t group, const std::string& where, const std::string& key, std::span<const T> values,
+                   hid_t type, hsize_t rows, hsize_t cols) {
   if (values.size() != rows * cols)
     throw std::invalid_argument("h5 write_2d " + where + ": " + std::to_string(values.size()) +
                                 " values for " + std::to_string(rows) + " x " + std::to_string(cols));
   const hsize_t dims[2] = {rows, cols};
-  return Dataset(write_dataset(id(), key, H5T_NATIVE_DOUBLE, dims, values.data(), values.empty(), where), where);
+  return write_dataset(group, key, type, dims, values.data(), values.empty(), where);
+}
+
+}  // namespace
+
+Dataset Group::write_2d(const std::string& key, std::span<const double> values, hsize_t rows, hsize_t cols) {
+  const std::string where = child_name(name_, key);
+  return Dataset(write_2d_of(id(), where, key, values, H5T_NATIVE_DOUBLE, rows, cols), where);
+}
+
+Dataset Group::write_2d(const std::string& key, std::span<const std::int32_t> values, hsize_t rows, hsize_t cols) {
+  const std::string where = child_name(name_, key);
+  return Dataset(write_2d_of(id(), where, key, values, H5T_NATIVE_INT32, rows, cols), where);
 }
 
 Dataset Group::create_growing(const std::string& key, hsize_t chunk) {

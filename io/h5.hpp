@@ -96,10 +96,11 @@ class Group : public Object {
   bool is_hard_link(const std::string& key) const;
   Dataset open_dataset(const std::string& key) const;
 
-  // 1D datasets (length may be 0) and a row-major rows x cols double dataset.
+  // 1D datasets (length may be 0) and row-major rows x cols datasets.
   Dataset write(const std::string& key, std::span<const double> values);
   Dataset write(const std::string& key, std::span<const std::int32_t> values);
   Dataset write_2d(const std::string& key, std::span<const double> values, hsize_t rows, hsize_t cols);
+  Dataset write_2d(const std::string& key, std::span<const std::int32_t> values, hsize_t rows, hsize_t cols);
   // An empty 1D double dataset that grows by Dataset::append, stored in chunks of `chunk` values.
   Dataset create_growing(const std::string& key, hsize_t chunk);
 

@@ -2,6 +2,7 @@
 #include "io/snapshot.hpp"
 
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <set>
 #include <stdexcept>
@@ -15,7 +16,7 @@ namespace {
 
 // Names the snapshot group uses itself; extra fields may not take them.
 const std::set<std::string>& reserved_names() {
-  static const std::set<std::string> names = {"x", "y", "r", "vx", "vy", "omega", "kind", "xyz", "connectivity",
+  static const std::set<std::string> names = {"x", "y", "r", "vx", "vy", "omega", "kind", "v", "xyz", "connectivity",
                                               "contacts"};
   return names;
 }
@@ -57,7 +58,7 @@ void check_contacts(const SnapshotContacts& c, std::size_t n) {
                                   std::to_string(c.i[k]) + " - " + std::to_string(c.j[k]) + ", outside [0, " +
                                   std::to_string(n) + ")");
   }
-  check_fields(c.extra, m, {"i", "j", "R_n", "R_t", "law"}, "contacts ");
+  check_fields(c.extra, m, {"i", "j", "R_n", "R_t", "law", "xyz", "connectivity"}, "contacts ");
 }
 
 void write_double(h5::Group& group, const std::string& name, std::span<const double> values, const std::string& unit) {
@@ -96,13 +97,30 @@ void SnapshotWriter::write(double t, std::int64_t step, const SnapshotDisks& dis
   check_fields(extra, n, reserved_names(), "");
   if (contacts != nullptr) check_contacts(*contacts, n);
 
-  // Derived arrays: the XYZ geometry (z = 0) and the Polyvertex connectivity 0..N-1.
-  std::vector<double> xyz(3 * n, 0.0);
+  // Derived arrays: the XYZ geometry (z = 0), the velocity vector and the Polyvertex connectivity 0..N-1.
+  std::vector<double> xyz(3 * n, 0.0), v(3 * n, 0.0);
   std::vector<std::int32_t> connectivity(n);
   for (std::size_t k = 0; k < n; ++k) {
     xyz[3 * k] = disks.x[k];
     xyz[3 * k + 1] = disks.y[k];
+    v[3 * k] = disks.vx[k];
+    v[3 * k + 1] = disks.vy[k];
     connectivity[k] = static_cast<std::int32_t>(k);
+  }
+  // The contacts' lines: i's centre to the nearest image of j's (across the period), z = 0.
+  const std::size_t m = contacts != nullptr ? contacts->i.size() : 0;
+  std::vector<double> ends(6 * m, 0.0);
+  std::vector<std::int32_t> lines(2 * m);
+  for (std::size_t k = 0; k < m; ++k) {
+    const auto i = static_cast<std::size_t>(contacts->i[k]), j = static_cast<std::size_t>(contacts->j[k]);
+    double xj = disks.x[j];
+    if (contacts->period_x > 0.0) xj -= contacts->period_x * std::round((xj - disks.x[i]) / contacts->period_x);
+    ends[6 * k] = disks.x[i];
+    ends[6 * k + 1] = disks.y[i];
+    ends[6 * k + 3] = xj;
+    ends[6 * k + 4] = disks.y[j];
+    lines[2 * k] = static_cast<std::int32_t>(2 * k);
+    lines[2 * k + 1] = static_cast<std::int32_t>(2 * k + 1);
   }
 
   // The snapshot file, written atomically.
@@ -120,6 +138,7 @@ void SnapshotWriter::write(double t, std::int64_t step, const SnapshotDisks& dis
     write_double(group, "omega", disks.omega, "rad/s");
     group.write("kind", disks.kind).set_attr("unit", std::string_view("-"));
     for (const SnapshotField& f : extra) write_double(group, f.name, f.values, f.unit);
+    group.write_2d("v", v, n, 3).set_attr("unit", std::string_view("m/s"));
     group.write_2d("xyz", xyz, n, 3).set_attr("unit", std::string_view("m"));
     group.write("connectivity", std::span<const std::int32_t>(connectivity));
 
@@ -135,15 +154,25 @@ void SnapshotWriter::write(double t, std::int64_t step, const SnapshotDisks& dis
         if (!contacts->law_codes.empty()) law.set_attr("codes", std::string_view(contacts->law_codes));
       }
       for (const SnapshotField& f : contacts->extra) write_double(net, f.name, f.values, f.unit);
+      if (m > 0) {
+        net.write_2d("xyz", ends, 2 * m, 3).set_attr("unit", std::string_view("m"));
+        net.write_2d("connectivity", std::span<const std::int32_t>(lines), m, 2);
+      }
     }
     file.close();
   });
 
   // Record it, then publish the index listing it.
-  Entry entry{t, n, {}};
+  Entry entry{t, n, {}, 0, {}};
   for (const char* builtin : {"x", "y", "r", "vx", "vy", "omega"}) entry.fields.emplace_back(builtin, false);
   entry.fields.emplace_back("kind", true);
   for (const SnapshotField& f : extra) entry.fields.emplace_back(f.name, false);
+  entry.m = m;
+  if (m > 0) {
+    entry.contact_fields = {{"R_n", false}, {"R_t", false}};
+    if (!contacts->law.empty()) entry.contact_fields.emplace_back("law", true);
+    for (const SnapshotField& f : contacts->extra) entry.contact_fields.emplace_back(f.name, false);
+  }
   entries_.push_back(std::move(entry));
   write_xdmf();
 }
@@ -157,9 +186,51 @@ void SnapshotWriter::resume(std::vector<Entry> entries) {
   if (!entries_.empty()) write_xdmf();
 }
 
+namespace {
+
+// One DataItem of dataset `path`, `dims` its exact shape.
+std::string data_item(const std::string& dims, bool is_int, const std::string& path) {
+  return std::string("<DataItem Dimensions=\"") + dims + "\" NumberType=\"" + (is_int ? "Int" : "Float") +
+         "\" Precision=\"" + (is_int ? "4" : "8") + "\" Format=\"HDF\">" + path + "</DataItem>";
+}
+
+// A Uniform grid: its topology (`cells` of `per_cell` nodes each, `topology` its type), geometry `nodes` x 3,
+// and one attribute per field, scalars of `n_values` centred at `center`; `vectors` name N x 3 datasets.
+std::string uniform_grid(const std::string& indent, const std::string& name, const std::string& time, const std::string& prefix,
+                         const char* topology, std::size_t cells, std::size_t per_cell, std::size_t nodes,
+                         const std::vector<std::pair<std::string, bool>>& fields, const char* center,
+                         const std::vector<std::string>& vectors) {
+  const std::string n = std::to_string(cells);
+  const std::string cell_dims = per_cell == 1 ? n : n + " " + std::to_string(per_cell);
+  std::string xml = indent + "<Grid Name=\"" + name + "\" GridType=\"Uniform\">\n";
+  xml += time;
+  xml += indent + "  <Topology TopologyType=\"" + topology + "\" NumberOfElements=\"" + n + "\" NodesPerElement=\"" +
+         std::to_string(per_cell) + "\">\n";
+  xml += indent + "    " + data_item(cell_dims, true, prefix + "connectivity") + "\n";
+  xml += indent + "  </Topology>\n";
+  xml += indent + "  <Geometry GeometryType=\"XYZ\">\n";
+  xml += indent + "    " + data_item(std::to_string(nodes) + " 3", false, prefix + "xyz") + "\n";
+  xml += indent + "  </Geometry>\n";
+  for (const std::string& vector : vectors) {
+    xml += indent + "  <Attribute Name=\"" + vector + "\" AttributeType=\"Vector\" Center=\"" + center + "\">\n";
+    xml += indent + "    " + data_item(n + " 3", false, prefix + vector) + "\n";
+    xml += indent + "  </Attribute>\n";
+  }
+  for (const auto& [field, is_int] : fields) {
+    xml += indent + "  <Attribute Name=\"" + field + "\" AttributeType=\"Scalar\" Center=\"" + center + "\">\n";
+    xml += indent + "    " + data_item(n, is_int, prefix + field) + "\n";
+    xml += indent + "  </Attribute>\n";
+  }
+  xml += indent + "</Grid>\n";
+  return xml;
+}
+
+}  // namespace
+
 void SnapshotWriter::write_xdmf() const {
-  // One Uniform grid per snapshot in a temporal collection; every DataItem's Dimensions is exactly the
-  // dataset's shape (ParaView's Xdmf3 reader crashes otherwise).
+  // One grid per snapshot in a temporal collection (a spatial collection of disks and contacts when the
+  // snapshot has contacts); every DataItem's Dimensions is exactly the dataset's shape (ParaView's Xdmf3
+  // reader crashes otherwise).
   std::string xml =
       "<?xml version=\"1.0\" ?>\n"
       "<Xdmf Version=\"3.0\">\n"
@@ -168,24 +239,17 @@ void SnapshotWriter::write_xdmf() const {
   for (std::size_t k = 0; k < entries_.size(); ++k) {
     const Entry& e = entries_[k];
     const std::string name = snapshot_name(k);
-    const std::string n = std::to_string(e.n);
     const std::string prefix = name + ".h5:/" + name + "/";
-    xml += "      <Grid Name=\"" + name + "\" GridType=\"Uniform\">\n";
-    xml += "        <Time Value=\"" + format_double(e.t) + "\"/>\n";
-    xml += "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" + n + "\" NodesPerElement=\"1\">\n";
-    xml += "          <DataItem Dimensions=\"" + n + "\" NumberType=\"Int\" Precision=\"4\" Format=\"HDF\">" + prefix +
-           "connectivity</DataItem>\n";
-    xml += "        </Topology>\n";
-    xml += "        <Geometry GeometryType=\"XYZ\">\n";
-    xml += "          <DataItem Dimensions=\"" + n + " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" +
-           prefix + "xyz</DataItem>\n";
-    xml += "        </Geometry>\n";
-    for (const auto& [field, is_int] : e.fields) {
-      xml += "        <Attribute Name=\"" + field + "\" AttributeType=\"Scalar\" Center=\"Node\">\n";
-      xml += "          <DataItem Dimensions=\"" + n + "\" NumberType=\"" + (is_int ? "Int" : "Float") +
-             "\" Precision=\"" + (is_int ? "4" : "8") + "\" Format=\"HDF\">" + prefix + field + "</DataItem>\n";
-      xml += "        </Attribute>\n";
+    const std::string time = "<Time Value=\"" + format_double(e.t) + "\"/>\n";
+    if (e.m == 0) {
+      xml += uniform_grid("      ", name, "        " + time, prefix, "Polyvertex", e.n, 1, e.n, e.fields, "Node", {"v"});
+      continue;
     }
+    xml += "      <Grid Name=\"" + name + "\" GridType=\"Collection\" CollectionType=\"Spatial\">\n";
+    xml += "        " + time;
+    xml += uniform_grid("        ", "disks", "", prefix, "Polyvertex", e.n, 1, e.n, e.fields, "Node", {"v"});
+    xml += uniform_grid("        ", "contacts", "", prefix + "contacts/", "Polyline", e.m, 2, 2 * e.m, e.contact_fields,
+                        "Cell", {});
     xml += "      </Grid>\n";
   }
   xml +=

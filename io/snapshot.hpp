@@ -34,15 +34,20 @@ struct SnapshotContacts {
   std::span<const std::int32_t> law;   // -, law code per contact; empty = not written
   std::span<const SnapshotField> extra;  // e.g. {"beta", "-", ...}; each of length M
   std::string law_codes;               // what the law codes mean (attribute `codes` of `law`), may be empty
+  double period_x = 0.0;               // m, the cell's period in x (0: none): a contact across it is drawn
+                                       // to the image of j nearest to i
 };
 
 // Writes snapshots into `dir`: snap_000000.h5 holds group /snap_000000 with attributes `t` (double, s)
 // and `step` (int64), datasets x, y, r, vx, vy, omega (double, attribute `unit`), kind (int32), the extra
-// fields, `xyz` (N x 3, z = 0, the XDMF geometry), `connectivity` (int32 0..N-1, the Polyvertex
-// topology) and, when given, group `contacts` (i, j, R_n, R_t[, law, extras]; R_n and R_t in N, with
-// attribute `unit`; the contacts are not in the XDMF index). Each file is written
-// atomically; then `snapshots.xdmf` (XDMF 3, temporal collection of every snapshot written so far, an
-// Attribute per disk field, paths relative to the xdmf) is rewritten atomically.
+// fields, `v` (N x 3: vx, vy, 0, the XDMF velocity vector), `xyz` (N x 3, z = 0, the XDMF geometry),
+// `connectivity` (int32 0..N-1, the Polyvertex topology) and, when given, group `contacts` (i, j, R_n, R_t[,
+// law, extras]; R_n and R_t in N, with attribute `unit`; and for the XDMF `xyz`, 2M x 3, each contact's
+// two ends, and `connectivity`, M x 2, its line). Each file is written atomically; then `snapshots.xdmf`
+// (XDMF 3, temporal collection of every snapshot written so far, paths relative to the xdmf) is rewritten
+// atomically: a snapshot without contacts is the grid "disks" (Polyvertex, an Attribute per disk field, `v`
+// a Vector); with contacts, a spatial collection of "disks" and "contacts" (Polyline cells with R_n, R_t, law
+// and the extras as cell attributes).
 class SnapshotWriter {
  public:
   explicit SnapshotWriter(std::filesystem::path dir);  // touches no file until the first write
@@ -59,6 +64,8 @@ class SnapshotWriter {
     double t = 0.0;  // s
     std::size_t n = 0;
     std::vector<std::pair<std::string, bool>> fields;  // name, is int32
+    std::size_t m = 0;                                  // contacts drawn (0: none)
+    std::vector<std::pair<std::string, bool>> contact_fields;
   };
   const std::vector<Entry>& entries() const { return entries_; }
   // Continues a writer whose first `entries.size()` snapshots are on disk (a restart): the next write is

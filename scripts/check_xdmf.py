@@ -22,8 +22,12 @@ def check(xdmf_path):
         name = grid.get("Name")
         topology = grid.find("Topology")
         n_elements = int(topology.get("NumberOfElements")) if topology is not None else None
-        # Each DataItem: file and dataset exist, shape and type as stated.
+        per_element = int(topology.get("NodesPerElement", "1")) if topology is not None else 1
+        # Each DataItem: file and dataset exist, shape and type as stated; the geometry has a node per
+        # element's node (the disks: one each; a contact's line: its two ends), the rest a row per element.
+        geometry_items = set(id(i) for g in grid.iter("Geometry") for i in g.iter("DataItem"))
         for item in grid.iter("DataItem"):
+            rows = n_elements * per_element if id(item) in geometry_items and n_elements is not None else n_elements
             where = f"{name}: {item.text.strip()}"
             if item.get("Format") != "HDF":
                 problems.append(f"{where}: Format is not HDF")
@@ -44,9 +48,9 @@ def check(xdmf_path):
                 kind = "i" if item.get("NumberType") == "Int" else "f"
                 if data.dtype.kind != kind or data.dtype.itemsize != int(item.get("Precision")):
                     problems.append(f"{where}: dtype {data.dtype} but {item.get('NumberType')}{item.get('Precision')}")
-                if n_elements is not None and dims[0] != n_elements:
-                    problems.append(f"{where}: {dims[0]} rows for {n_elements} elements")
-                if dataset.endswith("/connectivity") and not np.array_equal(data[()], np.arange(data.shape[0])):
+                if rows is not None and dims[0] != rows:
+                    problems.append(f"{where}: {dims[0]} rows, expected {rows}")
+                if dataset.endswith("/connectivity") and not np.array_equal(data[()].ravel(), np.arange(data.size)):
                     problems.append(f"{where}: connectivity is not 0..N-1")
     return problems
 
@@ -60,8 +64,8 @@ def main():
     problems = check(target)
     for p in problems:
         print(p, file=sys.stderr)
-    grids = sum(1 for g in ET.parse(target).getroot().iter("Grid") if g.get("GridType") == "Uniform")
-    print(f"{target}: {grids} snapshots, {'OK' if not problems else f'{len(problems)} problems'}")
+    times = sum(1 for _ in ET.parse(target).getroot().iter("Time"))
+    print(f"{target}: {times} snapshots, {'OK' if not problems else f'{len(problems)} problems'}")
     sys.exit(1 if problems else 0)
 
 

@@ -342,10 +342,11 @@ TEST_CASE("snapshots: two snapshots of 5 disks read back - the XDMF index matche
     CHECK(std::count_if(elements.begin(), elements.end(),
                         [](const XmlElement& e) { return e.name == "Grid" && e.attrs.count("GridType") && e.attrs.at("GridType") == "Uniform"; }) == 1);
   }
-  const std::vector<std::int32_t> ci = {0, 1}, cj = {1, 2};
-  const std::vector<double> R_n = {0.1, 0.2}, R_t = {0.0, -0.01}, beta = {1.0, 0.25};  // N
+  // Three contacts in a cell of period 0.5 mm: 0-4 (x 0.1 and 0.5 mm) touch across the period.
+  const std::vector<std::int32_t> ci = {0, 1, 0}, cj = {1, 2, 4};
+  const std::vector<double> R_n = {0.1, 0.2, 0.05}, R_t = {0.0, -0.01, 0.0}, beta = {1.0, 0.25, 0.0};  // N
   const std::vector<SnapshotField> contact_extra = {{"beta", "-", beta}};
-  const SnapshotContacts contacts{ci, cj, R_n, R_t, {}, contact_extra, {}};
+  const SnapshotContacts contacts{ci, cj, R_n, R_t, {}, contact_extra, {}, 0.5e-3};
   const std::vector<SnapshotField> extra = {{"beta_i", "-", beta_i}};
   writer.write(2.5e-5, 2500, disks, extra, &contacts);
   CHECK(writer.count() == 2);
@@ -370,6 +371,9 @@ TEST_CASE("snapshots: two snapshots of 5 disks read back - the XDMF index matche
     const std::vector<double> xyz = g.open_dataset("xyz").read_doubles();
     REQUIRE(xyz.size() == 15);
     for (std::size_t d = 0; d < 5; ++d) CHECK((xyz[3 * d] == x[d] && xyz[3 * d + 1] == y[d] && xyz[3 * d + 2] == 0.0));
+    const std::vector<double> v = g.open_dataset("v").read_doubles();
+    REQUIRE(v.size() == 15);
+    for (std::size_t d = 0; d < 5; ++d) CHECK((v[3 * d] == vx[d] && v[3 * d + 1] == vy[d] && v[3 * d + 2] == 0.0));
     CHECK(g.has("beta_i") == (k == 1));
     CHECK(g.has("contacts") == (k == 1));
   }
@@ -383,6 +387,13 @@ TEST_CASE("snapshots: two snapshots of 5 disks read back - the XDMF index matche
     CHECK(net.open_dataset("R_t").attr_string("unit") == "N");
     CHECK(net.open_dataset("beta").read_doubles() == beta);
     CHECK_FALSE(net.has("law"));
+    // The lines ParaView draws: centre to centre, the pair across the period to j's image (x 0.5 - 0.5 mm).
+    const std::vector<double> ends = net.open_dataset("xyz").read_doubles();
+    const std::vector<double> want = {x[0], y[0], 0, x[1], y[1], 0, x[1], y[1], 0, x[2], y[2], 0,
+                                      x[0], y[0], 0, x[4] - 0.5e-3, y[4], 0};
+    REQUIRE(ends.size() == want.size());
+    for (std::size_t k = 0; k < want.size(); ++k) CHECK(ends[k] == Approx(want[k]).margin(1e-18));
+    CHECK(net.open_dataset("connectivity").read_int32() == std::vector<std::int32_t>{0, 1, 2, 3, 4, 5});
     CHECK(file.open_group("snap_000001").open_dataset("beta_i").read_doubles() == beta_i);
   }
 
@@ -393,34 +404,41 @@ TEST_CASE("snapshots: two snapshots of 5 disks read back - the XDMF index matche
   REQUIRE_NOTHROW(elements = scan_xml(xml));
   CHECK(elements.front().name == "Xdmf");
   CHECK(elements.front().attrs.at("Version") == "3.0");
-  std::vector<std::string> times, topologies, attributes;
+  // Snapshot 0 (no contacts) is the disks' grid; snapshot 1 a spatial collection of disks and contacts.
+  std::vector<std::string> collections, grids, times, topologies, attributes;
   for (const XmlElement& e : elements) {
-    if (e.name == "Grid" && e.attrs.at("GridType") == "Collection") CHECK(e.attrs.at("CollectionType") == "Temporal");
+    if (e.name == "Grid" && e.attrs.at("GridType") == "Collection") collections.push_back(e.attrs.at("CollectionType"));
+    if (e.name == "Grid" && e.attrs.at("GridType") == "Uniform") grids.push_back(e.attrs.at("Name"));
     if (e.name == "Time") times.push_back(e.attrs.at("Value"));
     if (e.name == "Topology") {
-      CHECK(e.attrs.at("TopologyType") == "Polyvertex");
-      CHECK(e.attrs.at("NumberOfElements") == "5");
-      topologies.push_back(e.attrs.at("TopologyType"));
+      topologies.push_back(e.attrs.at("TopologyType") + " " + e.attrs.at("NumberOfElements") + " x " +
+                           e.attrs.at("NodesPerElement"));
     }
     if (e.name == "Geometry") CHECK(e.attrs.at("GeometryType") == "XYZ");
     if (e.name == "Attribute") {
-      CHECK(e.attrs.at("Center") == "Node");
-      CHECK(e.attrs.at("AttributeType") == "Scalar");
-      attributes.push_back(e.attrs.at("Name"));
+      attributes.push_back(e.attrs.at("Name") + ":" + e.attrs.at("AttributeType") + ":" + e.attrs.at("Center"));
     }
   }
+  CHECK(collections == std::vector<std::string>{"Temporal", "Spatial"});
+  CHECK(grids == std::vector<std::string>{"snap_000000", "disks", "contacts"});
   CHECK(times == std::vector<std::string>{"0", "2.5e-05"});
-  CHECK(topologies.size() == 2);
-  CHECK(attributes == std::vector<std::string>{"x", "y", "r", "vx", "vy", "omega", "kind", "x", "y", "r", "vx",
-                                                "vy", "omega", "kind", "beta_i"});
-  CHECK(check_data_items(writer.xdmf_path(), elements) == 2 * 9 + 1);
+  CHECK(topologies == std::vector<std::string>{"Polyvertex 5 x 1", "Polyvertex 5 x 1", "Polyline 3 x 2"});
+  const std::vector<std::string> disk_attributes = {"v:Vector:Node",  "x:Scalar:Node",  "y:Scalar:Node",
+                                                    "r:Scalar:Node",  "vx:Scalar:Node", "vy:Scalar:Node",
+                                                    "omega:Scalar:Node", "kind:Scalar:Node"};
+  std::vector<std::string> want_attributes = disk_attributes;
+  want_attributes.insert(want_attributes.end(), disk_attributes.begin(), disk_attributes.end());
+  want_attributes.insert(want_attributes.end(), {"beta_i:Scalar:Node", "R_n:Scalar:Cell", "R_t:Scalar:Cell",
+                                                 "beta:Scalar:Cell"});
+  CHECK(attributes == want_attributes);
+  CHECK(check_data_items(writer.xdmf_path(), elements) == 10 + 11 + 5);
 
   // Inconsistent input is refused before anything is written.
   const std::vector<double> four = {1, 2, 3, 4};
   CHECK_THROWS_AS(writer.write(1.0, 1, SnapshotDisks{x, y, four, vx, vy, omega, kind}), std::invalid_argument);
   const std::vector<SnapshotField> clash = {{"kind", "-", beta_i}};
   CHECK_THROWS_AS(writer.write(1.0, 1, disks, clash), std::invalid_argument);
-  const std::vector<std::int32_t> out_of_range = {0, 5};
+  const std::vector<std::int32_t> out_of_range = {0, 5, 1};
   const SnapshotContacts bad{ci, out_of_range, R_n, R_t, {}, {}, {}};
   CHECK_THROWS_AS(writer.write(1.0, 1, disks, {}, &bad), std::invalid_argument);
   CHECK(writer.count() == 2);
