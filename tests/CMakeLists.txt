@@ -16,3 +16,11 @@ catch_discover_tests(tribo_tests WORKING_DIRECTORY ${CMAKE_BINARY_DIR} EXTRA_ARG
 # Catch2 v2's runner instantiates std::regex; GCC 12 at -O1 with sanitizers reports a false
 # -Wmaybe-uninitialized inside libstdc++'s regex automaton (GCC PR 105562). Silence it for that file only.
 set_source_files_properties(main.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
+# The Python package scripts/tribosim (tests/python, unittest; Debian's python3 with numpy and h5py), on tiny
+# runs of this build's tribosim.
+add_test(NAME "python: the tribosim package loads a run"
+  COMMAND /usr/bin/python3 -m unittest -v tests.python.test_tribosim
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties("python: the tribosim package loads a run" PROPERTIES
+  ENVIRONMENT "TRIBOSIM_EXE=$<TARGET_FILE:tribosim>;PYTHONPATH=${CMAKE_SOURCE_DIR}/scripts;PYTHONDONTWRITEBYTECODE=1"
+  TIMEOUT 600)
