@@ -47,11 +47,14 @@ const NamedDimension* find_named(Dimension d) {
   return nullptr;
 }
 
-// Units and prefixes; every scale factor is a power of ten, kept as an exponent so conversions are exact.
+// Units and prefixes; every scale factor is a power of ten or of sixty (min, h), kept as exponents so
+// conversions are exact.
 struct UnitDef {
   std::string_view symbol;
   Dimension dim;
-  int scale10;  // the unit is 10^scale10 SI base units (g = 1e-3 kg)
+  int scale10;     // the unit is 10^scale10 60^scale60 SI base units (g = 1e-3 kg, h = 60^2 s)
+  int scale60 = 0;
+  bool prefixable = true;  // "ms" is a millisecond; "min" and "h" take no prefix
 };
 constexpr std::array units{
     UnitDef{"m", dim::length, 0},          UnitDef{"g", dim::mass, -3},
@@ -59,6 +62,8 @@ constexpr std::array units{
     UnitDef{"N", dim::force, 0},           UnitDef{"Pa", dim::pressure, 0},
     UnitDef{"J", dim::torque, 0},          UnitDef{"W", Dimension{2, 1, -3, 0}, 0},
     UnitDef{"Hz", dim::angular_velocity, 0}, UnitDef{"rad", dim::none, 0},
+    UnitDef{"min", dim::time, 0, 1, false},  UnitDef{"h", dim::time, 0, 2, false},
+    UnitDef{"bar", dim::pressure, 5},
 };
 struct PrefixDef {
   std::string_view symbol;
@@ -82,7 +87,7 @@ const UnitDef* find_unit(std::string_view s) {
 // A unit expression being accumulated: dimension exponents (wide, range-checked at the end) and scale.
 struct Acc {
   int m = 0, kg = 0, s = 0, K = 0;
-  long scale10 = 0;
+  long scale10 = 0, scale60 = 0;
 
   void add(const Acc& o, int sign) {
     m += sign * o.m;
@@ -90,6 +95,7 @@ struct Acc {
     s += sign * o.s;
     K += sign * o.K;
     scale10 += sign * o.scale10;
+    scale60 += sign * o.scale60;
   }
   void power(int p) {
     m *= p;
@@ -97,6 +103,7 @@ struct Acc {
     s *= p;
     K *= p;
     scale10 *= p;
+    scale60 *= p;
   }
 };
 
@@ -247,6 +254,7 @@ class Parser {
       for (const auto& prefix : prefixes) {
         if (token.size() > prefix.symbol.size() && token.substr(0, prefix.symbol.size()) == prefix.symbol) {
           unit = find_unit(token.substr(prefix.symbol.size()));
+          if (unit != nullptr && !unit->prefixable) unit = nullptr;
           if (unit != nullptr) {
             scale10 = prefix.scale10;
             break;
@@ -254,13 +262,17 @@ class Parser {
         }
       }
     }
-    if (unit == nullptr) fail_at("unknown unit '" + std::string(token) + "'", start);
+    if (unit == nullptr) {
+      const bool celsius = token == "degC" || token == "C" || token == "\xC2\xB0" || token == "\xC2\xB0" "C";
+      fail_at("unknown unit '" + std::string(token) + "'" + (celsius ? " (temperatures are in K)" : ""), start);
+    }
     Acc acc;
     acc.m = unit->dim.m;
     acc.kg = unit->dim.kg;
     acc.s = unit->dim.s;
     acc.K = unit->dim.K;
     acc.scale10 = unit->scale10 + scale10;
+    acc.scale60 = unit->scale60;
     return acc;
   }
 
@@ -297,6 +309,11 @@ class Parser {
       q.value_si = value;
       return q;
     }
+    // powers of sixty (min, h): exact integer factors up to 60^8, then the power of ten as below
+    if (acc.scale60 < -8 || acc.scale60 > 8) fail_at("unit power out of range", 0);
+    const double sixty = std::pow(60.0, static_cast<double>(std::labs(acc.scale60)));
+    value = acc.scale60 >= 0 ? value * sixty : value / sixty;
+    if (!std::isfinite(value)) fail_at("value out of range", 0);
     if (std::log10(std::fabs(value)) + static_cast<double>(acc.scale10) > 308.0) {
       fail_at("value out of range", 0);
     }

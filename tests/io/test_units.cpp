@@ -71,6 +71,12 @@ TEST_CASE("units: the deck's examples convert to SI", "[units]") {
       {"0.25", 0.25, dim::none},
       {"3 mrad", 3e-3, dim::none},
       {"300 K", 300.0, dim::temperature},
+      {"10 min", 600.0, dim::time},
+      {"1.5 h", 5400.0, dim::time},
+      {"2 m/min", 2.0 / 60.0, dim::velocity},
+      {"36 km/h", 10.0, dim::velocity},
+      {"100 bar", 1e7, dim::pressure},
+      {"3 mbar", 300.0, dim::pressure},
   };
   for (const Case& c : cases) {
     INFO(c.text);
@@ -78,8 +84,10 @@ TEST_CASE("units: the deck's examples convert to SI", "[units]") {
     CHECK(close(q.value_si, c.si));
     CHECK(q.dim == c.d);
   }
-  // "3 mm" is exactly 3/1000, not 3 * 0.001
+  // "3 mm" is exactly 3/1000, not 3 * 0.001; minutes and hours are exact too
   CHECK(parse_quantity("3 mm").value_si == 0.003);
+  CHECK(parse_quantity("10 min").value_si == 600.0);
+  CHECK(parse_quantity("2 h").value_si == 7200.0);
 }
 
 TEST_CASE("units: bad units are rejected at the right offset", "[units]") {
@@ -99,7 +107,10 @@ TEST_CASE("units: bad units are rejected at the right offset", "[units]") {
   CHECK(unit_error("nan m").first == 0);
   CHECK(unit_error("inf").first == 0);
   CHECK(unit_error("3 Pm").second == "unknown unit 'Pm'");  // no peta
-  CHECK(unit_error("2 min").second == "unknown unit 'min'");
+  CHECK(unit_error("2 mmin").second == "unknown unit 'mmin'");  // min and h take no prefix
+  CHECK(unit_error("2 kh").second == "unknown unit 'kh'");
+  CHECK(unit_error("2 min^9").second == "unit power out of range");
+  CHECK(unit_error("20 degC") == std::pair<std::size_t, std::string>{3, "unknown unit 'degC' (temperatures are in K)"});
 }
 
 TEST_CASE("units: dimension names and SI forms", "[units]") {
