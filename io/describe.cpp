@@ -255,10 +255,14 @@ std::string describe_scene(const RunConfig& config) {
     const PreparationConfig& p = *config.preparation;
     const core::Scene& ps = p.scene;
     const double E_ref = core::load_energy_scale(ps);
-    out << "preparation: compaction with bonds off, at rest when E_kin < " << format_g(p.rest.fraction) << " E_ref = "
+    // (bonds are made only where a law is a cohesive zone)
+    const bool bonded_laws = std::any_of(s.laws.begin(), s.laws.end(), [](const core::Law& l) {
+      return l.kind == core::LawKind::czm;
+    });
+    out << "preparation: compaction" << (bonded_laws ? " with bonds off" : "") << ", at rest when E_kin < " << format_g(p.rest.fraction) << " E_ref = "
         << format_g(p.rest.fraction * E_ref) << " J" << ", within " << format_si(static_cast<double>(p.rest.max_steps) * ps.h, dim::time)
-        << " (" << p.rest.max_steps << " steps of " << format_si(ps.h, dim::time) << "); then bonds for the pairs "
-           "within bond_distance, then the shear\n";
+        << " (" << p.rest.max_steps << " steps of " << format_si(ps.h, dim::time) << "); then "
+        << (bonded_laws ? "bonds for the pairs within bond_distance, then " : "") << "the shear\n";
     out << "  laws: sample-sample mu " << format_g(ps.laws[static_cast<std::size_t>(ps.sample_law)].mu);
     for (const auto& w : ps.walls) out << ", sample-" << w.name << " wall mu " << format_g(ps.laws[static_cast<std::size_t>(w.law)].mu);
     out << " (Coulomb)\n";

@@ -656,6 +656,14 @@ TEST_CASE("cli: a prepared run starts from its compacted, bonded sample, the sam
   REQUIRE(c.code == 0);
   CHECK(contains(c.out, "preparation: compaction with bonds off, at rest when E_kin < 1e-10 E_ref"));
   CHECK(contains(c.out, "upper: x and rotation held; y: force -3 N"));
+  CHECK(contains(c.out, "; then bonds for the pairs within bond_distance, then the shear\n"));
+  // A friction-only deck's preparation makes no bonds, and check does not say it does.
+  const Result f = tribosim(dir, {"check", "cell.yaml", "--set", "laws.sample.kind=coulomb", "--set",
+                                  "walls.upper.law.kind=coulomb", "--set", "walls.lower.law.kind=coulomb"});
+  REQUIRE(f.code == 0);
+  CHECK(contains(f.out, "preparation: compaction, at rest when E_kin < 1e-10 E_ref"));
+  CHECK(contains(f.out, "); then the shear\n"));
+  CHECK_FALSE(contains(f.out.substr(0, f.out.find("warnings:")), "bond"));  // (the warnings name ignored bond keys)
 
   // tribosim prepare: prepared.h5 and run.json only.
   const Result p = tribosim(dir, {"prepare", "cell.yaml", "-o", "prep", "-q"});
