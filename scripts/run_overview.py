@@ -62,7 +62,8 @@ def series_keys(runs, keys=None):
 def series_panels(axes, runs, every=1, mu_window=0.01, keys=None, raw=False):
     """Draw each (label, series) of `runs` against time (ms) on one axis a column of `keys` (default:
     series_keys(runs)): mu as its running mean over mu_window ms (the wall-disk period makes it jagged;
-    with `raw`, the rows faintly behind it), upper_wall_y as its change from t = 0. Returns the keys drawn."""
+    with `raw`, for one run, the rows faintly behind it and a legend), upper_wall_y as its change from
+    t = 0. Returns the keys drawn."""
     keys = series_keys(runs) if keys is None else keys
     labels = dict(SERIES_PANELS)
     for ax, key in zip(axes, keys):
@@ -72,14 +73,18 @@ def series_panels(axes, runs, every=1, mu_window=0.01, keys=None, raw=False):
             t, v = s["t"] * 1e3, np.asarray(s[key], dtype=float)
             if key == "upper_wall_y":
                 v = (v - v[0]) * 1e6 if len(v) else v
+            curve = name
             if key == "mu":
                 if raw:
-                    ax.plot(t[::every], v[::every], lw=0.4, color="0.7", label="rows")
+                    ax.plot(t[::every], v[::every], lw=0.4, color="0.7", label="each row")
+                    curve = "mean over %g ms" % mu_window
                 t, v = running_mean(t, v, mu_window)
-            ax.plot(t[::every], v[::every], label=name, lw=1.0)
+            ax.plot(t[::every], v[::every], label=curve, lw=1.0)
+        if key == "mu" and raw:
+            ax.legend(fontsize=7, loc="upper right")
         label = labels.get(key, key)
         ax.set_xlabel("t [ms]")
-        ax.set_ylabel(label if key != "mu" else "%s (%g ms mean)" % (label, mu_window))
+        ax.set_ylabel(label if key != "mu" or raw else "%s (%g ms mean)" % (label, mu_window))
         ax.grid(alpha=0.3)
     return keys
 
@@ -214,11 +219,13 @@ def overview(run, out, snapshot=-1, T0=None):
         else:
             V = run.value("walls.lower.x.velocity", None)  # the sliding wall's speed: the top of the |v| scale
             snapshot_panels(axes, snap, T0, panels, V=abs(V) if isinstance(V, float) and V != 0 else None)
-    title = run.value("title", "")
+    # Title: the run, how far it got, the deck's title and the contact's load and sliding speed.
     t_end = run.info.get("simulated_time_s")
-    fig.suptitle("%s: %s%s%s" % (run.name, run.status,
-                                 ", %.4g ms simulated" % (t_end * 1e3) if isinstance(t_end, (int, float)) else "",
-                                 "\n" + title if title else ""))
+    head = "%s: %s" % (run.name, run.status) + (", %.4g ms simulated" % (t_end * 1e3) if isinstance(t_end, (int, float)) else "")
+    P, V = run.value("walls.upper.y.pressure", None), run.value("walls.lower.x.velocity", None)
+    load = ", ".join(x for x in ("upper wall pressed at P = %g MPa" % (P / 1e6) if isinstance(P, float) else "",
+                                 "lower wall sliding at V = %g m/s" % V if isinstance(V, float) else "") if x)
+    fig.suptitle("\n".join(x for x in (head, run.value("title", ""), load) if x))
     fig.savefig(out, dpi=110)
     plt.close(fig)
     return out
