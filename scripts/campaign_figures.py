@@ -165,7 +165,7 @@ def snapshot(rows, name, out):
         print("campaign_figures: %s has no snapshot; no Fig. 6" % r["point"])
         return
     snap = r["run"].snapshot(-1)
-    panels = ro.snapshot_panel_names(snap, ("damage", "temperature"))
+    panels = ro.snapshot_panel_names(snap, ("damage", "temperature")) or ["speed"]  # (a campaign without bonds)
     fig, axes = plt.subplots(1, len(panels), figsize=(6.5 * len(panels), 5.2), squeeze=False)
     ro.snapshot_panels(axes[0], snap, r["run"].value("thermal.T0", 300.0), panels)
     fig.suptitle("Fig. 6: %s (eta = %.3g)" % (r["point"], r["eta"]))

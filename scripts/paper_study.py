@@ -315,7 +315,7 @@ def snapshot_figure(run_dir, png, T0=None):
     if T0 is None:
         T0 = run.value("thermal.T0", 300.0)
     snap = run.snapshot(-1)
-    panels = ro.snapshot_panel_names(snap, ("damage", "temperature"))
+    panels = ro.snapshot_panel_names(snap, ("damage", "temperature")) or ["speed"]  # (a run without bonds)
     fig, axes = plt.subplots(1, len(panels), figsize=(6.5 * len(panels), 6), squeeze=False)
     ro.snapshot_panels(axes[0], snap, T0, panels)
     fig.tight_layout()
