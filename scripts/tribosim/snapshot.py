@@ -102,7 +102,8 @@ class Contacts(_Arrays):
 class Snapshot(_Arrays):
     """One snapshot file: `t` (s), `step` (None when the file has none), `index` (its NNNNNN), the
     per-disk arrays by name (`x`, `y`, `r` in m, `vx`, `vy` in m/s, `omega` in rad/s, `kind`: 0 first
-    body, 1 third body, 2 wall disk; `beta_i` with bonds, `T` (K) with heat, `xyz`, `connectivity`),
+    body, 1 third body, 2 wall disk; `beta_i` with bonds, `T` (K) with heat, `xyz`, `connectivity`, and
+    any other dataset of the group, e.g. the velocity vector `v`, N x 3),
     `units` (array name -> unit attribute, "" when it has none), `contacts` (a Contacts, or None when
     the file has no contacts group) and `n`, the number of disks."""
 
