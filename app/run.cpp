@@ -652,10 +652,36 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
     last_checkpoint = Clock::now();
   };
 
+  // The progress line's physics: the last series row's mu, beta, broken bonds and dT_max, those the scene has.
+  std::vector<std::pair<std::size_t, std::string>> shown;  // column index, label
+  std::vector<double> last_row;
+  if (series) {
+    const std::vector<io::Column> columns = measure.columns();
+    for (const auto& [name, label] : {std::pair<const char*, const char*>{"mu", "mu"}, {"beta", "beta"},
+                                      {"broken_bonds", "broken"}, {"dT_max", "dT_max"}}) {
+      for (std::size_t c = 0; c < columns.size(); ++c)
+        if (columns[c].name == name) shown.emplace_back(c, label);
+    }
+  }
+  auto physics_text = [&] {
+    std::string text;
+    for (const auto& [c, label] : shown) {
+      if (c >= last_row.size()) continue;
+      char buf[64];
+      const double v = last_row[c];
+      if (label == "broken") std::snprintf(buf, sizeof buf, "  broken %.0f", v);
+      else if (label == "dT_max") std::snprintf(buf, sizeof buf, "  dT_max %.3g K", v);
+      else std::snprintf(buf, sizeof buf, "  %s %.3f", label.c_str(), v);
+      text += buf;
+    }
+    return text;
+  };
   auto write_outputs = [&](bool force, bool solved = true) {
     if (series && (force || state.step % series_every == 0) && last_series != state.step) {
       dir.check();
-      series->append(measure.row(scene, state, ws, solved));
+      const std::vector<double>& row = measure.row(scene, state, ws, solved);
+      series->append(row);
+      if (!shown.empty()) last_row.assign(row.begin(), row.end());
       summary.series_rows = static_cast<std::int64_t>(series->rows());
       last_series = state.step;
     }
@@ -777,12 +803,15 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
       const auto now = Clock::now();
       const double since = std::chrono::duration<double>(now - last_report).count();
       if (options.progress && (tty ? since >= 1.0 : since >= 60.0)) {
+        // (this segment's speed: a restart's earlier steps are not in `elapsed`)
         const double elapsed = std::chrono::duration<double>(now - start).count();
         const double frac = static_cast<double>(state.step) / static_cast<double>(scene.n_steps);
-        const double eta = elapsed * (1.0 - frac) / std::max(frac, 1e-12);
-        std::fprintf(stderr, "%sstep %lld/%lld (%.1f%%) t = %.4g s  %.0f steps/s  sweeps %d  ETA %s%s",
+        const double here = static_cast<double>(state.step - first_step);
+        const double rate = here / std::max(elapsed, 1e-9);
+        const double eta = static_cast<double>(scene.n_steps - state.step) / std::max(rate, 1e-12);
+        std::fprintf(stderr, "%sstep %lld/%lld (%.1f%%) t = %.4g s%s  %.0f steps/s  sweeps %d  ETA %s%s",
                      tty ? "\r" : "", static_cast<long long>(state.step), static_cast<long long>(scene.n_steps),
-                     100.0 * frac, state.t, state.step / elapsed, ws.stats.sweeps,
+                     100.0 * frac, state.t, physics_text().c_str(), rate, ws.stats.sweeps,
                      format_duration(eta).c_str(), tty ? "   " : "\n");
         last_report = now;
       }
