@@ -54,11 +54,11 @@ def main():
         d = os.path.join(a.out, f"side-{ks}mm")
         prep = os.path.join(d, "prep")
         if not os.path.exists(os.path.join(prep, "prepared.h5")):
-            run([a.bin, "prepare", DECK, "-o", prep, "-q"] + overrides(k))
+            run([a.bin, "prepare", DECK, "-o", prep, "-q", "--overwrite"] + overrides(k))
         h = 1e-8  # the deck's shear step (time.h)
         for n in a.threads.split(","):
             out = os.path.join(d, f"run-t{n}")
-            run([a.bin, "run", DECK, "-o", out, "-q", "--threads", n] + overrides(k) +
+            run([a.bin, "run", DECK, "-o", out, "-q", "--overwrite", "--threads", n] + overrides(k) +
                 ["--set", "packing.kind=file", "--set", f"packing.file={os.path.abspath(os.path.join(prep, 'prepared.h5'))}",
                  "--set", f"time.duration={a.steps * h:.6g} s"])
             result = tribosim.load(out)

@@ -124,7 +124,7 @@ def cmd_plan(a):
         prep = os.path.join(prep_dir, "prepared.h5")
         if not os.path.exists(prep):
             print(f"convergence: preparing the sample once: {prep}")
-            subprocess.run([campaign.tribosim(), "prepare", deck, "-o", prep_dir, "-q"], check=True)
+            subprocess.run([campaign.tribosim(), "prepare", deck, "-o", prep_dir, "-q", "--overwrite"], check=True)
         settings["packing.kind"] = "file"
         settings["packing.file"] = os.path.abspath(prep)
     for s in a.set or []:

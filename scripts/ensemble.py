@@ -33,7 +33,7 @@ def member_cmd(a, k, prep):
         if s.startswith("solver.tol="):
             tol = float(s.split("=", 1)[1]) * (1.0 + a.tol_step * k)
     out = os.path.join(a.out, a.name, f"m{k}")
-    cmd = [a.bin, "run", a.deck, "-o", out, "-q", "--threads", str(a.threads),
+    cmd = [a.bin, "run", a.deck, "-o", out, "-q", "--overwrite", "--threads", str(a.threads),
            "--set", "packing.kind=file", "--set", f"packing.file={os.path.abspath(prep)}",
            "--set", f"time.duration={a.duration}"]
     for s in a.set:
@@ -54,7 +54,7 @@ def run(a):
     prep_dir = os.path.join(a.out, "prep")
     prep = os.path.join(prep_dir, "prepared.h5")
     if not os.path.exists(prep):
-        subprocess.run([a.bin, "prepare", a.deck, "-o", prep_dir, "-q", "--threads", str(a.threads)], check=True,
+        subprocess.run([a.bin, "prepare", a.deck, "-o", prep_dir, "-q", "--overwrite", "--threads", str(a.threads)], check=True,
                        stdout=subprocess.DEVNULL)
     jobs = []
     for k in range(a.members):

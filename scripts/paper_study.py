@@ -117,7 +117,7 @@ def run_variant(v, out, deck, extra_sets, exe=EXE):
     run_dir = os.path.join(out, v["name"])
     if status_of(run_dir) == "completed":
         return v["name"], "kept"
-    cmd = [exe, "run", deck, "-o", run_dir, "-q"]
+    cmd = [exe, "run", deck, "-o", run_dir, "-q", "--overwrite"]  # (an unfinished earlier attempt is replaced)
     for s in v["sets"] + extra_sets:
         cmd += ["--set", s]
     os.makedirs(run_dir, exist_ok=True)

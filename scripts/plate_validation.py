@@ -257,7 +257,7 @@ def run_dir_name(integrator, dt):
 def launch(tribosim, deck, out_dir, integrator, dt, duration, snap_interval, extra_sets=()):
     """Starts one tribosim run; returns (Popen, start time)."""
     os.makedirs(out_dir, exist_ok=True)
-    cmd = [tribosim, "run", deck, "-o", out_dir, "-q",
+    cmd = [tribosim, "run", deck, "-o", out_dir, "-q", "--overwrite",
            "--set", f"time.h={dt:.12g} s",
            "--set", f"thermal.integrator={integrator}",
            "--set", f"output.snapshots.interval={snap_interval:.12g} s"]
