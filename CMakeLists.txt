@@ -64,6 +64,32 @@ target_link_libraries(tribo_app PUBLIC tribo_io CLI11::CLI11)
 add_executable(tribosim app/main.cpp)
 target_link_libraries(tribosim PRIVATE tribo_app)
 
+# Install: cmake --install BUILD --prefix PREFIX (scripts/install does it) puts on PREFIX/bin tribosim and the
+# Python tools (tribosim-overview, -campaign, -figures, -check-xdmf, -paraview: wrappers of the scripts in
+# PREFIX/lib/tribosim/python, beside the tribosim package they import), the decks in PREFIX/share/tribosim.
+include(GNUInstallDirs)
+install(TARGETS tribosim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+set(TRIBO_PYTHON_DIR lib/tribosim/python)
+install(DIRECTORY scripts/tribosim DESTINATION ${TRIBO_PYTHON_DIR} FILES_MATCHING PATTERN "*.py"
+        PATTERN "__pycache__" EXCLUDE)
+set(TRIBO_TOOLS overview:run_overview.py campaign:campaign figures:campaign_figures.py check-xdmf:check_xdmf.py
+    paraview:paraview_view.py)
+foreach(tool IN LISTS TRIBO_TOOLS)
+  string(REPLACE ":" ";" parts ${tool})
+  list(GET parts 0 name)
+  list(GET parts 1 script)
+  install(PROGRAMS scripts/${script} DESTINATION ${TRIBO_PYTHON_DIR})
+  # (a wrapper, not a link: the script finds its package beside its own path)
+  file(WRITE ${CMAKE_BINARY_DIR}/wrappers/tribosim-${name}
+       "#!/bin/sh\n# tribosim's ${script}, installed in ../${TRIBO_PYTHON_DIR}\n"
+       "exec \"$(dirname \"$(readlink -f \"$0\")\")/../${TRIBO_PYTHON_DIR}/${script}\" \"$@\"\n")
+  install(PROGRAMS ${CMAKE_BINARY_DIR}/wrappers/tribosim-${name} DESTINATION ${CMAKE_INSTALL_BINDIR})
+endforeach()
+install(PROGRAMS scripts/campaign-point DESTINATION ${TRIBO_PYTHON_DIR})
+install(DIRECTORY decks/ DESTINATION ${CMAKE_INSTALL_DATADIR}/tribosim/decks)
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+
 if(TRIBOSIM_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -243,9 +243,12 @@ TEST_CASE("campaign: GNU parallel runs every point, a rerun redoes only the unfi
   const std::string campaign = quoted(source_dir + "/scripts/campaign");
   const std::string log = " > " + quoted((dir / "campaign.txt").string()) + " 2>&1";
   REQUIRE(shell(env + campaign + " run " + quoted(out.string()) + log) == 0);
+  const std::string printed = read_text(dir / "campaign.txt");
   for (const char* p : {"P=5MPa_V=2m-s_gamma=0N", "P=5MPa_V=2m-s_gamma=3.8e-2N", "P=10MPa_V=1m-s_gamma=0N",
                         "P=10MPa_V=1m-s_gamma=3.8e-2N"}) {
     INFO(p);
+    // each point's end as it comes, tagged with the point by GNU parallel
+    CHECK(contains(printed, std::string(p) + "\tcampaign-point: completed at t = 1e-05 s, exit 0, "));
     CHECK(contains(read_text(out / p / "run.json"), "\"status\": \"completed\""));
     CHECK(read_csv(out / p / "series.csv").rows.size() == 101);  // t = 0, 0.1 us, ... 10 us (cell-small: a row every 0.1 us)
   }
@@ -273,6 +276,21 @@ TEST_CASE("campaign: GNU parallel runs every point, a rerun redoes only the unfi
   CHECK(std::stod(eta) == Approx(0.2).epsilon(0.002));
   CHECK(contains(rows[2], ",0.005-0.01,"));  // a run shorter than 4 ms: its second half
   CHECK(contains(rows[4], ",finished"));
+  // wall_time_s is the point's whole cost: its preparation and its shear (run.json gives them apart)
+  const auto fields = [](const std::string& line) {
+    std::vector<std::string> f;
+    std::istringstream in(line);
+    for (std::string x; std::getline(in, x, ',');) f.push_back(x);
+    return f;
+  };
+  const std::vector<std::string> header = fields(rows[0]), second = fields(rows[2]);
+  const auto wall = std::find(header.begin(), header.end(), "wall_time_s");
+  REQUIRE(wall != header.end());
+  const std::string json = read_text(out / "P=5MPa_V=2m-s_gamma=3.8e-2N" / "run.json");
+  const double prep = json_number(json.substr(json.find("\"preparation\": {")), "wall_time_s");
+  const double shear = json_number(json, "wall_time_s");
+  CHECK(prep > 0.0);
+  CHECK(std::stod(second[static_cast<std::size_t>(wall - header.begin())]) == Approx(prep + shear).epsilon(1e-5));  // (written to 6 digits)
 }
 
 TEST_CASE("campaign: values and folder names are arguments, never shell text, and one campaign run at a time",
