@@ -1,4 +1,4 @@
-// Checkpoints: write, find, restore (layout in checkpoint.hpp's comments and docs in the README).
+// Checkpoints: write, find, restore (layout in checkpoint.hpp's comments, docs in docs/running.md).
 #include "io/checkpoint.hpp"
 
 #include <algorithm>

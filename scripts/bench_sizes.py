@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Cost against size (README, "Speed and threads"): the paper's cell at several sizes, same physics and
+"""Cost against size (docs/development.md, "Speed and threads: measurements"): the paper's cell at several sizes, same physics and
 aspect, timed by tribosim itself (run.json "performance").
 
     scripts/bench_sizes.py [--out DIR] [--sizes 1.2,3,6,12] [--steps 4000] [--threads 1,2] [--bin build/native/tribosim]
