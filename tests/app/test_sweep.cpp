@@ -351,6 +351,17 @@ TEST_CASE("campaign: values and folder names are arguments, never shell text, an
   CHECK(contains(read_text(log_file), "another campaign run works on this folder"));
   close(fd);
   REQUIRE(shell(env + campaign + " run " + quoted(out.string()) + log) == 0);
+  // The campaign folder is self-contained: moved, it is still finished, and collects, from another folder.
+  const fs::path moved = dir / "moved campaign";
+  fs::rename(out, moved);
+  REQUIRE(shell(env + campaign + " status " + quoted(moved.string()) + log) == 0);
+  CHECK(contains(read_text(log_file), "campaign: 4 finished"));
+  REQUIRE(shell(env + campaign + " collect " + quoted(moved.string()) + log) == 0);
+  const auto rows = lines_of(read_text(moved / "campaign.csv"));
+  REQUIRE(rows.size() == 5);
+  for (std::size_t k = 1; k < rows.size(); ++k) CHECK(contains(rows[k], ",finished"));
+  REQUIRE(shell(env + campaign + " run " + quoted(moved.string()) + log) == 0);  // nothing left to run
+  CHECK(read_csv(moved / "P=5MPa_V=2m-s_gamma=0N" / "series.csv").rows.size() == 51);
 }
 
 TEST_CASE("cli: check --probe times the first steps, projects the whole run and writes nothing", "[cli][sweep]") {
