@@ -24,3 +24,10 @@ add_test(NAME "python: the tribosim package loads a run"
 set_tests_properties("python: the tribosim package loads a run" PROPERTIES
   ENVIRONMENT "TRIBOSIM_EXE=$<TARGET_FILE:tribosim>;PYTHONPATH=${CMAKE_SOURCE_DIR}/scripts;PYTHONDONTWRITEBYTECODE=1"
   TIMEOUT 600)
+# scripts/paraview_view.py under ParaView's pvbatch (tests/paraview, bash; skipped, 77, without pvbatch), on
+# tiny runs of this build's tribosim.
+add_test(NAME "paraview: pvbatch draws disks at their radius and the force chains"
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/paraview/test_paraview.sh)
+set_tests_properties("paraview: pvbatch draws disks at their radius and the force chains" PROPERTIES
+  ENVIRONMENT "TRIBOSIM_EXE=$<TARGET_FILE:tribosim>;TRIBO_SOURCE_DIR=${CMAKE_SOURCE_DIR}"
+  SKIP_RETURN_CODE 77 TIMEOUT 600)
