@@ -281,7 +281,7 @@ void write_checkpoint(const std::filesystem::path& dir, const core::State& state
       std::string line = std::to_string(s.n);
       for (const auto& [name, is_int] : s.fields) line += " " + name + (is_int ? ":i" : ":d");
       // (the contact lines in the index: "| M field:type ...")
-      if (s.m > 0) {
+      if (s.contacts) {
         line += " | " + std::to_string(s.m);
         for (const auto& [name, is_int] : s.contact_fields) line += " " + name + (is_int ? ":i" : ":d");
       }
@@ -369,6 +369,7 @@ LoadedCheckpoint read_info(const std::filesystem::path& path) {
     auto* fields = &e.fields;
     for (std::string field; in >> field;) {
       if (field == "|") {
+        e.contacts = true;
         in >> e.m;
         fields = &e.contact_fields;
         continue;

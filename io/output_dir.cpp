@@ -117,7 +117,7 @@ namespace {
 
 bool is_run_output(std::string name) {
   if (name.size() > 4 && name.ends_with(".tmp")) name.resize(name.size() - 4);
-  for (const char* fixed : {"run.json", "run.h5", "series.csv", "snapshots.xdmf", "checkpoint.h5", "checkpoint.prev.h5",
+  for (const char* fixed : {"run.json", "run.h5", "series.csv", "snapshots.xdmf", "contacts.xdmf", "checkpoint.h5", "checkpoint.prev.h5",
                             "prepared.h5"}) {
     if (name == fixed) return true;
   }

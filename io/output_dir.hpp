@@ -48,7 +48,7 @@ class OutputDir {
 };
 
 // The files a run writes into its directory that are present in `dir` (file names, sorted): run.json, run.h5,
-// series.csv, snapshots.xdmf, snap_NNNNNN.h5, checkpoint.h5, checkpoint.prev.h5, prepared.h5 and their
+// series.csv, snapshots.xdmf, contacts.xdmf, snap_NNNNNN.h5, checkpoint.h5, checkpoint.prev.h5, prepared.h5 and their
 // ".tmp" siblings. Other files (a campaign point's deck.yaml and tribosim.log, the user's own) are not a
 // run's outputs.
 std::vector<std::string> run_outputs(const std::filesystem::path& dir);

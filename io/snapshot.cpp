@@ -154,21 +154,19 @@ void SnapshotWriter::write(double t, std::int64_t step, const SnapshotDisks& dis
         if (!contacts->law_codes.empty()) law.set_attr("codes", std::string_view(contacts->law_codes));
       }
       for (const SnapshotField& f : contacts->extra) write_double(net, f.name, f.values, f.unit);
-      if (m > 0) {
-        net.write_2d("xyz", ends, 2 * m, 3).set_attr("unit", std::string_view("m"));
-        net.write_2d("connectivity", std::span<const std::int32_t>(lines), m, 2);
-      }
+      net.write_2d("xyz", ends, 2 * m, 3).set_attr("unit", std::string_view("m"));
+      net.write_2d("connectivity", std::span<const std::int32_t>(lines), m, 2);
     }
     file.close();
   });
 
   // Record it, then publish the index listing it.
-  Entry entry{t, n, {}, 0, {}};
+  Entry entry{t, n, {}, contacts != nullptr, 0, {}};
   for (const char* builtin : {"x", "y", "r", "vx", "vy", "omega"}) entry.fields.emplace_back(builtin, false);
   entry.fields.emplace_back("kind", true);
   for (const SnapshotField& f : extra) entry.fields.emplace_back(f.name, false);
   entry.m = m;
-  if (m > 0) {
+  if (contacts != nullptr) {
     entry.contact_fields = {{"R_n", false}, {"R_t", false}};
     if (!contacts->law.empty()) entry.contact_fields.emplace_back("law", true);
     for (const SnapshotField& f : contacts->extra) entry.contact_fields.emplace_back(f.name, false);
@@ -228,35 +226,28 @@ std::string uniform_grid(const std::string& indent, const std::string& name, con
 }  // namespace
 
 void SnapshotWriter::write_xdmf() const {
-  // One grid per snapshot in a temporal collection (a spatial collection of disks and contacts when the
-  // snapshot has contacts); every DataItem's Dimensions is exactly the dataset's shape (ParaView's Xdmf3
-  // reader crashes otherwise).
-  std::string xml =
-      "<?xml version=\"1.0\" ?>\n"
-      "<Xdmf Version=\"3.0\">\n"
-      "  <Domain>\n"
-      "    <Grid Name=\"snapshots\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  // Two indexes, each a temporal collection of Uniform grids (one structure from one step to the next, which
+  // ParaView's readers need): the disks of every snapshot, and the contacts of the snapshots that have them
+  // (a grid of no cells where a snapshot has none). Every DataItem's Dimensions is exactly the dataset's
+  // shape (ParaView's Xdmf3 reader crashes otherwise).
+  const std::string head = "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n  <Domain>\n";
+  const std::string tail = "    </Grid>\n  </Domain>\n</Xdmf>\n";
+  std::string disks = head + "    <Grid Name=\"snapshots\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  std::string contacts = head + "    <Grid Name=\"contacts\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  bool any_contacts = false;
   for (std::size_t k = 0; k < entries_.size(); ++k) {
     const Entry& e = entries_[k];
     const std::string name = snapshot_name(k);
     const std::string prefix = name + ".h5:/" + name + "/";
-    const std::string time = "<Time Value=\"" + format_double(e.t) + "\"/>\n";
-    if (e.m == 0) {
-      xml += uniform_grid("      ", name, "        " + time, prefix, "Polyvertex", e.n, 1, e.n, e.fields, "Node", {"v"});
-      continue;
-    }
-    xml += "      <Grid Name=\"" + name + "\" GridType=\"Collection\" CollectionType=\"Spatial\">\n";
-    xml += "        " + time;
-    xml += uniform_grid("        ", "disks", "", prefix, "Polyvertex", e.n, 1, e.n, e.fields, "Node", {"v"});
-    xml += uniform_grid("        ", "contacts", "", prefix + "contacts/", "Polyline", e.m, 2, 2 * e.m, e.contact_fields,
-                        "Cell", {});
-    xml += "      </Grid>\n";
+    const std::string time = "        <Time Value=\"" + format_double(e.t) + "\"/>\n";
+    disks += uniform_grid("      ", name, time, prefix, "Polyvertex", e.n, 1, e.n, e.fields, "Node", {"v"});
+    if (!e.contacts) continue;
+    any_contacts = true;
+    contacts += uniform_grid("      ", name, time, prefix + "contacts/", "Polyline", e.m, 2, 2 * e.m, e.contact_fields,
+                             "Cell", {});
   }
-  xml +=
-      "    </Grid>\n"
-      "  </Domain>\n"
-      "</Xdmf>\n";
-  write_file_atomic(xdmf_path(), xml);
+  write_file_atomic(xdmf_path(), disks + tail);
+  if (any_contacts) write_file_atomic(contacts_xdmf_path(), contacts + tail);
 }
 
 }  // namespace tribo::io

@@ -43,11 +43,12 @@ struct SnapshotContacts {
 // fields, `v` (N x 3: vx, vy, 0, the XDMF velocity vector), `xyz` (N x 3, z = 0, the XDMF geometry),
 // `connectivity` (int32 0..N-1, the Polyvertex topology) and, when given, group `contacts` (i, j, R_n, R_t[,
 // law, extras]; R_n and R_t in N, with attribute `unit`; and for the XDMF `xyz`, 2M x 3, each contact's
-// two ends, and `connectivity`, M x 2, its line). Each file is written atomically; then `snapshots.xdmf`
-// (XDMF 3, temporal collection of every snapshot written so far, paths relative to the xdmf) is rewritten
-// atomically: a snapshot without contacts is the grid "disks" (Polyvertex, an Attribute per disk field, `v`
-// a Vector); with contacts, a spatial collection of "disks" and "contacts" (Polyline cells with R_n, R_t, law
-// and the extras as cell attributes).
+// two ends, j's the image nearest to i across the period, and `connectivity`, M x 2, its line). Each file
+// is written atomically; then the XDMF 3 indexes (temporal collections of every snapshot written so far,
+// paths relative to them) are rewritten atomically: `snapshots.xdmf`, a Polyvertex grid of the disks per
+// snapshot (an Attribute per disk field, `v` a Vector), and, when snapshots have contacts,
+// `contacts.xdmf`, a Polyline grid of the contacts per such snapshot (R_n, R_t, law and the extras as
+// cell attributes; no cells where a snapshot has no contact).
 class SnapshotWriter {
  public:
   explicit SnapshotWriter(std::filesystem::path dir);  // touches no file until the first write
@@ -64,7 +65,8 @@ class SnapshotWriter {
     double t = 0.0;  // s
     std::size_t n = 0;
     std::vector<std::pair<std::string, bool>> fields;  // name, is int32
-    std::size_t m = 0;                                  // contacts drawn (0: none)
+    bool contacts = false;                              // the snapshot has a contact network
+    std::size_t m = 0;                                  // of m contacts
     std::vector<std::pair<std::string, bool>> contact_fields;
   };
   const std::vector<Entry>& entries() const { return entries_; }
@@ -72,6 +74,7 @@ class SnapshotWriter {
   // snapshot entries.size(); snapshot files of higher numbers (of the run after its checkpoint) are removed.
   void resume(std::vector<Entry> entries);
   std::filesystem::path xdmf_path() const { return dir_ / "snapshots.xdmf"; }
+  std::filesystem::path contacts_xdmf_path() const { return dir_ / "contacts.xdmf"; }
   // Snapshot k's file name and group name: "snap_000007.h5", "snap_000007".
   static std::string snapshot_name(std::size_t k);
 

@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Checks an XDMF index against its HDF5 files: every DataItem points at an existing dataset of exactly the
-stated shape and type (ParaView's Xdmf3 reader crashes on a mismatch). Usage: check_xdmf.py FILE.xdmf|DIR"""
+stated shape and type (ParaView's Xdmf3 reader crashes on a mismatch). Usage: check_xdmf.py FILE.xdmf|DIR (a run folder: its snapshots.xdmf and contacts.xdmf)"""
 import os
 import sys
 import xml.etree.ElementTree as ET
@@ -59,14 +59,20 @@ def main():
     if len(sys.argv) != 2:
         sys.exit(__doc__)
     target = sys.argv[1]
+    # a run folder: its snapshots.xdmf and, when it has one, contacts.xdmf
+    targets = [target]
     if os.path.isdir(target):
-        target = os.path.join(target, "snapshots.xdmf")
-    problems = check(target)
-    for p in problems:
-        print(p, file=sys.stderr)
-    times = sum(1 for _ in ET.parse(target).getroot().iter("Time"))
-    print(f"{target}: {times} snapshots, {'OK' if not problems else f'{len(problems)} problems'}")
-    sys.exit(1 if problems else 0)
+        targets = [os.path.join(target, name) for name in ("snapshots.xdmf", "contacts.xdmf")
+                   if name == "snapshots.xdmf" or os.path.exists(os.path.join(target, name))]
+    failed = False
+    for path in targets:
+        problems = check(path)
+        for p in problems:
+            print(p, file=sys.stderr)
+        times = sum(1 for _ in ET.parse(path).getroot().iter("Time"))
+        print(f"{path}: {times} snapshots, {'OK' if not problems else f'{len(problems)} problems'}")
+        failed = failed or bool(problems)
+    sys.exit(1 if failed else 0)
 
 
 if __name__ == "__main__":

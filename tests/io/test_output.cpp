@@ -1,4 +1,5 @@
 // Output files: atomic writes, series.csv, run.h5, snapshots with their XDMF index, run.json.
+#include <array>
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -404,34 +405,45 @@ TEST_CASE("snapshots: two snapshots of 5 disks read back - the XDMF index matche
   REQUIRE_NOTHROW(elements = scan_xml(xml));
   CHECK(elements.front().name == "Xdmf");
   CHECK(elements.front().attrs.at("Version") == "3.0");
-  // Snapshot 0 (no contacts) is the disks' grid; snapshot 1 a spatial collection of disks and contacts.
-  std::vector<std::string> collections, grids, times, topologies, attributes;
-  for (const XmlElement& e : elements) {
-    if (e.name == "Grid" && e.attrs.at("GridType") == "Collection") collections.push_back(e.attrs.at("CollectionType"));
-    if (e.name == "Grid" && e.attrs.at("GridType") == "Uniform") grids.push_back(e.attrs.at("Name"));
-    if (e.name == "Time") times.push_back(e.attrs.at("Value"));
-    if (e.name == "Topology") {
-      topologies.push_back(e.attrs.at("TopologyType") + " " + e.attrs.at("NumberOfElements") + " x " +
-                           e.attrs.at("NodesPerElement"));
+  // snapshots.xdmf: a grid of the disks per snapshot; contacts.xdmf: a grid of the contacts per snapshot
+  // that has them (snapshot 1).
+  const auto index = [](const std::vector<XmlElement>& elements) {
+    std::vector<std::string> grids, times, topologies, attributes;
+    for (const XmlElement& e : elements) {
+      if (e.name == "Grid" && e.attrs.at("GridType") == "Collection") CHECK(e.attrs.at("CollectionType") == "Temporal");
+      if (e.name == "Grid" && e.attrs.at("GridType") == "Uniform") grids.push_back(e.attrs.at("Name"));
+      if (e.name == "Time") times.push_back(e.attrs.at("Value"));
+      if (e.name == "Topology") {
+        topologies.push_back(e.attrs.at("TopologyType") + " " + e.attrs.at("NumberOfElements") + " x " +
+                             e.attrs.at("NodesPerElement"));
+      }
+      if (e.name == "Geometry") CHECK(e.attrs.at("GeometryType") == "XYZ");
+      if (e.name == "Attribute") {
+        attributes.push_back(e.attrs.at("Name") + ":" + e.attrs.at("AttributeType") + ":" + e.attrs.at("Center"));
+      }
     }
-    if (e.name == "Geometry") CHECK(e.attrs.at("GeometryType") == "XYZ");
-    if (e.name == "Attribute") {
-      attributes.push_back(e.attrs.at("Name") + ":" + e.attrs.at("AttributeType") + ":" + e.attrs.at("Center"));
-    }
-  }
-  CHECK(collections == std::vector<std::string>{"Temporal", "Spatial"});
-  CHECK(grids == std::vector<std::string>{"snap_000000", "disks", "contacts"});
+    return std::array<std::vector<std::string>, 4>{grids, times, topologies, attributes};
+  };
+  const auto [grids, times, topologies, attributes] = index(elements);
+  CHECK(grids == std::vector<std::string>{"snap_000000", "snap_000001"});
   CHECK(times == std::vector<std::string>{"0", "2.5e-05"});
-  CHECK(topologies == std::vector<std::string>{"Polyvertex 5 x 1", "Polyvertex 5 x 1", "Polyline 3 x 2"});
+  CHECK(topologies == std::vector<std::string>{"Polyvertex 5 x 1", "Polyvertex 5 x 1"});
   const std::vector<std::string> disk_attributes = {"v:Vector:Node",  "x:Scalar:Node",  "y:Scalar:Node",
                                                     "r:Scalar:Node",  "vx:Scalar:Node", "vy:Scalar:Node",
                                                     "omega:Scalar:Node", "kind:Scalar:Node"};
   std::vector<std::string> want_attributes = disk_attributes;
   want_attributes.insert(want_attributes.end(), disk_attributes.begin(), disk_attributes.end());
-  want_attributes.insert(want_attributes.end(), {"beta_i:Scalar:Node", "R_n:Scalar:Cell", "R_t:Scalar:Cell",
-                                                 "beta:Scalar:Cell"});
+  want_attributes.push_back("beta_i:Scalar:Node");
   CHECK(attributes == want_attributes);
-  CHECK(check_data_items(writer.xdmf_path(), elements) == 10 + 11 + 5);
+  CHECK(check_data_items(writer.xdmf_path(), elements) == 10 + 11);
+  std::vector<XmlElement> net_elements;
+  REQUIRE_NOTHROW(net_elements = scan_xml(read_text(writer.contacts_xdmf_path())));
+  const auto [net_grids, net_times, net_topologies, net_attributes] = index(net_elements);
+  CHECK(net_grids == std::vector<std::string>{"snap_000001"});
+  CHECK(net_times == std::vector<std::string>{"2.5e-05"});
+  CHECK(net_topologies == std::vector<std::string>{"Polyline 3 x 2"});
+  CHECK(net_attributes == std::vector<std::string>{"R_n:Scalar:Cell", "R_t:Scalar:Cell", "beta:Scalar:Cell"});
+  CHECK(check_data_items(writer.contacts_xdmf_path(), net_elements) == 5);
 
   // Inconsistent input is refused before anything is written.
   const std::vector<double> four = {1, 2, 3, 4};
@@ -446,6 +458,23 @@ TEST_CASE("snapshots: two snapshots of 5 disks read back - the XDMF index matche
 
   // h5dump reads a snapshot.
   CHECK(run_shell("h5dump -H " + (dir / "snap_000001.h5").string() + " > /dev/null 2>&1") == 0);
+}
+
+TEST_CASE("snapshots: a snapshot with no contact is a contact grid of no cells, its datasets empty", "[output]") {
+  const fs::path dir = fresh_dir("snapshots_no_contact");
+  SnapshotWriter writer(dir);
+  const std::vector<double> x = {1e-4, 2e-4}, y = {0.0, 0.0}, r = {5e-5, 5e-5}, zero = {0.0, 0.0};
+  const std::vector<std::int32_t> kind = {0, 0}, none;
+  const std::vector<double> no_force;
+  const SnapshotDisks disks{x, y, r, zero, zero, zero, kind};
+  const SnapshotContacts empty{none, none, no_force, no_force, {}, {}, {}, 1e-3};
+  writer.write(0.0, 0, disks, {}, &empty);
+  const std::string xml = read_text(writer.contacts_xdmf_path());
+  CHECK(xml.find("TopologyType=\"Polyline\" NumberOfElements=\"0\" NodesPerElement=\"2\"") != std::string::npos);
+  CHECK(check_data_items(writer.contacts_xdmf_path(), scan_xml(xml)) == 4);  // connectivity, xyz, R_n, R_t
+  const h5::File file = h5::File::open_read(dir / "snap_000000.h5");
+  CHECK(file.open_dataset("snap_000000/contacts/xyz").dims() == std::vector<hsize_t>{0, 3});
+  CHECK(file.open_dataset("snap_000000/contacts/connectivity").dims() == std::vector<hsize_t>{0, 2});
 }
 
 TEST_CASE("run.json: every field, string escaping, non-finite numbers", "[output]") {
