@@ -25,10 +25,14 @@ its two halves. Lengths in um.
 --out is the PNG (default RUN_DIR/view.png), --size its width x height in pixels (the panels share the
 width). --state also writes a ParaView state file that File > Load State opens in the GUI (the same
 pipeline and camera, the animation at the snapshot's time; "Search files under specified directory" in
-the Load State dialog if the run folder has moved). The first snapshots of a run without bonds have no
-contacts, so its snapshots.xdmf mixes plain grids and disks + contacts collections, which ParaView 5.11's
-readers do not follow from one step to the next; then the script reads an equivalent index next to the
-state file (STATE.xdmf) or a temporary one, in which every snapshot is a collection.
+the Load State dialog if the run folder has moved).
+
+The contacts are read from either layout of the run's indexes: a collection of "disks" and "contacts" per
+snapshot in snapshots.xdmf, or snapshots.xdmf of the disks only and contacts.xdmf beside it. In the first,
+the first snapshots of a run without bonds have no contacts (plain grids among the collections), which
+ParaView 5.11's readers do not follow from one step to the next; then the script reads an equivalent
+index next to the state file (STATE.xdmf) or a temporary one, in which every snapshot is a collection. The
+blocks are picked by the beginning of their names (ParaView calls them disks, disks[1], ...).
 
 Runs in pvbatch or pvpython (ParaView 5.11, Debian's). Debian's ParaView renders through X only
 (--force-offscreen-rendering needs a display too): without a DISPLAY the script restarts itself under
@@ -123,9 +127,10 @@ def ensure_display():
 
 # -- the index -----------------------------------------------------------------------------------------
 
-def read_index(path):
-    """The snapshots of an XDMF temporal collection: name, time, whether it is a collection, whether it
-    has contacts, the disks' attribute names."""
+def read_index(path, what="disks"):
+    """The snapshots of an XDMF temporal collection: name, time, whether it is a collection, how many
+    contacts it has (a collection's "contacts" grid; with what="contacts", each grid's cells), the disks'
+    attribute names."""
     root = ET.parse(path).getroot()
     top = root.find("Domain/Grid")
     if top is None:
@@ -135,7 +140,9 @@ def read_index(path):
     for g in grids:
         time = g.find("Time")
         spatial = g.get("GridType") == "Collection"
-        children = {c.get("Name"): c for c in g.findall("Grid")} if spatial else {"disks": g}
+        children = {c.get("Name"): c for c in g.findall("Grid")} if spatial else {what: g}
+        if what == "contacts":
+            children.setdefault("disks", ET.Element("Grid"))
         disks = children.get("disks")
         if disks is None:
             raise SystemExit("%s: snapshot %s has no grid named disks" % (path, g.get("Name")))
@@ -256,10 +263,20 @@ def main(argv):
             index = os.path.join(temporary, "snapshots.xdmf")
         uniform_index(xdmf, index)
     composite = any(s["spatial"] for s in snaps)
+    # The other layout: snapshots.xdmf of the disks only, the contacts in their own index contacts.xdmf (a
+    # grid per snapshot that has a network, of no cells where it has no contact).
+    contacts_index = os.path.join(run_dir, "contacts.xdmf")
+    if composite or not os.path.isfile(contacts_index):
+        contacts_index = None
+    else:
+        listed = read_index(contacts_index, "contacts")
+        for s in snaps:
+            s["contacts"] = next((c["contacts"] for c in listed
+                                  if abs(c["t"] - s["t"]) <= 1e-9 * max(abs(s["t"]), 1e-300)), 0)
 
     ensure_display()
     try:
-        draw(args, run_dir, index, composite, snaps, k, fields, out, state)
+        draw(args, run_dir, index, composite, contacts_index, snaps, k, fields, out, state)
     finally:
         if temporary:
             shutil.rmtree(temporary, ignore_errors=True)
@@ -293,7 +310,7 @@ COLOUR_MAPS = {"beta_i": ("Viridis (matplotlib)", False), "T": ("RdOrYl", True),
                "speed": ("Plasma (matplotlib)", False)}
 
 
-def draw(args, run_dir, index, composite, snaps, k, fields, out, state):
+def draw(args, run_dir, index, composite, contacts_index, snaps, k, fields, out, state):
     from paraview import simple as pv
     pv._DisableFirstRenderCameraReset()
 
@@ -345,7 +362,7 @@ def draw(args, run_dir, index, composite, snaps, k, fields, out, state):
                                     CORE, L, "never-bonded disks") if n_never else None,
     }
 
-    chains, halo, rn_max = force_chains(pv, args, reader, composite, snaps, k, t, L, r_mean)
+    chains, halo, rn_max = force_chains(pv, args, reader, composite, contacts_index, snaps, k, t, L, r_mean)
 
     # The layout: one view per field side by side.
     width, height = args.size
@@ -451,21 +468,27 @@ def draw(args, run_dir, index, composite, snaps, k, fields, out, state):
         print("paraview_view.py: %s (File > Load State)" % state)
 
 
-def force_chains(pv, args, reader, composite, snaps, k, t, L, r_mean):
+def force_chains(pv, args, reader, composite, contacts_index, snaps, k, t, L, r_mean):
     """The compressive contacts (R_n > 0) of snapshot k as tubes between the centres, radius w0 at R_n = 0
     growing linearly to w0 F at the largest R_n, and a white halo wider by dw below them (so that they
-    stand out on dark disks too); (None, None, 0) without any."""
+    stand out on dark disks too); (None, None, 0) without any. The contacts are the "contacts" block of
+    the snapshot's collection, or contacts.xdmf's grid at its time."""
     snap = snaps[k]
     if not args.chains:
         return None, None, 0.0
-    if not composite or snap["contacts"] == 0:
-        why = ("a run without bonds has none before its first step" if composite else
-               "the deck's output.contacts: true writes them")
+    if not (composite or contacts_index) or snap["contacts"] == 0:
+        why = ("the deck's output.contacts: true writes them" if not (composite or contacts_index) else
+               "a run without bonds has none before its first step")
         print("paraview_view.py: snapshot %s has no contacts (%s): no force chains" % (snap["name"], why),
               file=sys.stderr)
         return None, None, 0.0
-    contacts = pv.MergeBlocks(registrationName="contacts", Input=pv.ExtractBlock(
-        registrationName="contacts block", Input=reader, Selectors=[CONTACTS_SELECTOR]))
+    if composite:
+        contacts = pv.MergeBlocks(registrationName="contacts", Input=pv.ExtractBlock(
+            registrationName="contacts block", Input=reader, Selectors=[CONTACTS_SELECTOR]))
+    else:
+        # (the Xdmf3 reader: the XDMF reader fails on a grid of no cells, which contacts.xdmf may have)
+        contacts = pv.Xdmf3ReaderT(registrationName=os.path.basename(os.path.dirname(contacts_index)) +
+                                   "/contacts.xdmf", FileName=[contacts_index])
     contacts.UpdatePipeline(t)
     rn_max = contacts.CellData["R_n"].GetRange()[1] if "R_n" in contacts.CellData.keys() else 0.0
     if not rn_max > 0:

@@ -6,8 +6,9 @@
 #    radius (the glyphs' extent is the snapshot's disks' min(y - r) to max(y + r), and x spans the period);
 #    the state file loads back in pvpython and renders the same picture;
 #  - decks/quickstart.yaml without bonds (cohesive laws) for 2 us with output.contacts: its first snapshot
-#    has no contacts (a plain grid) and its last has them (a collection of disks and contacts), an index
-#    that ParaView 5.11 does not read through: the script still draws the last one, with its chains.
+#    has no contacts and its last has them (a plain grid, then a collection of disks and contacts in
+#    snapshots.xdmf, an index that ParaView 5.11 does not read through; or the contacts in their own
+#    contacts.xdmf, a grid of no cells at t = 0): the script still draws the last one, with its chains.
 # Exits 77 (skipped) without pvbatch, without a display or xvfb-run, or without Debian's python3 + matplotlib.
 set -euo pipefail
 
@@ -66,11 +67,13 @@ echo "== runs"
   --set "output.snapshots.interval=2 us" --set "output.series.interval=1 us" --set output.contacts=true \
   --set laws.sample.kind=cohesive --set walls.upper.law.kind=cohesive 2>"$work/qs.err" ||
   { cat "$work/qs.err"; echo "FAIL: the quickstart run without bonds"; exit 1; }   # (its warnings: unused CZM keys)
-if grep -q 'snap_000000" GridType="Uniform"' "$work/qs/snapshots.xdmf" &&
-   grep -q 'snap_000001" GridType="Collection"' "$work/qs/snapshots.xdmf"; then
+if [ -f "$work/qs/contacts.xdmf" ]; then
+  echo "qs: the disks in snapshots.xdmf, the contacts in contacts.xdmf"
+elif grep -q 'snap_000000" GridType="Uniform"' "$work/qs/snapshots.xdmf" &&
+     grep -q 'snap_000001" GridType="Collection"' "$work/qs/snapshots.xdmf"; then
   echo "qs: a plain grid, then a collection of disks and contacts"
 else
-  echo "qs: its snapshots are all of one kind (the writer no longer mixes them?)"
+  echo "qs: its snapshots are all of one kind"
 fi
 
 echo "== cell-small, with a state file"
@@ -103,8 +106,10 @@ with open(os.path.join(run_dir, "run.json")) as f:
 reader.UpdatePipeline(t)
 rims.UpdatePipeline(t)
 data = servermanager.Fetch(reader)
-disks = [data.GetBlock(i) for i in range(data.GetNumberOfBlocks())
-         if data.GetMetaData(i).Get(data.NAME()).startswith("disks")][0]
+if data.IsA("vtkMultiBlockDataSet"):      # a collection of disks and contacts per snapshot
+    data = [data.GetBlock(i) for i in range(data.GetNumberOfBlocks())
+            if data.GetMetaData(i).Get(data.NAME()).startswith("disks")][0]
+disks = data
 pts, r = disks.GetPoints(), disks.GetPointData().GetArray("r")
 lo = min(pts.GetPoint(i)[1] - r.GetValue(i) for i in range(disks.GetNumberOfPoints())) * 1e6
 hi = max(pts.GetPoint(i)[1] + r.GetValue(i) for i in range(disks.GetNumberOfPoints())) * 1e6
