@@ -438,8 +438,9 @@ def draw(args, run_dir, index, composite, contacts_index, snaps, k, fields, out,
         notes.append(drive_text(deck))
     legend = ["grey: wall disks"]
     if n_tb:
-        legend.append("cyan rim: third body (%d particles%s)" % (n_tb, ", orange in the damage panel"
-                                                                  if "beta_i" in fields else ""))
+        legend.append("cyan rim: third body (%d particle%s%s)" % (n_tb, "" if n_tb == 1 else "s",
+                                                                   ", orange in the damage panel"
+                                                                   if "beta_i" in fields else ""))
     if n_never and "beta_i" in fields:
         legend.append("light grey: never bonded (%d)" % n_never)
     if chains is not None:
