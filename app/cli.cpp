@@ -166,6 +166,9 @@ int main(int argc, char** argv) {
   run->add_option("-o,--output", out_dir, "Output directory (default: results/<deck name>)");
   run->add_option("--set", sets, "Override a deck key: --set key.path=value (repeatable)");
   run->add_flag("-q,--quiet", quiet, "No progress line");
+  double progress_interval = 0.0;
+  const char* progress_help = "Seconds between progress lines (default: 1 on a terminal, 60 in a log file)";
+  run->add_option("--progress-interval", progress_interval, progress_help)->check(CLI::Range(0.01, 1e6));
   bool overwrite = false;
   run->add_flag("--overwrite", overwrite,
                 "Replace the outputs of another run in the output directory (removed first; without it such a "
@@ -186,6 +189,7 @@ int main(int argc, char** argv) {
   prepare->add_option("-o,--output", out_dir, "Output directory (default: results/<deck name>-prepared)");
   prepare->add_option("--set", sets, "Override a deck key: --set key.path=value (repeatable)");
   prepare->add_flag("-q,--quiet", quiet, "No progress line");
+  prepare->add_option("--progress-interval", progress_interval, progress_help)->check(CLI::Range(0.01, 1e6));
   prepare->add_flag("--overwrite", overwrite, "Replace the outputs of an earlier run in the output directory");
   prepare->add_option("--threads", threads, threads_help)->check(CLI::Range(1, 256));
 
@@ -287,6 +291,7 @@ int main(int argc, char** argv) {
   }
   options.command_line = joined_command_line(argc, argv);
   options.progress = !quiet;
+  options.progress_interval = progress_interval;
   options.overwrite = overwrite;
   core::Team team(threads > 0 ? threads : core::Team::hardware_threads());
   options.team = &team;

@@ -210,7 +210,7 @@ int run_preparation(io::RunConfig& config, const RunOptions& options, io::RunSum
   auto last_report = start;
   auto progress = [&](const core::State& s, double E_kin) {
     const auto now = Clock::now();
-    if (!options.progress || std::chrono::duration<double>(now - last_report).count() < (tty ? 1.0 : 60.0)) return;
+    if (!options.progress || std::chrono::duration<double>(now - last_report).count() < progress_seconds(options, tty)) return;
     std::fprintf(stderr, "%spreparing: step %lld t = %.4g s  E_kin %.3g J (at rest below %.3g J)%s", tty ? "\r" : "",
                  static_cast<long long>(s.step), s.t, E_kin, prep.rest.fraction * core::load_energy_scale(scene),
                  tty ? "   " : "\n");
@@ -314,6 +314,10 @@ void install_stop_signals() {
   // A closed stderr (`| head`, a dead `tee`) makes a message's write fail with EPIPE instead of killing the
   // run at its next progress line: the run goes on and ends as it would (its files are the record).
   std::signal(SIGPIPE, SIG_IGN);
+}
+
+double progress_seconds(const RunOptions& options, bool tty) {
+  return options.progress_interval > 0.0 ? options.progress_interval : tty ? 1.0 : 60.0;
 }
 
 int run_deck(io::RunConfig& config, const RunOptions& options) {
@@ -802,7 +806,7 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
     if ((state.step & 63) == 0) {
       const auto now = Clock::now();
       const double since = std::chrono::duration<double>(now - last_report).count();
-      if (options.progress && (tty ? since >= 1.0 : since >= 60.0)) {
+      if (options.progress && since >= progress_seconds(options, tty)) {
         // (this segment's speed: a restart's earlier steps are not in `elapsed`)
         const double elapsed = std::chrono::duration<double>(now - start).count();
         const double frac = static_cast<double>(state.step) / static_cast<double>(scene.n_steps);

@@ -92,6 +92,7 @@ struct BondSet {
   bool empty() const { return disk_a.empty(); }
   // The bond of the pair (a, b), or -1.
   Index find(Index a, Index b) const;
+  friend bool operator==(const BondSet&, const BondSet&) = default;
 };
 
 // This step's records of the intact bonds, in bond order: a per-step cache (core::Workspace::bonds), rebuilt

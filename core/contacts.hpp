@@ -62,6 +62,7 @@ struct ContactSet {
   std::vector<double> ref_x, ref_y;      // m, disk centres when the list was built
   bool valid = false;
   std::uint64_t generation = 0;          // bumped by every build (caches of the list are keyed on it; not saved)
+  friend bool operator==(const ContactSet&, const ContactSet&) = default;
 };
 
 // This step's contacts: a per-step cache (core::Workspace::contacts), rebuilt every step by the narrow phase

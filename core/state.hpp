@@ -16,6 +16,7 @@ namespace tribo::core {
 struct BodyVelocity {
   double vx = 0.0, vy = 0.0;  // m/s
   double omega = 0.0;         // rad/s
+  friend bool operator==(const BodyVelocity&, const BodyVelocity&) = default;
 };
 
 // Mechanical energy budget of the sample (docs/model.md §8), J, accumulated from t = 0 when the workspace's
@@ -27,6 +28,7 @@ struct EnergyBudget {
   double W_gravity = 0.0;  // work of gravity on the sample
   double D_contact = 0.0;  // dissipated by contact impulses (unilateral, friction, cohesion, bonds' contact part)
   double E_kin0 = 0.0, E_stored0 = 0.0;  // at t = 0
+  friend bool operator==(const EnergyBudget&, const EnergyBudget&) = default;
 };
 
 // What the next step needs and nothing else: the integration state a checkpoint saves (io/checkpoint.hpp).
@@ -55,6 +57,9 @@ struct State {
 
   // Heat: temperatures, boundary domains, pending heat, budget (empty unless the scene has a thermal section).
   ThermalState heat;
+
+  // Every field equal, bit for bit but for the sign of zero (a NaN is never equal: no state holds one).
+  friend bool operator==(const State&, const State&) = default;
 };
 
 // Size the derived arrays and place the wall disks from the bodies' positions; call once after filling

@@ -59,14 +59,13 @@ void predict(const Scene& scene, const State& state, Workspace& ws) {
 
 // The candidates that are not intact bonds, for the narrow phase (Workspace::open_candidates). An intact
 // bond's candidate slot holds no warm start (the bond keeps its own impulse): it is zeroed here.
-void open_candidates(State& state, Workspace& ws) {
-  ContactSet& set = state.contacts;
+void open_candidates(const ContactSet& set, const State& state, Workspace& ws) {
   if (ws.open_generation == set.generation && ws.open_broken == state.bonds.n_broken) return;
   ws.open_candidates.clear();
   for (std::size_t k = 0; k < set.cand_a.size(); ++k) {
     const Index b = set.cand_bond[k];
     if (b >= 0 && !state.bonds.broken[static_cast<std::size_t>(b)]) {
-      set.cand_R_n[k] = set.cand_R_t[k] = 0.0;
+      ws.cleared.push_back(static_cast<Index>(k));  // (an intact bond's pair keeps no contact warm start)
       continue;
     }
     ws.open_candidates.push_back(static_cast<Index>(k));
@@ -78,11 +77,13 @@ void open_candidates(State& state, Workspace& ws) {
 // Narrow phase: candidate pairs with predicted gap g_TT < alert become contacts, with normal, lever
 // arms, Delassus block W_aa and the previous step's impulses for the same pair (warm start). With bonds, only
 // the candidates that are not intact bonds are visited.
-void narrow_phase(const Scene& scene, State& state, Workspace& ws) {
-  ContactSet& set = state.contacts;
+// Reads the candidate list `set` (state.contacts, or this step's rebuilt list) and writes only the workspace:
+// the candidates whose warm start ends here are listed in ws.cleared, for commit_contacts.
+void narrow_phase(const Scene& scene, const ContactSet& set, const State& state, Workspace& ws) {
   ContactRecords& rec = ws.contacts;
   // Built in place; the capacity stays from step to step, so nothing is allocated once it has grown.
   rec.clear();
+  ws.cleared.clear();
 
   const double L = scene.period_x, inv_L = L > 0.0 ? 1.0 / L : 0.0, inv_h = 1.0 / scene.h;
   const double h = scene.h, alert = scene.alert;
@@ -94,7 +95,7 @@ void narrow_phase(const Scene& scene, State& state, Workspace& ws) {
     const double d2 = dx * dx + dy * dy;
     if (d2 >= reach * reach) {
       // not a contact this step: no warm start next step
-      set.cand_R_n[k] = set.cand_R_t[k] = 0.0;
+      ws.cleared.push_back(static_cast<Index>(k));
       return;
     }
     const double dist = std::sqrt(d2);
@@ -130,7 +131,7 @@ void narrow_phase(const Scene& scene, State& state, Workspace& ws) {
       add_delassus(scene.inv_mx[c.j], scene.inv_my[c.j], scene.inv_I[c.j], c.nx, c.ny, c.cnj, c.ctj, c.W_nn,
                    c.W_nt, c.W_tt);
       if (!(c.W_nn > 0.0)) {  // two immovable bodies: nothing to solve
-        set.cand_R_n[k] = set.cand_R_t[k] = 0.0;
+        ws.cleared.push_back(static_cast<Index>(k));
         rec.hot.pop_back();
         return;
       }
@@ -155,15 +156,20 @@ void narrow_phase(const Scene& scene, State& state, Workspace& ws) {
     for (std::size_t k = 0; k < set.cand_a.size(); ++k) visit(k);
     return;
   }
-  open_candidates(state, ws);
+  open_candidates(set, state, ws);
   for (const Index k : ws.open_candidates) visit(static_cast<std::size_t>(k));
 }
 
 // Members of the step's team (1: this thread alone).
 int team_size(const Team* team) { return team != nullptr ? team->size() : 1; }
 
-// Keep each contact's impulse in its candidate slot for the next step's warm start.
-void store_impulses(const ContactRecords& rec, ContactSet& set) {
+// The step's candidate list into the state (a rebuilt one replaces the old), with each contact's impulse in
+// its candidate slot for the next step's warm start and none for the candidates that are no contact.
+void commit_contacts(State& state, Workspace& ws, bool rebuilt) {
+  if (rebuilt) std::swap(state.contacts, ws.next_list);
+  ContactSet& set = state.contacts;
+  for (const Index k : ws.cleared) set.cand_R_n[k] = set.cand_R_t[k] = 0.0;
+  const ContactRecords& rec = ws.contacts;
   for (std::size_t k = 0; k < rec.size(); ++k) {
     set.cand_R_n[rec.cand[k]] = rec.hot[k].R_n;
     set.cand_R_t[rec.cand[k]] = rec.hot[k].R_t;
@@ -172,7 +178,7 @@ void store_impulses(const ContactRecords& rec, ContactSet& set) {
 
 // Free velocity v_free = v^n + h M^-1 F_ext (constant external forces, so theta drops out); driven
 // degrees of freedom take their imposed velocity. Then the warm-start impulses are applied.
-void free_velocity(const Scene& scene, State& state, Workspace& ws, Team* team) {
+void free_velocity(const Scene& scene, const State& state, Workspace& ws, Team* team) {
   const Index np = scene.n_particles, nb = scene.n_bodies();
   const double h = scene.h;
   ws.bodies.resize(nb);
@@ -217,18 +223,24 @@ void mark_bonded_candidates(const State& state, ContactSet& set) {
   for (std::size_t k = 0; k < set.cand_a.size(); ++k) set.cand_bond[k] = state.bonds.find(set.cand_a[k], set.cand_b[k]);
 }
 
-// Check the new velocities, then q^n+1 = q^n + h [(1 - theta) v^n + theta v^n+1].
-StepStatus update(const Scene& scene, State& state, Workspace& ws) {
+// The new velocities: finite, and no particle moving more than half its radius in the step.
+StepStatus check_velocities(const Scene& scene, const Workspace& ws) {
   const Index np = scene.n_particles, nb = scene.n_bodies();
-  const double h = scene.h, th = scene.theta;
   for (Index b = 0; b < nb; ++b) {
     const SolverBody& s = ws.bodies[b];
     if (!std::isfinite(s.vx) || !std::isfinite(s.vy) || !std::isfinite(s.omega)) return StepStatus::non_finite;
     if (b < np) {
-      const double lim = 0.5 * scene.r[b] / h;
+      const double lim = 0.5 * scene.r[b] / scene.h;
       if (s.vx * s.vx + s.vy * s.vy > lim * lim) return StepStatus::runaway;
     }
   }
+  return StepStatus::ok;
+}
+
+// q^n+1 = q^n + h [(1 - theta) v^n + theta v^n+1] (the velocities checked).
+void update(const Scene& scene, State& state, Workspace& ws) {
+  const Index np = scene.n_particles, nb = scene.n_bodies();
+  const double h = scene.h, th = scene.theta;
   const double L = scene.period_x;
   for (Index b = 0; b < nb; ++b) {
     const SolverBody& s = ws.bodies[b];
@@ -242,7 +254,6 @@ StepStatus update(const Scene& scene, State& state, Workspace& ws) {
   update_disk_positions(scene, state);
   state.t = static_cast<double>(state.step + 1) * h;
   ++state.step;
-  return StepStatus::ok;
 }
 
 // Energy of the step (docs/model.md §8), from v_mid = (v^n + v^n+1)/2: the exact identity
@@ -344,15 +355,18 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
   }
   {
     PhaseTimer timer(ws.times, Phase::broad_phase);
+    // (a rebuilt list is built in the workspace, from a copy of the state's, and replaces it only when the
+    // step succeeds: a failed step leaves the state at t_n)
     ws.stats.rebuilt = verlet_list_stale(scene, ws.pred_x, ws.pred_y, state.contacts);
     if (ws.stats.rebuilt) {
-      build_verlet_list(scene, ws.pred_x, ws.pred_y, state.contacts, ws.grid);
-      mark_bonded_candidates(state, state.contacts);
+      ws.next_list = state.contacts;
+      build_verlet_list(scene, ws.pred_x, ws.pred_y, ws.next_list, ws.grid);
+      mark_bonded_candidates(state, ws.next_list);
     }
   }
   {
     PhaseTimer timer(ws.times, Phase::narrow_phase);
-    narrow_phase(scene, state, ws);
+    narrow_phase(scene, ws.stats.rebuilt ? ws.next_list : state.contacts, state, ws);
     const bool bonds = !state.bonds.empty();
     if (bonds) list_bond_records(scene, state.bonds, ws.bonds);
     // The team when there is enough to split (the result is the same either way).
@@ -393,17 +407,18 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
     ws.stats = nlgs_solve(ws.contacts.hot, bonds.hot, ws.bodies, scene.solver, ws.plan, team,
                           bonds.empty() ? nullptr : &damage, &ws.solve);
     ws.stats.rebuilt = rebuilt;
-    store_impulses(ws.contacts, state.contacts);
   }
+  // Every failure is known before the state is written: the state is still t_n when one returns.
   if (ws.stats.hit_cap && scene.solver.cap_is_error) return StepStatus::sweep_cap;
+  if (const StepStatus status = check_velocities(scene, ws); status != StepStatus::ok) return status;
   ThermalState* heat = state.heat.enabled() ? &state.heat : nullptr;
   {
     PhaseTimer timer(ws.times, Phase::update);
+    commit_contacts(state, ws, ws.stats.rebuilt);
     // The step's energy terms before update() (which keeps the velocities in ws.bodies and ws.v_begin).
     const EnergyBudget de =
         ws.track_energy || heat != nullptr ? step_energy(scene, state, ws, heat) : EnergyBudget{};
-    const StepStatus status = update(scene, state, ws);
-    if (status != StepStatus::ok) return status;
+    update(scene, state, ws);
     state.energy.W_walls += de.W_walls;
     state.energy.D_contact += de.D_contact;
     state.energy.W_gravity += de.W_gravity;

@@ -40,6 +40,8 @@ struct Workspace {
   ContactRecords contacts;                   // this step's contacts
   // The candidates the narrow phase visits when there are bonds: those that are not intact bonds (an intact
   // bond is solved by the bond kernel), in list order. Made again when the list is rebuilt or a bond breaks.
+  ContactSet next_list;                      // a Verlet list rebuilt this step, state.contacts once it succeeds
+  std::vector<Index> cleared;                // candidates whose warm start ends this step (set at its commit)
   std::vector<Index> open_candidates;
   std::uint64_t open_generation = 0;         // ContactSet::generation it was made from
   Index open_broken = -1;                    // BondSet::n_broken it was made with (-1: not made)
@@ -55,7 +57,9 @@ struct Workspace {
                                              // records took 2.67 ms a step on two threads, 2.26 on one)
 };
 
-// How a step ended. Anything but ok leaves the state at t_n (the last good state).
+// How a step ended. Anything but ok and thermal_bound leaves the state at t_n (the last good state): every
+// failure is found before the state is written. thermal_bound comes after the mechanics: the state has
+// moved to t_n+1 but its temperatures are not conducted over the step.
 enum class StepStatus : std::uint8_t {
   ok,
   non_finite,      // a velocity became NaN or infinite

@@ -55,6 +55,7 @@ struct ThermalDomain {
   double x0 = 0.0, dx = 0.0;        // m, cell columns in the wall's frame: [x0 + i dx, x0 + (i + 1) dx)
   double side = 1.0;                // +1: above the wall (upper), -1: below (lower)
   std::vector<double> dy;           // m, row heights, from the wall outwards
+  friend bool operator==(const ThermalDomain&, const ThermalDomain&) = default;
 };
 
 // Per-node thermal state (the disks, then the boundary domains' cells and far-edge nodes); empty unless
@@ -78,6 +79,7 @@ struct ThermalState {
   std::vector<double> link_H;       // W/K
 
   bool enabled() const { return !T.empty(); }
+  friend bool operator==(const ThermalState&, const ThermalState&) = default;
 };
 
 // The conduction network of the current thermal step, as (a, b, H) triplets, and the integrators' buffers:

@@ -188,21 +188,19 @@ TEST_CASE("cli: run writes series.csv, run.h5, snapshots, snapshots.xdmf and run
   CHECK(contains(json, "\"time.duration\": {\"value\": 2e-06, \"unit\": \"s\"}"));
 }
 
-TEST_CASE("cli: the progress line on a terminal shows the physics: mu, beta, broken bonds, dT_max", "[cli]") {
+TEST_CASE("cli: the progress line shows the physics: mu, beta, broken bonds, dT_max", "[cli]") {
   const fs::path dir = fresh_dir("progress");
-  // A terminal (script(1) gives the run a pseudo-terminal): a line at least every second, '\r'-separated.
+  // In a log file (not a terminal) a line every --progress-interval seconds, each ended by a newline.
   const std::string cell_small = source_dir + "/decks/paper/cell-small.yaml";
-  const std::string command = "cd " + quoted(dir.string()) + " && script -qec " +
-                              quoted(quoted(exe) + " run " + quoted(cell_small) + " -o out --set 'time.duration=60 us'") +
-                              " typescript > /dev/null 2>&1";
-  REQUIRE(std::system(command.c_str()) == 0);
-  std::string text = read_text(dir / "typescript");
-  std::replace(text.begin(), text.end(), '\r', '\n');
+  const Result r = tribosim(dir, {"run", cell_small, "-o", "out", "--progress-interval", "0.05", "--set",
+                                  "time.duration=60 us"});
+  INFO(r.err);
+  REQUIRE(r.code == 0);
   std::string line;
-  for (const std::string& l : lines_of(text))
-    if (l.rfind("step ", 0) == 0) line = l;  // the last progress line
-  INFO(text);
+  for (const std::string& l : lines_of(r.err))
+    if (l.rfind("step ", 0) == 0) line = l;  // the last progress line of the shear
   REQUIRE_FALSE(line.empty());
+  CHECK(contains(r.err, "preparing: step "));  // the preparation's own lines
   // "step K/6000 (P%) t = ... s  mu 0.xxx  beta 0.xxx  broken N  dT_max X K  R steps/s  sweeps S  ETA ..."
   CHECK(contains(line, "/6000 ("));
   for (const char* part : {"  mu ", "  beta ", "  broken ", "  dT_max ", " K  ", " steps/s  sweeps ", "  ETA "}) {
@@ -212,6 +210,8 @@ TEST_CASE("cli: the progress line on a terminal shows the physics: mu, beta, bro
   const double beta = std::stod(line.substr(line.find("  beta ") + 7));
   CHECK(beta > 0.5);  // cell-small at 60 us: most bonds intact
   CHECK(beta <= 1.0);
+  const Result bad = tribosim(dir, {"run", cell_small, "-o", "bad", "--progress-interval", "0"});
+  CHECK(bad.code == 2);
 }
 
 TEST_CASE("cli: run without -o writes into results/<deck name>, named by its overrides", "[cli]") {
