@@ -34,6 +34,7 @@ struct RunProgress {
   std::int64_t capped_steps = 0;
   double wall_s = 0.0;             // wall time of the earlier segments and this one so far
   std::vector<std::string> segments;  // one JSON object per segment of the run, for run.json
+  friend bool operator==(const RunProgress&, const RunProgress&) = default;
 };
 
 // The identity of a deck for restarts: a hash of its resolved keys, except those a restart may change

@@ -68,6 +68,7 @@ class SnapshotWriter {
     bool contacts = false;                              // the snapshot has a contact network
     std::size_t m = 0;                                  // of m contacts
     std::vector<std::pair<std::string, bool>> contact_fields;
+    friend bool operator==(const Entry&, const Entry&) = default;
   };
   const std::vector<Entry>& entries() const { return entries_; }
   // Continues a writer whose first `entries.size()` snapshots are on disk (a restart): the next write is
