@@ -10,6 +10,8 @@
 #include <sstream>
 #include <stdexcept>
 #include <system_error>
+#include <type_traits>
+#include <span>
 
 #include "io/atomic_file.hpp"
 #include "io/h5.hpp"
@@ -22,12 +24,18 @@ namespace {
 // The prepared sample's walls in a checkpoint (prepared/<name>), lower then upper.
 constexpr const char* prepared_wall_groups[2] = {"wall_lower", "wall_upper"};
 
-// A group's scalar attributes: one table that writing and reading share, so that the two cannot drift apart.
+// The persistent fields of the state, each described once, in tables that writing and reading share (so
+// that the two cannot drift apart; tests/io/test_checkpoint.cpp holds the round trip to every field of
+// core::State). What the state holds besides them is fixed at t = 0 by the scene (assemble, init_thermal),
+// or a cache key (ContactSet::generation).
+
+// A scalar attribute of the group of S's fields: a double, an int64 or an int member.
 template <class S>
 struct Scalar {
   const char* name;
   double S::*real = nullptr;
   std::int64_t S::*integer = nullptr;
+  int S::*small = nullptr;  // (an Index or an int, stored as int64)
 };
 
 template <class S, std::size_t N>
@@ -35,8 +43,10 @@ void write_scalars(h5::Group& g, const S& s, const std::array<Scalar<S>, N>& fie
   for (const Scalar<S>& f : fields) {
     if (f.real != nullptr) {
       g.set_attr(f.name, s.*f.real);
-    } else {
+    } else if (f.integer != nullptr) {
       g.set_attr(f.name, s.*f.integer);
+    } else {
+      g.set_attr(f.name, static_cast<std::int64_t>(s.*f.small));
     }
   }
 }
@@ -46,14 +56,155 @@ void read_scalars(const h5::Group& g, S& s, const std::array<Scalar<S>, N>& fiel
   for (const Scalar<S>& f : fields) {
     if (f.real != nullptr) {
       s.*f.real = g.attr_double(f.name);
-    } else {
+    } else if (f.integer != nullptr) {
       s.*f.integer = g.attr_int64(f.name);
+    } else {
+      s.*f.small = static_cast<int>(g.attr_int64(f.name));
     }
   }
 }
 
+// How many values an array of the state has in its scene.
+enum class Extent {
+  bodies,      // particles then walls
+  disks,       // every disk
+  candidates,  // the Verlet list's pairs: as many as the checkpoint's cand_a (read first)
+  cand_bonds,  // a candidate's bond: the candidates when the scene has bonds, else none
+  list_disks,  // the list's reference centres: the disks when the list is valid, else none
+  bonds,
+  nodes,       // thermal nodes
+};
+struct Extents {
+  std::size_t bodies = 0, disks = 0, candidates = static_cast<std::size_t>(-1), cand_bonds = 0, list_disks = 0,
+              bonds = 0, nodes = 0;
+  std::size_t& of(Extent e) {
+    switch (e) {
+      case Extent::bodies: return bodies;
+      case Extent::disks: return disks;
+      case Extent::candidates: return candidates;
+      case Extent::cand_bonds: return cand_bonds;
+      case Extent::list_disks: return list_disks;
+      case Extent::bonds: return bonds;
+      case Extent::nodes: break;
+    }
+    return nodes;
+  }
+};
+
+// An array (dataset) of the group of S's fields: a double, Index or flag (stored as int32) vector member, or a
+// component of the bodies' velocities (S = State); `must_match`: not restored but checked against the scene's
+// (a bond's disks are the deck's).
+template <class S>
+struct Array {
+  const char* name;
+  Extent extent;
+  std::vector<double> S::*real = nullptr;
+  std::vector<core::Index> S::*index = nullptr;
+  std::vector<std::uint8_t> S::*flag = nullptr;
+  double core::BodyVelocity::*velocity = nullptr;
+  bool must_match = false;
+};
+
+template <class S>
+void write_arrays(h5::Group& g, const S& s, std::type_identity_t<std::span<const Array<S>>> arrays) {
+  for (const Array<S>& a : arrays) {
+    if (a.real != nullptr) {
+      g.write(a.name, s.*a.real);
+    } else if (a.index != nullptr) {
+      g.write(a.name, std::span<const std::int32_t>(s.*a.index));
+    } else if (a.flag != nullptr) {
+      const std::vector<std::int32_t> wide((s.*a.flag).begin(), (s.*a.flag).end());
+      g.write(a.name, std::span<const std::int32_t>(wide));
+    } else if constexpr (std::is_same_v<S, core::State>) {
+      std::vector<double> component;
+      component.reserve(s.v.size());
+      for (const core::BodyVelocity& v : s.v) component.push_back(v.*a.velocity);
+      g.write(a.name, component);
+    }
+  }
+}
+
+std::vector<double> doubles(const h5::Group& g, const std::string& key, std::size_t n);
+std::vector<std::int32_t> ints(const h5::Group& g, const std::string& key, std::size_t n);
+
+// Reads the arrays into `s`, each of the size its extent gives (the candidates': the first read's).
+template <class S>
+void read_arrays(const h5::Group& g, S& s, std::type_identity_t<std::span<const Array<S>>> arrays, Extents& n,
+                 const std::string& file) {
+  for (const Array<S>& a : arrays) {
+    std::size_t& size = n.of(a.extent);
+    if (a.real != nullptr || a.velocity != nullptr) {
+      std::vector<double> v = doubles(g, a.name, size);
+      if (a.real != nullptr) {
+        s.*a.real = std::move(v);
+      } else if constexpr (std::is_same_v<S, core::State>) {
+        for (std::size_t k = 0; k < v.size(); ++k) s.v[k].*a.velocity = v[k];
+      }
+    } else {
+      std::vector<std::int32_t> v = ints(g, a.name, size);
+      size = v.size();  // (the candidates: as many as the file has)
+      if (a.must_match && v != s.*a.index)
+        throw std::runtime_error(file + ": " + g.name() + "/" + a.name + " differs from the deck's: not this deck's checkpoint");
+      if (a.must_match) continue;
+      if (a.index != nullptr) {
+        s.*a.index = std::move(v);
+      } else {
+        (s.*a.flag).assign(v.begin(), v.end());
+      }
+    }
+  }
+}
+
+using core::BodyVelocity;
+using core::BondSet;
+using core::ContactSet;
 using core::EnergyBudget;
+using core::State;
 using core::ThermalState;
+constexpr std::array<Array<State>, 8> body_arrays{{
+    {"x", Extent::bodies, &State::x},
+    {"y", Extent::bodies, &State::y},
+    {"phi", Extent::bodies, &State::phi},
+    {"vx", Extent::bodies, nullptr, nullptr, nullptr, &BodyVelocity::vx},
+    {"vy", Extent::bodies, nullptr, nullptr, nullptr, &BodyVelocity::vy},
+    {"omega", Extent::bodies, nullptr, nullptr, nullptr, &BodyVelocity::omega},
+    {"disk_x", Extent::disks, &State::disk_x},
+    {"disk_y", Extent::disks, &State::disk_y},
+}};
+// The Verlet list as it stands (its order is the sweep order: a rebuilt list would differ bitwise); `valid`
+// is the group's attribute, read first (it gives the reference centres' extent).
+constexpr std::array<Array<ContactSet>, 7> contact_arrays{{
+    {"cand_a", Extent::candidates, nullptr, &ContactSet::cand_a},
+    {"cand_b", Extent::candidates, nullptr, &ContactSet::cand_b},
+    {"cand_R_n", Extent::candidates, &ContactSet::cand_R_n},
+    {"cand_R_t", Extent::candidates, &ContactSet::cand_R_t},
+    {"cand_bond", Extent::cand_bonds, nullptr, &ContactSet::cand_bond},
+    {"ref_x", Extent::list_disks, &ContactSet::ref_x},
+    {"ref_y", Extent::list_disks, &ContactSet::ref_y},
+}};
+// The bonds' evolving part (their disks checked against the deck's; their law, surface, gap and the keys
+// are the scene's, from assemble).
+constexpr std::array<Array<BondSet>, 9> bond_arrays{{
+    {"disk_a", Extent::bonds, nullptr, &BondSet::disk_a, nullptr, nullptr, true},
+    {"disk_b", Extent::bonds, nullptr, &BondSet::disk_b, nullptr, nullptr, true},
+    {"beta", Extent::bonds, &BondSet::beta},
+    {"u_t", Extent::bonds, &BondSet::u_t},
+    {"open_n", Extent::bonds, &BondSet::open_n},
+    {"open_t", Extent::bonds, &BondSet::open_t},
+    {"broken", Extent::bonds, nullptr, nullptr, &BondSet::broken},
+    {"R_n", Extent::bonds, &BondSet::R_n},  // the warm start
+    {"R_t", Extent::bonds, &BondSet::R_t},
+}};
+constexpr std::array<Scalar<BondSet>, 4> bond_scalars{{
+    {"n_broken", nullptr, nullptr, &BondSet::n_broken},
+    {"damage_dissipated", &BondSet::damage_dissipated},
+    {"regap_energy", &BondSet::regap_energy},
+    {"theta_dissipated", &BondSet::theta_dissipated},
+}};
+constexpr std::array<Array<ThermalState>, 2> heat_arrays{{
+    {"T", Extent::nodes, &ThermalState::T},
+    {"pending", Extent::nodes, &ThermalState::pending},
+}};
 constexpr std::array<Scalar<EnergyBudget>, 5> energy_scalars{{
     {"W_walls", &EnergyBudget::W_walls},
     {"W_gravity", &EnergyBudget::W_gravity},
@@ -61,7 +212,8 @@ constexpr std::array<Scalar<EnergyBudget>, 5> energy_scalars{{
     {"E_kin0", &EnergyBudget::E_kin0},
     {"E_stored0", &EnergyBudget::E_stored0},
 }};
-constexpr std::array<Scalar<ThermalState>, 6> heat_scalars{{
+constexpr std::array<Scalar<ThermalState>, 7> heat_scalars{{
+    {"since", nullptr, nullptr, &ThermalState::since},
     {"Q_gen", &ThermalState::Q_gen},
     {"Q_out", &ThermalState::Q_out},
     {"E_internal0", &ThermalState::E_internal0},
@@ -82,7 +234,6 @@ constexpr std::array<Scalar<RunProgress>, 8> progress_scalars{{
 
 constexpr const char* format_name = "tribosim checkpoint";
 
-std::vector<std::int32_t> as_int32(std::span<const std::uint8_t> v) { return {v.begin(), v.end()}; }
 
 std::string joined(const std::vector<std::string>& lines) {
   std::string out;
@@ -196,60 +347,21 @@ void write_checkpoint(const std::filesystem::path& dir, const core::State& state
     f.set_attr("step", state.step);
 
     h5::Group b = f.create_group("bodies");
-    std::vector<double> vx, vy, om;
-    for (const auto& v : state.v) {
-      vx.push_back(v.vx);
-      vy.push_back(v.vy);
-      om.push_back(v.omega);
-    }
-    b.write("x", state.x);
-    b.write("y", state.y);
-    b.write("phi", state.phi);
-    b.write("vx", vx);
-    b.write("vy", vy);
-    b.write("omega", om);
-    b.write("disk_x", state.disk_x);
-    b.write("disk_y", state.disk_y);
-
+    write_arrays(b, state, body_arrays);
     h5::Group e = f.create_group("energy");
     write_scalars(e, state.energy, energy_scalars);
-
-    // The Verlet list as it stands (its order is the sweep order: a rebuilt list would differ bitwise).
-    const core::ContactSet& cs = state.contacts;
     h5::Group c = f.create_group("contacts");
-    c.set_attr("valid", static_cast<std::int64_t>(cs.valid ? 1 : 0));
-    c.write("cand_a", std::span<const std::int32_t>(cs.cand_a));
-    c.write("cand_b", std::span<const std::int32_t>(cs.cand_b));
-    c.write("cand_R_n", cs.cand_R_n);
-    c.write("cand_R_t", cs.cand_R_t);
-    c.write("cand_bond", std::span<const std::int32_t>(cs.cand_bond));
-    c.write("ref_x", cs.ref_x);
-    c.write("ref_y", cs.ref_y);
-
+    c.set_attr("valid", static_cast<std::int64_t>(state.contacts.valid ? 1 : 0));
+    write_arrays(c, state.contacts, contact_arrays);
     if (!state.bonds.empty()) {
-      const core::BondSet& bs = state.bonds;
       h5::Group g = f.create_group("bonds");
-      g.write("disk_a", std::span<const std::int32_t>(bs.disk_a));
-      g.write("disk_b", std::span<const std::int32_t>(bs.disk_b));
-      g.write("beta", bs.beta);
-      g.write("u_t", bs.u_t);
-      g.write("open_n", bs.open_n);
-      g.write("open_t", bs.open_t);
-      g.write("broken", std::span<const std::int32_t>(as_int32(bs.broken)));
-      g.write("R_n", bs.R_n);  // the warm start
-      g.write("R_t", bs.R_t);
-      g.set_attr("n_broken", static_cast<std::int64_t>(bs.n_broken));
-      g.set_attr("damage_dissipated", bs.damage_dissipated);
-      g.set_attr("regap_energy", bs.regap_energy);
-      g.set_attr("theta_dissipated", bs.theta_dissipated);
+      write_arrays(g, state.bonds, bond_arrays);
+      write_scalars(g, state.bonds, bond_scalars);
     }
     if (state.heat.enabled()) {
-      const core::ThermalState& th = state.heat;
       h5::Group g = f.create_group("heat");
-      g.write("T", th.T);
-      g.write("pending", th.pending);
-      g.set_attr("since", static_cast<std::int64_t>(th.since));
-      write_scalars(g, th, heat_scalars);
+      write_arrays(g, state.heat, heat_arrays);
+      write_scalars(g, state.heat, heat_scalars);
     }
     if (info.prepared) {
       h5::Group g = f.create_group("prepared");
@@ -418,69 +530,48 @@ void restore_state(const std::filesystem::path& checkpoint, const core::Scene& s
   state.t = f.attr_double("t");
   state.step = f.attr_int64("step");
   const auto nb = static_cast<std::size_t>(scene.n_bodies()), nd = static_cast<std::size_t>(scene.n_disks());
-  const h5::Group b = f.open_group("bodies");
-  state.x = doubles(b, "x", nb);
-  state.y = doubles(b, "y", nb);
-  state.phi = doubles(b, "phi", nb);
-  const std::vector<double> vx = doubles(b, "vx", nb), vy = doubles(b, "vy", nb), om = doubles(b, "omega", nb);
-  for (std::size_t k = 0; k < nb; ++k) state.v[k] = core::BodyVelocity{vx[k], vy[k], om[k]};
-  state.disk_x = doubles(b, "disk_x", nd);
-  state.disk_y = doubles(b, "disk_y", nd);
-
-  const h5::Group e = f.open_group("energy");
-  read_scalars(e, state.energy, energy_scalars);
-
-  core::ContactSet& cs = state.contacts;
-  const h5::Group c = f.open_group("contacts");
-  cs.valid = c.attr_int64("valid") != 0;
-  cs.cand_a = ints(c, "cand_a", any_size);
-  const std::size_t nc = cs.cand_a.size();
-  cs.cand_b = ints(c, "cand_b", nc);
-  cs.cand_R_n = doubles(c, "cand_R_n", nc);
-  cs.cand_R_t = doubles(c, "cand_R_t", nc);
-  cs.cand_bond = ints(c, "cand_bond", state.bonds.empty() ? 0 : nc);
-  // Indices, range-checked (a damaged or crafted file must not index past the bodies or the bonds).
-  for (std::size_t k = 0; k < nc; ++k) {
-    if (cs.cand_a[k] < 0 || cs.cand_b[k] <= cs.cand_a[k] || static_cast<std::size_t>(cs.cand_b[k]) >= nd)
-      throw std::runtime_error(checkpoint.string() + ": contacts/cand_a, cand_b[" + std::to_string(k) +
-                               "] is not a pair of this scene's disks: not a checkpoint of this run");
-    if (!cs.cand_bond.empty() && (cs.cand_bond[k] < -1 || cs.cand_bond[k] >= static_cast<core::Index>(state.bonds.size())))
-      throw std::runtime_error(checkpoint.string() + ": contacts/cand_bond[" + std::to_string(k) +
-                               "] is not a bond of this scene: not a checkpoint of this run");
-  }
-  cs.ref_x = doubles(c, "ref_x", cs.valid ? nd : 0);
-  cs.ref_y = doubles(c, "ref_y", cs.valid ? nd : 0);
-
   if (f.has("bonds") != !state.bonds.empty())
     throw std::runtime_error(checkpoint.string() + ": bonds differ from the deck's: not this deck's checkpoint");
-  if (!state.bonds.empty()) {
-    core::BondSet& bs = state.bonds;
-    const h5::Group g = f.open_group("bonds");
-    const std::size_t n = bs.size();
-    if (ints(g, "disk_a", n) != bs.disk_a || ints(g, "disk_b", n) != bs.disk_b)
-      throw std::runtime_error(checkpoint.string() + ": its bonds join other disks: not this deck's checkpoint");
-    bs.beta = doubles(g, "beta", n);
-    bs.u_t = doubles(g, "u_t", n);
-    bs.open_n = doubles(g, "open_n", n);
-    bs.open_t = doubles(g, "open_t", n);
-    const std::vector<std::int32_t> broken = ints(g, "broken", n);
-    bs.broken.assign(broken.begin(), broken.end());
-    bs.R_n = doubles(g, "R_n", n);
-    bs.R_t = doubles(g, "R_t", n);
-    bs.n_broken = static_cast<core::Index>(g.attr_int64("n_broken"));
-    bs.damage_dissipated = g.attr_double("damage_dissipated");
-    bs.regap_energy = g.attr_double("regap_energy");
-    bs.theta_dissipated = g.attr_double("theta_dissipated");
-  }
   if (f.has("heat") != state.heat.enabled())
     throw std::runtime_error(checkpoint.string() + ": heat differs from the deck's: not this deck's checkpoint");
+  const std::string file = checkpoint.string();
+  const h5::Group c = f.open_group("contacts");
+  const bool valid = c.attr_int64("valid") != 0;
+  Extents n;
+  n.bodies = nb;
+  n.disks = nd;
+  n.list_disks = valid ? nd : 0;
+  n.bonds = state.bonds.size();
+  n.nodes = state.heat.T.size();
+  read_arrays(f.open_group("bodies"), state, body_arrays, n, file);
+  read_scalars(f.open_group("energy"), state.energy, energy_scalars);
+  core::ContactSet& cs = state.contacts;
+  cs.valid = valid;
+  // (the candidates' bonds are there when the scene has bonds: cand_a's size, known once it is read)
+  Extents m = n;
+  const std::span<const Array<ContactSet>> list(contact_arrays);
+  read_arrays(c, cs, list.first(4), m, file);
+  m.cand_bonds = state.bonds.empty() ? 0 : m.candidates;
+  read_arrays(c, cs, list.last(3), m, file);
+  // Indices, range-checked (a damaged or crafted file must not index past the bodies or the bonds).
+  const std::size_t nc = cs.cand_a.size();
+  for (std::size_t k = 0; k < nc; ++k) {
+    if (cs.cand_a[k] < 0 || cs.cand_b[k] <= cs.cand_a[k] || static_cast<std::size_t>(cs.cand_b[k]) >= nd)
+      throw std::runtime_error(file + ": contacts/cand_a, cand_b[" + std::to_string(k) +
+                               "] is not a pair of this scene's disks: not a checkpoint of this run");
+    if (!cs.cand_bond.empty() && (cs.cand_bond[k] < -1 || cs.cand_bond[k] >= static_cast<core::Index>(state.bonds.size())))
+      throw std::runtime_error(file + ": contacts/cand_bond[" + std::to_string(k) +
+                               "] is not a bond of this scene: not a checkpoint of this run");
+  }
+  if (!state.bonds.empty()) {
+    const h5::Group g = f.open_group("bonds");
+    read_arrays(g, state.bonds, bond_arrays, n, file);
+    read_scalars(g, state.bonds, bond_scalars);
+  }
   if (state.heat.enabled()) {
-    core::ThermalState& th = state.heat;
     const h5::Group g = f.open_group("heat");
-    th.T = doubles(g, "T", th.T.size());
-    th.pending = doubles(g, "pending", th.pending.size());
-    th.since = static_cast<int>(g.attr_int64("since"));
-    read_scalars(g, th, heat_scalars);
+    read_arrays(g, state.heat, heat_arrays, n, file);
+    read_scalars(g, state.heat, heat_scalars);
   }
 }
 
