@@ -121,8 +121,8 @@ void assemble(const SceneInput& in, Scene& scene, State& state) {
 
   // Detection distances default to fractions of the mean particle radius.
   const double r_ref = scene.n_particles > 0 ? r_sum / scene.n_particles : r_min;
-  scene.alert = in.alert >= 0.0 ? in.alert : 0.05 * r_ref;
-  scene.skin = in.skin >= 0.0 ? in.skin : 0.5 * r_ref;
+  scene.alert = in.alert >= 0.0 ? in.alert : alert_per_r_mean * r_ref;
+  scene.skin = in.skin >= 0.0 ? in.skin : skin_per_r_mean * r_ref;
 
   // Initial velocities: at rest, driven wall dofs at their imposed value.
   state.phi.assign(state.x.size(), 0.0);

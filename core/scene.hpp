@@ -11,6 +11,13 @@ namespace tribo::core {
 
 using Index = std::int32_t;
 
+// Lengths whose default is a fraction of the mean particle radius r_mean (the deck's derived defaults,
+// docs/deck.md; io/schema.cpp declares them from these, core::assemble and the deck apply them).
+inline constexpr double alert_per_r_mean = 0.05;           // detection.alert
+inline constexpr double skin_per_r_mean = 0.5;             // detection.skin
+inline constexpr double d_w_per_r_mean = 0.005;            // a cohesive law's d_w
+inline constexpr double bond_distance_per_r_mean = 0.01;   // a czm law's bond_distance
+
 // How one wall degree of freedom is driven (docs/model.md §2).
 enum class DofMode : std::uint8_t {
   velocity,  // imposed velocity: `value` in m/s (x, y) or rad/s (rotation)

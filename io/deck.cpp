@@ -347,8 +347,8 @@ class SceneBuilder : public DeckValues {
     for (auto& w : in.walls) w.law = build_law("walls." + w.name + ".law", r_ref, 2.0 * r_ref);
 
     // detection distances (derived from the reference radius unless given; 0 is a valid alert)
-    const double alert = derived_length("detection.alert", 0.05 * r_ref);
-    const double skin = derived_length("detection.skin", 0.5 * r_ref);
+    const double alert = derived_length("detection.alert", r_ref);
+    const double skin = derived_length("detection.skin", r_ref);
     in.alert = alert;
     in.skin = skin;
 
@@ -760,9 +760,11 @@ class SceneBuilder : public DeckValues {
     return true;
   }
 
-  // A length key with a default derived from the reference radius; recorded in `resolved`.
-  double derived_length(const std::string& p, double fallback) {
-    const double v = valid(p) ? real(p) : fallback;
+  // A length key whose default is its schema's fraction of the reference radius; recorded in `resolved`.
+  double derived_length(const std::string& p, double r_ref) {
+    const KeySpec* spec = find_key(p);
+    if (spec == nullptr || !(spec->per_r_mean > 0.0)) throw std::logic_error(p + " has no default per r_mean");
+    const double v = valid(p) ? real(p) : spec->per_r_mean * r_ref;
     resolved_[p] = {format_full(v), "m", !given(p)};
     return v;
   }
@@ -789,14 +791,14 @@ class SceneBuilder : public DeckValues {
     if (law.kind != core::LawKind::coulomb && P > 0.0) {
       resolved_[p + ".eta"] = {format_full(law.gamma / (P * d_mean * real("depth"))), "", false};
     }
-    law.d_w = derived_length(p + ".d_w", 0.005 * r_ref);
+    law.d_w = derived_length(p + ".d_w", r_ref);
     law.C_n = valid(p + ".C_n") ? real(p + ".C_n") : 0.0;
     law.C_t = valid(p + ".C_t") ? real(p + ".C_t") : 0.0;
     law.w = valid(p + ".w") ? real(p + ".w") : 0.0;
     law.b = real(p + ".b");
     law.beta_break = real(p + ".beta_break");
     law.loss_gap = valid(p + ".loss_gap") ? real(p + ".loss_gap") : HUGE_VAL;
-    law.bond_distance = derived_length(p + ".bond_distance", 0.01 * r_ref);
+    law.bond_distance = derived_length(p + ".bond_distance", r_ref);
     return law;
   }
 

@@ -1,6 +1,7 @@
 // The deck schema table (see docs/deck.md, generated from it) and its lookup helpers.
 #include "io/schema.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 
@@ -39,6 +40,14 @@ KeySpec& derived_default(KeySpec& k, std::string rule) {
   k.derived = true;
   return k;
 }
+// A length whose default is `fraction` r_mean (the core's constant: one home for the number).
+KeySpec& per_r_mean(KeySpec& k, double fraction) {
+  char text[32];
+  const auto end = std::to_chars(text, text + sizeof text, fraction).ptr;
+  derived_default(k, std::string(text, end) + " r_mean");
+  k.per_r_mean = fraction;
+  return k;
+}
 KeySpec& above(KeySpec& k, double min) {  // > min
   k.min = min;
   k.min_exclusive = true;
@@ -66,8 +75,8 @@ void add_law(Builder& b, const std::string& prefix, const std::string& what) {
   at_least(b.real(prefix + ".eta", dim::none, "",
                   "dimensionless cohesion: gamma = eta P d_mean depth (needs a wall with pressure); not with gamma"),
            0);
-  at_least(derived_default(b.real(prefix + ".d_w", dim::length, "mm", "attraction distance of the cohesion"),
-                           "0.005 r_mean"),
+  at_least(per_r_mean(b.real(prefix + ".d_w", dim::length, "mm", "attraction distance of the cohesion"),
+                      core::d_w_per_r_mean),
            0);
   above(b.real(prefix + ".C_n", dim::stiffness_per_area, "MPa/mm", "CZM normal stiffness (required for czm)"), 0);
   above(b.real(prefix + ".C_t", dim::stiffness_per_area, "MPa/mm", "CZM tangential stiffness (required for czm)"),
@@ -82,9 +91,9 @@ void add_law(Builder& b, const std::string& prefix, const std::string& what) {
   above(beta_break, 0);
   beta_break.max = 1;
   beta_break.max_exclusive = true;
-  at_least(derived_default(b.real(prefix + ".bond_distance", dim::length, "mm",
-                                  "pairs with a gap below this are bonded at t = 0 (czm)"),
-                           "0.01 r_mean"),
+  at_least(per_r_mean(b.real(prefix + ".bond_distance", dim::length, "mm",
+                             "pairs with a gap below this are bonded at t = 0 (czm)"),
+                      core::bond_distance_per_r_mean),
            0);
   at_least(b.real(prefix + ".loss_gap", dim::length, "mm",
                   "czm, LMGC90's behaviour: a bond whose gap exceeds this is lost (broken), as LMGC90 "
@@ -403,13 +412,12 @@ std::vector<KeySpec> build_schema() {
   on_cap.choices = {"warn", "error"};
 
   // --- contact detection ---
-  at_least(derived_default(b.real("detection.alert", dim::length, "mm",
-                                  "a pair with predicted gap below this is a contact"),
-                           "0.05 r_mean"),
+  at_least(per_r_mean(b.real("detection.alert", dim::length, "mm", "a pair with predicted gap below this is a contact"),
+                      core::alert_per_r_mean),
            0);
-  above(derived_default(b.real("detection.skin", dim::length, "mm",
-                               "extra distance of the Verlet list (rebuilt after skin/2 of motion)"),
-                        "0.5 r_mean"),
+  above(per_r_mean(b.real("detection.skin", dim::length, "mm",
+                          "extra distance of the Verlet list (rebuilt after skin/2 of motion)"),
+                   core::skin_per_r_mean),
         0);
 
   // --- outputs ---

@@ -33,6 +33,7 @@ struct KeySpec {
   std::vector<std::string> required_for;    // packing kinds for which the key must be given
   std::vector<std::string> kinds;           // packing kinds that use the key (empty: all)
   bool derived = false;                     // default_text is a rule computed from other keys
+  double per_r_mean = 0.0;                  // > 0: the rule is this fraction of the mean particle radius
 };
 
 // Every key of a deck, in document order.
