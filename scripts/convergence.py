@@ -52,17 +52,8 @@ QUANTITIES = [
 ]
 
 
-def load_campaign():
-    """scripts/campaign as a module: its tribosim binary and point list are the ones used here."""
-    import importlib.util
-    from importlib.machinery import SourceFileLoader
-    loader = SourceFileLoader("campaign", os.path.join(os.path.dirname(os.path.abspath(__file__)), "campaign"))
-    module = importlib.util.module_from_spec(importlib.util.spec_from_loader("campaign", loader))
-    loader.exec_module(module)
-    return module
-
-
-campaign = load_campaign()
+# The campaign tools (the tribosim binary, the point list, run.json and series readers) are the package's.
+from tribosim import manage as campaign  # noqa: E402
 
 
 def parse_ladder(text):

@@ -13,25 +13,14 @@ worst energy error. --png draws each member's mu, beta, H_3c/h and dT_max agains
 (matplotlib).
 """
 import argparse
-import importlib.util
 import math
 import os
 import sys
-from importlib.machinery import SourceFileLoader
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import tribosim  # noqa: E402
-
-
-def load(name, file):
-    loader = SourceFileLoader(name, os.path.join(os.path.dirname(os.path.abspath(__file__)), file))
-    module = importlib.util.module_from_spec(importlib.util.spec_from_loader(name, loader))
-    loader.exec_module(module)
-    return module
-
-
-convergence = load("convergence", "convergence.py")
-campaign = convergence.campaign
+import convergence  # noqa: E402  (the study's readers)
+from tribosim import manage as campaign  # noqa: E402
 
 
 def fmt(x, digits=4):

@@ -17,7 +17,7 @@ import math
 import os
 import re
 
-from convergence import campaign  # scripts/campaign's series and run.json readers (scripts/convergence.py)
+from tribosim import manage as campaign  # the campaign tools: run.json and series readers
 
 
 def number(text):

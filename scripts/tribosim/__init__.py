@@ -23,11 +23,25 @@ Import it with the scripts folder of a checkout on the path, or after `cmake --i
     camp.points.P, camp.results.mu_mean            # points.csv, campaign.csv as record arrays
     camp.run(camp.names[0]).series.beta
 """
-from .campaign import Campaign, load_campaign
-from .quantity import Quantity
-from .run import Run, load
-from .series import Series, parse_header, read_series, read_table
-from .snapshot import Contacts, Snapshot, parse_law_codes, snapshot_files
+import importlib
+
+# The names of the package, each from its module, imported when first used (PEP 562): `tribosim.manage`, the
+# campaign tools, needs only the standard library, and importing it must not import numpy.
+_FROM = {"Campaign": "campaign", "load_campaign": "campaign", "Quantity": "quantity", "Run": "run", "load": "run",
+         "Series": "series", "parse_header": "series", "read_series": "series", "read_table": "series",
+         "Contacts": "snapshot", "Snapshot": "snapshot", "parse_law_codes": "snapshot", "snapshot_files": "snapshot"}
 
 __all__ = ["load", "load_campaign", "Run", "Campaign", "Snapshot", "Contacts", "Quantity", "Series",
            "read_series", "read_table", "parse_header", "parse_law_codes", "snapshot_files"]
+
+
+def __getattr__(name):
+    if name in _FROM:
+        value = getattr(importlib.import_module("." + _FROM[name], __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(list(globals()) + list(_FROM))

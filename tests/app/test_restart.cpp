@@ -285,9 +285,9 @@ TEST_CASE("restart: run.json says running from the start: a killed rerun of a fi
   CHECK(json_raw(json, "run_id").size() == 18);  // 16 hex digits, quoted
   // The campaign scripts see a killed run, and campaign-point reruns it.
   const std::string status = "/usr/bin/python3 -c " +
-                             quoted("import importlib.machinery as m, sys; c = m.SourceFileLoader('c', sys.argv[1]).load_module(); "
-                                    "print(c.state(sys.argv[2]))") +
-                             " " + quoted(source_dir + "/scripts/campaign") + " " + quoted(out.string());
+                             quoted("import sys; sys.path.insert(0, sys.argv[1]); from tribosim import manage; "
+                                    "print(manage.state(sys.argv[2]))") +
+                             " " + quoted(source_dir + "/scripts") + " " + quoted(out.string());
   FILE* pipe = popen(status.c_str(), "r");
   REQUIRE(pipe != nullptr);
   char line[64] = {};

@@ -260,6 +260,65 @@ class Helpers(unittest.TestCase):
 
 
 @unittest.skipUnless(EXE, "TRIBOSIM_EXE names no tribosim binary")
+class Manage(unittest.TestCase):
+    """tribosim.manage, the campaign tools: a point's state from its files, no binary needed."""
+
+    def setUp(self):
+        self.dir = tempfile.mkdtemp(prefix="tribosim-manage-")
+        self.addCleanup(shutil.rmtree, self.dir)
+
+    def point(self, name, status=None, rows=None, series_rows=None, checkpoint=False, lock=False):
+        from tribosim import manage
+        p = os.path.join(self.dir, name)
+        os.makedirs(p)
+        if status is not None:
+            _write(os.path.join(p, "run.json"), json.dumps({"status": status, "series_rows": series_rows or 0}))
+        if rows is not None:
+            _write(os.path.join(p, "series.csv"), "t[s]\n" + "".join("%g\n" % k for k in range(rows)))
+        if checkpoint:
+            _write(os.path.join(p, "checkpoint.h5"), "")
+        if lock:
+            _write(os.path.join(p, "tribosim.lock"), "pid 1 on elsewhere\n")
+        return manage.state(p)
+
+    def test_states(self):
+        self.assertEqual(self.point("new"), "new")
+        self.assertEqual(self.point("stopped", checkpoint=True), "checkpointed")
+        self.assertEqual(self.point("interrupted", status="interrupted", rows=3, checkpoint=True), "checkpointed")
+        self.assertEqual(self.point("finished", status="completed", rows=5, series_rows=5), "finished")
+        # a series cut (or replaced) after run.json was written
+        self.assertEqual(self.point("cut", status="completed", rows=4, series_rows=5), "inconsistent")
+        # run.json says running and nobody holds the lock: killed
+        self.assertEqual(self.point("killed", status="running", rows=2, lock=True), "killed")
+        self.assertEqual(self.point("failed", status="numerical_failure", rows=2), "numerical_failure")
+
+    def test_running_is_a_held_lock(self):
+        import fcntl
+        from tribosim import manage
+        self.point("live", status="running", rows=2, lock=True)
+        with open(os.path.join(self.dir, "live", "tribosim.lock")) as f:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)  # (as a live tribosim holds it)
+            self.assertEqual(manage.state(os.path.join(self.dir, "live")), "running")
+        self.assertEqual(manage.state(os.path.join(self.dir, "live")), "killed")
+
+    def test_points_are_the_folders_of_points_list(self):
+        from tribosim import manage
+        for name in ("a", "b"):
+            os.makedirs(os.path.join(self.dir, name))
+        _write(os.path.join(self.dir, "points.list"), "a\nb\n")
+        self.assertEqual(manage.points(self.dir), [os.path.join(self.dir, "a"), os.path.join(self.dir, "b")])
+        _write(os.path.join(self.dir, "points.list"), "a\n../b\n")  # not a point of this campaign
+        with self.assertRaises(SystemExit):
+            manage.points(self.dir)
+
+    def test_manage_needs_only_the_standard_library(self):
+        code = ("import sys; sys.path.insert(0, sys.argv[1]); import tribosim.manage; "
+                "print('numpy' in sys.modules, 'h5py' in sys.modules)")
+        out = subprocess.run([sys.executable, "-c", code, os.path.join(ROOT, "scripts")], stdout=subprocess.PIPE,
+                             text=True, check=True).stdout
+        self.assertEqual(out.strip(), "False False")
+
+
 class BondedRun(unittest.TestCase):
     """The bonded cell with heat and contacts: what is loaded against what the run wrote."""
 
