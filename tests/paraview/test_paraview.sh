@@ -37,21 +37,27 @@ fi
 work="$(mktemp -d "${TMPDIR:-/tmp}/test_paraview.XXXXXX")"
 trap 'rm -rf "$work"' EXIT
 
-# A ParaView run (pvbatch or pvpython), once more when the X server did not start (xvfb-run -a can race
-# with another one picking the same display).
+# A ParaView run (pvbatch or pvpython), again when the X server did not start (xvfb-run -a can race with
+# another one picking the same display, and a loaded machine starts it slowly): three attempts, then the
+# test is skipped (exit 77), the X server, not ParaView or tribosim, being what failed.
 paraview() {
   local log="$work/paraview.log" rc=0
-  for attempt in 1 2; do
+  for attempt in 1 2 3; do
     rc=0
     "${X[@]}" "$@" >"$log" 2>&1 || rc=$?
     if [ "$rc" -eq 0 ]; then
       cat "$log"
       return 0
     fi
-    if [ "$attempt" -eq 1 ] && grep -qiE "xvfb failed to start|bad X server connection|cannot open display" "$log"; then
-      echo "(the X server did not start: once more)"
-      sleep 2
-      continue
+    if grep -qiE "xvfb failed to start|bad X server connection|cannot open display" "$log"; then
+      if [ "$attempt" -lt 3 ]; then
+        echo "(the X server did not start: once more)"
+        sleep $((attempt * 5))
+        continue
+      fi
+      cat "$log"
+      echo "the X server did not start in three attempts: skipped"
+      exit 77
     fi
     break
   done
