@@ -236,3 +236,49 @@ def collect_row(point, params):
 COLUMNS = ["point", "P_MPa", "V_m_s", "gamma_N", "eta", "t_end_ms", "mu_mean", "mu_std", "mu_forces", "mu_window_ms",
            "beta_final", "H3c_h_2ms", "H3c_h_end", "I_mean", "slip_lw_mean", "rides", "dT_max_final_K",
            "T_uw_minus_T_lw_final_K", "wall_time_s", "status"]
+
+
+def point_cost(point):
+    """What a point has cost and has to do, from its files: state, simulated time done and planned (s; None
+    when not known), wall seconds of its shear (every segment) and of its preparation."""
+    s = state(point)
+    j = summary(point) or {}
+    done = last_time(point) if s == "running" else j.get("simulated_time_s")
+    planned = resolved_number(j, "time.duration")
+    shear = sum(seg.get("wall_time_s", 0.0) for seg in j.get("segments", [])) or j.get("wall_time_s", 0.0)
+    prep = (j.get("preparation") or {}).get("wall_time_s", 0.0)
+    return {"point": point, "state": s, "done": done, "planned": None if math.isnan(planned) else planned,
+            "shear_wall": shear, "prep_wall": prep}
+
+
+def projection(costs):
+    """The wall seconds each point still needs (None for a finished one, or when nothing is known), from the
+    finished points' mean cost: shear wall seconds per simulated second, and a preparation for a point not
+    started; a point whose planned time is not known yet (never started) is taken to plan what the others do.
+    Returns (seconds per point, the finished points' rate in wall s per simulated s, their mean preparation)."""
+    finished = [c for c in costs if c["state"] == "finished" and c["done"] and c["shear_wall"] > 0]
+    if not finished:
+        return [None] * len(costs), None, None
+    rate = sum(c["shear_wall"] for c in finished) / sum(c["done"] for c in finished)
+    prep = sum(c["prep_wall"] for c in finished) / len(finished)
+    plans = [c["planned"] for c in costs if c["planned"]]
+    default_plan = max(plans) if plans else None
+    left = []
+    for c in costs:
+        plan = c["planned"] or default_plan
+        if c["state"] == "finished" or plan is None:
+            left.append(None)
+            continue
+        done = c["done"] or 0.0
+        left.append(max(0.0, plan - done) * rate + (prep if done == 0.0 else 0.0))
+    return left, rate, prep
+
+
+def duration_text(seconds):
+    """A wall time for people: 45 s, 12 min, 3.4 h."""
+    if seconds < 90:
+        return f"{seconds:.0f} s"
+    if seconds < 5400:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"
+

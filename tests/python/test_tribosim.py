@@ -311,6 +311,22 @@ class Manage(unittest.TestCase):
         with self.assertRaises(SystemExit):
             manage.points(self.dir)
 
+    def test_projection_from_the_finished_points_cost(self):
+        from tribosim import manage
+        # two finished points of 10 ms: 100 s and 300 s of shear (20 s a simulated ms), 10 s and 30 s to prepare
+        costs = [{"state": "finished", "done": 0.01, "planned": 0.01, "shear_wall": 100.0, "prep_wall": 10.0},
+                 {"state": "finished", "done": 0.01, "planned": 0.01, "shear_wall": 300.0, "prep_wall": 30.0},
+                 {"state": "running", "done": 0.004, "planned": 0.01, "shear_wall": 0.0, "prep_wall": 0.0},
+                 {"state": "new", "done": None, "planned": None, "shear_wall": 0.0, "prep_wall": 0.0}]
+        left, rate, prep = manage.projection(costs)
+        self.assertAlmostEqual(rate, 20000.0)  # wall s per simulated s
+        self.assertAlmostEqual(prep, 20.0)
+        self.assertIsNone(left[0])
+        self.assertAlmostEqual(left[2], 0.006 * 20000.0)  # 6 ms left at 20 s a ms
+        self.assertAlmostEqual(left[3], 0.01 * 20000.0 + 20.0)  # the others' 10 ms, and a preparation
+        self.assertEqual(manage.projection(costs[2:]), ([None, None], None, None))  # nothing finished: unknown
+        self.assertEqual([manage.duration_text(x) for x in (45, 720, 12240)], ["45 s", "12 min", "3.4 h"])
+
     def test_manage_needs_only_the_standard_library(self):
         code = ("import sys; sys.path.insert(0, sys.argv[1]); import tribosim.manage; "
                 "print('numpy' in sys.modules, 'h5py' in sys.modules)")
