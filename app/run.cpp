@@ -453,8 +453,9 @@ int run_deck(io::RunConfig& config, const RunOptions& options) {
   if (!resume) {
     // (--overwrite, or a --restart with no checkpoint to continue: the folder's earlier outputs go first, so
     // none of its later snapshots or checkpoints is left beside this run's; not a file this run reads)
+    const std::vector<std::string> earlier = io::run_outputs(out);
     for (const std::filesystem::path& file : config.input_files) {
-      for (const std::string& name : io::run_outputs(out)) {
+      for (const std::string& name : earlier) {
         std::error_code ec;
         if (std::filesystem::equivalent(file, out / name, ec)) {
           std::fprintf(stderr, "tribosim: %s is an input of this deck and an output of the run in %s: it is "
@@ -656,26 +657,28 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
     last_checkpoint = Clock::now();
   };
 
-  // The progress line's physics: the last series row's mu, beta, broken bonds and dT_max, those the scene has.
-  std::vector<std::pair<std::size_t, std::string>> shown;  // column index, label
-  std::vector<double> last_row;
+  // The progress line's physics: the last series row's mu, beta, broken bonds and dT_max, those the scene has
+  // (each a column of the row and its printf format; the value kept from the last row, NaN before it).
+  struct Shown {
+    std::size_t column;
+    const char* format;
+    double value;
+  };
+  std::vector<Shown> shown;
   if (series) {
     const std::vector<io::Column> columns = measure.columns();
-    for (const auto& [name, label] : {std::pair<const char*, const char*>{"mu", "mu"}, {"beta", "beta"},
-                                      {"broken_bonds", "broken"}, {"dT_max", "dT_max"}}) {
+    for (const auto& [name, format] : {std::pair<const char*, const char*>{"mu", "  mu %.3f"}, {"beta", "  beta %.3f"},
+                                       {"broken_bonds", "  broken %.0f"}, {"dT_max", "  dT_max %.3g K"}}) {
       for (std::size_t c = 0; c < columns.size(); ++c)
-        if (columns[c].name == name) shown.emplace_back(c, label);
+        if (columns[c].name == name) shown.push_back({c, format, std::nan("")});
     }
   }
   auto physics_text = [&] {
     std::string text;
-    for (const auto& [c, label] : shown) {
-      if (c >= last_row.size()) continue;
-      char buf[64];
-      const double v = last_row[c];
-      if (label == "broken") std::snprintf(buf, sizeof buf, "  broken %.0f", v);
-      else if (label == "dT_max") std::snprintf(buf, sizeof buf, "  dT_max %.3g K", v);
-      else std::snprintf(buf, sizeof buf, "  %s %.3f", label.c_str(), v);
+    char buf[64];
+    for (const Shown& f : shown) {
+      if (std::isnan(f.value)) continue;
+      std::snprintf(buf, sizeof buf, f.format, f.value);
       text += buf;
     }
     return text;
@@ -685,7 +688,7 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
       dir.check();
       const std::vector<double>& row = measure.row(scene, state, ws, solved);
       series->append(row);
-      if (!shown.empty()) last_row.assign(row.begin(), row.end());
+      for (Shown& f : shown) f.value = row[f.column];
       summary.series_rows = static_cast<std::int64_t>(series->rows());
       last_series = state.step;
     }
