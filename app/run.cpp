@@ -94,7 +94,7 @@ class SnapshotTaker {
       extra.push_back({"beta_i", "-", beta_i_});
     }
     if (state.heat.enabled()) {
-      extra.push_back({"T", "K", std::span<const double>(state.heat.T).first(static_cast<std::size_t>(state.heat.n_disks))});
+      extra.push_back({"T", "K", std::span<const double>(state.heat.T).first(static_cast<std::size_t>(scene.heat.n_disks))});
     }
     io::SnapshotDisks disks{state.disk_x, state.disk_y, scene.r, vx_, vy_, omega_, kind_};
     if (!contacts_) {
@@ -142,8 +142,8 @@ class SnapshotTaker {
       if (bonds.broken[k]) continue;
       while (q < rec.size() && static_cast<std::size_t>(rec.bond[q]) < k) ++q;
       const bool solved = q < rec.size() && static_cast<std::size_t>(rec.bond[q]) == k;
-      c_i_.push_back(bonds.disk_a[k]);
-      c_j_.push_back(bonds.disk_b[k]);
+      c_i_.push_back(scene.bonds.disk_a[k]);
+      c_j_.push_back(scene.bonds.disk_b[k]);
       c_Rn_.push_back(solved ? rec.hot[q].R_n / scene.h : 0.0);
       c_Rt_.push_back(solved ? rec.hot[q].R_t / scene.h : 0.0);
       c_beta_.push_back(bonds.beta[k]);
@@ -652,7 +652,7 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
     p.wall_s = earlier_wall + wall_now();
     p.segments = segments;
     p.segments.push_back(segment_json(options, first_step, state.step, wall_now(), status));
-    io::write_checkpoint(out, state, ci);
+    io::write_checkpoint(out, scene, state, ci);
     summary.checkpoint = true;
     last_checkpoint = Clock::now();
   };

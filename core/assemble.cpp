@@ -134,8 +134,8 @@ void assemble(const SceneInput& in, Scene& scene, State& state) {
     v = {imposed(dof[0]), imposed(dof[1]), imposed(dof[2])};
   }
   init_state(scene, state);
-  create_bonds(scene, state);  // CZM bonds at t = 0 (none without a czm law)
-  scene.thermal.integrator = init_thermal(scene, state);  // nothing unless the scene has heat; the last write to the scene
+  create_bonds(scene, state);  // CZM bonds at t = 0 (scene.bonds, state.bonds; none without a czm law)
+  init_thermal(scene, state);  // the heat network (nothing unless the scene has heat); the last write to the scene
 }
 
 }  // namespace tribo::core

@@ -55,7 +55,7 @@ inline double damaged_beta(const Law& law, double beta_n, const Jumps& e, double
 
 }  // namespace
 
-Index BondSet::find(Index a, Index b) const {
+Index BondTopology::find(Index a, Index b) const {
   if (a > b) std::swap(a, b);
   const PairKey key = pair_key(a, b);
   const auto it = std::lower_bound(sorted_keys.begin(), sorted_keys.end(), key);
@@ -63,8 +63,10 @@ Index BondSet::find(Index a, Index b) const {
   return sorted_bond[static_cast<std::size_t>(it - sorted_keys.begin())];
 }
 
-void create_bonds(const Scene& scene, State& state) {
+void create_bonds(Scene& scene, State& state) {
+  BondTopology& topo = scene.bonds;
   BondSet& bonds = state.bonds;
+  topo = BondTopology{};
   bonds = BondSet{};
   double reach = 0.0;
   bool any = false;
@@ -73,7 +75,7 @@ void create_bonds(const Scene& scene, State& state) {
     any = true;
     reach = std::max(reach, law.bond_distance);
   }
-  bonds.n0.assign(static_cast<std::size_t>(scene.n_particles), 0);
+  topo.n0.assign(static_cast<std::size_t>(scene.n_particles), 0);
   if (!any || scene.r.size() < 2) return;
   // Candidate pairs within the largest bonding distance: the Verlet builder with alert = reach, no skin.
   Scene probe_scene;
@@ -97,11 +99,11 @@ void create_bonds(const Scene& scene, State& state) {
     const double dy = state.disk_y[b] - state.disk_y[a];
     const double g = std::sqrt(dx * dx + dy * dy) - scene.r[a] - scene.r[b];
     if (!(g < law.bond_distance)) continue;
-    bonds.disk_a.push_back(a);
-    bonds.disk_b.push_back(b);
-    bonds.law.push_back(li);
-    bonds.S.push_back(scene.depth * scene.r[a] * scene.r[b] / (scene.r[a] + scene.r[b]));
-    bonds.g0.push_back(std::max(0.0, g));
+    topo.disk_a.push_back(a);
+    topo.disk_b.push_back(b);
+    topo.law.push_back(li);
+    topo.S.push_back(scene.depth * scene.r[a] * scene.r[b] / (scene.r[a] + scene.r[b]));
+    topo.g0.push_back(std::max(0.0, g));
     bonds.beta.push_back(1.0);
     bonds.u_t.push_back(0.0);
     bonds.open_n.push_back(0.0);
@@ -109,18 +111,18 @@ void create_bonds(const Scene& scene, State& state) {
     bonds.broken.push_back(0);
     bonds.R_n.push_back(0.0);
     bonds.R_t.push_back(0.0);
-    if (a < scene.n_particles) ++bonds.n0[static_cast<std::size_t>(a)];
-    if (b < scene.n_particles) ++bonds.n0[static_cast<std::size_t>(b)];
+    if (a < scene.n_particles) ++topo.n0[static_cast<std::size_t>(a)];
+    if (b < scene.n_particles) ++topo.n0[static_cast<std::size_t>(b)];
   }
-  const std::size_t n = bonds.size();
+  const std::size_t n = topo.size();
   std::vector<std::pair<PairKey, Index>> keyed(n);
-  for (std::size_t k = 0; k < n; ++k) keyed[k] = {pair_key(bonds.disk_a[k], bonds.disk_b[k]), static_cast<Index>(k)};
+  for (std::size_t k = 0; k < n; ++k) keyed[k] = {pair_key(topo.disk_a[k], topo.disk_b[k]), static_cast<Index>(k)};
   std::sort(keyed.begin(), keyed.end());
-  bonds.sorted_keys.resize(n);
-  bonds.sorted_bond.resize(n);
+  topo.sorted_keys.resize(n);
+  topo.sorted_bond.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
-    bonds.sorted_keys[k] = keyed[k].first;
-    bonds.sorted_bond[k] = keyed[k].second;
+    topo.sorted_keys[k] = keyed[k].first;
+    topo.sorted_bond[k] = keyed[k].second;
   }
 }
 
@@ -159,6 +161,7 @@ Impulse bond_contact_part(const BondContact& c, const LocalVelocity& U) {
 }
 
 void list_bond_records(const Scene& scene, const BondSet& bonds, BondRecords& rec) {
+  const BondTopology& topo = scene.bonds;
   rec.bond.clear();
   for (std::size_t k = 0; k < bonds.size(); ++k) {
     if (!bonds.broken[k]) rec.bond.push_back(static_cast<Index>(k));
@@ -173,8 +176,8 @@ void list_bond_records(const Scene& scene, const BondSet& bonds, BondRecords& re
   rec.theta_loss.resize(n);
   for (std::size_t q = 0; q < n; ++q) {
     const std::size_t k = static_cast<std::size_t>(rec.bond[q]);
-    rec.hot[q].i = scene.body_of(bonds.disk_a[k]);
-    rec.hot[q].j = scene.body_of(bonds.disk_b[k]);
+    rec.hot[q].i = scene.body_of(topo.disk_a[k]);
+    rec.hot[q].j = scene.body_of(topo.disk_b[k]);
   }
 }
 
@@ -182,10 +185,11 @@ void build_bond_contacts(const Scene& scene, const BondSet& bonds, BondRecords& 
                          std::span<const double> x_n, std::span<const double> y_n, std::span<const double> pred_x,
                          std::span<const double> pred_y, std::span<const double> off_x, std::span<const double> off_y,
                          std::size_t begin, std::size_t end) {
+  const BondTopology& topo = scene.bonds;
   const double L = scene.period_x, h = scene.h;
   for (std::size_t q = begin; q < end; ++q) {
     const std::size_t k = static_cast<std::size_t>(rec.bond[q]);
-    const Index a = bonds.disk_a[k], b = bonds.disk_b[k];
+    const Index a = topo.disk_a[k], b = topo.disk_b[k];
     BondContact c;
     BondGeometry geo;
     const double dx = min_image(pred_x[b] - pred_x[a], L);
@@ -206,13 +210,13 @@ void build_bond_contacts(const Scene& scene, const BondSet& bonds, BondRecords& 
     // Opening at t_n from the stress-free gap g0, so that u_n + h U_n is the implicit-Euler opening at t_n+1
     // (as u_t + h U_t).
     const double dx_n = min_image(x_n[b] - x_n[a], L), dy_n = y_n[b] - y_n[a];
-    geo.u_n = std::max(0.0, std::sqrt(dx_n * dx_n + dy_n * dy_n) - scene.r[a] - scene.r[b] - bonds.g0[k]);
+    geo.u_n = std::max(0.0, std::sqrt(dx_n * dx_n + dy_n * dy_n) - scene.r[a] - scene.r[b] - topo.g0[k]);
     geo.u_t = bonds.u_t[k];
-    const Law& law = scene.laws[static_cast<std::size_t>(bonds.law[k])];
+    const Law& law = scene.laws[static_cast<std::size_t>(topo.law[k])];
     {
       // The opening measured now against the one the last step ended with (BondSet::regap_energy).
       const double e_n = bonds.open_n[k];
-      rec.regap[q] = 0.5 * bonds.S[k] * bonds.beta[k] * bonds.beta[k] * law.C_n * (geo.u_n - e_n) * (geo.u_n + e_n);
+      rec.regap[q] = 0.5 * topo.S[k] * bonds.beta[k] * bonds.beta[k] * law.C_n * (geo.u_n - e_n) * (geo.u_n + e_n);
     }
     {
       const BodyVelocity& vi = v_n[static_cast<std::size_t>(c.i)];
@@ -225,7 +229,7 @@ void build_bond_contacts(const Scene& scene, const BondSet& bonds, BondRecords& 
     // Warm start: the bond's impulse of the last step (BondSet::R_n, R_t, kept by settle_bonds).
     c.R_n = bonds.R_n[k];
     c.R_t = bonds.R_t[k];
-    set_bond_operator(c, geo, law, bonds.S[k], bonds.beta[k], h, scene.bond_theta);
+    set_bond_operator(c, geo, law, topo.S[k], bonds.beta[k], h, scene.bond_theta);
     rec.hot[q] = c;
     rec.geometry[q] = geo;
     rec.beta[q] = bonds.beta[k];
@@ -269,18 +273,19 @@ void bond_check(std::span<const BondContact> bonds, std::span<const SolverBody> 
 
 int update_damage(const Scene& scene, const BondSet& bonds, BondRecords& rec, std::span<const SolverBody> bodies,
                   double rel_change, std::size_t begin, std::size_t end) {
+  const BondTopology& topo = scene.bonds;
   std::vector<double>& beta_iter = rec.beta;
   int changed = 0;
   for (std::size_t q = begin; q < std::min(end, rec.hot.size()); ++q) {
     BondContact& c = rec.hot[q];
     const std::size_t k = static_cast<std::size_t>(rec.bond[q]);
-    const Law& law = scene.laws[static_cast<std::size_t>(bonds.law[k])];
+    const Law& law = scene.laws[static_cast<std::size_t>(topo.law[k])];
     const BondGeometry& geo = rec.geometry[q];
     const Jumps e = end_jumps(c, geo, bodies[c.i], bodies[c.j], scene.h, scene.bond_theta);
     const double beta = damaged_beta(law, bonds.beta[k], e, scene.h);
     if (std::abs(beta - beta_iter[q]) > rel_change * beta_iter[q]) {
       beta_iter[q] = beta;
-      set_bond_operator(c, geo, law, bonds.S[k], beta, scene.h, scene.bond_theta);
+      set_bond_operator(c, geo, law, topo.S[k], beta, scene.h, scene.bond_theta);
       ++changed;
     }
   }
@@ -289,18 +294,19 @@ int update_damage(const Scene& scene, const BondSet& bonds, BondRecords& rec, st
 
 void settle_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, std::span<const SolverBody> bodies,
                   std::size_t begin, std::size_t end) {
+  const BondTopology& topo = scene.bonds;
   const std::vector<double>& beta_iter = rec.beta;
   for (std::size_t q = begin; q < end; ++q) {
     const BondContact& c = rec.hot[q];
     const std::size_t k = static_cast<std::size_t>(rec.bond[q]);
-    const Law& law = scene.laws[static_cast<std::size_t>(bonds.law[k])];
+    const Law& law = scene.laws[static_cast<std::size_t>(topo.law[k])];
     const BondGeometry& geo = rec.geometry[q];
     const Jumps e = end_jumps(c, geo, bodies[c.i], bodies[c.j], scene.h, scene.bond_theta);
     rec.theta_loss[q] = 0.0;
     if (scene.bond_theta != 0.5) {
       // BondSet::theta_dissipated: the spring's work minus its energy change, both at this step's beta, per
       // axis k h [u (U_mid - U_theta) + h U_theta (theta U_mid - U_theta / 2)].
-      const double h = scene.h, th = scene.bond_theta, b2 = bonds.S[k] * beta_iter[q] * beta_iter[q];
+      const double h = scene.h, th = scene.bond_theta, b2 = topo.S[k] * beta_iter[q] * beta_iter[q];
       const LocalVelocity U1 = relative_velocity(c, bodies[c.i], bodies[c.j]);
       auto loss = [&](double C, double u, double U0, double Ue) {
         const double Ut = (1.0 - th) * U0 + th * Ue, Um = 0.5 * (U0 + Ue);
@@ -312,7 +318,7 @@ void settle_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, std::spa
     // Energy released by the drop of beta: the spring worked over the step with beta at t_n+1, so the
     // balance is exact with the drop taken at the start-of-step jumps.
     const double Y0 = law.C_n * geo.u_n * geo.u_n + law.C_t * geo.u_t * geo.u_t;
-    double released = 0.5 * bonds.S[k] * (beta_old * beta_old - beta * beta) * Y0;
+    double released = 0.5 * topo.S[k] * (beta_old * beta_old - beta * beta) * Y0;
     bonds.beta[k] = beta;
     bonds.R_n[k] = c.R_n;
     bonds.R_t[k] = c.R_t;
@@ -320,9 +326,9 @@ void settle_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, std::spa
     bonds.open_n[k] = e.n;
     bonds.open_t[k] = e.t;
     // Broken: beta below beta_break, or (LMGC90's loss of a bond leaving the alert distance) opened past loss_gap.
-    if (beta < law.beta_break || e.n + bonds.g0[k] > law.loss_gap) {
+    if (beta < law.beta_break || e.n + topo.g0[k] > law.loss_gap) {
       bonds.broken[k] = 1;
-      released += spring_energy(law, bonds.S[k], beta, e.n, e.t);  // what was still stored
+      released += spring_energy(law, topo.S[k], beta, e.n, e.t);  // what was still stored
       bonds.beta[k] = 0.0;
     }
     rec.released[q] = released;
@@ -330,6 +336,7 @@ void settle_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, std::spa
 }
 
 int collect_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, ThermalState* heat) {
+  const BondTopology& topo = scene.bonds;
   int broken_now = 0;
   for (std::size_t q = 0; q < rec.hot.size(); ++q) {
     const std::size_t k = static_cast<std::size_t>(rec.bond[q]);
@@ -339,7 +346,7 @@ int collect_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, ThermalS
     const double released = rec.released[q];
     if (released == 0.0) continue;  // (adding it would change nothing)
     bonds.damage_dissipated += released;
-    if (heat != nullptr) deposit_heat(scene, *heat, bonds.disk_a[k], bonds.disk_b[k], released);
+    if (heat != nullptr) deposit_heat(scene, *heat, topo.disk_a[k], topo.disk_b[k], released);
   }
   bonds.n_broken += broken_now;
   if (broken_now > 0) {  // keep the records to the intact bonds, in order
@@ -364,10 +371,11 @@ int collect_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, ThermalS
 }
 
 double stored_energy(const Scene& scene, const BondSet& bonds) {
+  const BondTopology& topo = scene.bonds;
   double e = 0.0;
   for (std::size_t k = 0; k < bonds.size(); ++k) {
     if (bonds.broken[k]) continue;
-    e += spring_energy(scene.laws[static_cast<std::size_t>(bonds.law[k])], bonds.S[k], bonds.beta[k], bonds.open_n[k],
+    e += spring_energy(scene.laws[static_cast<std::size_t>(topo.law[k])], topo.S[k], bonds.beta[k], bonds.open_n[k],
                        bonds.open_t[k]);
   }
   return e;

@@ -58,21 +58,14 @@ struct BondGeometry {
   double U0_n = 0.0, U0_t = 0.0;               // m/s, relative velocity at t_n
 };
 
-// The persistent bond set.
+// The bonds' evolving part, in the order of Scene::bonds (which pairs, their law, surface and gap: fixed at
+// t = 0).
 struct BondSet {
-  std::vector<Index> disk_a, disk_b;      // a < b
-  std::vector<Index> law;                 // index into Scene::laws
-  std::vector<double> S;                  // m^2, bond surface L_z r_a r_b / (r_a + r_b)
-  std::vector<double> g0;                 // m, max(0, gap) when bonded: the bond is stress-free there, and its
-                                          // normal opening is u_n = max(0, g - g0) (docs/model.md §4.3)
   std::vector<double> beta;               // -, 1 intact, damage 1 - beta
   std::vector<double> u_t;                // m, accumulated tangential jump
   std::vector<double> open_n, open_t;     // m, end-of-step jumps of the last step (energy, damage)
   std::vector<std::uint8_t> broken;       // 1 once broken, for good
   std::vector<double> R_n, R_t;           // N s, total impulse of the last step: the next step's warm start
-  std::vector<PairKey> sorted_keys;       // keys of all bonds, sorted, and the bond of each
-  std::vector<Index> sorted_bond;
-  std::vector<std::int32_t> n0;           // per particle: bonds at t = 0 (beta_i, eq. 18)
   Index n_broken = 0;
   double damage_dissipated = 0.0;         // J, accumulated
   // J, accumulated: energy the bonds gained when their openings were re-measured at the start of a step.
@@ -88,10 +81,8 @@ struct BondSet {
   // and then not computed).
   double theta_dissipated = 0.0;
 
-  std::size_t size() const { return disk_a.size(); }
-  bool empty() const { return disk_a.empty(); }
-  // The bond of the pair (a, b), or -1.
-  Index find(Index a, Index b) const;
+  std::size_t size() const { return beta.size(); }
+  bool empty() const { return beta.empty(); }
   friend bool operator==(const BondSet&, const BondSet&) = default;
 };
 
@@ -111,8 +102,9 @@ struct BondRecords {
 };
 
 // Bonds at t = 0: every pair of disks (not two of one wall) whose law is czm and whose gap is below the
-// law's bond_distance. Fills state.bonds; leaves it empty when no law is czm.
-void create_bonds(const Scene& scene, State& state);
+// law's bond_distance. Fills scene.bonds (the pairs) and state.bonds (intact, at rest); leaves both empty when
+// no law is czm (core::assemble calls it).
+void create_bonds(Scene& scene, State& state);
 
 // Lists this step's records into `rec`: one per intact bond, in bond order (rec.bond), with its two bodies
 // (hot[q].i, j) set, which is all plan_sweeps needs; build_bond_contacts makes the rest.

@@ -8,12 +8,6 @@
 
 namespace tribo::core {
 
-// Key of an unordered disk pair (a < b): (a << 32) | b.
-using PairKey = std::uint64_t;
-inline PairKey pair_key(Index a, Index b) {
-  return (static_cast<PairKey>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
-}
-
 // One contact as the NLGS sweep sees it (hot data). Directions: n from body i to body j, t = (-n_y, n_x).
 // For each body, c*_ = cross(lever arm, direction), so that U_d = d.(v_j - v_i) + c_dj w_j - c_di w_i.
 struct Contact {

@@ -198,6 +198,7 @@ DamageMeter::DamageMeter(const Scene& scene)
 }
 
 const DamageMeasures& DamageMeter::measure(const Scene& scene, const State& state) {
+  const BondTopology& topo = scene.bonds;
   const BondSet& bonds = state.bonds;
   const Index np = scene.n_particles;
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -210,7 +211,7 @@ const DamageMeasures& DamageMeter::measure(const Scene& scene, const State& stat
   for (std::size_t k = 0; k < nbonds; ++k) {
     if (bonds.broken[k]) continue;
     const double beta = bonds.beta[k];
-    const Index a = bonds.disk_a[k], b = bonds.disk_b[k];
+    const Index a = topo.disk_a[k], b = topo.disk_b[k];
     beta_sum += beta;
     if (a < np) {
       beta_i_[a] += beta;
@@ -226,9 +227,9 @@ const DamageMeasures& DamageMeter::measure(const Scene& scene, const State& stat
 
   // Normalize by n0, flag the third body.
   Index third = 0;
-  const bool has_n0 = bonds.n0.size() == beta_i_.size();
+  const bool has_n0 = topo.n0.size() == beta_i_.size();
   for (Index i = 0; i < np; ++i) {
-    const std::int32_t n0 = has_n0 ? bonds.n0[i] : 0;
+    const std::int32_t n0 = has_n0 ? topo.n0[i] : 0;
     beta_i_[i] = n0 > 0 ? beta_i_[i] / n0 : 0.0;
     third_[i] = n0 > 0 && intact_[i] == 0;
     third += third_[i];
@@ -278,7 +279,7 @@ const DamageMeasures& DamageMeter::measure(const Scene& scene, const State& stat
   const double inv_d = d_ > 0.0 ? 1.0 / d_ : 0.0;
   const auto last = static_cast<double>(n_bins - 1);
   for (Index i = 0; i < np; ++i) {
-    if (!has_n0 || bonds.n0[i] == 0) continue;
+    if (!has_n0 || topo.n0[i] == 0) continue;
     const double height = state.y[i] - at(grid_l_, floor_, lower_, state.x[i]) + r_probe;
     const double u = std::clamp(std::floor(height * inv_d), 0.0, last);
     const auto bin = static_cast<std::size_t>(u);

@@ -1,4 +1,5 @@
-// The immutable scene the core consumes: particle constants, walls, laws, solver settings (docs/model.md §1-4).
+// The immutable scene the core consumes: particle constants, walls, laws, solver settings, and what t = 0 fixes
+// (the bonds' pairs, the heat network) (docs/model.md §1-5).
 #pragma once
 
 #include <array>
@@ -118,6 +119,59 @@ struct ThermalSettings {
   double domain_growth = 1.0;    // -, each row this much taller than the one before it (>= 1)
 };
 
+// Key of an unordered disk pair (a < b): (a << 32) | b.
+using PairKey = std::uint64_t;
+inline PairKey pair_key(Index a, Index b) {
+  return (static_cast<PairKey>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
+}
+
+// The bonds as created at t = 0 (docs/model.md §4.3, core::create_bonds): which pairs, their law, surface and
+// stress-free gap, fixed for the run. Their evolving part (beta, jumps, broken, impulses) is State::bonds, in
+// the same bond order. Empty when no law is czm.
+struct BondTopology {
+  std::vector<Index> disk_a, disk_b;      // a < b
+  std::vector<Index> law;                 // index into Scene::laws
+  std::vector<double> S;                  // m^2, bond surface L_z r_a r_b / (r_a + r_b)
+  std::vector<double> g0;                 // m, max(0, gap) when bonded: the bond is stress-free there, and its
+                                          // normal opening is u_n = max(0, g - g0) (docs/model.md §4.3)
+  std::vector<PairKey> sorted_keys;       // keys of all bonds, sorted, and the bond of each
+  std::vector<Index> sorted_bond;
+  std::vector<std::int32_t> n0;           // per particle: bonds at t = 0 (beta_i, eq. 18)
+
+  std::size_t size() const { return disk_a.size(); }
+  bool empty() const { return disk_a.empty(); }
+  // The bond of the pair (a, b), or -1.
+  Index find(Index a, Index b) const;
+  friend bool operator==(const BondTopology&, const BondTopology&) = default;
+};
+
+// One boundary domain's grid (docs/model.md §5; cell (i, j) is node first + j nx + i; row 0 next to the wall).
+struct ThermalDomain {
+  Index wall = 0;
+  Index first = 0;                  // node of cell (0, 0)
+  int nx = 0, ny = 0;
+  double x0 = 0.0, dx = 0.0;        // m, cell columns in the wall's frame: [x0 + i dx, x0 + (i + 1) dx)
+  double side = 1.0;                // +1: above the wall (upper), -1: below (lower)
+  std::vector<double> dy;           // m, row heights, from the wall outwards
+  friend bool operator==(const ThermalDomain&, const ThermalDomain&) = default;
+};
+
+// The heat network's constant part, built at t = 0 (core::init_thermal): its nodes (the disks, then the
+// boundary domains' cells and far-edge nodes) with their capacities and which are held, the domains' grids
+// and links. The temperatures and the budget are State::heat. Empty unless the scene has heat.
+struct ThermalNetwork {
+  std::vector<double> C;            // J/K, heat capacity of every node
+  std::vector<std::uint8_t> fixed;  // 1: held at its fixed temperature
+  Index n_disks = 0;                // nodes [0, n_disks) are the disks
+  double nu_mean = 4.0;             // -, mean coordination of the sample at t = 0 (Scene::bonds.n0)
+  std::vector<ThermalDomain> domains;
+  std::vector<std::int32_t> link_a, link_b;  // the domains' links
+  std::vector<double> link_H;       // W/K
+
+  std::size_t nodes() const { return C.size(); }
+  friend bool operator==(const ThermalNetwork&, const ThermalNetwork&) = default;
+};
+
 // Which disk group a disk belongs to: the sample (free particles) or a wall.
 inline constexpr Index sample_group = -1;
 
@@ -159,6 +213,10 @@ struct Scene {
   SolverSettings solver;
   bool mechanics = true;                 // false: bodies stay put, each step is one thermal step of h
   ThermalSettings thermal;
+
+  // --- fixed at t = 0 from the initial configuration (core::assemble) ---
+  BondTopology bonds;                    // the CZM bonds (their evolving part: State::bonds)
+  ThermalNetwork heat;                   // the heat network's nodes and links (their temperatures: State::heat)
 
   Index n_disks() const { return static_cast<Index>(r.size()); }
   Index n_bodies() const { return n_particles + static_cast<Index>(walls.size()); }

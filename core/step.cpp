@@ -214,13 +214,13 @@ void free_velocity(const Scene& scene, const State& state, Workspace& ws, Team* 
 }
 
 // Bond of each candidate pair (after a rebuild), so the narrow phase leaves intact bonds to the bond kernel.
-void mark_bonded_candidates(const State& state, ContactSet& set) {
-  if (state.bonds.empty()) {
+void mark_bonded_candidates(const Scene& scene, ContactSet& set) {
+  if (scene.bonds.empty()) {
     set.cand_bond.clear();
     return;
   }
   set.cand_bond.resize(set.cand_a.size());
-  for (std::size_t k = 0; k < set.cand_a.size(); ++k) set.cand_bond[k] = state.bonds.find(set.cand_a[k], set.cand_b[k]);
+  for (std::size_t k = 0; k < set.cand_a.size(); ++k) set.cand_bond[k] = scene.bonds.find(set.cand_a[k], set.cand_b[k]);
 }
 
 // The new velocities: finite, and no particle moving more than half its radius in the step.
@@ -304,7 +304,7 @@ EnergyBudget step_energy(const Scene& scene, const State& state, Workspace& ws, 
     D_contact -= Q_j - Q_i;
     if (heat != nullptr) {
       const std::size_t b = static_cast<std::size_t>(ws.bonds.bond[q]);
-      deposit_heat(scene, *heat, state.bonds.disk_a[b], state.bonds.disk_b[b], Q_i - Q_j);
+      deposit_heat(scene, *heat, scene.bonds.disk_a[b], scene.bonds.disk_b[b], Q_i - Q_j);
     }
   }
   if (scene.gravity_x != 0.0 || scene.gravity_y != 0.0) {
@@ -361,7 +361,7 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
     if (ws.stats.rebuilt) {
       ws.next_list = state.contacts;
       build_verlet_list(scene, ws.pred_x, ws.pred_y, ws.next_list, ws.grid);
-      mark_bonded_candidates(state, ws.next_list);
+      mark_bonded_candidates(scene, ws.next_list);
     }
   }
   {

@@ -34,18 +34,18 @@ double conductance_bond(double H_c, double beta, bool tension, double H_d) {
 namespace {
 
 // Appends a node of capacity C at temperature T (held: a far edge).
-Index add_node(ThermalState& th, double C, double T, bool held) {
+Index add_node(ThermalNetwork& net, ThermalState& th, double C, double T, bool held) {
   th.T.push_back(T);
-  th.C.push_back(C);
+  net.C.push_back(C);
   th.pending.push_back(0.0);
-  th.fixed.push_back(held ? 1 : 0);
+  net.fixed.push_back(held ? 1 : 0);
   return static_cast<Index>(th.T.size() - 1);
 }
 
-void add_link(ThermalState& th, Index a, Index b, double H) {
-  th.link_a.push_back(a);
-  th.link_b.push_back(b);
-  th.link_H.push_back(H);
+void add_link(ThermalNetwork& net, Index a, Index b, double H) {
+  net.link_a.push_back(a);
+  net.link_b.push_back(b);
+  net.link_H.push_back(H);
 }
 
 // Length of [a0, a1] inside [b0, b1], the first interval shifted by whole periods L (0: not periodic).
@@ -60,7 +60,7 @@ double overlap(double a0, double a1, double b0, double b1, double L) {
 // The boundary domain of wall w on side +1 (above) or -1 (below); see the design note in thermal.hpp.
 // The grid is laid out in the wall's frame (disk offsets), so a sliding wall carries it; wall rotation
 // is not followed (the cell's walls do not rotate).
-void add_domain(const Scene& scene, Index w, double side, ThermalState& th) {
+void add_domain(const Scene& scene, Index w, double side, ThermalNetwork& net, ThermalState& th) {
   const ThermalSettings& ts = scene.thermal;
   const Material& m = scene.material;
   const Wall& wall = scene.walls[static_cast<std::size_t>(w)];
@@ -108,19 +108,19 @@ void add_domain(const Scene& scene, Index w, double side, ThermalState& th) {
   const double rho_c = m.rho * m.c;
   dom.first = static_cast<Index>(th.T.size());
   for (int j = 0; j < dom.ny; ++j) {
-    for (int i = 0; i < dom.nx; ++i) add_node(th, rho_c * dom.dx * dom.dy[static_cast<std::size_t>(j)] * Lz, ts.T0, false);
+    for (int i = 0; i < dom.nx; ++i) add_node(net, th, rho_c * dom.dx * dom.dy[static_cast<std::size_t>(j)] * Lz, ts.T0, false);
   }
-  const Index far = add_node(th, 0.0, ts.T0, true);
+  const Index far = add_node(net, th, 0.0, ts.T0, true);
   auto cell = [&](int i, int j) { return dom.first + j * dom.nx + i; };
   const bool periodic = L > 0.0;
   for (int j = 0; j < dom.ny; ++j) {
     const double dy = dom.dy[static_cast<std::size_t>(j)];
     for (int i = 0; i < dom.nx; ++i) {
-      if (i + 1 < dom.nx || (periodic && dom.nx > 1)) add_link(th, cell(i, j), cell((i + 1) % dom.nx, j), k * Lz * dy / dom.dx);
+      if (i + 1 < dom.nx || (periodic && dom.nx > 1)) add_link(net, cell(i, j), cell((i + 1) % dom.nx, j), k * Lz * dy / dom.dx);
       if (j + 1 < dom.ny) {
-        add_link(th, cell(i, j), cell(i, j + 1), k * Lz * dom.dx / (0.5 * (dy + dom.dy[static_cast<std::size_t>(j) + 1])));
+        add_link(net, cell(i, j), cell(i, j + 1), k * Lz * dom.dx / (0.5 * (dy + dom.dy[static_cast<std::size_t>(j) + 1])));
       } else {
-        add_link(th, cell(i, j), far, k * Lz * dom.dx / (0.5 * dy));  // far edge at T0
+        add_link(net, cell(i, j), far, k * Lz * dom.dx / (0.5 * dy));  // far edge at T0
       }
     }
   }
@@ -130,10 +130,10 @@ void add_domain(const Scene& scene, Index w, double side, ThermalState& th) {
     for (int i = 0; i < dom.nx; ++i) {
       const double c0 = dom.x0 + i * dom.dx;
       const double w_ov = overlap(u - r, u + r, c0, c0 + dom.dx, L);
-      if (w_ov > 0.0) add_link(th, d, cell(i, 0), k * Lz * w_ov / (0.5 * dom.dy[0]));
+      if (w_ov > 0.0) add_link(net, d, cell(i, 0), k * Lz * w_ov / (0.5 * dom.dy[0]));
     }
   }
-  th.domains.push_back(std::move(dom));
+  net.domains.push_back(std::move(dom));
 }
 
 }  // namespace
@@ -149,53 +149,56 @@ ConductionWork& ConductionWork::operator=(const ConductionWork& o) {
   return *this;
 }
 
-ThermalIntegrator init_thermal(const Scene& scene, State& state) {
+void init_thermal(Scene& scene, State& state) {
+  ThermalNetwork& net = scene.heat;
   ThermalState& th = state.heat;
+  net = ThermalNetwork{};
   th = ThermalState{};
-  if (!scene.thermal.enabled) return scene.thermal.integrator;
+  if (!scene.thermal.enabled) return;
   const std::size_t n = scene.r.size();
   const Material& m = scene.material;
-  th.n_disks = static_cast<Index>(n);
+  net.n_disks = static_cast<Index>(n);
   th.T.assign(n, scene.thermal.T0);
-  th.C.resize(n);
+  net.C.resize(n);
   th.pending.assign(n, 0.0);
-  th.fixed.assign(n, 0);
+  net.fixed.assign(n, 0);
   for (std::size_t d = 0; d < n; ++d) {
-    th.C[d] = m.rho * m.c * std::numbers::pi * scene.r[d] * scene.r[d] * scene.depth;
+    net.C[d] = m.rho * m.c * std::numbers::pi * scene.r[d] * scene.r[d] * scene.depth;
     const Index w = scene.wall_of[d];
     if (w != sample_group && w < static_cast<Index>(scene.thermal.wall_T.size()) &&
         !std::isnan(scene.thermal.wall_T[static_cast<std::size_t>(w)])) {
-      th.fixed[d] = 1;
+      net.fixed[d] = 1;
       th.T[d] = scene.thermal.wall_T[static_cast<std::size_t>(w)];
     }
     if (state.disk_y[d] < scene.thermal.hold_below) {
-      th.fixed[d] = 1;
+      net.fixed[d] = 1;
       th.T[d] = scene.thermal.hold_T;
     }
   }
   if (scene.thermal.domains) {
     const Index lower = scene.lower_wall, upper = scene.upper_wall;
-    if (lower >= 0) add_domain(scene, lower, -1.0, th);
-    if (upper >= 0) add_domain(scene, upper, +1.0, th);
+    if (lower >= 0) add_domain(scene, lower, -1.0, net, th);
+    if (upper >= 0) add_domain(scene, upper, +1.0, net, th);
   }
   // Mean coordination at t = 0 from the particles' bond counts (docs/model.md §5: LMGC90 takes the packing's).
   double sum = 0.0;
-  for (const std::int32_t n0 : state.bonds.n0) sum += n0;
-  th.nu_mean = scene.n_particles > 0 && sum > 0.0 ? sum / scene.n_particles : 4.0;
+  for (const std::int32_t n0 : scene.bonds.n0) sum += n0;
+  net.nu_mean = scene.n_particles > 0 && sum > 0.0 ? sum / scene.n_particles : 4.0;
   th.E_internal0 = internal_energy(scene, th);
   // The network at t = 0 (bonds at rest, no contacts yet): the bound the first step starts from.
   ConductionWork work;
   build_conductances(scene, state, ContactRecords{}, BondRecords{}, work);
-  th.dt_bound = explicit_bound(th, work);
-  if (!scene.thermal.integrator_auto) return scene.thermal.integrator;
+  th.dt_bound = explicit_bound(net, work);
+  if (!scene.thermal.integrator_auto) return;
   const double dt = (scene.mechanics ? std::max(1, scene.thermal.every) : 1) * scene.h;
-  return dt <= 0.9 * th.dt_bound ? ThermalIntegrator::explicit_euler : ThermalIntegrator::implicit_euler;
+  scene.thermal.integrator = dt <= 0.9 * th.dt_bound ? ThermalIntegrator::explicit_euler : ThermalIntegrator::implicit_euler;
 }
 
 double internal_energy(const Scene& scene, const ThermalState& th) {
+  const ThermalNetwork& net = scene.heat;
   double e = 0.0;
   for (std::size_t d = 0; d < th.T.size(); ++d) {
-    if (!th.fixed[d]) e += th.C[d] * (th.T[d] - scene.thermal.T0) + th.pending[d];
+    if (!net.fixed[d]) e += net.C[d] * (th.T[d] - scene.thermal.T0) + th.pending[d];
   }
   return e;
 }
@@ -203,9 +206,10 @@ double internal_energy(const Scene& scene, const ThermalState& th) {
 double heat_residual(const Scene& scene, const ThermalState& th) {
   const double dE = internal_energy(scene, th) - th.E_internal0;
   // Scale: the heat that moved, or the heat content itself (a closed sample that only conducts).
+  const ThermalNetwork& net = scene.heat;
   double content = 0.0;
   for (std::size_t d = 0; d < th.T.size(); ++d) {
-    if (!th.fixed[d]) content += th.C[d] * std::abs(th.T[d] - scene.thermal.T0);
+    if (!net.fixed[d]) content += net.C[d] * std::abs(th.T[d] - scene.thermal.T0);
   }
   const double scale = std::max({std::abs(th.Q_gen), std::abs(th.Q_out), std::abs(dE), content});
   return scale > 0.0 ? (th.Q_gen - dE - th.Q_out) / scale : 0.0;
@@ -213,7 +217,7 @@ double heat_residual(const Scene& scene, const ThermalState& th) {
 
 void build_conductances(const Scene& scene, const State& state, const ContactRecords& contacts,
                         const BondRecords& records, ConductionWork& work) {
-  const ThermalState& th = state.heat;
+  const ThermalNetwork& net = scene.heat;
   work.ia.clear();
   work.ib.clear();
   work.H.clear();
@@ -239,17 +243,18 @@ void build_conductances(const Scene& scene, const State& state, const ContactRec
     add(a, b, conductance_hertz(F, r_star(a, b), E_star, k));
   }
   // Intact bonds: H^e from beta and the bond's normal impulse (this step's record, none with mechanics off).
+  const BondTopology& topo = scene.bonds;
   const BondSet& bonds = state.bonds;
   std::size_t q = 0;
   for (std::size_t b = 0; b < bonds.size(); ++b) {
     if (bonds.broken[b]) continue;
     while (q < records.size() && static_cast<std::size_t>(records.bond[q]) < b) ++q;
     const double R_n = q < records.size() && static_cast<std::size_t>(records.bond[q]) == b ? records.hot[q].R_n : 0.0;
-    const Index da = bonds.disk_a[b], db = bonds.disk_b[b];
-    double nu = scene.thermal.nu > 0.0 ? scene.thermal.nu : th.nu_mean;
+    const Index da = topo.disk_a[b], db = topo.disk_b[b];
+    double nu = scene.thermal.nu > 0.0 ? scene.thermal.nu : net.nu_mean;
     if (scene.thermal.nu <= 0.0 && scene.thermal.nu_pair) {  // the particles' own counts (a < b: a is one)
-      const double na = bonds.n0[static_cast<std::size_t>(da)];
-      nu = db < scene.n_particles ? 0.5 * (na + bonds.n0[static_cast<std::size_t>(db)]) : na;
+      const double na = topo.n0[static_cast<std::size_t>(da)];
+      nu = db < scene.n_particles ? 0.5 * (na + topo.n0[static_cast<std::size_t>(db)]) : na;
     }
     const double H_c = std::numbers::pi * k * Lz / nu;
     const double F = R_n / h / Lz;
@@ -257,21 +262,21 @@ void build_conductances(const Scene& scene, const State& state, const ContactRec
     add(da, db, conductance_bond(H_c, bonds.beta[b], R_n < 0.0, H_d));
   }
   // The boundary domains' links (constant: the grids move with their walls).
-  work.ia.insert(work.ia.end(), th.link_a.begin(), th.link_a.end());
-  work.ib.insert(work.ib.end(), th.link_b.begin(), th.link_b.end());
-  work.H.insert(work.H.end(), th.link_H.begin(), th.link_H.end());
+  work.ia.insert(work.ia.end(), net.link_a.begin(), net.link_a.end());
+  work.ib.insert(work.ib.end(), net.link_b.begin(), net.link_b.end());
+  work.H.insert(work.H.end(), net.link_H.begin(), net.link_H.end());
 }
 
-double explicit_bound(const ThermalState& th, ConductionWork& work) {
+double explicit_bound(const ThermalNetwork& net, ConductionWork& work) {
   std::vector<double>& sum = work.scratch;  // sum_j H_ij per node
-  sum.assign(th.T.size(), 0.0);
+  sum.assign(net.nodes(), 0.0);
   for (std::size_t p = 0; p < work.H.size(); ++p) {
     sum[static_cast<std::size_t>(work.ia[p])] += work.H[p];
     sum[static_cast<std::size_t>(work.ib[p])] += work.H[p];
   }
   double bound = std::numeric_limits<double>::infinity();
   for (std::size_t d = 0; d < sum.size(); ++d) {
-    if (!th.fixed[d] && sum[d] > 0.0) bound = std::min(bound, th.C[d] / sum[d]);
+    if (!net.fixed[d] && sum[d] > 0.0) bound = std::min(bound, net.C[d] / sum[d]);
   }
   return bound;
 }
@@ -279,7 +284,7 @@ double explicit_bound(const ThermalState& th, ConductionWork& work) {
 namespace {
 
 // Explicit Euler over dt with the pending heat deposited in the first sub-step.
-void explicit_steps(ThermalState& th, ConductionWork& work, double dt, int n_sub) {
+void explicit_steps(const ThermalNetwork& net, ThermalState& th, ConductionWork& work, double dt, int n_sub) {
   const double ds = dt / n_sub;
   std::vector<double>& dQ = work.scratch;
   dQ.resize(th.T.size());
@@ -293,10 +298,10 @@ void explicit_steps(ThermalState& th, ConductionWork& work, double dt, int n_sub
       dQ[b] -= q;
     }
     for (std::size_t d = 0; d < th.T.size(); ++d) {
-      if (th.fixed[d]) {
+      if (net.fixed[d]) {
         th.Q_out += dQ[d];  // what reached a held disk leaves the sample
       } else {
-        th.T[d] += dQ[d] / th.C[d];
+        th.T[d] += dQ[d] / net.C[d];
       }
     }
   }
@@ -304,7 +309,7 @@ void explicit_steps(ThermalState& th, ConductionWork& work, double dt, int n_sub
 }
 
 // Backward Euler over dt: (C/dt + L) T' = C/dt T + pending/dt on the free disks, held disks Dirichlet.
-void implicit_step(ThermalState& th, ConductionWork& work, double dt) {
+void implicit_step(const ThermalNetwork& net, ThermalState& th, ConductionWork& work, double dt) {
   if (!work.solver) work.solver = std::make_unique<ConductionWork::Solver>();
   ConductionWork::Solver& sv = *work.solver;
   const Eigen::Index n = static_cast<Eigen::Index>(th.T.size());
@@ -312,11 +317,11 @@ void implicit_step(ThermalState& th, ConductionWork& work, double dt) {
     sv.triplets.clear();
     for (Eigen::Index d = 0; d < n; ++d) {
       const std::size_t u = static_cast<std::size_t>(d);
-      sv.triplets.emplace_back(d, d, th.fixed[u] ? 1.0 : th.C[u]);
+      sv.triplets.emplace_back(d, d, net.fixed[u] ? 1.0 : net.C[u]);
     }
     for (std::size_t p = 0; p < work.H.size(); ++p) {
       const Eigen::Index a = work.ia[p], b = work.ib[p];
-      const bool fa = th.fixed[static_cast<std::size_t>(a)], fb = th.fixed[static_cast<std::size_t>(b)];
+      const bool fa = net.fixed[static_cast<std::size_t>(a)], fb = net.fixed[static_cast<std::size_t>(b)];
       const double g = dt * work.H[p];
       if (!fa) sv.triplets.emplace_back(a, a, g);
       if (!fb) sv.triplets.emplace_back(b, b, g);
@@ -334,11 +339,11 @@ void implicit_step(ThermalState& th, ConductionWork& work, double dt) {
   sv.rhs.resize(n);
   for (Eigen::Index d = 0; d < n; ++d) {
     const std::size_t u = static_cast<std::size_t>(d);
-    sv.rhs[d] = th.fixed[u] ? th.T[u] : th.C[u] * th.T[u] + th.pending[u];
+    sv.rhs[d] = net.fixed[u] ? th.T[u] : net.C[u] * th.T[u] + th.pending[u];
   }
   for (std::size_t p = 0; p < work.H.size(); ++p) {
     const Eigen::Index a = work.ia[p], b = work.ib[p];
-    const bool fa = th.fixed[static_cast<std::size_t>(a)], fb = th.fixed[static_cast<std::size_t>(b)];
+    const bool fa = net.fixed[static_cast<std::size_t>(a)], fb = net.fixed[static_cast<std::size_t>(b)];
     const double g = dt * work.H[p];
     if (fb && !fa) sv.rhs[a] += g * th.T[static_cast<std::size_t>(b)];
     if (fa && !fb) sv.rhs[b] += g * th.T[static_cast<std::size_t>(a)];
@@ -348,11 +353,11 @@ void implicit_step(ThermalState& th, ConductionWork& work, double dt) {
   for (std::size_t p = 0; p < work.H.size(); ++p) {
     const std::size_t a = static_cast<std::size_t>(work.ia[p]), b = static_cast<std::size_t>(work.ib[p]);
     const double flow = dt * work.H[p] * (sv.x[static_cast<Eigen::Index>(b)] - sv.x[static_cast<Eigen::Index>(a)]);
-    if (th.fixed[a] && !th.fixed[b]) th.Q_out += flow;
-    if (th.fixed[b] && !th.fixed[a]) th.Q_out -= flow;
+    if (net.fixed[a] && !net.fixed[b]) th.Q_out += flow;
+    if (net.fixed[b] && !net.fixed[a]) th.Q_out -= flow;
   }
   for (std::size_t d = 0; d < th.T.size(); ++d) {
-    if (th.fixed[d]) {
+    if (net.fixed[d]) {
       th.Q_out += th.pending[d];
     } else {
       th.T[d] = sv.x[static_cast<Eigen::Index>(d)];
@@ -374,16 +379,16 @@ bool thermal_step(const Scene& scene, State& state, const ContactRecords& contac
   // factorization serve every step.
   if (scene.mechanics || !work.built) {
     build_conductances(scene, state, contacts, bonds, work);
-    th.dt_bound = explicit_bound(th, work);
+    th.dt_bound = explicit_bound(scene.heat, work);
     if (work.solver) work.solver->stale = true;
   }
   if (scene.thermal.integrator == ThermalIntegrator::implicit_euler) {
-    implicit_step(th, work, dt);
+    implicit_step(scene.heat, th, work, dt);
   } else {
     // Sub-cycled to 0.9 of the bound, so that the explicit scheme stays stable as conductances grow.
     const double n = std::ceil(dt / (0.9 * th.dt_bound));
     if (n > scene.thermal.max_substeps) return false;
-    explicit_steps(th, work, dt, std::max(1, static_cast<int>(n)));
+    explicit_steps(scene.heat, th, work, dt, std::max(1, static_cast<int>(n)));
   }
   std::fill(th.pending.begin(), th.pending.end(), 0.0);
   ++th.thermal_steps;

@@ -47,25 +47,11 @@ double conductance_hertz(double F_per_depth, double r_star, double E_star, doubl
 // (R_n < 0) and beta H^c + (1 - beta) H^d in compression.
 double conductance_bond(double H_c, double beta, bool tension, double H_d);
 
-// One boundary domain's grid (cell (i, j) is node first + j nx + i; row 0 next to the wall).
-struct ThermalDomain {
-  Index wall = 0;
-  Index first = 0;                  // node of cell (0, 0)
-  int nx = 0, ny = 0;
-  double x0 = 0.0, dx = 0.0;        // m, cell columns in the wall's frame: [x0 + i dx, x0 + (i + 1) dx)
-  double side = 1.0;                // +1: above the wall (upper), -1: below (lower)
-  std::vector<double> dy;           // m, row heights, from the wall outwards
-  friend bool operator==(const ThermalDomain&, const ThermalDomain&) = default;
-};
-
-// Per-node thermal state (the disks, then the boundary domains' cells and far-edge nodes); empty unless
-// scene.thermal.enabled.
+// The heat's evolving part, per node of Scene::heat (the disks, then the boundary domains' cells and far-edge
+// nodes: their capacities, held nodes and links are fixed at t = 0); empty unless scene.thermal.enabled.
 struct ThermalState {
   std::vector<double> T;            // K, every node
-  std::vector<double> C;            // J/K, heat capacity of every node
   std::vector<double> pending;      // J, generated since the last thermal step, per node
-  std::vector<std::uint8_t> fixed;  // 1: held at its fixed temperature
-  double nu_mean = 4.0;             // -, mean coordination of the sample at t = 0 (bonds.n0)
   int since = 0;                    // mechanical steps since the last thermal step
   double Q_gen = 0.0;               // J, generated (psi x dissipated), accumulated
   double Q_out = 0.0;               // J, heat that left through fixed-temperature disks (in: negative)
@@ -73,10 +59,6 @@ struct ThermalState {
   double dt_bound = 0.0;            // s, explicit stability bound at the last thermal step
   std::int64_t thermal_steps = 0;   // thermal steps done
   std::int64_t substeps = 0;        // explicit sub-steps done (> thermal_steps when the bound split steps)
-  Index n_disks = 0;                // nodes [0, n_disks) are the disks
-  std::vector<ThermalDomain> domains;
-  std::vector<std::int32_t> link_a, link_b;  // the domains' links, constant (built at t = 0)
-  std::vector<double> link_H;       // W/K
 
   bool enabled() const { return !T.empty(); }
   friend bool operator==(const ThermalState&, const ThermalState&) = default;
@@ -102,11 +84,11 @@ struct ConductionWork {
   ConductionWork& operator=(const ConductionWork& o);
 };
 
-// Allocates and initializes the thermal state (T = T0, fixed disks at their temperature) when the scene
-// has heat; else leaves it empty. Call after the bonds are created (core::assemble does). Returns the
-// integrator to use: the scene's, or with scene.thermal.integrator_auto, explicit when the thermal step is
-// within 0.9 of the explicit bound at t = 0, else implicit.
-ThermalIntegrator init_thermal(const Scene& scene, State& state);
+// Builds the heat network (scene.heat: capacities, held disks, boundary domains) and the thermal state (T = T0,
+// held disks at their temperature) when the scene has heat; else leaves both empty. Call after the bonds are
+// created (core::assemble does). With scene.thermal.integrator_auto, sets scene.thermal.integrator: explicit
+// when the thermal step is within 0.9 of the explicit bound at t = 0, else implicit.
+void init_thermal(Scene& scene, State& state);
 
 // Internal energy of the free (non-fixed) disks relative to T0, including heat pending deposit, J.
 double internal_energy(const Scene& scene, const ThermalState& th);
@@ -131,7 +113,7 @@ bool thermal_step(const Scene& scene, State& state, const ContactRecords& contac
 
 // The explicit stability bound min_i C_i / sum_j H_ij over the free disks for the interactions in `work`, s
 // (infinite when nothing conducts).
-double explicit_bound(const ThermalState& th, ConductionWork& work);
+double explicit_bound(const ThermalNetwork& net, ConductionWork& work);
 
 // Builds work.ia/ib/H from the step's contacts and the state's bonds with their step records (docs/model.md
 // §5 conductances).

@@ -26,8 +26,8 @@ constexpr const char* prepared_wall_groups[2] = {"wall_lower", "wall_upper"};
 
 // The persistent fields of the state, each described once, in tables that writing and reading share (so
 // that the two cannot drift apart; tests/io/test_checkpoint.cpp holds the round trip to every field of
-// core::State). What the state holds besides them is fixed at t = 0 by the scene (assemble, init_thermal),
-// or a cache key (ContactSet::generation).
+// core::State): every field of the state but a cache key (ContactSet::generation). What t = 0 fixes (the
+// bonds' pairs and surfaces, the heat network) is the scene's, rebuilt from the deck by core::assemble.
 
 // A scalar attribute of the group of S's fields: a double, an int64 or an int member.
 template <class S>
@@ -92,8 +92,7 @@ struct Extents {
 };
 
 // An array (dataset) of the group of S's fields: a double, Index or flag (stored as int32) vector member, or a
-// component of the bodies' velocities (S = State); `must_match`: not restored but checked against the scene's
-// (a bond's disks are the deck's).
+// component of the bodies' velocities (S = State).
 template <class S>
 struct Array {
   const char* name;
@@ -102,7 +101,6 @@ struct Array {
   std::vector<core::Index> S::*index = nullptr;
   std::vector<std::uint8_t> S::*flag = nullptr;
   double core::BodyVelocity::*velocity = nullptr;
-  bool must_match = false;
 };
 
 template <class S>
@@ -143,9 +141,6 @@ void read_arrays(const h5::Group& g, S& s, std::type_identity_t<std::span<const 
     } else {
       std::vector<std::int32_t> v = ints(g, a.name, size);
       size = v.size();  // (the candidates: as many as the file has)
-      if (a.must_match && v != s.*a.index)
-        throw std::runtime_error(file + ": " + g.name() + "/" + a.name + " differs from the deck's: not this deck's checkpoint");
-      if (a.must_match) continue;
       if (a.index != nullptr) {
         s.*a.index = std::move(v);
       } else {
@@ -182,11 +177,14 @@ constexpr std::array<Array<ContactSet>, 7> contact_arrays{{
     {"ref_x", Extent::list_disks, &ContactSet::ref_x},
     {"ref_y", Extent::list_disks, &ContactSet::ref_y},
 }};
-// The bonds' evolving part (their disks checked against the deck's; their law, surface, gap and the keys
-// are the scene's, from assemble).
-constexpr std::array<Array<BondSet>, 9> bond_arrays{{
-    {"disk_a", Extent::bonds, nullptr, &BondSet::disk_a, nullptr, nullptr, true},
-    {"disk_b", Extent::bonds, nullptr, &BondSet::disk_b, nullptr, nullptr, true},
+// The bonds' pairs: the scene's (core::assemble bonds the deck's sample at t = 0), written so that a restart
+// checks them against the deck's (their law, surface, gap and keys are the scene's too).
+constexpr std::array<Array<core::BondTopology>, 2> bond_pairs{{
+    {"disk_a", Extent::bonds, nullptr, &core::BondTopology::disk_a},
+    {"disk_b", Extent::bonds, nullptr, &core::BondTopology::disk_b},
+}};
+// The bonds' evolving part.
+constexpr std::array<Array<BondSet>, 7> bond_arrays{{
     {"beta", Extent::bonds, &BondSet::beta},
     {"u_t", Extent::bonds, &BondSet::u_t},
     {"open_n", Extent::bonds, &BondSet::open_n},
@@ -332,7 +330,8 @@ DeckIdentity deck_identity(const RunConfig& config) {
   return id;
 }
 
-void write_checkpoint(const std::filesystem::path& dir, const core::State& state, const CheckpointInfo& info) {
+void write_checkpoint(const std::filesystem::path& dir, const core::Scene& scene, const core::State& state,
+                      const CheckpointInfo& info) {
   const std::filesystem::path path = dir / "checkpoint.h5", prev = dir / "checkpoint.prev.h5";
   const std::filesystem::path tmp_final = dir / "checkpoint.h5.new";
   // Write the new one beside the current, then: current -> prev, new -> current (each a rename).
@@ -355,6 +354,7 @@ void write_checkpoint(const std::filesystem::path& dir, const core::State& state
     write_arrays(c, state.contacts, contact_arrays);
     if (!state.bonds.empty()) {
       h5::Group g = f.create_group("bonds");
+      write_arrays(g, scene.bonds, bond_pairs);
       write_arrays(g, state.bonds, bond_arrays);
       write_scalars(g, state.bonds, bond_scalars);
     }
@@ -565,6 +565,10 @@ void restore_state(const std::filesystem::path& checkpoint, const core::Scene& s
   }
   if (!state.bonds.empty()) {
     const h5::Group g = f.open_group("bonds");
+    core::BondTopology pairs;
+    read_arrays(g, pairs, bond_pairs, n, file);
+    if (pairs.disk_a != scene.bonds.disk_a || pairs.disk_b != scene.bonds.disk_b)
+      throw std::runtime_error(file + ": bonds/disk_a, disk_b differ from the deck's: not this deck's checkpoint");
     read_arrays(g, state.bonds, bond_arrays, n, file);
     read_scalars(g, state.bonds, bond_scalars);
   }

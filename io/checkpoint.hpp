@@ -54,7 +54,8 @@ struct CheckpointInfo {
 };
 
 // Writes OUT/checkpoint.h5 atomically, the previous one renamed to checkpoint.prev.h5 first.
-void write_checkpoint(const std::filesystem::path& dir, const core::State& state, const CheckpointInfo& info);
+void write_checkpoint(const std::filesystem::path& dir, const core::Scene& scene, const core::State& state,
+                      const CheckpointInfo& info);
 
 // The newest readable checkpoint of `dir` (checkpoint.h5, else checkpoint.prev.h5), or nullopt when there
 // is none. Throws std::runtime_error on a file of another format version.

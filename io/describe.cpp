@@ -228,19 +228,20 @@ std::string describe_scene(const RunConfig& config) {
   // heat
   if (s.thermal.enabled) {
     const core::ThermalState& th = config.state.heat;
+    const core::ThermalNetwork& net = s.heat;
     const double dt = (s.mechanics ? s.thermal.every : 1) * s.h;
     const bool expl = s.thermal.integrator == core::ThermalIntegrator::explicit_euler;
     long held = 0;
-    for (core::Index d = 0; d < th.n_disks; ++d) held += th.fixed[static_cast<std::size_t>(d)];
+    for (core::Index d = 0; d < net.n_disks; ++d) held += net.fixed[static_cast<std::size_t>(d)];
     out << "heat: T0 " << format_g(s.thermal.T0) << " K, psi " << format_g(s.thermal.psi) << ", "
         << (expl ? "explicit" : "implicit") << (s.thermal.integrator_auto ? " (auto)" : "") << " Euler, thermal step "
         << format_si(dt, dim::time) << (s.mechanics ? " (every " + std::to_string(s.thermal.every) + " steps)" : "")
         << ", explicit bound at t = 0 " << format_si(th.dt_bound, dim::time);
     if (expl && dt > 0.9 * th.dt_bound) out << " (" << std::ceil(dt / (0.9 * th.dt_bound)) << " sub-steps)";
     out << ", nu " << (s.thermal.nu > 0.0 ? format_g(s.thermal.nu)
-                                          : (s.thermal.nu_pair ? std::string("per pair") : format_g(th.nu_mean)))
+                                          : (s.thermal.nu_pair ? std::string("per pair") : format_g(net.nu_mean)))
         << ", " << held << " held disks\n";
-    for (const core::ThermalDomain& d : th.domains) {
+    for (const core::ThermalDomain& d : net.domains) {
       double height = 0.0;
       for (double dy : d.dy) height += dy;
       out << "  boundary domain " << (d.side > 0 ? "above " : "below ") << s.walls[static_cast<std::size_t>(d.wall)].name

@@ -115,7 +115,7 @@ void BM_step(benchmark::State& st) {
     cell.scene.thermal.domains = true;  // 10 h deep, rows growing by 1.1 (decks/paper/cell.yaml)
     cell.scene.thermal.domain_height = 30e-3;
     cell.scene.thermal.domain_growth = 1.1;
-    cell.scene.thermal.integrator = core::init_thermal(cell.scene, cell.state);
+    core::init_thermal(cell.scene, cell.state);
   }
   cell.ws.times = {};
   double sweeps = 0.0, checks = 0.0, passes = 0.0;

@@ -114,7 +114,7 @@ TEST_CASE("energy: a bond pulled to rupture by a moving wall: the walls' work is
   REQUIRE(state.bonds.size() == 2);
   core::Workspace ws;
   ws.track_energy = true;
-  const double wS = w * state.bonds.S[0];
+  const double wS = w * scene.bonds.S[0];
   double worst = 0.0;
   int k = 0;
   for (; k < 100000 && state.bonds.n_broken == 0; ++k) {

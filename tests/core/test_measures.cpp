@@ -64,7 +64,7 @@ struct Lattice {
   }
   core::Index particle(int row, int c) const { return row * nx + ((c + nx) % nx); }
   core::Index bond(core::Index a, core::Index b) const {
-    const core::Index k = state.bonds.find(a, b);
+    const core::Index k = scene.bonds.find(a, b);
     REQUIRE(k >= 0);
     return k;
   }
@@ -84,7 +84,7 @@ struct Lattice {
 
 TEST_CASE("measures: an intact bonded lattice: beta 1, no third body, H_3c 0, I undefined", "[measures]") {
   Lattice lat;
-  const core::BondSet& bonds = lat.state.bonds;
+  const core::BondTopology& bonds = lat.scene.bonds;
   REQUIRE(bonds.size() == 40);
   // n0: bottom row 3 (no bond to the cohesive lower wall), the others 4 (the top row has the upper wall's).
   for (int c = 0; c < nx; ++c) {
@@ -182,7 +182,7 @@ TEST_CASE("measures: a never-bonded particle has beta_i 0, is not third body, an
   Lattice lat(0, 0);
   REQUIRE(lat.state.bonds.size() == 37);
   const core::Index loose = lat.particle(0, 0);
-  CHECK(lat.state.bonds.n0[loose] == 0);
+  CHECK(lat.scene.bonds.n0[loose] == 0);
   // The bottom row's 5 bonds at beta 0.6: the three bonded particles of bin 0 have beta_i 0.6 (mean 0.6,
   // not a third body); counting the loose one at beta_i 0 would make the mean 0.45 (third body).
   for (int c = 1; c < nx; ++c) lat.set_beta(lat.up(0, c), 0.6);
@@ -242,7 +242,7 @@ TEST_CASE("measures: energy terms and the relative residual of the balance", "[m
   const core::Index k = lat.right(2, 1);
   const double u = 2e-7;
   lat.state.bonds.open_n[k] = u;
-  const double E_stored = 0.5 * lat.state.bonds.S[k] * C_n * u * u;
+  const double E_stored = 0.5 * lat.scene.bonds.S[k] * C_n * u * u;
   lat.state.bonds.damage_dissipated = 2.0 * E_kin;
   lat.state.energy.D_contact = 3.0 * E_kin;
   lat.state.energy.W_walls = E_kin + E_stored + 5.0 * E_kin;  // balanced

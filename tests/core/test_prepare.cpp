@@ -130,7 +130,7 @@ TEST_CASE("prepare: bonding the prepared sample bonds every pair within bond_dis
   core::Scene scene;
   core::State state;
   core::assemble(cell_input(c.sample.particles, c.sample.height, czm(bd_sample), lower, czm(bd_upper)), scene, state);
-  const core::BondSet& bonds = state.bonds;
+  const core::BondTopology& bonds = scene.bonds;
   REQUIRE(bonds.size() > static_cast<std::size_t>(n_particles));
   // Every pair, brute force: bonded exactly when its law is czm and its gap is below the law's distance.
   const core::Index n = scene.n_disks();
@@ -156,7 +156,7 @@ TEST_CASE("prepare: bonding the prepared sample bonds every pair within bond_dis
   }
   CHECK(mismatched == 0);
   CHECK(static_cast<int>(bonds.size()) == expected);
-  CHECK(core::stored_energy(scene, bonds) == 0.0);
+  CHECK(core::stored_energy(scene, state.bonds) == 0.0);
   // With the upper wall's bond distance at half a radius, every upper-wall disk is bonded to the sample.
   for (int k = 0; k < n_wall; ++k) {
     INFO("upper-wall disk " << k);

@@ -54,7 +54,7 @@ struct ValleyCell {
   }
   core::Index A(int k) const { return 3 * k; }
   void set_beta(core::Index a, core::Index b, double beta) {
-    const core::Index k = state.bonds.find(a, b);
+    const core::Index k = scene.bonds.find(a, b);
     REQUIRE(k >= 0);
     state.bonds.beta[k] = beta;
     if (beta == 0.0) {

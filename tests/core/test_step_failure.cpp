@@ -19,7 +19,7 @@ bench::Cell damaging_cell() {
   bench::make_cell(cell, 0.3, 0, 1200, 1.4e-3, true);
   cell.scene.thermal.enabled = true;
   cell.scene.thermal.every = 1;
-  cell.scene.thermal.integrator = core::init_thermal(cell.scene, cell.state);
+  core::init_thermal(cell.scene, cell.state);
   for (int k = 0; k < 30; ++k) REQUIRE(core::step(cell.scene, cell.state, cell.ws) == core::StepStatus::ok);
   return cell;
 }

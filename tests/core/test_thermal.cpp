@@ -40,7 +40,7 @@ struct Scene {
     scene.material.k_th = k_th;
     scene.mechanics = mechanics;
     scene.thermal = t;
-    scene.thermal.integrator = core::init_thermal(scene, state);
+    core::init_thermal(scene, state);
   }
   void run(int steps) {
     for (int k = 0; k < steps; ++k) REQUIRE(core::step(scene, state, ws) == core::StepStatus::ok);
@@ -218,8 +218,9 @@ TEST_CASE("heat: a boundary domain cooling a hot wall matches the semi-infinite 
   Scene s;
   s.build(spec, t);
   const auto& th = s.state.heat;
-  REQUIRE(th.domains.size() == 1);
-  const core::ThermalDomain& dom = th.domains[0];
+  const core::ThermalNetwork& net = s.scene.heat;
+  REQUIRE(net.domains.size() == 1);
+  const core::ThermalDomain& dom = net.domains[0];
   REQUIRE(dom.nx == n);
   REQUIRE(dom.ny == 200);
   const double t_end = 6.0;  // s: diffusion length sqrt(alpha t) = 4.8 mm, 9.6 rows; the far edge is 100 mm away
@@ -232,7 +233,7 @@ TEST_CASE("heat: a boundary domain cooling a hot wall matches the semi-infinite 
     for (int i = 0; i < dom.nx; ++i) {
       const double T = th.T[static_cast<std::size_t>(dom.first + j * dom.nx + i)];
       worst = std::max(worst, std::abs(T - exact));
-      stored += th.C[static_cast<std::size_t>(dom.first + j * dom.nx + i)] * (T - 300.0);
+      stored += net.C[static_cast<std::size_t>(dom.first + j * dom.nx + i)] * (T - 300.0);
     }
   }
   INFO("largest error " << worst << " K");

@@ -46,7 +46,7 @@ TEST_CASE("nlgs: steps solved by a team of two threads are the serial steps, bit
   // With heat (the bonds' damage and the contacts' dissipation deposited on the disks, in record order).
   serial.scene.thermal.enabled = true;
   serial.scene.thermal.every = 10;
-  serial.scene.thermal.integrator = core::init_thermal(serial.scene, serial.state);
+  core::init_thermal(serial.scene, serial.state);
   bench::Cell threaded = serial;
   core::Team team(2);
   threaded.ws.team = &team;

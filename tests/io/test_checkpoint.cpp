@@ -19,7 +19,7 @@ bench::Cell initial_cell() {
   bench::make_cell(cell, 0.3, 0, 1200, 1.4e-3, true);
   cell.scene.thermal.enabled = true;
   cell.scene.thermal.every = 3;  // (heat pending between two thermal steps at the checkpoint)
-  cell.scene.thermal.integrator = core::init_thermal(cell.scene, cell.state);
+  core::init_thermal(cell.scene, cell.state);
   return cell;
 }
 
@@ -61,7 +61,7 @@ TEST_CASE("checkpoint: a state restored into the initial state is the state, eve
   sample.height = 1.3e-3;
   sample.walls[0] = {{0.0}, {0.0}, {1.9e-5}};
   info.prepared = sample;
-  io::write_checkpoint(dir, run.state, info);
+  io::write_checkpoint(dir, run.scene, run.state, info);
 
   // Restored into the initial state of the same scene: the state of step 61, to the last bit.
   bench::Cell fresh = initial_cell();

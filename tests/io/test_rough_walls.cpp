@@ -201,7 +201,7 @@ TEST_CASE("rough walls: a cut wall glues the particles near its base line into i
   CHECK(std::abs(cut.state.y[static_cast<std::size_t>(cut.scene.n_particles) + 1] + cut.scene.walls[1].line_y - 0.3e-3) < 1e-18);
   // Bonds: the cohesive lower wall has none; every bond to the upper wall joins a particle within its
   // bond_distance of one of its disks, glued ones included.
-  const core::BondSet& b = cut.state.bonds;
+  const core::BondTopology& b = cut.scene.bonds;
   const core::Wall& up = cut.scene.walls[1];
   std::size_t to_glued = 0;
   for (std::size_t k = 0; k < b.size(); ++k) {
@@ -247,9 +247,9 @@ TEST_CASE("rough walls: a prepared sample keeps its cut walls and reloads bit fo
   CHECK(f.scene.offset_y == s.scene.offset_y);
   CHECK(f.state.x == s.state.x);
   CHECK(f.state.y == s.state.y);
-  CHECK(f.state.bonds.disk_a == s.state.bonds.disk_a);
-  CHECK(f.state.bonds.disk_b == s.state.bonds.disk_b);
-  CHECK(f.state.bonds.g0 == s.state.bonds.g0);
+  CHECK(f.scene.bonds.disk_a == s.scene.bonds.disk_a);
+  CHECK(f.scene.bonds.disk_b == s.scene.bonds.disk_b);
+  CHECK(f.scene.bonds.g0 == s.scene.bonds.g0);
   // A prepared file of an older tribosim (no walls): the deck's rows, cut now.
   const tribo::io::PackingGeometry bare{sample.width, sample.height, "old", {}};
   tribo::io::write_disk_file(dir.path / "old.h5", sample.particles, &bare);
@@ -264,7 +264,7 @@ TEST_CASE("rough walls: a boundary domain couples to the wall's outer disks, one
   const RunConfig cut = load_deck_text(deck, "cell.yaml", {"walls.lower.cut_depth=60 um", "walls.upper.cut_depth=60 um"});
   REQUIRE(cut.scene.walls[0].disk_count > 8);
   for (const RunConfig* c : {&plain, &cut}) {
-    const core::ThermalState& th = c->state.heat;
+    const core::ThermalNetwork& th = c->scene.heat;
     REQUIRE(th.domains.size() == 2);
     for (const core::ThermalDomain& d : th.domains) {
       // One cell per row-disk diameter across the period, whatever the wall's disk count; the first row
