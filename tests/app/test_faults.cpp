@@ -7,6 +7,7 @@
 #include <sys/file.h>
 
 #include <cstdio>
+#include <map>
 
 #include "support/cli.hpp"
 
@@ -495,7 +496,12 @@ TEST_CASE("faults: every shipped deck passes check, every shipped sweep expands"
     const Result r = tribosim(dir, {"sweep", sweep.string(), "-o", (dir / sweep.stem()).string()});
     INFO(r.err);
     CHECK(r.code == 0);
-    const std::string stem = sweep.stem().string();
-    CHECK(contains(r.out, stem == "stiffness" ? "12 points in " : stem == "accel-ensemble" ? "10 points in " : stem.rfind("rough-", 0) == 0 ? "5 points in " : "24 points in "));
+    // (each shipped sweep's size, so that an axis lost or added by a change of the expansion shows)
+    static const std::map<std::string, int> points{{"paper", 24},         {"paper-short", 24},   {"paper-ensemble", 4},
+                                                   {"stiffness", 12},     {"accel-ensemble", 10}, {"rough-ensemble", 5},
+                                                   {"rough-variants", 5}};
+    const auto it = points.find(sweep.stem().string());
+    REQUIRE(it != points.end());  // a new sweep file: give its size here
+    CHECK(contains(r.out, std::to_string(it->second) + " points in "));
   }
 }
