@@ -25,8 +25,8 @@
 #include "io/columns.hpp"
 #include "io/disk_file.hpp"
 #include "io/output_dir.hpp"
+#include "io/run_snapshots.hpp"
 #include "io/series.hpp"
-#include "io/snapshot.hpp"
 #include "io/summary.hpp"
 #include "tribo/version.hpp"
 
@@ -37,137 +37,6 @@ using Clock = std::chrono::steady_clock;
 
 std::atomic<int>& stop_signal = core::stop_request;
 extern "C" void on_stop_signal(int sig) { core::stop_request.store(sig); }
-
-// Kind flag of each disk in snapshots: 0 first body (a sample particle, bonded or never bonded), 1 third
-// body (a particle whose bonds are all broken, core::DamageMeter), 2 wall.
-enum DiskKind : std::int32_t { first_body = 0, third_body = 1, wall_disk = 2 };
-
-// Law code of each interaction in the snapshots' contact network.
-enum LawCode : std::int32_t { law_coulomb = 0, law_cohesive = 1, law_bond = 2 };
-constexpr const char* law_codes =
-    "0 coulomb (docs/model.md 4.1), 1 cohesive (4.2; also czm pairs not bonded or broken), 2 intact czm bond (4.3)";
-
-
-// Snapshot of every disk: centres, radii, velocities of the disk centres, kind; with bonds, beta_i
-// (eq. 18; NaN for wall disks, which have no damage); with output.contacts, the contact network.
-class SnapshotTaker {
- public:
-  SnapshotTaker(const core::Scene& scene, const core::State& state, core::DamageMeter& meter,
-                std::filesystem::path dir, bool contacts)
-      : writer_(std::move(dir)), meter_(meter), bonds_(!state.bonds.empty()), contacts_(contacts) {
-    const auto n = static_cast<std::size_t>(scene.n_disks());
-    vx_.resize(n);
-    vy_.resize(n);
-    omega_.resize(n);
-    kind_.resize(n);
-    for (core::Index d = 0; d < scene.n_disks(); ++d) {
-      kind_[d] = scene.wall_of[d] == core::sample_group ? first_body : wall_disk;
-    }
-    if (bonds_) beta_i_.assign(n, std::nan(""));
-  }
-
-  void take(const core::Scene& scene, const core::State& state, const core::Workspace& ws) {
-    // Velocity of a wall disk's centre: v_w + omega_w x (x_d - x_w).
-    for (core::Index d = 0; d < scene.n_disks(); ++d) {
-      const core::Index b = scene.body_of(d);
-      const core::BodyVelocity& v = state.v[b];
-      double ox = 0.0, oy = 0.0;
-      if (b >= scene.n_particles) {
-        const double c = std::cos(state.phi[b]), s = std::sin(state.phi[b]);
-        ox = c * scene.offset_x[d] - s * scene.offset_y[d];
-        oy = s * scene.offset_x[d] + c * scene.offset_y[d];
-      }
-      vx_[d] = v.vx - v.omega * oy;
-      vy_[d] = v.vy + v.omega * ox;
-      omega_[d] = v.omega;
-    }
-    // Damage per particle and the first/third body flag.
-    std::vector<io::SnapshotField> extra;
-    if (bonds_) {
-      meter_.measure(scene, state);
-      const auto beta_i = meter_.beta_i();
-      const auto third = meter_.third_body();
-      for (core::Index i = 0; i < scene.n_particles; ++i) {
-        beta_i_[i] = beta_i[i];
-        kind_[i] = third[i] ? third_body : first_body;
-      }
-      extra.push_back({"beta_i", "-", beta_i_});
-    }
-    if (state.heat.enabled()) {
-      extra.push_back({"T", "K", std::span<const double>(state.heat.T).first(static_cast<std::size_t>(scene.heat.n_disks))});
-    }
-    io::SnapshotDisks disks{state.disk_x, state.disk_y, scene.r, vx_, vy_, omega_, kind_};
-    if (!contacts_) {
-      writer_.write(state.t, state.step, disks, extra);
-      return;
-    }
-    fill_network(scene, state, ws);
-    const std::vector<io::SnapshotField> net_extra = {{"beta", "-", c_beta_}};
-    const io::SnapshotContacts net{c_i_, c_j_, c_Rn_, c_Rt_, c_law_, net_extra, law_codes, scene.period_x};
-    writer_.write(state.t, state.step, disks, extra, &net);
-  }
-  std::size_t count() const { return writer_.count(); }
-  const std::vector<io::SnapshotWriter::Entry>& entries() const { return writer_.entries(); }
-  void resume(std::vector<io::SnapshotWriter::Entry> entries) { writer_.resume(std::move(entries)); }
-
- private:
-  // The contact network of the last step: the contacts of the local problem (pairs within the alert
-  // distance, bonded pairs excluded while intact) and every intact bond (whatever its opening), with their
-  // mean forces over the step (impulse / h; 0 before the first step), their beta (intact bond: its beta;
-  // broken bond or never bonded: 0) and law code (law_codes).
-  void fill_network(const core::Scene& scene, const core::State& state, const core::Workspace& ws) {
-    c_i_.clear();
-    c_j_.clear();
-    c_Rn_.clear();
-    c_Rt_.clear();
-    c_law_.clear();
-    c_beta_.clear();
-    const core::ContactRecords& cs = ws.contacts;
-    for (std::size_t k = 0; k < cs.size(); ++k) {
-      const core::Contact& c = cs.hot[k];
-      const core::Index a = cs.disk_a[k], b = cs.disk_b[k];
-      c_i_.push_back(a);
-      c_j_.push_back(b);
-      c_Rn_.push_back(c.R_n / scene.h);
-      c_Rt_.push_back(c.R_t / scene.h);
-      c_beta_.push_back(0.0);
-      c_law_.push_back(pair_law(scene, a, b) == core::LawKind::coulomb ? law_coulomb : law_cohesive);
-    }
-    // Intact bonds, in bond order; the last step's records (also in bond order) give their forces, none
-    // before the first step.
-    const core::BondSet& bonds = state.bonds;
-    const core::BondRecords& rec = ws.bonds;
-    std::size_t q = 0;
-    for (std::size_t k = 0; k < bonds.size(); ++k) {
-      if (bonds.broken[k]) continue;
-      while (q < rec.size() && static_cast<std::size_t>(rec.bond[q]) < k) ++q;
-      const bool solved = q < rec.size() && static_cast<std::size_t>(rec.bond[q]) == k;
-      c_i_.push_back(scene.bonds.disk_a[k]);
-      c_j_.push_back(scene.bonds.disk_b[k]);
-      c_Rn_.push_back(solved ? rec.hot[q].R_n / scene.h : 0.0);
-      c_Rt_.push_back(solved ? rec.hot[q].R_t / scene.h : 0.0);
-      c_beta_.push_back(bonds.beta[k]);
-      c_law_.push_back(law_bond);
-    }
-  }
-
-  // The law kind between disks a and b (the sample's, or the wall's for a sample-wall pair).
-  static core::LawKind pair_law(const core::Scene& scene, core::Index a, core::Index b) {
-    const core::Index wa = scene.wall_of[a], wb = scene.wall_of[b];
-    const core::Index law = wa == core::sample_group && wb == core::sample_group
-                                ? scene.sample_law
-                                : scene.walls[static_cast<std::size_t>(wa == core::sample_group ? wb : wa)].law;
-    return scene.laws[static_cast<std::size_t>(law)].kind;
-  }
-
-  io::SnapshotWriter writer_;
-  core::DamageMeter& meter_;
-  bool bonds_, contacts_;
-  std::vector<double> vx_, vy_, omega_, beta_i_;
-  std::vector<std::int32_t> kind_;
-  std::vector<std::int32_t> c_i_, c_j_, c_law_;
-  std::vector<double> c_Rn_, c_Rt_, c_beta_;
-};
 
 // A number for messages (a time in s, an energy in J): 6 significant digits ("2.7e-07", not
 // std::to_string's "0.000000").
@@ -573,8 +442,8 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
   io::SeriesRows measure(scene, state, meter);
   std::optional<io::SeriesWriter> series;
   if (series_every > 0) series.emplace(out, measure.columns());
-  std::optional<SnapshotTaker> snaps;
-  if (snap_every > 0) snaps.emplace(scene, state, meter, out, config.output.contacts);
+  std::optional<io::SnapshotTaker> snaps;
+  if (snap_every > 0) snaps.emplace(scene, meter, out, config.output.contacts);
   auto flush_run_file = [&] {
     dir.check();
     io::write_run_h5(out, info, series ? &*series : nullptr);
@@ -760,7 +629,7 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
                           " s): " + std::string(core::describe(status)) + "; the last good state (step " +
                           std::to_string(state.step) + ", t = " + format_6g(state.t) + " s) is saved";
       }
-      if (!snaps) snaps.emplace(scene, state, meter, out, config.output.contacts);
+      if (!snaps) snaps.emplace(scene, meter, out, config.output.contacts);
       write_outputs(true, status == core::StepStatus::thermal_bound);
       code = exit_numerical;
       break;
@@ -785,7 +654,7 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
     if (!energy_ok()) {
       // The row that crossed is written; the snapshot is of the last good state (the row before).
       state = *good;
-      if (!snaps) snaps.emplace(scene, state, meter, out, config.output.contacts);
+      if (!snaps) snaps.emplace(scene, meter, out, config.output.contacts);
       snaps->take(scene, state, good_ws);
       summary.snapshots = static_cast<std::int64_t>(snaps->count());
       code = exit_numerical;
