@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "app/cli.hpp"
+#include "core/driver.hpp"
 #include "core/measure.hpp"
 #include "core/prepare.hpp"
 #include "core/step.hpp"
@@ -611,95 +612,103 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
   // run.h5 from the start, then every minute and at the end (it is rebuilt from series.csv each time).
   flush_run_file();
 
+  // The shear: core::drive steps it; after each step, in this order, the solver's figures, the outputs with the
+  // energy check, the checkpoints, the progress line and run.h5's flush (and then the stop signal).
   int code = exit_ok;
   io::Performance& perf = summary.performance;
   ws.times = {};
-  while (state.step < scene.n_steps) {
-    const core::StepStatus status = core::step(scene, state, ws);
-    if (status != core::StepStatus::ok) {
-      summary.status = io::RunStatus::numerical_failure;
-      if (status == core::StepStatus::thermal_bound && scene.mechanics) {
-        // The thermal step comes last: the step's mechanics are done and good, its conduction is not.
-        summary.message = "step " + std::to_string(state.step) + " (t = " + format_6g(state.t) +
-                          " s): " + std::string(core::describe(status)) +
-                          "; the state after its mechanics, temperatures not conducted over its thermal step, is saved";
-      } else {
-        // The state is still the last good one (t_n): keep it on disk, say why, stop.
-        summary.message = "step " + std::to_string(state.step + 1) + " (t = " + format_6g(state.t + scene.h) +
-                          " s): " + std::string(core::describe(status)) + "; the last good state (step " +
-                          std::to_string(state.step) + ", t = " + format_6g(state.t) + " s) is saved";
-      }
-      if (!snaps) snaps.emplace(scene, meter, out, config.output.contacts);
-      write_outputs(true, status == core::StepStatus::thermal_bound);
-      code = exit_numerical;
-      break;
-    }
-    sweeps_total += ws.stats.sweeps;
-    perf.sweeps += ws.stats.sweeps;
-    perf.contact_sweeps += static_cast<double>(ws.stats.sweeps) * static_cast<double>(ws.stats.n_contacts);
-    perf.checks += ws.stats.checks;
-    perf.damage_passes += ws.stats.damage_passes;
-    perf.refresh_limited += ws.stats.refresh_limited ? 1 : 0;
-    perf.restarts += ws.stats.restarts;
+  core::ObserverFn counters([&](const core::Scene&, const core::State& s, const core::Workspace& w) {
+    sweeps_total += w.stats.sweeps;
+    perf.sweeps += w.stats.sweeps;
+    perf.contact_sweeps += static_cast<double>(w.stats.sweeps) * static_cast<double>(w.stats.n_contacts);
+    perf.checks += w.stats.checks;
+    perf.damage_passes += w.stats.damage_passes;
+    perf.refresh_limited += w.stats.refresh_limited ? 1 : 0;
+    perf.restarts += w.stats.restarts;
     ++perf.steps;
-    summary.max_sweeps = std::max(summary.max_sweeps, ws.stats.sweeps);
-    if (ws.stats.hit_cap) {
+    summary.max_sweeps = std::max(summary.max_sweeps, w.stats.sweeps);
+    if (w.stats.hit_cap) {
       if (summary.capped_steps == 0) {
         std::fprintf(stderr, "tribosim: warning: step %lld reached the NLGS sweep cap (%d sweeps, residual %.3g)\n",
-                     static_cast<long long>(state.step), scene.solver.max_sweeps, ws.stats.residual);
+                     static_cast<long long>(s.step), scene.solver.max_sweeps, w.stats.residual);
       }
       ++summary.capped_steps;
     }
+    return true;
+  });
+  core::ObserverFn outputs([&](const core::Scene&, const core::State&, const core::Workspace&) {
     write_outputs(false);
-    if (!energy_ok()) {
-      // The row that crossed is written; the snapshot is of the last good state (the row before).
-      state = *good;
-      if (!snaps) snaps.emplace(scene, meter, out, config.output.contacts);
-      snaps->take(scene, state, good_ws);
-      summary.snapshots = static_cast<std::int64_t>(snaps->count());
-      code = exit_numerical;
-      break;
+    return energy_ok();
+  });
+  core::ObserverFn checkpoints([&](const core::Scene&, const core::State& s, const core::Workspace&) {
+    if (checkpoint_every > 0 && s.step % checkpoint_every == 0) write_checkpoint("running");
+    return true;
+  });
+  // Progress and periodic flush of run.h5 (and the wall-clock checkpoints), checked every 64 steps.
+  core::ObserverFn progress([&](const core::Scene&, const core::State& s, const core::Workspace& w) {
+    if ((s.step & 63) != 0) return true;
+    const auto now = Clock::now();
+    const double since = std::chrono::duration<double>(now - last_report).count();
+    if (options.progress && since >= progress_seconds(options, tty)) {
+      // (this segment's speed: a restart's earlier steps are not in `elapsed`)
+      const double elapsed = std::chrono::duration<double>(now - start).count();
+      const double frac = static_cast<double>(s.step) / static_cast<double>(scene.n_steps);
+      const double here = static_cast<double>(s.step - first_step);
+      const double rate = here / std::max(elapsed, 1e-9);
+      const double eta = static_cast<double>(scene.n_steps - s.step) / std::max(rate, 1e-12);
+      std::fprintf(stderr, "%sstep %lld/%lld (%.1f%%) t = %.4g s%s  %.0f steps/s  sweeps %d  ETA %s%s",
+                   tty ? "\r" : "", static_cast<long long>(s.step), static_cast<long long>(scene.n_steps),
+                   100.0 * frac, s.t, physics_text().c_str(), rate, w.stats.sweeps, format_duration(eta).c_str(),
+                   tty ? "   " : "\n");
+      last_report = now;
     }
-    if (checkpoint_every > 0 && state.step % checkpoint_every == 0) write_checkpoint("running");
-
-    if (stop_signal.load() != 0) {
-      summary.status = io::RunStatus::interrupted;
-      summary.message = std::string("interrupted by signal ") + std::to_string(stop_signal.load()) + " at step " +
-                        std::to_string(state.step) + "; checkpoint written: continue with tribosim run " +
-                        config.deck_path + " --restart " + out.string();
-      // The checkpoint first: the row and snapshot of the stop are extra, and a restart drops them, so
-      // that the restarted series is the one an uninterrupted run writes.
-      write_checkpoint("interrupted");
-      write_outputs(true);
-      code = exit_restart;
-      break;
+    if (std::chrono::duration<double>(now - last_flush).count() >= 60.0) {
+      flush_run_file();
+      last_flush = now;
     }
-    // Progress and periodic flush of run.h5, checked every 64 steps.
-    if ((state.step & 63) == 0) {
-      const auto now = Clock::now();
-      const double since = std::chrono::duration<double>(now - last_report).count();
-      if (options.progress && since >= progress_seconds(options, tty)) {
-        // (this segment's speed: a restart's earlier steps are not in `elapsed`)
-        const double elapsed = std::chrono::duration<double>(now - start).count();
-        const double frac = static_cast<double>(state.step) / static_cast<double>(scene.n_steps);
-        const double here = static_cast<double>(state.step - first_step);
-        const double rate = here / std::max(elapsed, 1e-9);
-        const double eta = static_cast<double>(scene.n_steps - state.step) / std::max(rate, 1e-12);
-        std::fprintf(stderr, "%sstep %lld/%lld (%.1f%%) t = %.4g s%s  %.0f steps/s  sweeps %d  ETA %s%s",
-                     tty ? "\r" : "", static_cast<long long>(state.step), static_cast<long long>(scene.n_steps),
-                     100.0 * frac, state.t, physics_text().c_str(), rate, ws.stats.sweeps,
-                     format_duration(eta).c_str(), tty ? "   " : "\n");
-        last_report = now;
-      }
-      if (std::chrono::duration<double>(now - last_flush).count() >= 60.0) {
-        flush_run_file();
-        last_flush = now;
-      }
-      if (config.output.checkpoint_wall_interval > 0.0 &&
-          std::chrono::duration<double>(now - last_checkpoint).count() >= config.output.checkpoint_wall_interval) {
-        write_checkpoint("running");
-      }
+    if (config.output.checkpoint_wall_interval > 0.0 &&
+        std::chrono::duration<double>(now - last_checkpoint).count() >= config.output.checkpoint_wall_interval) {
+      write_checkpoint("running");
     }
+    return true;
+  });
+  core::StepObserver* const observers[] = {&counters, &outputs, &checkpoints, &progress};
+  const core::DriveResult driven = core::drive(scene, state, ws, scene.n_steps, observers, &stop_signal);
+  if (driven.end == core::DriveEnd::failed) {
+    const core::StepStatus status = driven.status;
+    summary.status = io::RunStatus::numerical_failure;
+    if (status == core::StepStatus::thermal_bound && scene.mechanics) {
+      // The thermal step comes last: the step's mechanics are done and good, its conduction is not.
+      summary.message = "step " + std::to_string(state.step) + " (t = " + format_6g(state.t) +
+                        " s): " + std::string(core::describe(status)) +
+                        "; the state after its mechanics, temperatures not conducted over its thermal step, is saved";
+    } else {
+      // The state is still the last good one (t_n): keep it on disk, say why, stop.
+      summary.message = "step " + std::to_string(state.step + 1) + " (t = " + format_6g(state.t + scene.h) +
+                        " s): " + std::string(core::describe(status)) + "; the last good state (step " +
+                        std::to_string(state.step) + ", t = " + format_6g(state.t) + " s) is saved";
+    }
+    if (!snaps) snaps.emplace(scene, meter, out, config.output.contacts);
+    write_outputs(true, status == core::StepStatus::thermal_bound);
+    code = exit_numerical;
+  } else if (driven.end == core::DriveEnd::observer) {
+    // The energy check ended it: the row that crossed is written; the snapshot is of the last good state (the
+    // row before).
+    state = *good;
+    if (!snaps) snaps.emplace(scene, meter, out, config.output.contacts);
+    snaps->take(scene, state, good_ws);
+    summary.snapshots = static_cast<std::int64_t>(snaps->count());
+    code = exit_numerical;
+  } else if (driven.end == core::DriveEnd::signal) {
+    summary.status = io::RunStatus::interrupted;
+    summary.message = std::string("interrupted by signal ") + std::to_string(driven.signal) + " at step " +
+                      std::to_string(state.step) + "; checkpoint written: continue with tribosim run " +
+                      config.deck_path + " --restart " + out.string();
+    // The checkpoint first: the row and snapshot of the stop are extra, and a restart drops them, so
+    // that the restarted series is the one an uninterrupted run writes.
+    write_checkpoint("interrupted");
+    write_outputs(true);
+    code = exit_restart;
   }
   if (options.progress && tty) std::fprintf(stderr, "\n");
   if (code == exit_ok) {
@@ -753,18 +762,21 @@ int probe_deck(io::RunConfig& config, std::int64_t steps, const RunOptions& opti
   ws.team = options.team;
   const std::int64_t n = std::min<std::int64_t>(steps, scene.n_steps);
   std::int64_t sweeps = 0;
+  core::ObserverFn count([&](const core::Scene&, const core::State&, const core::Workspace& w) {
+    sweeps += w.stats.sweeps;
+    return true;
+  });
+  core::StepObserver* const observers[] = {&count};
   const auto start = Clock::now();
-  for (std::int64_t k = 0; k < n; ++k) {
-    if (const core::StepStatus status = core::step(scene, state, ws); status != core::StepStatus::ok) {
-      std::fprintf(stderr, "tribosim: probe: step %lld failed: %s\n", static_cast<long long>(state.step + 1),
-                   std::string(core::describe(status)).c_str());
-      return exit_numerical;
-    }
-    sweeps += ws.stats.sweeps;
-    if (stop_signal.load() != 0) {
-      std::fprintf(stderr, "tribosim: probe interrupted by signal %d; nothing was written\n", stop_signal.load());
-      return exit_interrupted;
-    }
+  const core::DriveResult driven = core::drive(scene, state, ws, state.step + n, observers, &stop_signal);
+  if (driven.end == core::DriveEnd::failed) {
+    std::fprintf(stderr, "tribosim: probe: step %lld failed: %s\n", static_cast<long long>(state.step + 1),
+                 std::string(core::describe(driven.status)).c_str());
+    return exit_numerical;
+  }
+  if (driven.end == core::DriveEnd::signal) {
+    std::fprintf(stderr, "tribosim: probe interrupted by signal %d; nothing was written\n", driven.signal);
+    return exit_interrupted;
   }
   const double wall = std::chrono::duration<double>(Clock::now() - start).count();
   const double per_step = n > 0 ? wall / static_cast<double>(n) : 0.0;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/driver.hpp"
 #include "core/measure.hpp"
 
 namespace tribo::core {
@@ -33,32 +34,48 @@ double load_energy_scale(const Scene& scene) {
   return F * d_mean;
 }
 
+namespace {
+
+// The compaction's observer: counts, watches the kinetic energy, ends the drive at rest.
+class RestWatch final : public StepObserver {
+ public:
+  RestWatch(const RestCriterion& rest, CompactionResult& out,
+            const std::function<void(const State&, double E_kin)>& progress)
+      : rest_(rest), out_(out), progress_(progress), bound_(rest.fraction * out.E_ref) {}
+
+  bool after_step(const Scene& scene, const State& state, const Workspace& ws) override {
+    ++out_.steps;
+    out_.sweeps += ws.stats.sweeps;
+    out_.capped_steps += ws.stats.hit_cap ? 1 : 0;
+    out_.E_kin = moving_kinetic_energy(scene, state);
+    if (state.t >= rest_.not_before && out_.E_kin < bound_) {
+      out_.at_rest = true;
+      return false;
+    }
+    if ((out_.steps & 63) == 0 && progress_) progress_(state, out_.E_kin);
+    return true;
+  }
+
+ private:
+  const RestCriterion& rest_;
+  CompactionResult& out_;
+  const std::function<void(const State&, double E_kin)>& progress_;
+  double bound_;
+};
+
+}  // namespace
+
 CompactionResult compact(const Scene& scene, State& state, Workspace& ws, const RestCriterion& rest,
                          const std::atomic<int>* stop,
                          const std::function<void(const State&, double E_kin)>& progress) {
   CompactionResult out;
   out.E_ref = load_energy_scale(scene);
-  const double bound = rest.fraction * out.E_ref;
   out.E_kin = moving_kinetic_energy(scene, state);
-  while (out.steps < rest.max_steps) {
-    out.status = step(scene, state, ws);
-    if (out.status != StepStatus::ok) return out;
-    ++out.steps;
-    out.sweeps += ws.stats.sweeps;
-    out.capped_steps += ws.stats.hit_cap ? 1 : 0;
-    out.E_kin = moving_kinetic_energy(scene, state);
-    if (state.t >= rest.not_before && out.E_kin < bound) {
-      out.at_rest = true;
-      return out;
-    }
-    if ((out.steps & 63) == 0) {
-      if (progress) progress(state, out.E_kin);
-      if (stop != nullptr && stop->load() != 0) {
-        out.stopped = true;
-        return out;
-      }
-    }
-  }
+  RestWatch watch(rest, out, progress);
+  StepObserver* const observers[] = {&watch};
+  const DriveResult r = drive(scene, state, ws, state.step + rest.max_steps, observers, stop);
+  out.status = r.status;
+  out.stopped = r.end == DriveEnd::signal;
   return out;
 }
 

@@ -48,8 +48,8 @@ struct CompactionResult {
   std::int64_t capped_steps = 0;       // steps at the sweep cap
 };
 
-// Steps `state` until the criterion holds, a step fails, max_steps is reached or *stop becomes non-zero.
-// `progress` (if set) is called every 64 steps.
+// Steps `state` (core::drive) until the criterion holds, a step fails, max_steps is reached or *stop becomes
+// non-zero. `progress` (if set) is called every 64 steps.
 CompactionResult compact(const Scene& scene, State& state, Workspace& ws, const RestCriterion& rest,
                          const std::atomic<int>* stop = nullptr,
                          const std::function<void(const State&, double E_kin)>& progress = {});

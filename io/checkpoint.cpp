@@ -127,8 +127,7 @@ std::vector<std::int32_t> ints(const h5::Group& g, const std::string& key, std::
 
 // Reads the arrays into `s`, each of the size its extent gives (the candidates': the first read's).
 template <class S>
-void read_arrays(const h5::Group& g, S& s, std::type_identity_t<std::span<const Array<S>>> arrays, Extents& n,
-                 const std::string& file) {
+void read_arrays(const h5::Group& g, S& s, std::type_identity_t<std::span<const Array<S>>> arrays, Extents& n) {
   for (const Array<S>& a : arrays) {
     std::size_t& size = n.of(a.extent);
     if (a.real != nullptr || a.velocity != nullptr) {
@@ -543,16 +542,16 @@ void restore_state(const std::filesystem::path& checkpoint, const core::Scene& s
   n.list_disks = valid ? nd : 0;
   n.bonds = state.bonds.size();
   n.nodes = state.heat.T.size();
-  read_arrays(f.open_group("bodies"), state, body_arrays, n, file);
+  read_arrays(f.open_group("bodies"), state, body_arrays, n);
   read_scalars(f.open_group("energy"), state.energy, energy_scalars);
   core::ContactSet& cs = state.contacts;
   cs.valid = valid;
   // (the candidates' bonds are there when the scene has bonds: cand_a's size, known once it is read)
   Extents m = n;
   const std::span<const Array<ContactSet>> list(contact_arrays);
-  read_arrays(c, cs, list.first(4), m, file);
+  read_arrays(c, cs, list.first(4), m);
   m.cand_bonds = state.bonds.empty() ? 0 : m.candidates;
-  read_arrays(c, cs, list.last(3), m, file);
+  read_arrays(c, cs, list.last(3), m);
   // Indices, range-checked (a damaged or crafted file must not index past the bodies or the bonds).
   const std::size_t nc = cs.cand_a.size();
   for (std::size_t k = 0; k < nc; ++k) {
@@ -566,15 +565,15 @@ void restore_state(const std::filesystem::path& checkpoint, const core::Scene& s
   if (!state.bonds.empty()) {
     const h5::Group g = f.open_group("bonds");
     core::BondTopology pairs;
-    read_arrays(g, pairs, bond_pairs, n, file);
+    read_arrays(g, pairs, bond_pairs, n);
     if (pairs.disk_a != scene.bonds.disk_a || pairs.disk_b != scene.bonds.disk_b)
       throw std::runtime_error(file + ": bonds/disk_a, disk_b differ from the deck's: not this deck's checkpoint");
-    read_arrays(g, state.bonds, bond_arrays, n, file);
+    read_arrays(g, state.bonds, bond_arrays, n);
     read_scalars(g, state.bonds, bond_scalars);
   }
   if (state.heat.enabled()) {
     const h5::Group g = f.open_group("heat");
-    read_arrays(g, state.heat, heat_arrays, n, file);
+    read_arrays(g, state.heat, heat_arrays, n);
     read_scalars(g, state.heat, heat_scalars);
   }
 }
