@@ -23,6 +23,7 @@
 #include "core/stop.hpp"
 #include "io/deck_tree.hpp"
 #include "io/deck_values.hpp"
+#include "io/law_params.hpp"
 #include "io/disk_file.hpp"
 #include "io/hash.hpp"
 #include "io/schema.hpp"
@@ -772,9 +773,14 @@ class SceneBuilder : public DeckValues {
   // One law from its keys; gamma may come from eta = gamma / (P d_mean L_z) (docs/model.md §4.2).
   core::Law build_law(const std::string& p, double r_ref, double d_mean) {
     core::Law law;
-    const std::string kind = text(p + ".kind");
-    law.kind = kind == "czm" ? core::LawKind::czm : kind == "cohesive" ? core::LawKind::cohesive : core::LawKind::coulomb;
-    law.mu = real(p + ".mu");
+    for (const LawKindSpec& k : law_kinds)
+      if (text(p + ".kind") == k.name) law.kind = k.kind;
+    // Every parameter but the cohesion from its declaration (io/law_params.hpp), whatever the kind reads.
+    for (const LawParam& q : law_params) {
+      if (q.field == nullptr || q.cohesion) continue;
+      const std::string key = p + "." + std::string(q.key);
+      law.*q.field = q.per_r_mean > 0.0 ? derived_length(key, r_ref) : valid(key) ? real(key) : q.absent;
+    }
     // The cohesion section, when given, is every cohesive and czm law's gamma (check_laws refuses both).
     const bool shared = law.kind != core::LawKind::coulomb && (present("cohesion.gamma") || present("cohesion.eta"));
     const std::string source = shared ? std::string("cohesion") : p;
@@ -791,14 +797,6 @@ class SceneBuilder : public DeckValues {
     if (law.kind != core::LawKind::coulomb && P > 0.0) {
       resolved_[p + ".eta"] = {format_full(law.gamma / (P * d_mean * real("depth"))), "", false};
     }
-    law.d_w = derived_length(p + ".d_w", r_ref);
-    law.C_n = valid(p + ".C_n") ? real(p + ".C_n") : 0.0;
-    law.C_t = valid(p + ".C_t") ? real(p + ".C_t") : 0.0;
-    law.w = valid(p + ".w") ? real(p + ".w") : 0.0;
-    law.b = real(p + ".b");
-    law.beta_break = real(p + ".beta_break");
-    law.loss_gap = valid(p + ".loss_gap") ? real(p + ".loss_gap") : HUGE_VAL;
-    law.bond_distance = derived_length(p + ".bond_distance", r_ref);
     return law;
   }
 

@@ -7,6 +7,7 @@
 #include <string_view>
 
 #include "io/deck_values.hpp"
+#include "io/law_params.hpp"
 #include "io/schema.hpp"
 
 namespace tribo::io {
@@ -345,29 +346,23 @@ class DeckChecker : public DeckValues {
     for (const auto& p : law_prefixes()) {
       if (!valid(p + ".kind")) continue;
       const std::string kind = text(p + ".kind");
-      if (cohesion && kind != "coulomb") {
-        for (const std::string k : {"gamma", "eta"}) {
-          if (present(p + "." + k)) {
-            error(key_mark_of(p + "." + k), p + "." + k,
-                  "the deck's cohesion section sets every cohesive and czm law's gamma; give it there only");
-          }
+      // What the cohesion section gives the kind, what it needs and what it ignores, from the parameters'
+      // declarations (io/law_params.hpp).
+      LawKinds bit = 0;
+      for (const LawKindSpec& k : law_kinds)
+        if (kind == k.name) bit = kind_bit(k.kind);
+      const auto key_of = [&](const LawParam& q) { return p + "." + std::string(q.key); };
+      for (const LawParam& q : law_params) {
+        if (q.cohesion && cohesion && (q.read_by & bit) != 0 && present(key_of(q))) {
+          error(key_mark_of(key_of(q)), key_of(q),
+                "the deck's cohesion section sets every cohesive and czm law's gamma; give it there only");
         }
       }
       gamma_or_eta(p);
-      if (kind == "czm") {
-        for (const std::string k : {"C_n", "C_t", "w"}) {
-          if (!present(p + "." + k)) missing(p + "." + k, "a czm law needs it");
-        }
-      }
-      std::vector<std::string> unused;
-      if (kind == "coulomb") {
-        unused = {"gamma", "eta", "d_w", "C_n", "C_t", "w", "b", "beta_break", "bond_distance", "loss_gap"};
-      }
-      if (kind == "cohesive") unused = {"C_n", "C_t", "w", "b", "beta_break", "bond_distance", "loss_gap"};
-      for (const auto& k : unused) {
-        if (present(p + "." + k)) {
-          warning(key_mark_of(p + "." + k), p + "." + k, "ignored by a " + kind + " law");
-        }
+      for (const LawParam& q : law_params) {
+        const std::string key = key_of(q);
+        if ((q.required_by & bit) != 0 && !present(key)) missing(key, "a " + kind + " law needs it");
+        if ((q.read_by & bit) == 0 && present(key)) warning(key_mark_of(key), key, "ignored by a " + kind + " law");
       }
     }
   }

@@ -9,6 +9,7 @@
 #include "core/measure.hpp"
 #include "core/prepare.hpp"
 #include "io/columns.hpp"
+#include "io/law_params.hpp"
 #include "io/schema.hpp"
 #include "io/units.hpp"
 
@@ -33,26 +34,13 @@ std::string format_bytes(double bytes) {
   return format_g(bytes, 3) + " " + units[k];
 }
 
-const char* law_name(core::LawKind k) {
-  switch (k) {
-    case core::LawKind::coulomb: return "coulomb";
-    case core::LawKind::cohesive: return "cohesive";
-    case core::LawKind::czm: return "czm";
-  }
-  return "?";
-}
-
-// One law's parameters that matter for its kind.
+// One law's parameters that its kind reads (io/law_params.hpp); loss_gap when it is set.
 std::string describe_law(const core::Law& law) {
-  std::string out = std::string(law_name(law.kind)) + ", mu " + format_g(law.mu);
-  if (law.kind != core::LawKind::coulomb) {
-    out += ", gamma " + format_si(law.gamma, dim::force) + ", d_w " + format_si(law.d_w, dim::length);
-  }
-  if (law.kind == core::LawKind::czm) {
-    out += ", C_n " + format_si(law.C_n, dim::stiffness_per_area) + ", C_t " +
-           format_si(law.C_t, dim::stiffness_per_area) + ", w " + format_si(law.w, dim::energy_per_area) + ", b " +
-           format_si(law.b, dim::damage_viscosity) + ", beta_break " + format_g(law.beta_break) + ", bond_distance " +
-           format_si(law.bond_distance, dim::length);
+  std::string out(law_kind_name(law.kind));
+  for (const LawParam& q : law_params) {
+    if (q.field == nullptr || (q.read_by & kind_bit(law.kind)) == 0) continue;
+    const double v = law.*q.field;
+    if (std::isfinite(v)) out += ", " + std::string(q.key) + " " + format_si(v, q.dim);
   }
   return out;
 }

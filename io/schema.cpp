@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "core/assemble.hpp"
+#include "io/law_params.hpp"
 
 namespace tribo::io {
 
@@ -62,43 +63,20 @@ KeySpec& kinds(KeySpec& k, std::vector<std::string> packing_kinds) {
   return k;
 }
 
-// The keys of an interaction law under `prefix` (laws.sample, walls.<name>.law): docs/model.md §4.
+// The keys of an interaction law under `prefix` (laws.sample, walls.<name>.law): io/law_params.hpp's tables.
 void add_law(Builder& b, const std::string& prefix, const std::string& what) {
   KeySpec& kind = b.add(prefix + ".kind", Type::choice, "interaction law for " + what + " (docs/model.md §4)");
-  kind.choices = {"coulomb", "cohesive", "czm"};
-  with_default(kind, "coulomb");
-  at_least(with_default(b.real(prefix + ".mu", dim::none, "", "Coulomb friction coefficient"), "0"), 0);
-  at_least(with_default(b.real(prefix + ".gamma", dim::force, "N",
-                               "cohesion force on the slice (cohesive, czm once broken); not with eta"),
-                        "0 N"),
-           0);
-  at_least(b.real(prefix + ".eta", dim::none, "",
-                  "dimensionless cohesion: gamma = eta P d_mean depth (needs a wall with pressure); not with gamma"),
-           0);
-  at_least(per_r_mean(b.real(prefix + ".d_w", dim::length, "mm", "attraction distance of the cohesion"),
-                      core::d_w_per_r_mean),
-           0);
-  above(b.real(prefix + ".C_n", dim::stiffness_per_area, "MPa/mm", "CZM normal stiffness (required for czm)"), 0);
-  above(b.real(prefix + ".C_t", dim::stiffness_per_area, "MPa/mm", "CZM tangential stiffness (required for czm)"),
-        0);
-  above(b.real(prefix + ".w", dim::energy_per_area, "mJ/mm^2", "CZM decohesion energy (required for czm)"), 0);
-  at_least(with_default(b.real(prefix + ".b", dim::damage_viscosity, "N ms/mm",
-                                      "CZM damage viscosity b of b dbeta/dt = -(w - beta Y)_-"),
-                               "0 N ms/mm"), 0);
-  KeySpec& beta_break =
-      with_default(b.real(prefix + ".beta_break", dim::none, "", "a CZM bond with beta below this is broken"),
-                   "0.01");
-  above(beta_break, 0);
-  beta_break.max = 1;
-  beta_break.max_exclusive = true;
-  at_least(per_r_mean(b.real(prefix + ".bond_distance", dim::length, "mm",
-                             "pairs with a gap below this are bonded at t = 0 (czm)"),
-                      core::bond_distance_per_r_mean),
-           0);
-  at_least(b.real(prefix + ".loss_gap", dim::length, "mm",
-                  "czm, LMGC90's behaviour: a bond whose gap exceeds this is lost (broken), as LMGC90 "
-                  "drops a bond whose pair leaves its alert distance (absent: bonds persist until beta_break)"),
-           0);
+  for (const LawKindSpec& k : law_kinds) kind.choices.emplace_back(k.name);
+  with_default(kind, std::string(law_kinds.front().name));
+  for (const LawParam& p : law_params) {
+    KeySpec& k = b.real(prefix + "." + std::string(p.key), p.dim, std::string(p.unit_hint), std::string(p.doc));
+    if (p.per_r_mean > 0.0) per_r_mean(k, p.per_r_mean);
+    if (!p.default_text.empty()) with_default(k, std::string(p.default_text));
+    k.min = p.min;
+    k.min_exclusive = p.min_exclusive;
+    k.max = p.max;
+    k.max_exclusive = p.max_exclusive;
+  }
 }
 
 // The ramp of a force-driven wall dof `q` ("walls.upper.y"): `what` rises linearly from 0 over it.
