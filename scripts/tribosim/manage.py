@@ -19,7 +19,9 @@ HERE = SCRIPTS  # (where campaign and campaign-point are)
 POINT = os.path.join(SCRIPTS, "campaign-point")
 
 # The steady-state window of mean mu and I (campaign.csv): from the end of the running-in, taken at 2 ms (where
-# the paper's H_3c and I are read), to the end of the run; a run shorter than 4 ms averages its second half.
+# the paper's H_3c and I are read), to the end of the run; a run shorter than 4 ms averages its second half
+# (mu_mean, I_mean). The *_2ms columns keep the paper's window t >= 2 ms whatever the run's length (NaN for a run
+# that ends before 2 ms): the same numbers as mu_mean and I_mean for a run of 4 ms or more.
 RUNNING_IN = 2e-3
 # A point rides the sliding wall (the sample stays with the upper wall, nothing wears) when its mean slip at
 # the lower wall over the window, slip_lw, is above this (docs/model.md §7): a wearing rough-wall cell has
@@ -178,6 +180,14 @@ def value_at(series, name, t):
     return series[name][k]
 
 
+def window(series, name, start):
+    """The column's values at the rows with t >= start (a relative 1e-9 below start counts: the times are sums
+    of steps), [] when the series has no such column."""
+    if name not in series:
+        return []
+    return [v for t, v in zip(series["t"], series[name]) if t >= start * (1 - 1e-9)]
+
+
 def stats(values):
     values = [v for v in values if not math.isnan(v)]
     if not values:
@@ -202,6 +212,7 @@ def collect_row(point, params):
     row["V_m_s"] = resolved_number(j, "walls.lower.x.velocity")
     row["gamma_N"] = resolved_number(j, "laws.sample.gamma")
     row["eta"] = resolved_number(j, "laws.sample.eta")
+    row["packing_seed"] = resolved_number(j, "packing.seed")
     row["status"] = state(point)
     # (the whole point's cost: its preparation and every segment of its shear)
     shear = sum(s.get("wall_time_s", 0.0) for s in j.get("segments", [])) or j.get("wall_time_s", math.nan)
@@ -211,31 +222,35 @@ def collect_row(point, params):
         return row
     t_end = s["t"][-1]
     start = RUNNING_IN if t_end >= 2 * RUNNING_IN else 0.5 * t_end
-    window = [m for t, m in zip(s["t"], s["mu"]) if t >= start * (1 - 1e-9)]
     row["t_end_ms"] = 1e3 * t_end
     row["mu_window_ms"] = f"{1e3 * start:g}-{1e3 * t_end:g}"
-    row["mu_mean"], row["mu_std"] = stats(window)
+    row["mu_mean"], row["mu_std"] = stats(window(s, "mu", start))
     # the ratio of the window's mean forces: steadier than the mean of the per-step ratio at a low load
     if "F_t" in s and "F_n" in s:
-        ft, _ = stats([v for t, v in zip(s["t"], s["F_t"]) if t >= start * (1 - 1e-9)])
-        fn, _ = stats([v for t, v in zip(s["t"], s["F_n"]) if t >= start * (1 - 1e-9)])
+        ft, _ = stats(window(s, "F_t", start))
+        fn, _ = stats(window(s, "F_n", start))
         row["mu_forces"] = ft / fn if fn else math.nan
+    # the paper's window, t >= 2 ms to the end, for every run that reaches 2 ms (the mean of the rows, as mu_mean)
+    reaches = t_end >= RUNNING_IN * (1 - 1e-9)
+    row["mu_mean_2ms"] = stats(window(s, "mu", RUNNING_IN))[0] if reaches else math.nan
+    row["beta_2ms"] = value_at(s, "beta", RUNNING_IN)
     row["beta_final"] = s["beta"][-1] if "beta" in s else math.nan
     row["H3c_h_2ms"] = value_at(s, "H_3c_over_h", RUNNING_IN) if "H_3c_over_h" in s else math.nan
     row["H3c_h_end"] = s["H_3c_over_h"][-1] if "H_3c_over_h" in s else math.nan
     if "I" in s:  # the inertial number over the same window (after 2 ms in a full run; NaN while no third body)
-        row["I_mean"], _ = stats([v for t, v in zip(s["t"], s["I"]) if t >= start * (1 - 1e-9)])
+        row["I_mean"], _ = stats(window(s, "I", start))
+        row["I_mean_2ms"] = stats(window(s, "I", RUNNING_IN))[0] if reaches else math.nan
     if "slip_lw" in s:  # the riding indicator over the window: about 1 when the sample rides the sliding wall
-        row["slip_lw_mean"], _ = stats([v for t, v in zip(s["t"], s["slip_lw"]) if t >= start * (1 - 1e-9)])
+        row["slip_lw_mean"], _ = stats(window(s, "slip_lw", start))
         row["rides"] = int(row["slip_lw_mean"] > RIDING_SLIP)
     row["dT_max_final_K"] = s["dT_max"][-1] if "dT_max" in s else math.nan
     row["T_uw_minus_T_lw_final_K"] = s["T_uw_minus_T_lw"][-1] if "T_uw_minus_T_lw" in s else math.nan
     return row
 
 
-COLUMNS = ["point", "P_MPa", "V_m_s", "gamma_N", "eta", "t_end_ms", "mu_mean", "mu_std", "mu_forces", "mu_window_ms",
-           "beta_final", "H3c_h_2ms", "H3c_h_end", "I_mean", "slip_lw_mean", "rides", "dT_max_final_K",
-           "T_uw_minus_T_lw_final_K", "wall_time_s", "status"]
+COLUMNS = ["point", "P_MPa", "V_m_s", "gamma_N", "eta", "packing_seed", "t_end_ms", "mu_mean", "mu_std", "mu_forces",
+           "mu_window_ms", "mu_mean_2ms", "beta_2ms", "beta_final", "H3c_h_2ms", "H3c_h_end", "I_mean", "I_mean_2ms",
+           "slip_lw_mean", "rides", "dT_max_final_K", "T_uw_minus_T_lw_final_K", "wall_time_s", "status"]
 
 
 def point_cost(point):
