@@ -24,6 +24,14 @@ add_test(NAME "python: the tribosim package loads a run"
 set_tests_properties("python: the tribosim package loads a run" PROPERTIES
   ENVIRONMENT "TRIBOSIM_EXE=$<TARGET_FILE:tribosim>;PYTHONPATH=${CMAKE_SOURCE_DIR}/scripts;PYTHONDONTWRITEBYTECODE=1"
   TIMEOUT 600)
+# campaign.csv's windows (tribosim.manage) and scripts/campaign_figures.py's ensembles (--members, --table), on
+# synthetic campaigns written by the test (no binary; matplotlib for the figures).
+add_test(NAME "python: campaign.csv windows and campaign_figures ensembles"
+  COMMAND /usr/bin/python3 -m unittest -v tests.python.test_campaign_figures
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties("python: campaign.csv windows and campaign_figures ensembles" PROPERTIES
+  ENVIRONMENT "PYTHONPATH=${CMAKE_SOURCE_DIR}/scripts;PYTHONDONTWRITEBYTECODE=1"
+  TIMEOUT 600)
 # scripts/paraview_view.py under ParaView's pvbatch (tests/paraview, bash; skipped, 77, without pvbatch), on
 # tiny runs of this build's tribosim.
 add_test(NAME "paraview: pvbatch draws disks at their radius and the force chains"

@@ -1,0 +1,375 @@
+"""Tests of campaign.csv's windows (tribosim.manage.collect_row, scripts/campaign collect) and of
+scripts/campaign_figures.py's ensembles (--members, --table), on synthetic campaigns written here: no binary.
+
+Two campaign folders: the main one (seed 1 of each point) and a member folder, whose points at the main
+point's P, V and gamma are seeds 2 and 4 (finished) and 5 (killed: out of the statistics), and one point at
+a gamma the main folder does not have. Every series is a known function of t, so the windowed means, the
+values at 2 ms and at the end, and the ensembles' mean, min and max are known in closed form.
+
+    PYTHONPATH=scripts /usr/bin/python3 -m unittest -v tests.python.test_campaign_figures
+"""
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import unittest
+
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+SCRIPTS = os.path.join(ROOT, "scripts")
+sys.path.insert(0, SCRIPTS)
+import tribosim  # noqa: E402
+from tribosim import manage  # noqa: E402
+
+try:
+    import matplotlib  # noqa: F401
+except ImportError:  # the figure script needs it; the windows do not
+    cf = None
+else:
+    import campaign_figures as cf
+
+MS = 1e-3
+HEADER = "t[s],mu[-],beta[-],H_3c_over_h[-],I[-],slip_lw[-],F_t[N],F_n[N],dT_max[K],T_uw_minus_T_lw[K]\n"
+# A member's series (t in s, u = t / 1 ms): mu = 5 during the running-in (t < 2 ms), then c + 2 t (its mean over
+# the rows t >= 2 ms, evenly spaced from 2 to 10 ms: c + 0.012); I NaN before 1 ms (no third body) and at 5 ms,
+# 0.5 up to 2 ms, then d + t; beta = 1 - g u; H_3c/h = h (1 + u); dT_max = q u; T_uw - T_lw = -r u.
+SEEDS = {1: dict(c=0.228, d=0.05, g=0.01, h=0.010, q=5.0, r=0.4, wall=1000.0, prep=10.0),
+         2: dict(c=0.238, d=0.06, g=0.015, h=0.012, q=6.0, r=0.5, wall=1200.0, prep=20.0),
+         4: dict(c=0.258, d=0.08, g=0.02, h=0.014, q=8.0, r=0.6, wall=900.0, prep=30.0),
+         5: dict(c=1.000, d=0.90, g=0.09, h=0.050, q=90.0, r=9.0, wall=50.0, prep=5.0)}
+
+
+def write(path, text):
+    with open(path, "w") as f:
+        f.write(text)
+
+
+def rows_of(dt, t_end):
+    return [j * dt for j in range(int(round(t_end / dt)) + 1)]
+
+
+def series_text(times, c, d, g, h, q, r, **_):
+    lines = [HEADER]
+    for t in times:
+        u = t / MS
+        mu = 5.0 if t < 2 * MS * (1 - 1e-9) else c + 2.0 * t
+        if t < 1 * MS * (1 - 1e-9) or abs(t - 5 * MS) < 1e-12:
+            i = math.nan
+        elif t < 2 * MS * (1 - 1e-9):
+            i = 0.5
+        else:
+            i = d + t
+        row = [t, mu, 1.0 - g * u, h * (1.0 + u), i, 0.1, mu, 1.0, q * u, -r * u]
+        lines.append(",".join("%.17g" % v for v in row) + "\n")
+    return "".join(lines)
+
+
+def point(folder, name, P, V, gamma, seed, t_end, dt=0.1 * MS, status="completed"):
+    """A point folder with run.json and series.csv: seed's series (SEEDS) sampled every dt to t_end."""
+    p = os.path.join(folder, name)
+    os.makedirs(p)
+    s = SEEDS[seed]
+    times = rows_of(dt, t_end)
+    write(os.path.join(p, "series.csv"), series_text(times, **s))
+    resolved = {"walls.upper.y.pressure": {"value": P * 1e6, "unit": "Pa"},
+                "walls.lower.x.velocity": {"value": V, "unit": "m/s"},
+                "laws.sample.gamma": {"value": gamma, "unit": "N"},
+                "laws.sample.eta": {"value": gamma / (P * 1e6 * 3.8e-5 * 1e-3), "unit": ""},
+                "packing.seed": {"value": seed, "unit": ""}, "time.duration": {"value": t_end, "unit": "s"}}
+    write(os.path.join(p, "run.json"), json.dumps(
+        {"status": status, "series_rows": len(times), "simulated_time_s": t_end, "wall_time_s": s["wall"],
+         "segments": [], "preparation": {"wall_time_s": s["prep"]}, "resolved": resolved}))
+    return p
+
+
+def campaign(folder, points, seed_column=False):
+    """points.csv and points.list of the point folders `points` (names)."""
+    os.makedirs(folder, exist_ok=True)
+    head = "point,P,V,gamma" + (",seed" if seed_column else "")
+    lines = [head]
+    for name in points:
+        lines.append(name + ',"x","y","z"' + (",%s" % name.rsplit("=", 1)[-1] if seed_column else ""))
+    write(os.path.join(folder, "points.csv"), "\n".join(lines) + "\n")
+    write(os.path.join(folder, "points.list"), "\n".join(points) + "\n")
+
+
+MAIN = "P=10MPa_V=1m-s_gamma=3.8e-2N"  # seed 1, 10 ms, with members
+ALONE = "P=10MPa_V=1m-s_gamma=3.8e-3N"  # seed 1, 10 ms, no member
+SHORT = "P=10MPa_V=1m-s_gamma=3.8e-1N"  # 1.5 ms: no value of the 2 ms window
+THREE = "P=1MPa_V=10m-s_gamma=3.8e-3N"  # 3 ms: mu_mean over its second half, mu_mean_2ms over 2-3 ms
+M2, M4, M5 = MAIN + "_seed=2", MAIN + "_seed=4", MAIN + "_seed=5"
+OTHER = "P=10MPa_V=1m-s_gamma=5e-1N_seed=2"  # a gamma the main campaign does not have
+
+
+def make_campaigns(top):
+    main, members = os.path.join(top, "main"), os.path.join(top, "members")
+    campaign(main, [MAIN, ALONE, SHORT, THREE])
+    point(main, MAIN, 10, 1, 0.038, 1, 10 * MS)
+    point(main, ALONE, 10, 1, 0.0038, 2, 10 * MS)
+    point(main, SHORT, 10, 1, 0.38, 1, 1.5 * MS)
+    point(main, THREE, 1, 10, 0.0038, 1, 3 * MS)
+    campaign(members, [M2, M4, M5, OTHER], seed_column=True)
+    point(members, M2, 10, 1, 0.038, 2, 10 * MS)
+    point(members, M4, 10, 1, 0.038, 4, 10 * MS, dt=0.2 * MS)  # every 0.2 ms: interpolated on the main's times
+    point(members, M5, 10, 1, 0.038, 5, 4 * MS, status="running")  # killed at 4 ms (run.json running, no lock)
+    point(members, OTHER, 10, 1, 0.5, 2, 10 * MS)
+    return main, members
+
+
+def collect(folder):
+    subprocess.run([sys.executable, os.path.join(SCRIPTS, "campaign"), "collect", folder], check=True,
+                   stdout=subprocess.DEVNULL)
+
+
+def expected(seed, t_end=10 * MS, dt=0.1 * MS):
+    """A 10 ms member's campaign.csv values, in closed form (I's mean over its rows, NaN at 5 ms left out)."""
+    s = SEEDS[seed]
+    ts = [t for t in rows_of(dt, t_end) if t >= 2 * MS * (1 - 1e-9) and abs(t - 5 * MS) > 1e-12]
+    return {"mu_mean_2ms": s["c"] + 2.0 * 6 * MS, "I_mean_2ms": s["d"] + sum(ts) / len(ts),
+            "beta_2ms": 1 - 2 * s["g"], "beta_final": 1 - 10 * s["g"], "H3c_h_2ms": 3 * s["h"],
+            "H3c_h_end": 11 * s["h"], "dT_max_final_K": 10 * s["q"], "T_uw_minus_T_lw_final_K": -10 * s["r"],
+            "wall_time_s": s["wall"] + s["prep"], "packing_seed": float(seed)}
+
+
+class Windows(unittest.TestCase):
+    """campaign.csv's columns of the paper's windows."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.top = tempfile.mkdtemp(prefix="tribosim-windows-")
+        cls.main, cls.members = make_campaigns(cls.top)
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.top, ignore_errors=True)
+
+    def row(self, folder, name):
+        return manage.collect_row(os.path.join(folder, name), manage.parameters(folder))
+
+    def test_a_10ms_run(self):
+        r = self.row(self.main, MAIN)
+        for k, v in expected(1).items():
+            self.assertAlmostEqual(r[k], v, delta=1e-12 * max(1.0, abs(v)), msg=k)
+        # the existing window of a run of 4 ms or more is the same: t >= 2 ms to the end
+        self.assertEqual(r["mu_window_ms"], "2-10")
+        self.assertEqual(r["mu_mean"], r["mu_mean_2ms"])
+        self.assertEqual(r["I_mean"], r["I_mean_2ms"])
+        self.assertEqual(r["status"], "finished")
+
+    def test_a_member_on_a_coarser_grid(self):
+        r = self.row(self.members, M4)
+        for k, v in expected(4, dt=0.2 * MS).items():
+            self.assertAlmostEqual(r[k], v, delta=1e-12 * max(1.0, abs(v)), msg=k)
+
+    def test_a_run_shorter_than_2ms(self):
+        r = self.row(self.main, SHORT)
+        for k in ("mu_mean_2ms", "I_mean_2ms", "beta_2ms", "H3c_h_2ms"):
+            self.assertTrue(math.isnan(r[k]), k)
+        self.assertEqual(r["mu_window_ms"], "0.75-1.5")
+        self.assertAlmostEqual(r["mu_mean"], 5.0, delta=1e-12)  # its second half, all running-in
+        self.assertAlmostEqual(r["I_mean"], 0.5, delta=1e-12)  # rows 1-1.5 ms (NaN before 1 ms left out)
+        self.assertAlmostEqual(r["beta_final"], 1 - 1.5 * SEEDS[1]["g"], delta=1e-12)
+
+    def test_a_run_of_3ms(self):
+        r = self.row(self.main, THREE)
+        c, d = SEEDS[1]["c"], SEEDS[1]["d"]
+        self.assertAlmostEqual(r["mu_mean_2ms"], c + 2.0 * 2.5 * MS, delta=1e-12)  # rows 2.0 ... 3.0 ms
+        self.assertAlmostEqual(r["I_mean_2ms"], d + 2.5 * MS, delta=1e-12)
+        # mu_mean keeps its meaning: the second half, 1.5-3 ms, 5 rows of the running-in and 11 after
+        self.assertEqual(r["mu_window_ms"], "1.5-3")
+        self.assertAlmostEqual(r["mu_mean"], (5 * 5.0 + 11 * (c + 2.0 * 2.5 * MS)) / 16, delta=1e-12)
+        self.assertAlmostEqual(r["beta_2ms"], 1 - 2 * SEEDS[1]["g"], delta=1e-12)
+        self.assertAlmostEqual(r["H3c_h_2ms"], 3 * SEEDS[1]["h"], delta=1e-12)
+
+    def test_campaign_csv(self):
+        out = os.path.join(self.top, "campaign-main.csv")
+        subprocess.run([sys.executable, os.path.join(SCRIPTS, "campaign"), "collect", self.main, "--out", out],
+                       check=True, stdout=subprocess.DEVNULL)
+        t = tribosim.read_table(out)
+        names = t.dtype.names
+        for k in ("mu_mean", "mu_std", "mu_forces", "I_mean", "H3c_h_2ms", "H3c_h_end", "beta_final", "wall_time_s",
+                  "mu_mean_2ms", "I_mean_2ms", "beta_2ms", "packing_seed"):
+            self.assertIn(k, names)
+        self.assertEqual(list(t.point), [MAIN, ALONE, SHORT, THREE])
+        k = list(t.point).index(MAIN)
+        for col, v in expected(1).items():  # written with 6 significant digits
+            self.assertAlmostEqual(t[col][k], v, delta=5e-6 * abs(v), msg=col)
+        self.assertTrue(math.isnan(t.mu_mean_2ms[list(t.point).index(SHORT)]))
+
+
+@unittest.skipIf(cf is None, "matplotlib is not installed (scripts/campaign_figures.py needs it)")
+class Ensembles(unittest.TestCase):
+    """scripts/campaign_figures.py --members: the members of a point, their statistics, bands and table."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.top = tempfile.mkdtemp(prefix="tribosim-ensembles-")
+        cls.main, cls.members = make_campaigns(cls.top)
+        collect(cls.main)
+        collect(cls.members)
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.top, ignore_errors=True)
+
+    def rows(self):
+        rows = cf.drawable(cf.load(self.main))
+        lone = cf.attach_members(rows, cf.drawable(cf.load(self.members)))
+        return {r["point"]: r for r in rows}, lone
+
+    def test_members_of_a_point(self):
+        rows, lone = self.rows()
+        self.assertEqual([m["point"] for m in lone], [OTHER])
+        r = rows[MAIN]
+        self.assertEqual([m["point"] for m in r["ensemble"]], [MAIN, M2, M4, M5])
+        self.assertEqual([cf.seed(m) for m in r["counted"]], [1.0, 2.0, 4.0])  # seed 5 was killed: out
+        self.assertEqual([m["status"] for m in r["ensemble"]], ["finished"] * 3 + ["killed"])
+        self.assertEqual(len(cf.spread(r)), 3)
+        self.assertIsNone(rows[ALONE]["ensemble"])
+        self.assertIsNone(cf.spread(rows[ALONE]))
+        v, lo, hi, n = cf.point_value(rows[ALONE], "mu_mean")
+        self.assertEqual((v, n), (rows[ALONE]["mu_mean"], 1))
+        self.assertTrue(math.isnan(lo) and math.isnan(hi))
+
+    def test_ensemble_mean_min_max(self):
+        rows, _ = self.rows()
+        r = rows[MAIN]
+        e = {s: expected(s, dt=0.2 * MS if s == 4 else 0.1 * MS) for s in (1, 2, 4)}
+        for key in ("mu_mean_2ms", "I_mean_2ms", "beta_2ms", "H3c_h_end", "dT_max_final_K", "T_uw_minus_T_lw_final_K",
+                    "wall_time_s"):
+            vals = [e[s][key] for s in (1, 2, 4)]
+            mean, lo, hi, n = cf.point_value(r, key)
+            self.assertEqual(n, 3, key)
+            tol = 1e-5 * max(abs(x) for x in vals)  # (campaign.csv's 6 significant digits)
+            self.assertAlmostEqual(mean, sum(vals) / 3, delta=tol, msg=key)
+            self.assertAlmostEqual(lo, min(vals), delta=tol, msg=key)
+            self.assertAlmostEqual(hi, max(vals), delta=tol, msg=key)
+        # the numbers themselves: mu 0.24, 0.25, 0.27; 1 - beta at the end 0.1, 0.15, 0.2 (min and max of the
+        # transformed values, not the transform of beta's)
+        mean, lo, hi, _ = cf.point_value(r, "mu_mean_2ms")
+        self.assertAlmostEqual(mean, 0.76 / 3, delta=1e-6)
+        self.assertAlmostEqual(lo, 0.24, delta=1e-6)
+        self.assertAlmostEqual(hi, 0.27, delta=1e-6)
+        mean, lo, hi, _ = cf.point_value(r, "beta_final", lambda b: 1.0 - b)
+        self.assertAlmostEqual(mean, 0.15, delta=1e-6)
+        self.assertAlmostEqual(lo, 0.10, delta=1e-6)
+        self.assertAlmostEqual(hi, 0.20, delta=1e-6)
+        self.assertEqual(cf.ensemble_stats([1.0, math.nan, 3.0]), (2.0, 1.0, 3.0, 2))
+        self.assertEqual(cf.ensemble_stats([math.nan])[3], 0)
+
+    def test_band_on_a_common_grid(self):
+        # three lines on their own grids; the band on the first one's times where all three have rows
+        t = np.arange(0.0, 10.5, 0.5)
+        curves = [(t, 1.0 + t), (np.arange(1.0, 10.1, 1.5), 2.0 - 0.5 * np.arange(1.0, 10.1, 1.5)),
+                  (np.linspace(0.0, 8.0, 7), 0.25 * np.linspace(0.0, 8.0, 7))]
+        grid, lo, hi = cf.band_on_grid(t, curves)
+        self.assertEqual(grid[0], 1.0)  # the latest start
+        self.assertEqual(grid[-1], 8.0)  # the earliest end
+        exact = np.array([1.0 + grid, 2.0 - 0.5 * grid, 0.25 * grid])
+        self.assertTrue(np.allclose(lo, exact.min(axis=0), rtol=0, atol=1e-12))
+        self.assertTrue(np.allclose(hi, exact.max(axis=0), rtol=0, atol=1e-12))
+        nan = (t, np.where(t == 4.0, np.nan, 3.0 + 0 * t))  # a NaN of one curve is left out there
+        _, lo, hi = cf.band_on_grid(t, [(t, 1.0 + 0 * t), nan])
+        self.assertEqual(lo[8], 1.0)
+        self.assertEqual(hi[8], 1.0)
+        self.assertEqual(hi[7], 3.0)
+
+    def test_band_of_a_point(self):
+        rows, _ = self.rows()
+        t, lo, hi = cf.ensemble_band(rows[MAIN], "dT_max")  # q u of seeds 1, 2, 4 (seed 4 every 0.2 ms)
+        self.assertTrue(np.allclose(t, np.arange(101) * 0.1, rtol=0, atol=1e-9))
+        self.assertTrue(np.allclose(lo, 5.0 * t, rtol=1e-12, atol=1e-12))
+        self.assertTrue(np.allclose(hi, 8.0 * t, rtol=1e-12, atol=1e-12))
+        t, lo, hi = cf.ensemble_band(rows[MAIN], "T_uw_minus_T_lw")
+        self.assertTrue(np.allclose(lo, -0.6 * t, rtol=1e-12, atol=1e-12))
+        self.assertTrue(np.allclose(hi, -0.4 * t, rtol=1e-12, atol=1e-12))
+        self.assertIsNone(cf.ensemble_band(rows[ALONE], "dT_max"))
+
+    def run_script(self, *args):
+        p = subprocess.run([sys.executable, os.path.join(SCRIPTS, "campaign_figures.py")] + list(args),
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                           env=dict(os.environ, PYTHONDONTWRITEBYTECODE="1"))
+        return p.returncode, p.stdout
+
+    FIGURES = ["fig07_mu.png", "fig08_beta.png", "fig09_dT_walls.png", "fig10_dTmax_damage.png", "fig11_dTmax_mu.png",
+               "fig12_mu_eta.png", "fig13_H3c_time.png", "fig14_H3c_eta.png", "fig15_damage_eta.png",
+               "fig16_dTmax_eta.png"]
+
+    def pngs(self, folder):
+        out = {}
+        for name in self.FIGURES:
+            with open(os.path.join(folder, name), "rb") as f:
+                data = f.read()
+            self.assertEqual(data[:8], b"\x89PNG\r\n\x1a\n", name)
+            self.assertGreater(len(data), 10000, name)
+            out[name] = data
+        return out
+
+    def test_figures_and_table(self):
+        figs, table = os.path.join(self.top, "figs"), os.path.join(self.top, "tables", "ensembles.md")
+        code, out = self.run_script(self.main, "--members", self.members, "--out", figs, "--table", table)
+        self.assertEqual(code, 0, out)
+        self.assertIn("members/%s: no point of the campaign" % OTHER, out)
+        self.assertIn("members/%s (killed) not finished" % M5, out)
+        self.pngs(figs)
+        with open(table) as f:
+            text = f.read()
+        self.assertEqual(text.count("\n## "), 1)
+        self.assertIn("## P = 10 MPa, V = 1 m/s, gamma = 0.038 N", text)
+        lines = [line for line in text.splitlines() if line.startswith("| ")]
+        cells = {line.split(" | ")[0][2:]: [c.strip() for c in line.strip("| \n").split(" | ")] for line in lines}
+        self.assertEqual(sorted(cells), sorted(["member", "main/" + MAIN, "members/" + M2, "members/" + M4,
+                                                "members/" + M5, "**mean** (3 finished)", "**min to max**"]))
+        head = cells["member"]
+        col = lambda name: head.index(name)  # noqa: E731
+        self.assertEqual(cells["members/" + M4][col("seed")], "4")
+        self.assertEqual(cells["members/" + M5][col("status")], "killed")
+        self.assertEqual(cells["main/" + MAIN][col("mu mean, t >= 2 ms")], "0.24")
+        self.assertEqual(cells["**mean** (3 finished)"][col("mu mean, t >= 2 ms")], "0.2533")
+        self.assertEqual(cells["**min to max**"][col("mu mean, t >= 2 ms")], "0.24 to 0.27")
+        self.assertEqual(cells["**mean** (3 finished)"][col("beta at 2 ms")], "0.97")
+        self.assertEqual(cells["**min to max**"][col("beta at end")], "0.8 to 0.9")
+        self.assertEqual(cells["**mean** (3 finished)"][col("H_3c/h at end")], "0.132")
+        self.assertEqual(cells["**min to max**"][col("H_3c/h at 2 ms")], "0.03 to 0.042")
+        self.assertEqual(cells["**mean** (3 finished)"][col("dT_max at end [K]")], "63.33")
+        self.assertEqual(cells["**min to max**"][col("T_uw - T_lw at end [K]")], "-6 to -4")
+        self.assertEqual(cells["**mean** (3 finished)"][col("wall time [s]")], "1053")  # 1010, 1220, 930
+        i_mean = np.mean([expected(s, dt=0.2 * MS if s == 4 else 0.1 * MS)["I_mean_2ms"] for s in (1, 2, 4)])
+        self.assertEqual(cells["**mean** (3 finished)"][col("I mean, t >= 2 ms")], "%.4g" % i_mean)
+
+    def test_without_members_as_before(self):
+        # no --members, and --members whose points match none: the same figures (points without members
+        # are drawn as without the option)
+        plain, unmatched = os.path.join(self.top, "plain"), os.path.join(self.top, "unmatched")
+        code, out = self.run_script(self.main, "--out", plain)
+        self.assertEqual(code, 0, out)
+        lonely = os.path.join(self.top, "lonely")
+        campaign(lonely, [OTHER], seed_column=True)
+        point(lonely, OTHER, 10, 1, 0.5, 2, 10 * MS)
+        collect(lonely)
+        code, out = self.run_script(self.main, "--members", lonely, "--out", unmatched)
+        self.assertEqual(code, 0, out)
+        import matplotlib.image as mpimg
+        a, b = self.pngs(plain), self.pngs(unmatched)
+        for name in self.FIGURES:
+            self.assertTrue(np.array_equal(mpimg.imread(os.path.join(plain, name)),
+                                           mpimg.imread(os.path.join(unmatched, name))), name)
+        self.assertEqual(sorted(a), sorted(b))
+        # with the members: every figure has MAIN's bars or band, so each differs
+        ens = os.path.join(self.top, "with-members")
+        code, out = self.run_script(self.main, "--members", self.members, "--out", ens)
+        self.assertEqual(code, 0, out)
+        for name in self.FIGURES:
+            self.assertFalse(np.array_equal(mpimg.imread(os.path.join(plain, name)),
+                                            mpimg.imread(os.path.join(ens, name))), name)
+        code, out = self.run_script(self.main, "--table", os.path.join(self.top, "t.md"))
+        self.assertEqual(code, 2, out)  # --table needs --members
+        self.assertIn("needs --members", out)
+
+
+if __name__ == "__main__":
+    unittest.main()
