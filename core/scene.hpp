@@ -44,6 +44,8 @@ enum class LawKind : std::uint8_t {
 struct Law {
   LawKind kind = LawKind::coulomb;
   double mu = 0.0;            // -, Coulomb friction coefficient
+  double e = 0.0;             // -, coulomb: Newton's normal restitution coefficient (§4.1); 0: the inelastic
+                              // quasi-shock, a pair kept from penetrating from its predicted gap
   double gamma = 0.0;         // N, cohesion force on the slice (§4.2)
   double d_w = 0.0;           // m, attraction distance (§4.2)
   double C_n = 0.0;           // Pa/m, CZM normal stiffness (§4.3)

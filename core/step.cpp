@@ -141,6 +141,19 @@ void narrow_phase(const Scene& scene, const ContactSet& set, const State& state,
 
     // Law: Coulomb friction, plus the cohesive shift gamma h when within d_w (docs/model.md §4.2).
     const Law& law = scene.laws[static_cast<std::size_t>(scene.law_between(a, b))];
+    if (law.e > 0.0) {
+      // Newton's impact law (docs/model.md §4.1, LMGC90's RST_CLB): active only where the predicted gap is
+      // closed, then U_n^n+1 >= -e U_n^n, U_n^n the pair's normal velocity at t_n.
+      if (g > 0.0) {
+        ws.cleared.push_back(static_cast<Index>(k));
+        rec.hot.pop_back();
+        return;
+      }
+      const BodyVelocity& vi = state.v[static_cast<std::size_t>(c.i)];
+      const BodyVelocity& vj = state.v[static_cast<std::size_t>(c.j)];
+      const double U0 = c.nx * (vj.vx - vi.vx) + c.ny * (vj.vy - vi.vy) + c.cnj * vj.omega - c.cni * vi.omega;
+      c.gap_rate = law.e * std::min(0.0, U0);
+    }
     c.mu = law.mu;
     // (a czm pair that is not, or no longer, bonded follows the cohesive law with the czm law's gamma.)
     c.shift = (law.kind != LawKind::coulomb && g <= law.d_w) ? law.gamma * h : 0.0;
@@ -269,7 +282,7 @@ inline void impulse_powers(const C& c, const SolverBody& vi, const SolverBody& v
 }
 
 // With `heat`, each contact's dissipation is also deposited as heat on its two disks (docs/model.md §5).
-EnergyBudget step_energy(const Scene& scene, const State& state, Workspace& ws, ThermalState* heat) {
+EnergyBudget step_energy(const Scene& scene, Workspace& ws, ThermalState* heat) {
   const Index np = scene.n_particles, nb = scene.n_bodies();
   ws.v_mid.resize(static_cast<std::size_t>(nb));
   for (Index b = 0; b < nb; ++b) {
@@ -417,7 +430,7 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
     commit_contacts(state, ws, ws.stats.rebuilt);
     // The step's energy terms before update() (which keeps the velocities in ws.bodies and ws.v_begin).
     const EnergyBudget de =
-        ws.track_energy || heat != nullptr ? step_energy(scene, state, ws, heat) : EnergyBudget{};
+        ws.track_energy || heat != nullptr ? step_energy(scene, ws, heat) : EnergyBudget{};
     update(scene, state, ws);
     state.energy.W_walls += de.W_walls;
     state.energy.D_contact += de.D_contact;

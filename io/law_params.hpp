@@ -62,8 +62,12 @@ struct LawParam {
 };
 
 // Every parameter of a law, in the schema's (and docs/deck.md's) order.
-inline constexpr std::array<LawParam, 11> law_params{{
+inline constexpr std::array<LawParam, 12> law_params{{
     {"mu", &core::Law::mu, dim::none, "", "Coulomb friction coefficient", "0"},
+    {"e", &core::Law::e, dim::none, "",
+     "Newton's normal restitution: a contact whose predicted gap is closed leaves at -e times its normal velocity "
+     "at the step's start (LMGC90's RST_CLB); 0: the inelastic quasi-shock (IQS)",
+     "0", 0.0, 0.0, false, 1.0, false, coulomb_only},
     {"gamma", &core::Law::gamma, dim::force, "N", "cohesion force on the slice (cohesive, czm once broken); not with eta",
      "0 N", 0.0, 0.0, false, HUGE_VAL, false, with_cohesion, 0, 0.0, true},
     {"eta", nullptr, dim::none, "",

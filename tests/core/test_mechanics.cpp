@@ -144,6 +144,69 @@ TEST_CASE("a head-on inelastic impact conserves momentum and stops the approach"
   CHECK_THAT(state.x[1] - state.x[0] - r1 - r2, WithinAbs(0.0, 1e-9));
 }
 
+TEST_CASE("a head-on impact with Newton's restitution e: momentum kept, the approach reversed at e times its speed",
+          "[mechanics][restitution]") {
+  // Two frictionless disks meeting head-on, e = 0.5 and 1 (docs/model.md §4.1): the closed form of a 1D
+  // impact, relative velocity -e times the approach, momentum conserved; at e = 1 the kinetic energy too.
+  for (const double e : {0.5, 1.0}) {
+    INFO("e = " << e);
+    test::SceneSpec spec;
+    const double r1 = 1e-3, r2 = 2e-3;
+    spec.particles.push_back({0.0, 0.0, r1, 1.0, 0.0});
+    spec.particles.push_back({r1 + r2 + 0.5e-3, 0.0, r2, -0.5, 0.0});
+    spec.sample_law.e = e;
+    spec.h = 1e-5;
+    core::Scene scene;
+    core::State state;
+    test::build(spec, scene, state);
+    const double m1 = scene.mass[0], m2 = scene.mass[1];
+    const double p0 = m1 * 1.0 + m2 * -0.5, E0 = 0.5 * m1 * 1.0 + 0.5 * m2 * 0.25;
+    core::Workspace ws;
+    run(scene, state, ws, 100);  // 1 ms: they meet after ~0.33 ms and part
+    const double p1 = m1 * state.v[0].vx + m2 * state.v[1].vx;
+    CHECK_THAT(p1, WithinAbs(p0, 1e-12 * std::abs(p0)));
+    CHECK_THAT(state.v[1].vx - state.v[0].vx, WithinRel(e * 1.5, 1e-12));
+    CHECK_THAT(state.v[0].vy, WithinAbs(0.0, 1e-15));
+    const double E1 = 0.5 * m1 * state.v[0].vx * state.v[0].vx + 0.5 * m2 * state.v[1].vx * state.v[1].vx;
+    // The energy lost is the closed form's (1 - e^2) mu* U^2 / 2, mu* the reduced mass, U = 1.5 m/s.
+    CHECK_THAT(E0 - E1, WithinAbs((1.0 - e * e) * 0.5 * m1 * m2 / (m1 + m2) * 2.25, 1e-12 * E0));
+    // Apart, and the overlap the impact step left (at most the approach over one step) gone.
+    CHECK(state.x[1] - state.x[0] - r1 - r2 > 0.0);
+  }
+}
+
+TEST_CASE("a disk dropped on a floor with restitution e rebounds at e times its impact speed", "[mechanics][restitution]") {
+  // Dropped from rest 1 mm above a fixed floor under gravity: it hits at v = sqrt(2 g H) and leaves at e v
+  // (to the O(g h) of the step it meets the floor in), and the first rebound peaks at e^2 H.
+  const double r = 1e-3, H = 1e-3, e = 0.8;
+  test::SceneSpec spec;
+  spec.particles.push_back({0.0, r + H, r});
+  test::WallSpec floor = floor_wall();
+  floor.law.e = e;
+  spec.walls.push_back(floor);
+  spec.gy = -g;
+  spec.h = 1e-6;
+  core::Scene scene;
+  core::State state;
+  test::build(spec, scene, state);
+  core::Workspace ws;
+  const double v_hit = std::sqrt(2.0 * g * H);
+  double v_up = 0.0, peak = 0.0;
+  bool hit = false;
+  for (int k = 0; k < 40000; ++k) {  // 40 ms: the fall takes 14.3 ms, the rebound's rise 11.4 ms
+    REQUIRE(core::step(scene, state, ws) == core::StepStatus::ok);
+    if (!hit && state.v[0].vy > 0.0) {
+      hit = true;
+      v_up = state.v[0].vy;
+    }
+    if (hit) peak = std::max(peak, state.y[0] - r);
+    if (hit && state.v[0].vy < 0.0 && state.y[0] - r < 0.5 * peak) break;
+  }
+  REQUIRE(hit);
+  CHECK_THAT(v_up, WithinAbs(e * v_hit, 2.0 * g * spec.h));
+  CHECK_THAT(peak, WithinRel(e * e * H, 1e-3));
+}
+
 TEST_CASE("a disk crosses the periodic boundary and a contact acts across it", "[mechanics][periodic]") {
   const double r = 1e-3, L = 20e-3;
   SECTION("a free disk wraps into [0, L) and keeps its velocity") {

@@ -30,8 +30,16 @@ double value_for(std::size_t k, const io::LawParam& q) {
   return q.max < HUGE_VAL ? 0.37 * q.max : 1e-7 * static_cast<double>(k + 2);
 }
 std::string set_line(const std::string& prefix, const io::LawParam& q, double v) {
-  return prefix + "." + std::string(q.key) + "=" + io::format_g(v, 17) +
-         (q.dim.dimensionless() ? std::string() : " " + io::si_unit(q.dim));
+  std::string line = prefix;
+  line += ".";
+  line += q.key;
+  line += "=";
+  line += io::format_g(v, 17);
+  if (!q.dim.dimensionless()) {
+    line += " ";
+    line += io::si_unit(q.dim);
+  }
+  return line;
 }
 
 std::vector<std::string> warnings_of(const io::RunConfig& c) {
@@ -144,13 +152,14 @@ TEST_CASE("laws: check describes every parameter a law reads, loss_gap when set"
   for (const io::LawParam& q : law_params) {
     if (q.field == nullptr) continue;
     INFO(q.key);
-    CHECK((plain.find(", " + std::string(q.key) + " ") != std::string::npos) == (q.key != "loss_gap"));
+    const bool read = (q.read_by & io::czm_only) != 0;
+    CHECK((plain.find(", " + std::string(q.key) + " ") != std::string::npos) == (read && q.key != "loss_gap"));
   }
   std::vector<std::string> with_gap = czm;
   with_gap.push_back("laws.sample.loss_gap=2 um");
   CHECK(sample_line(io::describe_scene(io::load_deck_text(cell, "cell.yaml", with_gap))).find(", loss_gap 2e-06 m") !=
         std::string::npos);
   const std::string coulomb = sample_line(io::describe_scene(io::load_deck_text(cell, "cell.yaml", {"laws.sample.mu=0.3"})));
-  CHECK(coulomb.rfind("0 (sample-sample): coulomb, mu 0.3", 0) == 0);
+  CHECK(coulomb.rfind("0 (sample-sample): coulomb, mu 0.3, e 0", 0) == 0);
   CHECK(coulomb.find("gamma") == std::string::npos);
 }
