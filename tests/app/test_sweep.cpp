@@ -269,7 +269,9 @@ TEST_CASE("campaign: GNU parallel runs every point, a rerun redoes only the unfi
   REQUIRE(shell(env + campaign + " collect " + quoted(out.string()) + log) == 0);
   const auto rows = lines_of(read_text(out / "campaign.csv"));
   REQUIRE(rows.size() == 5);
-  CHECK(contains(rows[0], "point,P,V,gamma,P_MPa,V_m_s,gamma_N,eta,t_end_ms,mu_mean,mu_std,mu_forces,mu_window_ms,beta_final"));
+  CHECK(contains(rows[0], "point,P,V,gamma,P_MPa,V_m_s,gamma_N,eta,packing_seed,t_end_ms,mu_mean,mu_std,mu_forces,mu_window_ms,"
+                  "mu_mean_2ms,beta_2ms,beta_final,H3c_h_2ms,H3c_h_end,I_mean,I_mean_2ms,slip_lw_mean,rides,"
+                  "dT_max_final_K,T_uw_minus_T_lw_final_K,wall_time_s,status"));
   CHECK(contains(rows[2], "P=5MPa_V=2m-s_gamma=3.8e-2N,5 MPa,2 m/s,3.8e-2 N,5,2,0.038,"));
   // eta = gamma / (P d_mean L_z) = 0.038 / (5e6 * 3.8e-5 * 1e-3) = 0.2, d_mean the packing's (within 0.2 % of 2 r_mean)
   const std::string eta = rows[2].substr(rows[2].find(",0.038,") + 7);
