@@ -3,23 +3,49 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <atomic>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <string>
 #include <vector>
 
-#include "app/run.hpp"
 #include "core/stop.hpp"
 #include "io/columns.hpp"
 #include "io/deck.hpp"
 #include "io/describe.hpp"
+#include "io/run.hpp"
 #include "io/schema.hpp"
 #include "io/sweep.hpp"
 #include "tribo/version.hpp"
 
 namespace tribo::app {
 namespace {
+
+using io::exit_bad_input;
+using io::exit_interrupted;
+using io::exit_ok;
+using io::RunOptions;
+
+extern "C" void on_stop_signal(int sig) { core::stop_request.store(sig); }
+
+// SIGINT, SIGTERM, SIGHUP and SIGUSR1 raise core::stop_request for the whole process (installed by main before the deck is
+// read): the packing generator, the preparation and the run loop stop cleanly at their next check.
+void install_stop_signals() {
+  core::stop_request.store(0);
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP, SIGUSR1}) sigaction(sig, &sa, nullptr);
+  // A file-size limit (ulimit -f) makes write(2) fail with EFBIG, reported like a full disk, instead of
+  // killing the process.
+  std::signal(SIGXFSZ, SIG_IGN);
+  // A closed stderr (`| head`, a dead `tee`) makes a message's write fail with EPIPE instead of killing the
+  // run at its next progress line: the run goes on and ends as it would (its files are the record).
+  std::signal(SIGPIPE, SIG_IGN);
+}
+
 
 // The command line as a shell would read it back: each argument quoted when it needs to be, so that
 // run.json's command can be pasted ("--set" "time.duration=2 ms" keeps its space).
@@ -244,7 +270,7 @@ int main(int argc, char** argv) {
     options.progress = false;
     core::Team team(threads > 0 ? threads : core::Team::hardware_threads());
     options.team = &team;
-    return probe_deck(config, probe_steps, options);
+    return io::probe_deck(config, probe_steps, options);
   }
   RunOptions options;
   options.prepare_only = prepare->parsed();
@@ -295,7 +321,7 @@ int main(int argc, char** argv) {
   options.overwrite = overwrite;
   core::Team team(threads > 0 ? threads : core::Team::hardware_threads());
   options.team = &team;
-  return run_deck(config, options);
+  return io::run_deck(config, options);
 }
 
 }  // namespace tribo::app

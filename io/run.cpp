@@ -1,5 +1,6 @@
-// The run loop: steps, time series and snapshots at their intervals, progress with ETA, clean stops.
-#include "app/run.hpp"
+// A run of a deck: its output folder, the preparation, the shear driven by core::drive with the outputs as its
+// observers (series, snapshots, checkpoints, the energy check, progress), restarts, and check --probe.
+#include "io/run.hpp"
 
 #include <unistd.h>
 
@@ -7,7 +8,6 @@
 #include <chrono>
 #include <algorithm>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
@@ -16,7 +16,6 @@
 #include <sstream>
 #include <vector>
 
-#include "app/cli.hpp"
 #include "core/driver.hpp"
 #include "core/measure.hpp"
 #include "core/prepare.hpp"
@@ -31,13 +30,12 @@
 #include "io/summary.hpp"
 #include "tribo/version.hpp"
 
-namespace tribo::app {
+namespace tribo::io {
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
 std::atomic<int>& stop_signal = core::stop_request;
-extern "C" void on_stop_signal(int sig) { core::stop_request.store(sig); }
 
 // A number for messages (a time in s, an energy in J): 6 significant digits ("2.7e-07", not
 // std::to_string's "0.000000").
@@ -169,22 +167,6 @@ std::string segment_json(const RunOptions& options, std::int64_t first, std::int
 }
 
 }  // namespace
-
-// SIGINT, SIGTERM and SIGHUP raise stop_signal for the whole process (installed by main before the deck is
-// read): the packing generator, the preparation and the run loop stop cleanly at their next check.
-void install_stop_signals() {
-  stop_signal.store(0);
-  struct sigaction sa {};
-  sa.sa_handler = on_stop_signal;
-  sigemptyset(&sa.sa_mask);
-  for (const int sig : {SIGINT, SIGTERM, SIGHUP, SIGUSR1}) sigaction(sig, &sa, nullptr);
-  // A file-size limit (ulimit -f) makes write(2) fail with EFBIG, reported like a full disk, instead of
-  // killing the process.
-  std::signal(SIGXFSZ, SIG_IGN);
-  // A closed stderr (`| head`, a dead `tee`) makes a message's write fail with EPIPE instead of killing the
-  // run at its next progress line: the run goes on and ends as it would (its files are the record).
-  std::signal(SIGPIPE, SIG_IGN);
-}
 
 double progress_seconds(const RunOptions& options, bool tty) {
   return options.progress_interval > 0.0 ? options.progress_interval : tty ? 1.0 : 60.0;
@@ -794,4 +776,4 @@ int probe_deck(io::RunConfig& config, std::int64_t steps, const RunOptions& opti
   return exit_ok;
 }
 
-}  // namespace tribo::app
+}  // namespace tribo::io

@@ -1,4 +1,6 @@
-// Runs a validated deck: the time loop, the outputs it asked for, progress, failure and interruption.
+// Runs a validated deck: the output folder, the preparation, the shear through core::drive with the outputs it
+// asked for as observers, progress, failure, interruption and restart; and check --probe. The command line
+// (app/) only calls these.
 #pragma once
 
 #include <filesystem>
@@ -7,7 +9,15 @@
 #include "core/team.hpp"
 #include "io/deck.hpp"
 
-namespace tribo::app {
+namespace tribo::io {
+
+// Exit codes of tribosim (documented in README.md).
+inline constexpr int exit_ok = 0;
+inline constexpr int exit_bad_input = 2;       // bad deck or usage
+inline constexpr int exit_numerical = 3;       // numerical failure: NaN, runaway, solver cap as error
+inline constexpr int exit_restart = 75;        // EX_TEMPFAIL: stopped on request (a signal), checkpoint written: restart me
+inline constexpr int exit_output = 74;         // EX_IOERR: an output could not be written (full disk, directory gone)
+inline constexpr int exit_interrupted = 130;   // a signal before the run started (deck, packing): nothing written
 
 struct RunOptions {
   std::filesystem::path out_dir;   // where the results go (created when the run starts)
@@ -33,8 +43,4 @@ double progress_seconds(const RunOptions& options, bool tty);
 // preparation plus n_steps at the probe's cost per step). Returns the exit code (0; 3, 130 as run_deck).
 int probe_deck(io::RunConfig& config, std::int64_t steps, const RunOptions& options);
 
-// SIGINT, SIGTERM and SIGHUP set core::stop_request from now on (call once, before reading the deck);
-// SIGXFSZ is ignored, so a file-size limit is an error of the write, not a kill.
-void install_stop_signals();
-
-}  // namespace tribo::app
+}  // namespace tribo::io
