@@ -149,20 +149,7 @@ class SceneBuilder : public DeckValues {
                     format_si(static_cast<double>(in.n_steps) * in.h, dim::time) + ")");
       }
     }
-    in.solver.tol = real("solver.tol");
-    in.solver.max_sweeps = static_cast<int>(integer("solver.max_sweeps"));
-    in.solver.check_every = static_cast<int>(integer("solver.check_every"));
-    in.solver.relaxation = real("solver.relaxation");
-    in.solver.damage_tol = real("solver.damage_tol");
-    in.solver.cap_is_error = text("solver.on_cap") == "error";
-    {
-      const std::string a = text("solver.acceleration");
-      in.solver.acceleration = a == "anderson" ? core::Acceleration::anderson
-                               : a == "nncg"   ? core::Acceleration::nncg
-                                               : core::Acceleration::none;
-    }
-    in.solver.depth = static_cast<int>(integer("solver.depth"));
-    in.solver.predict_checks = value("solver.predict_checks").boolean;
+    read_settings("solver", solver_settings, in.solver);
     in.mechanics = value("time.mechanics").boolean;
     if (section_exists("thermal")) {
       core::ThermalSettings& t = in.thermal;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <map>
 #include <set>
 #include <string>
@@ -14,6 +15,7 @@
 #include "core/prepare.hpp"
 #include "io/deck.hpp"
 #include "io/deck_tree.hpp"
+#include "io/settings.hpp"
 #include "io/units.hpp"
 
 namespace tribo::io {
@@ -56,6 +58,25 @@ class DeckValues {
   [[noreturn]] void throw_errors() { throw DeckErrors(sorted(errors_), sorted(warnings_)); }
 
   // ---- accessors ----
+  // A settings section's values into its record (io/settings.hpp's tables); a key with no value (none given,
+  // no default) leaves its field as it is.
+  template <class R, std::size_t N>
+  void read_settings(const std::string& section, const std::array<Setting<R>, N>& table, R& out) const {
+    for (const Setting<R>& s : table) {
+      const std::string p = section + "." + std::string(s.key);
+      if (!valid(p)) continue;
+      switch (s.type) {
+        case Type::real: out.*s.real = real(p); break;
+        case Type::integer: out.*s.integer = static_cast<int>(integer(p)); break;
+        case Type::boolean: out.*s.boolean = value(p).boolean; break;
+        case Type::choice:
+          for (std::size_t k = 0; k < s.choices.size(); ++k)
+            if (text(p) == s.choices[k]) s.set_choice(out, k);
+          break;
+        default: break;
+      }
+    }
+  }
   bool given(const std::string& p) const { return present_.count(p) != 0 && values_.count(p) != 0; }
   bool present(const std::string& p) const { return present_.count(p) != 0; }
   bool valid(const std::string& p) const { return values_.count(p) != 0; }

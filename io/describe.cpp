@@ -11,6 +11,7 @@
 #include "io/columns.hpp"
 #include "io/law_params.hpp"
 #include "io/schema.hpp"
+#include "io/settings.hpp"
 #include "io/units.hpp"
 
 namespace tribo::io {
@@ -199,17 +200,7 @@ std::string describe_scene(const RunConfig& config) {
   const double t_end = static_cast<double>(s.n_steps) * s.h;
   out << "time: h " << format_si(s.h, dim::time) << ", theta " << format_g(s.theta) << ", " << s.n_steps
       << " steps, simulated time " << format_si(t_end, dim::time) << "\n";
-  out << "solver: tol " << format_g(s.solver.tol) << ", max sweeps " << s.solver.max_sweeps << ", check every "
-      << s.solver.check_every << ", relaxation " << format_g(s.solver.relaxation) << ", damage tol " << format_g(s.solver.damage_tol) << ", on cap " << (s.solver.cap_is_error ? "error" : "warn");
-  switch (s.solver.acceleration) {
-    case core::Acceleration::none: out << ", plain sweeps"; break;
-    case core::Acceleration::anderson: out << ", Anderson depth " << s.solver.depth; break;
-    case core::Acceleration::nncg: out << ", NNCG"; break;
-  }
-  if (s.solver.acceleration != core::Acceleration::none) {
-    out << (s.solver.predict_checks ? ", predicted checks" : ", fixed checks");
-  }
-  out << "\n";
+  out << "solver: " << describe_settings(s.solver, solver_settings) << "\n";
   out << "detection: alert " << format_si(s.alert, dim::length) << ", skin " << format_si(s.skin, dim::length)
       << "\n";
 

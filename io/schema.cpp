@@ -7,6 +7,7 @@
 
 #include "core/assemble.hpp"
 #include "io/law_params.hpp"
+#include "io/settings.hpp"
 
 namespace tribo::io {
 
@@ -352,42 +353,8 @@ std::vector<KeySpec> build_schema() {
                         "1.1"),
            1);
 
-  // --- NLGS solver (docs/model.md §3) ---
-  above(with_default(b.real("solver.tol", dim::none, "", "Quad convergence tolerance"), "1.666e-4"), 0);
-  at_least(with_default(b.add("solver.max_sweeps", Type::integer, "sweep cap per step"), "1000"), 1);
-  at_least(with_default(b.add("solver.check_every", Type::integer, "sweeps between convergence checks"), "10"), 1);
-  KeySpec& relax = above(
-      with_default(b.real("solver.relaxation", dim::none, "",
-                          "relaxation omega of the Gauss-Seidel sweep (LMGC90's RELAX): each impulse moves omega of "
-                          "the way to its local solution; 1 < omega < 2 over-relaxes, which needs fewer sweeps on "
-                          "bonded samples; the converged solution and the Quad check do not depend on it"),
-                   "1"),
-      0);
-  relax.max = 2;
-  above(with_default(b.real("solver.damage_tol", dim::none, "",
-                            "implicit damage: every check pass re-evaluates each bond's beta at the current "
-                            "iterate; a step converges at a check where no beta moved by more than damage_tol "
-                            "of itself (a smaller move is not applied, so beta lags by at most this)"),
-                     "1e-6"),
-        0);
-  KeySpec& accel = with_default(
-      b.add("solver.acceleration", Type::choice,
-            "how the sweeps are accelerated (docs/model.md §3): none; anderson, each sweep started from the "
-            "least-squares extrapolation of the last `depth` sweeps; nncg, the nonsmooth nonlinear conjugate "
-            "gradient. Every iterate checked or kept is a sweep's output, and the Quad check is the same"),
-      "anderson");
-  accel.choices = {"none", "anderson", "nncg"};
-  KeySpec& depth = at_least(
-      with_default(b.add("solver.depth", Type::integer, "acceleration anderson: sweeps its extrapolation remembers"),
-                   "3"),
-      1);
-  depth.max = 8;
-  with_default(b.add("solver.predict_checks", Type::boolean,
-                     "accelerated: check also when the residual predicted from the sweep's change (scaled at the "
-                     "last check) is below tol, not only every check_every sweeps"),
-               "true");
-  KeySpec& on_cap = with_default(b.add("solver.on_cap", Type::choice, "what a step reaching the cap does"), "warn");
-  on_cap.choices = {"warn", "error"};
+  // --- NLGS solver (docs/model.md §3): io/settings.hpp ---
+  declare_settings(b.keys, "solver", solver_settings);
 
   // --- contact detection ---
   at_least(per_r_mean(b.real("detection.alert", dim::length, "mm", "a pair with predicted gap below this is a contact"),

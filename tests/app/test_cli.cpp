@@ -81,7 +81,7 @@ TEST_CASE("cli: --set overrides show in check", "[cli]") {
     CHECK(r.code == 0);
     CHECK(contains(r.out, "\ntime: h 1e-08 s, theta 0.5, 200 steps, simulated time 2e-06 s\n"));
     CHECK(contains(r.out, "  series: every 2e-08 s, 101 rows\n"));
-    CHECK(contains(r.out, "max sweeps 50,"));
+    CHECK(contains(r.out, "\nsolver: tol 0.0001666, max_sweeps 50, check_every 10,"));
   }
   SECTION("an override without its unit is located in the --set text") {
     const Result r = tribosim(dir, {"check", quickstart, "--set", "solver.tol=1e-5", "--set", "time.h=2e-8"});

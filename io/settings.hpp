@@ -1,0 +1,122 @@
+// Settings sections that declare themselves: one table per section, each row a key bound to a field of the
+// typed core record it sets (its type, unit, range, default and doc). The schema's keys of the section (so
+// docs/deck.md and `tribosim schema`), the deck's reading of it and `check`'s description of it are all made
+// from the table: a new setting is one row here, its field in the core record and its use in core.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/scene.hpp"
+#include "io/schema.hpp"
+#include "io/units.hpp"
+
+namespace tribo::io {
+
+// One key of a section bound to a field of the record R.
+template <class R>
+struct Setting {
+  std::string_view key;                         // under the section
+  Type type = Type::real;
+  double R::*real = nullptr;                    // Type::real
+  int R::*integer = nullptr;                    // Type::integer
+  bool R::*boolean = nullptr;                   // Type::boolean
+  std::span<const std::string_view> choices{};  // Type::choice: the names, the field set and read by index
+  void (*set_choice)(R&, std::size_t) = nullptr;
+  std::size_t (*get_choice)(const R&) = nullptr;
+  Dimension dim{};                              // Type::real
+  std::string_view unit_hint{};
+  std::string_view doc{};
+  std::string_view default_text{};              // in deck units; empty: none
+  double min = -no_limit;
+  bool min_exclusive = false;
+  double max = no_limit;
+  bool max_exclusive = false;
+};
+
+// The schema's keys of a section, in the table's order.
+template <class R, std::size_t N>
+void declare_settings(std::vector<KeySpec>& keys, std::string_view section, const std::array<Setting<R>, N>& table) {
+  for (const Setting<R>& s : table) {
+    KeySpec k;
+    k.path = std::string(section) + "." + std::string(s.key);
+    k.type = s.type;
+    k.dim = s.dim;
+    k.unit_hint = std::string(s.unit_hint);
+    k.doc = std::string(s.doc);
+    if (!s.default_text.empty()) k.default_text = std::string(s.default_text);
+    k.min = s.min;
+    k.min_exclusive = s.min_exclusive;
+    k.max = s.max;
+    k.max_exclusive = s.max_exclusive;
+    for (const std::string_view c : s.choices) k.choices.emplace_back(c);
+    keys.push_back(std::move(k));
+  }
+}
+
+// A record's settings as `check` prints them: "key value, key value, ..." in the table's order (reals in SI).
+template <class R, std::size_t N>
+std::string describe_settings(const R& record, const std::array<Setting<R>, N>& table) {
+  std::string out;
+  for (const Setting<R>& s : table) {
+    if (!out.empty()) out += ", ";
+    out += s.key;
+    out += " ";
+    switch (s.type) {
+      case Type::real: out += format_si(record.*s.real, s.dim); break;
+      case Type::integer: out += std::to_string(record.*s.integer); break;
+      case Type::boolean: out += record.*s.boolean ? "true" : "false"; break;
+      case Type::choice: out += s.choices[s.get_choice(record)]; break;
+      default: break;
+    }
+  }
+  return out;
+}
+
+// --- the NLGS solver (docs/model.md §3): core::SolverSettings ---
+inline constexpr std::array<std::string_view, 3> acceleration_names{"none", "anderson", "nncg"};  // core::Acceleration
+inline constexpr std::array<std::string_view, 2> on_cap_names{"warn", "error"};
+inline constexpr std::array<Setting<core::SolverSettings>, 9> solver_settings{{
+    {.key = "tol", .real = &core::SolverSettings::tol, .doc = "Quad convergence tolerance", .default_text = "1.666e-4",
+     .min = 0.0, .min_exclusive = true},
+    {.key = "max_sweeps", .type = Type::integer, .integer = &core::SolverSettings::max_sweeps,
+     .doc = "sweep cap per step", .default_text = "1000", .min = 1.0},
+    {.key = "check_every", .type = Type::integer, .integer = &core::SolverSettings::check_every,
+     .doc = "sweeps between convergence checks", .default_text = "10", .min = 1.0},
+    {.key = "relaxation", .real = &core::SolverSettings::relaxation,
+     .doc = "relaxation omega of the Gauss-Seidel sweep (LMGC90's RELAX): each impulse moves omega of the way to its "
+            "local solution; 1 < omega < 2 over-relaxes, which needs fewer sweeps on bonded samples; the converged "
+            "solution and the Quad check do not depend on it",
+     .default_text = "1", .min = 0.0, .min_exclusive = true, .max = 2.0},
+    {.key = "damage_tol", .real = &core::SolverSettings::damage_tol,
+     .doc = "implicit damage: every check pass re-evaluates each bond's beta at the current iterate; a step converges "
+            "at a check where no beta moved by more than damage_tol of itself (a smaller move is not applied, so beta "
+            "lags by at most this)",
+     .default_text = "1e-6", .min = 0.0, .min_exclusive = true},
+    {.key = "acceleration", .type = Type::choice, .choices = acceleration_names,
+     .set_choice = [](core::SolverSettings& s, std::size_t k) { s.acceleration = static_cast<core::Acceleration>(k); },
+     .get_choice = [](const core::SolverSettings& s) { return static_cast<std::size_t>(s.acceleration); },
+     .doc = "how the sweeps are accelerated (docs/model.md §3): none; anderson, each sweep started from the "
+            "least-squares extrapolation of the last `depth` sweeps; nncg, the nonsmooth nonlinear conjugate "
+            "gradient. Every iterate checked or kept is a sweep's output, and the Quad check is the same",
+     .default_text = "anderson"},
+    {.key = "depth", .type = Type::integer, .integer = &core::SolverSettings::depth,
+     .doc = "acceleration anderson: sweeps its extrapolation remembers", .default_text = "3", .min = 1.0, .max = 8.0},
+    {.key = "predict_checks", .type = Type::boolean, .boolean = &core::SolverSettings::predict_checks,
+     .doc = "accelerated: check also when the residual predicted from the sweep's change (scaled at the last check) "
+            "is below tol, not only every check_every sweeps",
+     .default_text = "true"},
+    {.key = "on_cap", .type = Type::choice, .choices = on_cap_names,
+     .set_choice = [](core::SolverSettings& s, std::size_t k) { s.cap_is_error = k == 1; },
+     .get_choice = [](const core::SolverSettings& s) -> std::size_t { return s.cap_is_error ? 1 : 0; },
+     .doc = "what a step reaching the cap does", .default_text = "warn"},
+}};
+static_assert(static_cast<std::size_t>(core::Acceleration::none) == 0 &&
+              static_cast<std::size_t>(core::Acceleration::anderson) == 1 &&
+              static_cast<std::size_t>(core::Acceleration::nncg) == 2);
+
+}  // namespace tribo::io
