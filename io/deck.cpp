@@ -154,28 +154,14 @@ class SceneBuilder : public DeckValues {
     if (section_exists("thermal")) {
       core::ThermalSettings& t = in.thermal;
       t.enabled = true;
-      t.T0 = real("thermal.T0");
-      t.psi = real("thermal.psi");
-      const std::string integ = text("thermal.integrator");
-      t.integrator = integ == "implicit" ? core::ThermalIntegrator::implicit_euler : core::ThermalIntegrator::explicit_euler;
-      t.integrator_auto = integ == "auto";
-      t.every = static_cast<int>(integer("thermal.every"));
-      t.nu = present("thermal.nu") ? real("thermal.nu") : 0.0;
-      t.nu_pair = text("thermal.coordination") == "pair";
-      t.max_substeps = static_cast<int>(integer("thermal.max_substeps"));
+      read_settings("thermal", thermal_settings, t);
       if (present("thermal.hold_below") != present("thermal.hold_T")) {
         error(mark_of_section("thermal"), present("thermal.hold_below") ? "thermal.hold_T" : "thermal.hold_below",
               "thermal.hold_below and thermal.hold_T go together");
-      } else if (present("thermal.hold_below")) {
-        t.hold_below = real("thermal.hold_below");
-        t.hold_T = real("thermal.hold_T");
       }
       if (present("thermal.domains.height")) {
         t.domains = true;
-        t.domain_height = real("thermal.domains.height");
-        t.domain_cells_x = present("thermal.domains.cells_x") ? static_cast<int>(integer("thermal.domains.cells_x")) : 0;
-        t.domain_first_dy = present("thermal.domains.first_dy") ? real("thermal.domains.first_dy") : 0.0;
-        t.domain_growth = real("thermal.domains.growth");
+        read_settings("thermal", thermal_domain_settings, t);
       }
     }
 

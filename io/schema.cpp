@@ -313,45 +313,13 @@ std::vector<KeySpec> build_schema() {
                "true");
 
   // --- heat (docs/model.md §5); the section's presence switches it on ---
-  KeySpec& T0 = above(with_default(b.real("thermal.T0", dim::temperature, "K", "initial and reference temperature"), "300 K"), 0);
-  T0.max = 1e5;
-  KeySpec& psi = at_least(with_default(b.real("thermal.psi", dim::none, "", "share of the dissipated energy that becomes heat"), "1"), 0);
-  psi.max = 1;
-  KeySpec& integ = with_default(b.add("thermal.integrator", Type::choice,
-                                      "explicit Euler (the paper's), implicit backward Euler, or auto: explicit "
-                                      "when the thermal step is within the stability bound at t = 0, else implicit"),
-                                "auto");
-  integ.choices = {"auto", "explicit", "implicit"};
-  at_least(with_default(b.add("thermal.every", Type::integer, "mechanical steps per thermal step (dt_th = every h)"), "100"), 1);
-  above(b.real("thermal.nu", dim::none, "", "coordination of H^c = pi k L_z / nu (absent: thermal.coordination)"), 0);
-  KeySpec& coord = with_default(b.add("thermal.coordination", Type::choice,
-                                      "nu of H^c: mean (the sample's mean bond count at t = 0, LMGC90's) or pair "
-                                      "(the mean of the two particles' own counts)"),
-                                "mean");
-  coord.choices = {"mean", "pair"};
-  at_least(with_default(b.add("thermal.max_substeps", Type::integer,
-                              "explicit: a thermal step needing more sub-steps than this stops the run"),
-                        "1000"),
-           1);
-  b.real("thermal.hold_below", dim::length, "mm", "disks whose centre is below this height are held at hold_T");
-  above(b.real("thermal.hold_T", dim::temperature, "K", "temperature of the held disks"), 0);
+  declare_settings(b.keys, "thermal", thermal_settings);
   for (const char* wall : core::cell_walls) {
     above(b.real(std::string("thermal.fixed.") + wall, dim::temperature, "K",
                  std::string("hold the ") + wall + " wall's disks at this temperature (absent: free)"),
           0);
   }
-  above(b.real("thermal.domains.height", dim::length, "mm",
-               "boundary domains (paper §4.4): continuum grids below wall lower and above wall upper, this "
-               "high from the wall's outer disks' centres to a far edge held at T0 (the paper: 10 h); absent: none"),
-        0);
-  at_least(b.add("thermal.domains.cells_x", Type::integer, "grid cells across the period (absent: one per outer-disk diameter, whatever the wall's disk count)"), 1);
-  above(b.real("thermal.domains.first_dy", dim::length, "mm",
-               "height of the grid row next to the wall (absent: the mean diameter of the wall's outer disks)"),
-        0);
-  at_least(with_default(b.real("thermal.domains.growth", dim::none, "",
-                               "each grid row this much taller than the one before it"),
-                        "1.1"),
-           1);
+  declare_settings(b.keys, "thermal", thermal_domain_settings);
 
   // --- NLGS solver (docs/model.md §3): io/settings.hpp ---
   declare_settings(b.keys, "solver", solver_settings);

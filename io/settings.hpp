@@ -119,4 +119,62 @@ static_assert(static_cast<std::size_t>(core::Acceleration::none) == 0 &&
               static_cast<std::size_t>(core::Acceleration::anderson) == 1 &&
               static_cast<std::size_t>(core::Acceleration::nncg) == 2);
 
+// --- heat (docs/model.md §5): core::ThermalSettings; the section's presence switches it on. Between the two
+// tables the schema has thermal.fixed.<wall> (a wall's disks held: per wall, io/deck.cpp); the boundary
+// domains are on when domains.height is given ---
+inline constexpr std::array<std::string_view, 3> integrator_names{"auto", "explicit", "implicit"};
+inline constexpr std::array<std::string_view, 2> coordination_names{"mean", "pair"};
+inline constexpr std::array<Setting<core::ThermalSettings>, 9> thermal_settings{{
+    {.key = "T0", .real = &core::ThermalSettings::T0, .dim = dim::temperature, .unit_hint = "K",
+     .doc = "initial and reference temperature", .default_text = "300 K", .min = 0.0, .min_exclusive = true,
+     .max = 1e5},
+    {.key = "psi", .real = &core::ThermalSettings::psi, .doc = "share of the dissipated energy that becomes heat",
+     .default_text = "1", .min = 0.0, .max = 1.0},
+    {.key = "integrator", .type = Type::choice, .choices = integrator_names,
+     .set_choice =
+         [](core::ThermalSettings& t, std::size_t k) {
+           t.integrator_auto = k == 0;
+           t.integrator = k == 2 ? core::ThermalIntegrator::implicit_euler : core::ThermalIntegrator::explicit_euler;
+         },
+     .get_choice =
+         [](const core::ThermalSettings& t) -> std::size_t {
+           return t.integrator_auto ? 0 : t.integrator == core::ThermalIntegrator::explicit_euler ? 1 : 2;
+         },
+     .doc = "explicit Euler (the paper's), implicit backward Euler, or auto: explicit when the thermal step is within "
+            "the stability bound at t = 0, else implicit",
+     .default_text = "auto"},
+    {.key = "every", .type = Type::integer, .integer = &core::ThermalSettings::every,
+     .doc = "mechanical steps per thermal step (dt_th = every h)", .default_text = "100", .min = 1.0},
+    {.key = "nu", .real = &core::ThermalSettings::nu,
+     .doc = "coordination of H^c = pi k L_z / nu (absent: thermal.coordination)", .min = 0.0, .min_exclusive = true},
+    {.key = "coordination", .type = Type::choice, .choices = coordination_names,
+     .set_choice = [](core::ThermalSettings& t, std::size_t k) { t.nu_pair = k == 1; },
+     .get_choice = [](const core::ThermalSettings& t) -> std::size_t { return t.nu_pair ? 1 : 0; },
+     .doc = "nu of H^c: mean (the sample's mean bond count at t = 0, LMGC90's) or pair (the mean of the two "
+            "particles' own counts)",
+     .default_text = "mean"},
+    {.key = "max_substeps", .type = Type::integer, .integer = &core::ThermalSettings::max_substeps,
+     .doc = "explicit: a thermal step needing more sub-steps than this stops the run", .default_text = "1000",
+     .min = 1.0},
+    {.key = "hold_below", .real = &core::ThermalSettings::hold_below, .dim = dim::length, .unit_hint = "mm",
+     .doc = "disks whose centre is below this height are held at hold_T"},
+    {.key = "hold_T", .real = &core::ThermalSettings::hold_T, .dim = dim::temperature, .unit_hint = "K",
+     .doc = "temperature of the held disks", .min = 0.0, .min_exclusive = true},
+}};
+inline constexpr std::array<Setting<core::ThermalSettings>, 4> thermal_domain_settings{{
+    {.key = "domains.height", .real = &core::ThermalSettings::domain_height, .dim = dim::length, .unit_hint = "mm",
+     .doc = "boundary domains (paper §4.4): continuum grids below wall lower and above wall upper, this high from "
+            "the wall's outer disks' centres to a far edge held at T0 (the paper: 10 h); absent: none",
+     .min = 0.0, .min_exclusive = true},
+    {.key = "domains.cells_x", .type = Type::integer, .integer = &core::ThermalSettings::domain_cells_x,
+     .doc = "grid cells across the period (absent: one per outer-disk diameter, whatever the wall's disk count)",
+     .min = 1.0},
+    {.key = "domains.first_dy", .real = &core::ThermalSettings::domain_first_dy, .dim = dim::length,
+     .unit_hint = "mm",
+     .doc = "height of the grid row next to the wall (absent: the mean diameter of the wall's outer disks)",
+     .min = 0.0, .min_exclusive = true},
+    {.key = "domains.growth", .real = &core::ThermalSettings::domain_growth,
+     .doc = "each grid row this much taller than the one before it", .default_text = "1.1", .min = 1.0},
+}};
+
 }  // namespace tribo::io

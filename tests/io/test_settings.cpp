@@ -2,6 +2,7 @@
 // read by the deck into its field, and is shown by check, tested through the deck rather than against itself.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -16,25 +17,51 @@ namespace {
 
 const std::string lattice = std::string(TRIBO_SOURCE_DIR) + "/tests/io/lattice_good.yaml";
 
-// A value other than the default for each solver setting, as --set text, and what the field must then hold.
+// A cell with walls (for the boundary domains), and heat.
+const char* cell = R"(
+packing: {kind: random, count: 40, r_mean: 0.019 mm, width: 0.3 mm, height: 0.3 mm, seed: 7}
+walls:
+  lower: {x: {velocity: 1 m/s}}
+  upper: {y: {pressure: 10 MPa}}
+time: {h: 1e-8 s, steps: 10}
+thermal: {domains: {height: 1 mm}}
+)";
+
+// A value other than the default for a setting, as --set text, and what the field must then hold.
 struct Case {
   std::string set;
   double expect;  // the field's value (a choice: its index; a boolean: 0 or 1)
 };
-Case case_for(const io::Setting<core::SolverSettings>& s) {
-  const std::string key = "solver." + std::string(s.key) + "=";
+template <class R>
+Case case_for(const std::string& section, const io::Setting<R>& s) {
+  Case c{section, 0.0};
+  c.set += ".";
+  c.set += s.key;
+  c.set += "=";
   switch (s.type) {
-    case io::Type::real: {
-      const double v = s.max < io::no_limit ? 0.5 * s.max + 0.25 : 3.5e-5;  // (relaxation 1.25)
-      return {key + io::format_g(v, 17), v};
-    }
-    case io::Type::integer: return {key + "7", 7.0};
-    case io::Type::boolean: return {key + "false", 0.0};
-    case io::Type::choice: return {key + std::string(s.choices.back()), static_cast<double>(s.choices.size() - 1)};
-    default: return {key, 0.0};
+    case io::Type::real:
+      c.expect = s.max < io::no_limit ? 0.5 * s.max + 0.25 : s.min >= 1.0 ? 1.5 : 3.5e-5;
+      c.set += io::format_g(c.expect, 17);
+      if (!s.dim.dimensionless()) {
+        c.set += " ";
+        c.set += io::si_unit(s.dim);
+      }
+      break;
+    case io::Type::integer:
+      c.set += "7";
+      c.expect = 7.0;
+      break;
+    case io::Type::boolean: c.set += "false"; break;
+    case io::Type::choice:
+      c.set += s.choices.back();
+      c.expect = static_cast<double>(s.choices.size() - 1);
+      break;
+    default: break;
   }
+  return c;
 }
-double field_of(const core::SolverSettings& r, const io::Setting<core::SolverSettings>& s) {
+template <class R>
+double field_of(const R& r, const io::Setting<R>& s) {
   switch (s.type) {
     case io::Type::real: return r.*s.real;
     case io::Type::integer: return r.*s.integer;
@@ -44,28 +71,65 @@ double field_of(const core::SolverSettings& r, const io::Setting<core::SolverSet
   }
 }
 
-}  // namespace
-
-TEST_CASE("settings: every solver setting is a key, read into its field, its default the core's", "[deck][settings]") {
-  const io::RunConfig plain = io::load_deck(lattice, {"time.steps=1"});
-  const core::SolverSettings core_defaults{};
-  for (const auto& s : io::solver_settings) {
-    INFO(s.key);
-    const io::KeySpec* spec = io::find_key("solver." + std::string(s.key));
+// Every row of `table` is a key of the schema with its type and doc, and, set alone to another value (with its
+// companion, for keys in `together` that go in pairs), changes its own field of the record `of` picks from the
+// scene and no other but the companion.
+template <class R, std::size_t N, class Load, class Of>
+void check_table(const std::string& section, const std::array<io::Setting<R>, N>& table, Load load, Of of,
+                 const std::vector<std::string>& together = {}) {
+  const auto paired = [&](std::string_view key) {
+    return std::find(together.begin(), together.end(), key) != together.end();
+  };
+  const io::RunConfig plain = load(std::vector<std::string>{});
+  for (const auto& s : table) {
+    INFO(section << "." << s.key);
+    const io::KeySpec* spec = io::find_key(section + "." + std::string(s.key));
     REQUIRE(spec != nullptr);
     CHECK(spec->type == s.type);
     CHECK(spec->doc == s.doc);
-    // the deck's default is the core record's default (one value, said twice only here)
-    CHECK(field_of(plain.scene.solver, s) == Approx(field_of(core_defaults, s)).epsilon(1e-15));
-    // each alone, set to another value: that field changes and no other
-    const Case c = case_for(s);
-    const io::RunConfig set = io::load_deck(lattice, {"time.steps=1", c.set});
-    CHECK(field_of(set.scene.solver, s) == Approx(c.expect).epsilon(1e-15));
-    for (const auto& other : io::solver_settings) {
-      if (other.key == s.key) continue;
-      CHECK(field_of(set.scene.solver, other) == field_of(plain.scene.solver, other));
+    const Case c = case_for(section, s);
+    INFO(c.set);
+    const io::RunConfig set = load(std::vector<std::string>{c.set});
+    CHECK(field_of(of(set), s) == Approx(c.expect).epsilon(1e-15));
+    for (const auto& other : table) {
+      if (other.key != s.key && !(paired(s.key) && paired(other.key)))
+        CHECK(field_of(of(set), other) == field_of(of(plain), other));
     }
   }
+}
+
+}  // namespace
+
+TEST_CASE("settings: every solver setting is a key, read into its field, its default the core's", "[deck][settings]") {
+  const auto load = [](const std::vector<std::string>& sets) {
+    std::vector<std::string> all(sets);
+    all.emplace_back(std::string_view("time.steps=1"));
+    return io::load_deck(lattice, all);
+  };
+  check_table("solver", io::solver_settings, load, [](const io::RunConfig& c) { return c.scene.solver; });
+  // the deck's defaults are the core record's (one value, said twice only here)
+  const core::SolverSettings core_defaults{};
+  for (const auto& s : io::solver_settings) CHECK(field_of(load({}).scene.solver, s) == field_of(core_defaults, s));
+}
+
+TEST_CASE("settings: every thermal setting is a key, read into its field", "[deck][settings][heat]") {
+  // (hold_below and hold_T go together: each is given with the other)
+  const auto load = [](std::vector<std::string> sets) {
+    for (const std::string& s : std::vector<std::string>(sets)) {
+      if (s.rfind("thermal.hold_below=", 0) == 0) sets.push_back("thermal.hold_T=310 K");
+      if (s.rfind("thermal.hold_T=", 0) == 0) sets.push_back("thermal.hold_below=-1 m");
+    }
+    return io::load_deck_text(cell, "cell.yaml", sets);
+  };
+  const auto of = [](const io::RunConfig& c) { return c.scene.thermal; };
+  check_table("thermal", io::thermal_settings, load, of, {"hold_below", "hold_T"});
+  check_table("thermal", io::thermal_domain_settings, load, of);
+  const core::ThermalSettings t = load({}).scene.thermal;
+  CHECK(t.enabled);
+  CHECK(t.domains);
+  CHECK(t.T0 == 300.0);
+  CHECK(t.integrator_auto);
+  CHECK(t.domain_growth == 1.1);
 }
 
 TEST_CASE("settings: check prints every solver setting as its key and value", "[deck][settings]") {
