@@ -10,20 +10,15 @@
 #include "io/describe.hpp"
 #include "io/law_params.hpp"
 #include "io/schema.hpp"
+#include "support/decks.hpp"
 
 using namespace tribo;
 using io::law_params;
 
 namespace {
 
-// A cell with a pressure on its upper wall (so that eta is meaningful), its sample law set by --set.
-const char* cell = R"(
-packing: {kind: random, count: 40, r_mean: 0.019 mm, width: 0.3 mm, height: 0.3 mm, seed: 7}
-walls:
-  lower: {x: {velocity: 1 m/s}}
-  upper: {y: {pressure: 10 MPa}}
-time: {h: 1e-8 s, steps: 10}
-)";
+// A cell with a pressure on its upper wall, its sample law set by --set.
+const char* const cell = test::pressed_cell_deck;
 
 // A value for each parameter within its range, distinct from every default, in SI with its unit.
 double value_for(std::size_t k, const io::LawParam& q) {

@@ -10,6 +10,7 @@
 #include "io/describe.hpp"
 #include "io/schema.hpp"
 #include "io/settings.hpp"
+#include "support/decks.hpp"
 
 using namespace tribo;
 
@@ -18,14 +19,7 @@ namespace {
 const std::string lattice = std::string(TRIBO_SOURCE_DIR) + "/tests/io/lattice_good.yaml";
 
 // A cell with walls (for the boundary domains), and heat.
-const char* cell = R"(
-packing: {kind: random, count: 40, r_mean: 0.019 mm, width: 0.3 mm, height: 0.3 mm, seed: 7}
-walls:
-  lower: {x: {velocity: 1 m/s}}
-  upper: {y: {pressure: 10 MPa}}
-time: {h: 1e-8 s, steps: 10}
-thermal: {domains: {height: 1 mm}}
-)";
+const std::string cell = std::string(test::pressed_cell_deck) + "thermal: {domains: {height: 1 mm}}\n";
 
 // A value other than the default for a setting, as --set text, and what the field must then hold.
 struct Case {
