@@ -375,16 +375,9 @@ class SceneBuilder : public DeckValues {
     }
 
     // outputs
-    config.output.series_interval = valid("output.series.interval") ? real("output.series.interval") : 0.0;
-    config.output.snapshot_interval = valid("output.snapshots.interval") ? real("output.snapshots.interval") : 0.0;
-    config.output.contacts = value("output.contacts").boolean;
-    config.output.prepared = value("output.prepared").boolean;
+    read_settings("output", output_settings, config.output);
+    read_settings("checks", checks_settings, config.output);
     config.output.checkpoint = present("output.checkpoint");
-    config.output.checkpoint_interval = valid("output.checkpoint.interval") ? real("output.checkpoint.interval") : 0.0;
-    config.output.checkpoint_wall_interval =
-        valid("output.checkpoint.wall_interval") ? real("output.checkpoint.wall_interval") : 0.0;
-    config.output.max_energy_error = valid("checks.energy_error") ? real("checks.energy_error") : 0.0;
-    config.output.stop_on_energy_error = valid("checks.on_energy_error") && text("checks.on_energy_error") == "stop";
     if (config.output.prepared && !config.preparation && prepared_ == nullptr) {
       warning(value("output.prepared").mark, "output.prepared", "ignored: nothing is prepared");
       config.output.prepared = false;

@@ -333,36 +333,9 @@ std::vector<KeySpec> build_schema() {
                    core::skin_per_r_mean),
         0);
 
-  // --- outputs ---
-  above(b.real("output.series.interval", dim::time, "s", "time between time-series rows (absent: no series)"), 0);
-  above(b.real("output.snapshots.interval", dim::time, "s", "time between snapshots (absent: no snapshots)"), 0);
-  with_default(b.add("output.contacts", Type::boolean, "write the contact network in snapshots"), "false");
-  with_default(b.add("output.prepared", Type::boolean,
-                     "write the prepared sample (after the preparation, before bonding) to prepared.h5, a packing "
-                     "file that other runs can start from"),
-               "false");
-
-  above(b.real("output.checkpoint.interval", dim::time, "s",
-               "simulated time between checkpoints (OUT/checkpoint.h5, for tribosim run --restart); the section's "
-               "presence also writes one at the end of the run"),
-        0);
-  above(b.real("output.checkpoint.wall_interval", dim::time, "s",
-               "wall-clock time between checkpoints (e.g. 10 min)"),
-        0);
-
-  // --- checks on the run (docs/model.md §8) ---
-  KeySpec& energy_error = above(
-      b.real("checks.energy_error", dim::none, "",
-             "the largest energy_error (the numerical share of the energy balance, a series column) the run may "
-             "reach; measured at each series row, so it needs output.series (absent: not checked)"),
-      0);
-  energy_error.max = 1;
-  KeySpec& on_energy = with_default(
-      b.add("checks.on_energy_error", Type::choice,
-            "what a series row above checks.energy_error does: warn (once; the warning is also in run.json), or stop "
-            "(exit 3, the last good state saved: the state of the row before)"),
-      "warn");
-  on_energy.choices = {"warn", "stop"};
+  // --- outputs, and the checks on the run (docs/model.md §8): io/settings.hpp ---
+  declare_settings(b.keys, "output", output_settings);
+  declare_settings(b.keys, "checks", checks_settings);
 
   // --- limits ---
   above(derived_default(b.real("limits.memory", dim::none, "",

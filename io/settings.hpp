@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/scene.hpp"
+#include "io/deck.hpp"
 #include "io/schema.hpp"
 #include "io/units.hpp"
 
@@ -175,6 +176,41 @@ inline constexpr std::array<Setting<core::ThermalSettings>, 4> thermal_domain_se
      .min = 0.0, .min_exclusive = true},
     {.key = "domains.growth", .real = &core::ThermalSettings::domain_growth,
      .doc = "each grid row this much taller than the one before it", .default_text = "1.1", .min = 1.0},
+}};
+
+// --- outputs and the run's checks (docs/outputs.md, docs/model.md §8): io::OutputConfig. A key absent leaves its
+// field off (0: no series, no snapshots, no checkpoints by interval); output.checkpoint's presence also asks
+// for a checkpoint at the end (io/deck.cpp) ---
+inline constexpr std::array<Setting<OutputConfig>, 6> output_settings{{
+    {.key = "series.interval", .real = &OutputConfig::series_interval, .dim = dim::time, .unit_hint = "s",
+     .doc = "time between time-series rows (absent: no series)", .min = 0.0, .min_exclusive = true},
+    {.key = "snapshots.interval", .real = &OutputConfig::snapshot_interval, .dim = dim::time, .unit_hint = "s",
+     .doc = "time between snapshots (absent: no snapshots)", .min = 0.0, .min_exclusive = true},
+    {.key = "contacts", .type = Type::boolean, .boolean = &OutputConfig::contacts,
+     .doc = "write the contact network in snapshots", .default_text = "false"},
+    {.key = "prepared", .type = Type::boolean, .boolean = &OutputConfig::prepared,
+     .doc = "write the prepared sample (after the preparation, before bonding) to prepared.h5, a packing file that "
+            "other runs can start from",
+     .default_text = "false"},
+    {.key = "checkpoint.interval", .real = &OutputConfig::checkpoint_interval, .dim = dim::time, .unit_hint = "s",
+     .doc = "simulated time between checkpoints (OUT/checkpoint.h5, for tribosim run --restart); the section's "
+            "presence also writes one at the end of the run",
+     .min = 0.0, .min_exclusive = true},
+    {.key = "checkpoint.wall_interval", .real = &OutputConfig::checkpoint_wall_interval, .dim = dim::time,
+     .unit_hint = "s", .doc = "wall-clock time between checkpoints (e.g. 10 min)", .min = 0.0, .min_exclusive = true},
+}};
+inline constexpr std::array<std::string_view, 2> on_energy_error_names{"warn", "stop"};
+inline constexpr std::array<Setting<OutputConfig>, 2> checks_settings{{
+    {.key = "energy_error", .real = &OutputConfig::max_energy_error,
+     .doc = "the largest energy_error (the numerical share of the energy balance, a series column) the run may "
+            "reach; measured at each series row, so it needs output.series (absent: not checked)",
+     .min = 0.0, .min_exclusive = true, .max = 1.0},
+    {.key = "on_energy_error", .type = Type::choice, .choices = on_energy_error_names,
+     .set_choice = [](OutputConfig& o, std::size_t k) { o.stop_on_energy_error = k == 1; },
+     .get_choice = [](const OutputConfig& o) -> std::size_t { return o.stop_on_energy_error ? 1 : 0; },
+     .doc = "what a series row above checks.energy_error does: warn (once; the warning is also in run.json), or "
+            "stop (exit 3, the last good state saved: the state of the row before)",
+     .default_text = "warn"},
 }};
 
 }  // namespace tribo::io

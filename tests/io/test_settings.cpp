@@ -132,3 +132,21 @@ TEST_CASE("settings: check prints every solver setting as its key and value", "[
   CHECK(text.find("\nsolver: tol 0.0001666, max_sweeps 1000, check_every 10, relaxation 1, damage_tol 1e-06, "
                   "acceleration nncg, depth 5, predict_checks true, on_cap error\n") != std::string::npos);
 }
+
+TEST_CASE("settings: every output and checks setting is a key, read into its field", "[deck][settings][output]") {
+  const auto of = [](const io::RunConfig& c) { return c.output; };
+  const auto load = [](const std::vector<std::string>& sets) { return io::load_deck_text(cell, "cell.yaml", sets); };
+  check_table("output", io::output_settings, load, of);
+  // (the checks read the series: each with one)
+  const auto with_series = [](const std::vector<std::string>& sets) {
+    std::vector<std::string> all(sets);
+    all.emplace_back(std::string_view("output.series.interval=1e-7 s"));
+    return io::load_deck_text(cell, "cell.yaml", all);
+  };
+  check_table("checks", io::checks_settings, with_series, of);
+  const io::OutputConfig none = load({}).output;
+  CHECK(none.series_interval == 0.0);
+  CHECK(none.max_energy_error == 0.0);
+  CHECK_FALSE(none.checkpoint);
+  CHECK(load({"output.checkpoint.wall_interval=10 min"}).output.checkpoint);
+}
