@@ -26,6 +26,64 @@ bool verlet_list_stale(const Scene& scene, std::span<const double> x, std::span<
   return stale;
 }
 
+CellShape bin_disks(std::span<const double> x, std::span<const double> y, double cell, double L, CellGrid& grid) {
+  const Index n = static_cast<Index>(x.size());
+  CellShape shape;
+  if (n == 0) {
+    grid.cell_start.assign(2, 0);
+    grid.cell_disks.clear();
+    grid.disk_cell.clear();
+    return shape;
+  }
+  shape.periodic = L > 0.0;
+  const auto [ymin_it, ymax_it] = std::minmax_element(y.begin(), y.end());
+  const double y0 = *ymin_it;
+  double x0 = 0.0, xspan = L;
+  if (L <= 0.0) {
+    const auto [xmin_it, xmax_it] = std::minmax_element(x.begin(), x.end());
+    x0 = *xmin_it;
+    xspan = *xmax_it - x0;
+  }
+  // Cells of at least `cell`, and no more cells than a few per disk: a sparse scene (disks spread over a
+  // huge box) gets larger cells, not billions of empty ones (the stencil stays correct with larger cells).
+  const double yspan = *ymax_it - y0;
+  double fx = std::max(1.0, std::floor(xspan / cell)), fy = std::max(1.0, std::floor(yspan / cell) + 1.0);
+  const double max_cells = std::max(64.0, 4.0 * static_cast<double>(n));
+  if (fx * fy > max_cells) {
+    const double shrink = std::sqrt(fx * fy / max_cells);
+    fx = std::max(1.0, std::floor(fx / shrink));
+    fy = std::max(1.0, std::floor(fy / shrink));
+  }
+  fx = std::min(fx, max_cells);  // when one side could not shrink, the other takes it all
+  fy = std::min(fy, std::max(1.0, std::floor(max_cells / fx)));
+  // Periodic rows need at least 3 cells so the half stencil never visits a cell twice.
+  Index nx = static_cast<Index>(fx);
+  if (L > 0.0 && nx < 3) nx = 1;
+  const double cw = (L > 0.0) ? L / nx : std::max(cell, xspan / nx + 1e-300);
+  const Index ny = static_cast<Index>(fy);
+  const double ch = std::max(cell, yspan / ny + 1e-300);  // cell height: (ny - 1) ch <= yspan < ny ch
+  const std::size_t n_cells = static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
+  shape.nx = nx;
+  shape.ny = ny;
+
+  // Bin disks (counting sort into CSR arrays: each cell's disks in ascending order).
+  grid.cell_start.assign(n_cells + 1, 0);
+  grid.disk_cell.resize(static_cast<std::size_t>(n));
+  grid.cell_disks.resize(static_cast<std::size_t>(n));
+  for (Index d = 0; d < n; ++d) {
+    double xr = x[d] - x0;
+    if (L > 0.0) xr -= L * std::floor(xr / L);
+    const Index cx = std::min<Index>(nx - 1, std::max<Index>(0, static_cast<Index>(xr / cw)));
+    const Index cy = std::min<Index>(ny - 1, static_cast<Index>((y[d] - y0) / ch));
+    grid.disk_cell[d] = cy * nx + cx;
+    ++grid.cell_start[grid.disk_cell[d] + 1];
+  }
+  std::partial_sum(grid.cell_start.begin(), grid.cell_start.end(), grid.cell_start.begin());
+  grid.cursor.assign(grid.cell_start.begin(), grid.cell_start.end() - 1);
+  for (Index d = 0; d < n; ++d) grid.cell_disks[grid.cursor[grid.disk_cell[d]]++] = d;
+  return shape;
+}
+
 void build_verlet_list(const Scene& scene, std::span<const double> x, std::span<const double> y,
                        ContactSet& set, CellGrid& grid) {
   const Index n = static_cast<Index>(x.size());
@@ -48,54 +106,12 @@ void build_verlet_list(const Scene& scene, std::span<const double> x, std::span<
   const double reach = scene.alert + scene.skin;
   const double cell = 2.0 * r_max + reach;
   const double L = scene.period_x;
-  const auto [ymin_it, ymax_it] = std::minmax_element(y.begin(), y.end());
-  const double y0 = *ymin_it;
-  double x0 = 0.0, xspan = L;
-  if (L <= 0.0) {
-    const auto [xmin_it, xmax_it] = std::minmax_element(x.begin(), x.end());
-    x0 = *xmin_it;
-    xspan = *xmax_it - x0;
-  } else if (L < 2.0 * cell) {
+  if (L > 0.0 && L < 2.0 * cell) {
     throw std::invalid_argument("detection: the period must be at least twice the cell size 2 r_max + alert + skin");
   }
-  // Cells of at least `cell`, and no more cells than a few per disk: a sparse scene (disks spread over a
-  // huge box) gets larger cells, not billions of empty ones (the stencil stays correct with larger cells).
-  const double yspan = *ymax_it - y0;
-  double fx = std::max(1.0, std::floor(xspan / cell)), fy = std::max(1.0, std::floor(yspan / cell) + 1.0);
-  const double max_cells = std::max(64.0, 4.0 * static_cast<double>(n));
-  if (fx * fy > max_cells) {
-    const double shrink = std::sqrt(fx * fy / max_cells);
-    fx = std::max(1.0, std::floor(fx / shrink));
-    fy = std::max(1.0, std::floor(fy / shrink));
-  }
-  fx = std::min(fx, max_cells);  // when one side could not shrink, the other takes it all
-  fy = std::min(fy, std::max(1.0, std::floor(max_cells / fx)));
-  // Periodic rows need at least 3 cells so the half stencil never visits a cell twice.
-  Index nx = static_cast<Index>(fx);
-  if (L > 0.0 && nx < 3) nx = 1;
-  const double cw = (L > 0.0) ? L / nx : std::max(cell, xspan / nx + 1e-300);
-  const Index ny = static_cast<Index>(fy);
-  const double ch = std::max(cell, yspan / ny + 1e-300);  // cell height: (ny - 1) ch <= yspan < ny ch
-  const std::size_t n_cells = static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
-
-  // Bin disks (counting sort into CSR arrays).
-  grid.cell_start.assign(n_cells + 1, 0);
-  grid.disk_cell.resize(n);
-  grid.cell_disks.resize(n);
-  for (Index d = 0; d < n; ++d) {
-    double xr = x[d] - x0;
-    if (L > 0.0) xr -= L * std::floor(xr / L);
-    const Index cx = std::min<Index>(nx - 1, std::max<Index>(0, static_cast<Index>(xr / cw)));
-    const Index cy = std::min<Index>(ny - 1, static_cast<Index>((y[d] - y0) / ch));
-    grid.disk_cell[d] = cy * nx + cx;
-    ++grid.cell_start[grid.disk_cell[d] + 1];
-  }
-  std::partial_sum(grid.cell_start.begin(), grid.cell_start.end(), grid.cell_start.begin());
-  grid.cursor.assign(grid.cell_start.begin(), grid.cell_start.end() - 1);
-  for (Index d = 0; d < n; ++d) grid.cell_disks[grid.cursor[grid.disk_cell[d]]++] = d;
-
-  // Test a pair and keep it when within reach.
-  auto consider = [&](Index a, Index b) {
+  const CellShape shape = bin_disks(x, y, cell, L, grid);
+  // Keep a pair within reach (not two disks of one wall, nor of two walls).
+  for_each_cell_pair(shape, grid, [&](Index a, Index b) {
     const Index wa = scene.wall_of[a], wb = scene.wall_of[b];
     if (wa != sample_group && wb != sample_group) return;  // same wall, or two walls
     const double dx = min_image(x[b] - x[a], L);
@@ -109,35 +125,7 @@ void build_verlet_list(const Scene& scene, std::span<const double> x, std::span<
       set.cand_a.push_back(b);
       set.cand_b.push_back(a);
     }
-  };
-
-  // Half stencil: own cell (pairs once), right, and the three cells of the row above.
-  static constexpr int stencil[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
-  for (Index cy = 0; cy < ny; ++cy) {
-    for (Index cx = 0; cx < nx; ++cx) {
-      const Index c = cy * nx + cx;
-      for (Index p = grid.cell_start[c]; p < grid.cell_start[c + 1]; ++p) {
-        for (Index q = p + 1; q < grid.cell_start[c + 1]; ++q) consider(grid.cell_disks[p], grid.cell_disks[q]);
-      }
-      for (const auto& s : stencil) {
-        Index ox = cx + s[0];
-        const Index oy = cy + s[1];
-        if (oy >= ny) continue;
-        if (nx == 1 && s[0] != 0) continue;  // a single periodic column: its own cell covers x
-        if (L > 0.0) {
-          ox = (ox + nx) % nx;
-        } else if (ox < 0 || ox >= nx) {
-          continue;
-        }
-        const Index o = oy * nx + ox;
-        for (Index p = grid.cell_start[c]; p < grid.cell_start[c + 1]; ++p) {
-          for (Index q = grid.cell_start[o]; q < grid.cell_start[o + 1]; ++q) {
-            consider(grid.cell_disks[p], grid.cell_disks[q]);
-          }
-        }
-      }
-    }
-  }
+  });
 
   colour_order(scene, set, grid);
 }

@@ -18,6 +18,7 @@
 #include <tuple>
 
 #include "core/assemble.hpp"
+#include "core/detection.hpp"
 #include "core/measure.hpp"
 #include "core/packing.hpp"
 #include "core/stop.hpp"
@@ -658,7 +659,7 @@ class SceneBuilder : public DeckValues {
       }
       r_max = std::max(r_max, r);
     }
-    // Every disk, the walls' after the file's, on a grid of cells of 2 r_max.
+    // Every disk, the walls' after the file's.
     std::vector<double> x(d.x), y(d.y), r(d.r);
     for (const auto& w : in.walls) {
       x.insert(x.end(), w.disks.x.begin(), w.disks.x.end());
@@ -666,45 +667,35 @@ class SceneBuilder : public DeckValues {
       r.insert(r.end(), w.disks.r.begin(), w.disks.r.end());
       for (double rw : w.disks.r) r_max = std::max(r_max, rw);
     }
-    const double cell = 2.0 * r_max;
-    const double x0 = *std::min_element(x.begin(), x.end()), y0 = *std::min_element(y.begin(), y.end());
-    std::unordered_map<std::int64_t, std::vector<std::size_t>> grid;
-    auto key_of = [](std::int64_t cx, std::int64_t cy) { return cx * 4000037 + cy; };
-    const std::int64_t ncx = periodic ? std::max<std::int64_t>(1, static_cast<std::int64_t>(width / cell)) : 0;
-    auto cell_x = [&](double xv) {
-      const auto c = static_cast<std::int64_t>(std::floor((xv - x0) / cell));
-      return periodic ? ((c % ncx) + ncx) % ncx : c;
-    };
-    for (std::size_t i = 0; i < x.size(); ++i)
-      grid[key_of(cell_x(x[i]), static_cast<std::int64_t>(std::floor((y[i] - y0) / cell)))].push_back(i);
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::int64_t cx = cell_x(x[i]), cy = static_cast<std::int64_t>(std::floor((y[i] - y0) / cell));
-      for (std::int64_t ox = -1; ox <= 1; ++ox) {
-        for (std::int64_t oy = -1; oy <= 1; ++oy) {
-          std::int64_t nx = cx + ox;
-          if (periodic) nx = ((nx % ncx) + ncx) % ncx;
-          const auto it = grid.find(key_of(nx, cy + oy));
-          if (it == grid.end()) continue;
-          for (const std::size_t j : it->second) {
-            if (j <= i && j < n) continue;  // each sample pair once; sample-wall pairs from the sample disk
-            double dx = x[j] - x[i];
-            if (periodic) dx -= width * std::round(dx / width);
-            const double dy = y[j] - y[i];
-            const double dist = std::sqrt(dx * dx + dy * dy);
-            const double overlap = r[i] + r[j] - dist;
-            if (overlap > max_file_overlap * std::min(r[i], r[j])) {
-              const std::string other = j < n ? "disk " + std::to_string(j) : "a wall disk";
-              error(m, "packing.file",
-                    dist < 1e-9 * std::min(r[i], r[j])
-                        ? "disk " + std::to_string(i) + " and " + other + " coincide"
-                        : "disk " + std::to_string(i) + " and " + other + " overlap by " +
-                              format_g(100.0 * overlap / std::min(r[i], r[j]), 3) + " % of the smaller radius (at most " +
-                              format_g(100.0 * max_file_overlap, 3) + " %)");
-              return false;
-            }
-          }
-        }
+    // The close pairs through core's cell list (cells of 2 r_max); of the pairs that overlap too much, the one
+    // of the lowest sample disk (then the lowest other disk) is named.
+    const double L = periodic ? width : 0.0;
+    core::CellGrid grid;
+    const core::CellShape shape = core::bin_disks(x, y, 2.0 * r_max, L, grid);
+    std::size_t bad_i = SIZE_MAX, bad_j = SIZE_MAX;
+    core::for_each_cell_pair(shape, grid, [&](core::Index a, core::Index b) {
+      const auto i = static_cast<std::size_t>(std::min(a, b)), j = static_cast<std::size_t>(std::max(a, b));
+      if (i >= n) return;  // two wall disks
+      const double dx = core::min_image(x[j] - x[i], L), dy = y[j] - y[i];
+      const double dist = std::sqrt(dx * dx + dy * dy);
+      if (r[i] + r[j] - dist > max_file_overlap * std::min(r[i], r[j]) && std::pair(i, j) < std::pair(bad_i, bad_j)) {
+        bad_i = i;
+        bad_j = j;
       }
+    });
+    if (bad_i != SIZE_MAX) {
+      const std::size_t i = bad_i, j = bad_j;
+      const double dx = core::min_image(x[j] - x[i], L), dy = y[j] - y[i];
+      const double dist = std::sqrt(dx * dx + dy * dy);
+      const double overlap = r[i] + r[j] - dist;
+      const std::string other = j < n ? "disk " + std::to_string(j) : "a wall disk";
+      error(m, "packing.file",
+            dist < 1e-9 * std::min(r[i], r[j])
+                ? "disk " + std::to_string(i) + " and " + other + " coincide"
+                : "disk " + std::to_string(i) + " and " + other + " overlap by " +
+                      format_g(100.0 * overlap / std::min(r[i], r[j]), 3) + " % of the smaller radius (at most " +
+                      format_g(100.0 * max_file_overlap, 3) + " %)");
+      return false;
     }
     return true;
   }
