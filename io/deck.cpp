@@ -138,9 +138,8 @@ class SceneBuilder : public DeckValues {
     in.material.c = real("material.c");
     in.gravity_x = real("gravity.x");
     in.gravity_y = real("gravity.y");
-    in.h = real("time.h");
-    in.theta = real("time.theta");
-    in.bond_theta = real("time.bond_theta");
+    read_settings("time", time_step_settings, in);
+    read_settings("time", time_settings, in);
     in.n_steps = present("time.steps") ? integer("time.steps") : std::llround(real("time.duration") / in.h);
     if (present("time.duration")) {
       const double steps = real("time.duration") / in.h;
@@ -151,7 +150,6 @@ class SceneBuilder : public DeckValues {
       }
     }
     read_settings("solver", solver_settings, in.solver);
-    in.mechanics = value("time.mechanics").boolean;
     if (section_exists("thermal")) {
       core::ThermalSettings& t = in.thermal;
       t.enabled = true;

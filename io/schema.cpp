@@ -291,26 +291,12 @@ std::vector<KeySpec> build_schema() {
     }
   }
 
-  // --- time stepping (docs/model.md §3) ---
-  KeySpec& h = above(b.real("time.h", dim::time, "s", "time step"), 0);
-  h.required = true;
+  // --- time stepping (docs/model.md §3): io/settings.hpp, and the run's length ---
+  declare_settings(b.keys, "time", time_step_settings);
   above(b.real("time.duration", dim::time, "s", "simulated time, n_steps = round(duration / h); not with steps"),
         0);
   at_least(b.add("time.steps", Type::integer, "number of steps; not with duration"), 1);
-  KeySpec& theta = at_least(with_default(b.real("time.theta", dim::none, "", "Moreau-Jean theta"), "0.5"), 0.5);
-  theta.max = 1;
-  KeySpec& bond_theta = at_least(
-      with_default(b.real("time.bond_theta", dim::none, "",
-                          "theta of the CZM bond springs: 0.5 conserves their energy (the budget closes), 1 is "
-                          "implicit Euler, which damps bond vibrations numerically and converges faster"),
-                   "0.5"),
-      0.5);
-  bond_theta.max = 1;
-
-  with_default(b.add("time.mechanics", Type::boolean,
-                     "false: the bodies stay put and each step is one thermal step of time.h (a static thermal "
-                     "study pays nothing for the mechanics)"),
-               "true");
+  declare_settings(b.keys, "time", time_settings);
 
   // --- heat (docs/model.md §5); the section's presence switches it on ---
   declare_settings(b.keys, "thermal", thermal_settings);

@@ -11,6 +11,7 @@
 #include <string_view>
 #include <vector>
 
+#include "core/assemble.hpp"
 #include "core/scene.hpp"
 #include "io/deck.hpp"
 #include "io/schema.hpp"
@@ -37,6 +38,7 @@ struct Setting {
   bool min_exclusive = false;
   double max = no_limit;
   bool max_exclusive = false;
+  bool required = false;                        // the deck must give it
 };
 
 // The schema's keys of a section, in the table's order.
@@ -54,6 +56,7 @@ void declare_settings(std::vector<KeySpec>& keys, std::string_view section, cons
     k.min_exclusive = s.min_exclusive;
     k.max = s.max;
     k.max_exclusive = s.max_exclusive;
+    k.required = s.required;
     for (const std::string_view c : s.choices) k.choices.emplace_back(c);
     keys.push_back(std::move(k));
   }
@@ -211,6 +214,25 @@ inline constexpr std::array<Setting<OutputConfig>, 2> checks_settings{{
      .doc = "what a series row above checks.energy_error does: warn (once; the warning is also in run.json), or "
             "stop (exit 3, the last good state saved: the state of the row before)",
      .default_text = "warn"},
+}};
+
+// --- time stepping (docs/model.md §3): core::SceneInput. Between the two tables the schema has time.duration
+// and time.steps, which give the number of steps (io/deck.cpp) ---
+inline constexpr std::array<Setting<core::SceneInput>, 1> time_step_settings{{
+    {.key = "h", .real = &core::SceneInput::h, .dim = dim::time, .unit_hint = "s", .doc = "time step", .min = 0.0,
+     .min_exclusive = true, .required = true},
+}};
+inline constexpr std::array<Setting<core::SceneInput>, 3> time_settings{{
+    {.key = "theta", .real = &core::SceneInput::theta, .doc = "Moreau-Jean theta", .default_text = "0.5", .min = 0.5,
+     .max = 1.0},
+    {.key = "bond_theta", .real = &core::SceneInput::bond_theta,
+     .doc = "theta of the CZM bond springs: 0.5 conserves their energy (the budget closes), 1 is implicit Euler, "
+            "which damps bond vibrations numerically and converges faster",
+     .default_text = "0.5", .min = 0.5, .max = 1.0},
+    {.key = "mechanics", .type = Type::boolean, .boolean = &core::SceneInput::mechanics,
+     .doc = "false: the bodies stay put and each step is one thermal step of time.h (a static thermal study pays "
+            "nothing for the mechanics)",
+     .default_text = "true"},
 }};
 
 }  // namespace tribo::io

@@ -150,3 +150,28 @@ TEST_CASE("settings: every output and checks setting is a key, read into its fie
   CHECK_FALSE(none.checkpoint);
   CHECK(load({"output.checkpoint.wall_interval=10 min"}).output.checkpoint);
 }
+
+TEST_CASE("settings: every time setting is a key, read into its field; time.h is required", "[deck][settings]") {
+  const auto load = [](const std::vector<std::string>& sets) { return io::load_deck_text(cell, "cell.yaml", sets); };
+  const auto of = [](const io::RunConfig& c) {
+    core::SceneInput in;  // (the scene's copies of the time settings, in their SceneInput fields)
+    in.h = c.scene.h;
+    in.theta = c.scene.theta;
+    in.bond_theta = c.scene.bond_theta;
+    in.mechanics = c.scene.mechanics;
+    return in;
+  };
+  check_table("time", io::time_step_settings, load, of);
+  check_table("time", io::time_settings, load, of);
+  REQUIRE(io::find_key("time.h") != nullptr);
+  CHECK(io::find_key("time.h")->required);
+  std::string deck = cell;
+  deck.replace(deck.find("h: 1e-8 s, "), 11, "");
+  std::string message;
+  try {
+    io::load_deck_text(deck, "cell.yaml", {});
+  } catch (const io::DeckErrors& e) {
+    for (const auto& x : e.errors) message += x.str() + "\n";
+  }
+  CHECK(message.find("time.h") != std::string::npos);
+}
