@@ -151,7 +151,7 @@ TEST_CASE("settings: every output and checks setting is a key, read into its fie
   CHECK(load({"output.checkpoint.wall_interval=10 min"}).output.checkpoint);
 }
 
-TEST_CASE("settings: every time setting is a key, read into its field; time.h is required", "[deck][settings]") {
+TEST_CASE("settings: every time setting is a key, read into its field, and time.h is required", "[deck][settings]") {
   const auto load = [](const std::vector<std::string>& sets) { return io::load_deck_text(cell, "cell.yaml", sets); };
   const auto of = [](const io::RunConfig& c) {
     core::SceneInput in;  // (the scene's copies of the time settings, in their SceneInput fields)
