@@ -670,21 +670,23 @@ class SceneBuilder : public DeckValues {
     const double L = periodic ? width : 0.0;
     core::CellGrid grid;
     const core::CellShape shape = core::bin_disks(x, y, 2.0 * r_max, L, grid);
+    const auto distance = [&](std::size_t i, std::size_t j) {
+      const double dx = core::min_image(x[j] - x[i], L), dy = y[j] - y[i];
+      return std::sqrt(dx * dx + dy * dy);
+    };
     std::size_t bad_i = SIZE_MAX, bad_j = SIZE_MAX;
     core::for_each_cell_pair(shape, grid, [&](core::Index a, core::Index b) {
       const auto i = static_cast<std::size_t>(std::min(a, b)), j = static_cast<std::size_t>(std::max(a, b));
       if (i >= n) return;  // two wall disks
-      const double dx = core::min_image(x[j] - x[i], L), dy = y[j] - y[i];
-      const double dist = std::sqrt(dx * dx + dy * dy);
-      if (r[i] + r[j] - dist > max_file_overlap * std::min(r[i], r[j]) && std::pair(i, j) < std::pair(bad_i, bad_j)) {
+      if (r[i] + r[j] - distance(i, j) > max_file_overlap * std::min(r[i], r[j]) &&
+          std::pair(i, j) < std::pair(bad_i, bad_j)) {
         bad_i = i;
         bad_j = j;
       }
     });
     if (bad_i != SIZE_MAX) {
       const std::size_t i = bad_i, j = bad_j;
-      const double dx = core::min_image(x[j] - x[i], L), dy = y[j] - y[i];
-      const double dist = std::sqrt(dx * dx + dy * dy);
+      const double dist = distance(i, j);
       const double overlap = r[i] + r[j] - dist;
       const std::string other = j < n ? "disk " + std::to_string(j) : "a wall disk";
       error(m, "packing.file",
@@ -728,8 +730,7 @@ class SceneBuilder : public DeckValues {
   // One law from its keys; gamma may come from eta = gamma / (P d_mean L_z) (docs/model.md §4.2).
   core::Law build_law(const std::string& p, double r_ref, double d_mean) {
     core::Law law;
-    for (const LawKindSpec& k : law_kinds)
-      if (text(p + ".kind") == k.name) law.kind = k.kind;
+    law.kind = law_kind_of(text(p + ".kind"));
     // Every parameter but the cohesion from its declaration (io/law_params.hpp), whatever the kind reads.
     for (const LawParam& q : law_params) {
       if (q.field == nullptr || q.cohesion) continue;

@@ -348,9 +348,7 @@ class DeckChecker : public DeckValues {
       const std::string kind = text(p + ".kind");
       // What the cohesion section gives the kind, what it needs and what it ignores, from the parameters'
       // declarations (io/law_params.hpp).
-      LawKinds bit = 0;
-      for (const LawKindSpec& k : law_kinds)
-        if (kind == k.name) bit = kind_bit(k.kind);
+      const LawKinds bit = kind_bit(law_kind_of(kind));
       const auto key_of = [&](const LawParam& q) { return p + "." + std::string(q.key); };
       for (const LawParam& q : law_params) {
         if (q.cohesion && cohesion && (q.read_by & bit) != 0 && present(key_of(q))) {

@@ -42,6 +42,13 @@ constexpr std::string_view law_kind_name(core::LawKind k) {
   return "?";
 }
 
+// The kind a deck names (`name` one of law_kinds' names: the schema has checked it); coulomb otherwise.
+constexpr core::LawKind law_kind_of(std::string_view name) {
+  for (const LawKindSpec& s : law_kinds)
+    if (s.name == name) return s.kind;
+  return core::LawKind::coulomb;
+}
+
 struct LawParam {
   std::string_view key;               // under the law's section
   double core::Law::*field;           // the field it sets; nullptr: another form of a field (eta for gamma)

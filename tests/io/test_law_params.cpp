@@ -67,6 +67,16 @@ TEST_CASE("laws: each declared parameter is a key of every law section, read int
       REQUIRE(spec != nullptr);
       CHECK(spec->dim == q.dim);
       CHECK(spec->min == q.min);
+      // its lower bound is the deck's: a value just outside it is refused, naming the key
+      std::vector<std::string> below{prefix + ".kind=czm",
+                                     set_line(prefix, q, q.min_exclusive ? q.min : q.min - 1e-9)};
+      std::string refused;
+      try {
+        io::load_deck_text(cell, "cell.yaml", below);
+      } catch (const io::DeckErrors& e) {
+        for (const auto& x : e.errors) refused += x.str() + "\n";
+      }
+      CHECK(refused.find(prefix + "." + std::string(q.key) + ": ") != std::string::npos);
       if (q.field != nullptr) sets.push_back(set_line(prefix, q, value_for(k, q)));
     }
     const io::RunConfig c = io::load_deck_text(cell, "cell.yaml", sets);

@@ -81,6 +81,23 @@ void check_table(const std::string& section, const std::array<io::Setting<R>, N>
     REQUIRE(spec != nullptr);
     CHECK(spec->type == s.type);
     CHECK(spec->doc == s.doc);
+    // its lower bound is the deck's: a value just outside it is refused, naming the key
+    if ((s.type == io::Type::real || s.type == io::Type::integer) && s.min > -io::no_limit) {
+      std::string below = section + "." + std::string(s.key) + "=";
+      below += io::format_g(s.min_exclusive ? s.min : s.min - 1.0, 17);
+      if (s.type == io::Type::real && !s.dim.dimensionless()) {
+        below += " ";
+        below += io::si_unit(s.dim);
+      }
+      std::string refused;
+      try {
+        load(std::vector<std::string>{below});
+      } catch (const io::DeckErrors& e) {
+        for (const auto& x : e.errors) refused += x.str() + "\n";
+      }
+      INFO(below << " gave: " << refused);
+      CHECK(refused.find(section + "." + std::string(s.key) + ": ") != std::string::npos);
+    }
     const Case c = case_for(section, s);
     INFO(c.set);
     const io::RunConfig set = load(std::vector<std::string>{c.set});
