@@ -109,9 +109,10 @@ std::vector<std::string> absolute_paths(const std::vector<std::string>& sets) {
   return out;
 }
 
-bool load(const std::string& deck, const std::vector<std::string>& sets, io::RunConfig& config) {
+bool load(const std::string& deck, const std::vector<std::string>& sets, io::RunConfig& config,
+          const io::LoadOptions& options = {}) {
   try {
-    config = io::load_deck(deck, absolute_paths(sets));
+    config = io::load_deck(deck, absolute_paths(sets), options);
   } catch (const io::DeckErrors& e) {
     print_errors(e, deck, "nothing was run");
     return false;
@@ -228,6 +229,10 @@ int main(int argc, char** argv) {
                     "the projected wall time of the whole run")
       ->check(CLI::Range(std::int64_t{1}, std::int64_t{100000000}));
   check->add_option("--threads", threads, threads_help)->check(CLI::Range(1, 256));
+  bool relax_packing = false;
+  check->add_flag("--relax", relax_packing,
+                  "Also relax a random packing as a run does (seconds on the paper's cell), which proves its area "
+                  "fraction reachable; without it the packing is described as placed (--probe relaxes it too)");
 
   std::string sweep_file;
   CLI::App* sweep = app.add_subcommand(
@@ -254,7 +259,10 @@ int main(int argc, char** argv) {
   if (sweep->parsed()) return expand(sweep_file, out_dir);
   io::RunConfig config;
   try {
-    if (!load(deck, sets, config)) return exit_bad_input;
+    // (check relaxes a random packing only when asked, or to probe the run)
+    io::LoadOptions options;
+    options.relax_packing = !check->parsed() || relax_packing || probe_steps > 0;
+    if (!load(deck, sets, config, options)) return exit_bad_input;
   } catch (const core::Interrupted& e) {
     std::fprintf(stderr, "tribosim: %s; nothing was written\n", e.what());
     return exit_interrupted;

@@ -108,7 +108,7 @@ void assemble(const SceneInput& in, Scene& scene, State& state) {
     wall.mass = wi.mass > 0.0 ? wi.mass : m_disks;
     // A given mass scales the disks' inertia with it (the wall's disks, denser or lighter).
     wall.inertia = wi.inertia > 0.0 ? wi.inertia : wi.mass > 0.0 ? I_disks * wi.mass / m_disks : I_disks;
-    const auto inv = [](const WallDof& dof, double m) { return dof.mode == DofMode::force ? 1.0 / m : 0.0; };
+    const auto inv = [](const WallDof& dof, double m) { return dof.free() ? 1.0 / m : 0.0; };
     scene.mass.push_back(wall.mass);
     scene.inv_mx.push_back(inv(wall.dof[0], wall.mass));
     scene.inv_my.push_back(inv(wall.dof[1], wall.mass));
@@ -130,7 +130,7 @@ void assemble(const SceneInput& in, Scene& scene, State& state) {
   for (std::size_t w = 0; w < scene.walls.size(); ++w) {
     const auto& dof = scene.walls[w].dof;
     BodyVelocity& v = state.v[scene.n_particles + w];
-    const auto imposed = [](const WallDof& d) { return d.mode == DofMode::velocity ? d.value : 0.0; };
+    const auto imposed = [](const WallDof& d) { return d.free() ? 0.0 : d.velocity_at(0.0); };
     v = {imposed(dof[0]), imposed(dof[1]), imposed(dof[2])};
   }
   init_state(scene, state);

@@ -373,6 +373,12 @@ constexpr double growth_limit = 100.0;
 // ... and when a coefficient exceeds this in magnitude (a sanity bound: the coefficients of a slowly
 // converging bonded lattice pass 50, those of a least-squares problem at round-off reach 1e7).
 constexpr double gamma_limit = 1e6;
+// ... and while the change is below this share of the impulses (round-off: nothing left to accelerate). At
+// round-off the least-squares problem fits noise: its coefficients (8e4 on a converged single contact, under
+// gamma_limit) multiplied the rounding of the bodies' velocities, which carry the same corrections as the
+// impulses but rounded at their own magnitude, until the two parted: the rolling disk of
+// tests/core/test_drives.cpp ended a step with its friction saturated and the check "converged" on it.
+constexpr double roundoff_change = 1e-12;
 
 struct Range {
   std::size_t begin = 0, end = 0;
@@ -417,17 +423,21 @@ inline void load_velocity(const SolverBody& b, double* v) {
 
 // Start of a solve, one chunk: the impulses and velocities the solve starts from.
 // (NNCG also takes them as its first sweep's start.)
+// Returns their |x|^2.
 template <class C>
-void start_records(std::span<const C> recs, std::size_t first, bool nncg, SolveWork& w) {
+double start_records(std::span<const C> recs, std::size_t first, bool nncg, SolveWork& w) {
+  double xx = 0.0;
   for (std::size_t q = 0; q < recs.size(); ++q) {
     const std::size_t u = 2 * (first + q);
     w.R0[u] = recs[q].R_n;
     w.R0[u + 1] = recs[q].R_t;
+    xx += recs[q].R_n * recs[q].R_n + recs[q].R_t * recs[q].R_t;
     if (nncg) {
       w.x_in[u] = recs[q].R_n;
       w.x_in[u + 1] = recs[q].R_t;
     }
   }
+  return xx;
 }
 
 // After sweep k, one chunk of the unknowns: |f|^2 and, when the sweep wrote a new history column (slot
@@ -576,6 +586,9 @@ double accelerate_coefficients(Acceleration kind, SolveWork& w, StepStats& stats
     w.beta = 0.0;
     w.ff_prev = ff;
     w.ff_min = ff;
+    double xx = 0.0;
+    for (const double s : w.start_sq) xx += s;
+    w.scale_sq = (std::sqrt(xx) + std::sqrt(ff)) * (std::sqrt(xx) + std::sqrt(ff));
     return ff;
   }
   const double ff_old = w.ff_prev;
@@ -601,7 +614,7 @@ double accelerate_coefficients(Acceleration kind, SolveWork& w, StepStats& stats
   w.head = (h + 1) % D;
   const bool grew = ff > growth_limit * w.ff_min;
   w.ff_min = std::min(w.ff_min, ff);
-  if (grew) {
+  if (grew || ff <= roundoff_change * roundoff_change * w.scale_sq) {
     restart();
     return ff;
   }
@@ -688,8 +701,11 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
   };
   auto member = [&](int rank) {
     for (int c = accel_chunks * rank / size; c < accel_chunks * (rank + 1) / size; ++c) {
+      double& xx = w.start_sq[static_cast<std::size_t>(c)];
+      xx = 0.0;
       chunk_records(contacts, bonds, c, [&](auto recs, std::size_t first) {
-        start_records(std::span<const typename decltype(recs)::value_type>(recs), first, kind == Acceleration::nncg, w);
+        xx += start_records(std::span<const typename decltype(recs)::value_type>(recs), first,
+                            kind == Acceleration::nncg, w);
       });
       const Range br = chunk_range(nbody, c);
       for (std::size_t k = br.begin; k < br.end; ++k) {

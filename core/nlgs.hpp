@@ -156,6 +156,8 @@ struct SolveWork {
     std::array<double, max_depth> gram{}, rhs{};
   };
   std::array<Dots, 2 * quad_chunks> dots{};
+  std::array<double, 2 * quad_chunks> start_sq{};  // per chunk: |x|^2 of the impulses the solve starts from
+  double scale_sq = 0.0;                            // Anderson: |x|^2's bound, (|x_0| + |f_1|)^2
   // The small dense problem, kept by member 0.
   std::array<double, max_depth * max_depth> gram{};  // dF_s . dF_t over the ring
   std::array<double, max_depth> gamma{};             // Anderson coefficients (0 for empty slots)
@@ -179,7 +181,9 @@ struct SolveWork {
 // an extrapolation of the last sweeps, Anderson's G(x_k) - dG gamma (gamma the least-squares fit of the
 // change f = G(x) - x by the history of its differences dF, depth `settings.depth`), or NNCG's
 // G(x_k) + beta p (beta = |f_k|^2 / |f_k-1|^2, p the last step). The history is dropped when |f| grows, when
-// its least-squares problem is singular (Anderson), when beta > 1 (NNCG) and when a refresh changed records.
+// its least-squares problem is singular (Anderson), when beta > 1 (NNCG) and when a refresh changed records;
+// Anderson also keeps none while |f| is at round-off (below 1e-12 of |x|): a fit of round-off is noise, and
+// its coefficients fed the noise back, growing, until a converged single contact ended saturated.
 // Every iterate checked or returned is a sweep's output (admissible); the velocities are recomputed from the
 // impulses at the end. With settings.predict_checks, a check is also made when the residual predicted from
 // the sweep's change (scaled by the last check's residual over its change) is below tol (0.1 tol once a

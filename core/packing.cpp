@@ -562,6 +562,10 @@ DiskSet dense_random_packing(const RandomPackingParams& p, const DiskSet& obstac
                                              : ri + (p.width - 2.0 * ri) * rng.uniform());
       relax.y()[i] = lo + (hi - lo) * rng.uniform();
     }
+    if (!p.relax) {
+      overlap = relax.max_relative_overlap();
+      break;
+    }
     bool relaxed = false;
     for (int round = 0; round < clamp_rounds && !relaxed; ++round) {
       if (!relax.relax(0.5 * p.max_overlap, iterations)) break;

@@ -57,6 +57,8 @@ struct RandomPackingParams {
   int attempts = 3;              // random starts tried before a jammed packing is declared too dense
   bool nest_in_obstacles = false; // true: the lines bound the centres only (y_min <= y <= y_max), so disks
                                   // settle into the hollows of the obstacle rows (interlocking with walls)
+  bool relax = true;              // false: the first start's random centres, not relaxed (overlapping); for
+                                  // a description of the scene (`check`), not for a run
   bool operator==(const RandomPackingParams&) const = default;
 };
 
@@ -74,6 +76,9 @@ struct PackingReport {
 // Obstacles (e.g. the wall rows) stay fixed. Output order: rows of height 2 r_mean from y_min upward, each
 // row by increasing x (cache-friendly contact arrays). Bitwise deterministic for a seed (own PRNG, fixed
 // summation order, no library distributions or transcendental functions).
+// Without p.relax, the first start's centres as placed (the same radii and order rule; the report's
+// iterations 0 and max_overlap what the placement left): what the area fraction, counts and memory of a
+// scene need, in a few milliseconds instead of the relaxation's seconds.
 // Throws std::runtime_error when the target cannot be reached (area fraction too high: the relaxation
 // jams or hits max_iterations), std::invalid_argument for inconsistent parameters.
 DiskSet dense_random_packing(const RandomPackingParams& p, const DiskSet& obstacles,

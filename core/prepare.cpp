@@ -14,9 +14,9 @@ double moving_kinetic_energy(const Scene& scene, const State& state) {
   for (std::size_t w = 0; w < scene.walls.size(); ++w) {
     const Wall& wall = scene.walls[w];
     const BodyVelocity& v = state.v[static_cast<std::size_t>(scene.n_particles) + w];
-    if (wall.dof[0].mode == DofMode::force) e += 0.5 * wall.mass * v.vx * v.vx;
-    if (wall.dof[1].mode == DofMode::force) e += 0.5 * wall.mass * v.vy * v.vy;
-    if (wall.dof[2].mode == DofMode::force) e += 0.5 * wall.inertia * v.omega * v.omega;
+    if (wall.dof[0].free()) e += 0.5 * wall.mass * v.vx * v.vx;
+    if (wall.dof[1].free()) e += 0.5 * wall.mass * v.vy * v.vy;
+    if (wall.dof[2].free()) e += 0.5 * wall.inertia * v.omega * v.omega;
   }
   return e;
 }
@@ -28,7 +28,7 @@ double load_energy_scale(const Scene& scene) {
   double F = 0.0;
   for (const Wall& wall : scene.walls) {
     for (int k = 0; k < 2; ++k) {
-      if (wall.dof[k].mode == DofMode::force) F += std::abs(wall.dof[k].value);
+      if (wall.dof[k].free()) F += std::abs(wall.dof[k].value);
     }
   }
   return F * d_mean;

@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -19,19 +20,44 @@ inline constexpr double skin_per_r_mean = 0.5;             // detection.skin
 inline constexpr double d_w_per_r_mean = 0.005;            // a cohesive law's d_w
 inline constexpr double bond_distance_per_r_mean = 0.01;   // a czm law's bond_distance
 
-// How one wall degree of freedom is driven (docs/model.md §2).
+// How one wall degree of freedom is driven (docs/model.md §2): the drive kinds and their hooks, all here. A
+// held dof (velocity, oscillation) has zero inverse mass and its velocity imposed at each step's end; a free dof
+// (force) moves under its applied force, the contacts and gravity. The deck's keys of each kind are declared in
+// io/drive_params.hpp.
 enum class DofMode : std::uint8_t {
-  velocity,  // imposed velocity: `value` in m/s (x, y) or rad/s (rotation)
-  force,     // free under an applied force: `value` in N (x, y) or N m (rotation), plus gravity
+  velocity,     // imposed velocity: `value` in m/s (x, y) or rad/s (rotation)
+  force,        // free under an applied force: `value` in N (x, y) or N m (rotation), plus gravity
+  oscillation,  // imposed reciprocating motion (fretting): displacement `value` sin(2 pi frequency t) from the
+                // start, `value` the amplitude in m (x, y) or rad (rotation)
 };
 
 struct WallDof {
   DofMode mode = DofMode::velocity;
-  double value = 0.0;  // m/s | rad/s (velocity) or N | N m (force), see DofMode
-  double ramp = 0.0;   // s, force only: the force rises linearly from 0 to `value` over [0, ramp] (0: at once)
+  double value = 0.0;      // m/s | rad/s (velocity), N | N m (force) or m | rad (oscillation), see DofMode
+  double ramp = 0.0;       // s, force only: the force rises linearly from 0 to `value` over [0, ramp] (0: at once)
+  double frequency = 0.0;  // Hz, oscillation only
+
+  // Free under a force (a nonzero inverse mass), or held at an imposed velocity.
+  bool free() const { return mode == DofMode::force; }
+
+  // The imposed velocity at time t, m/s or rad/s (a held dof).
+  double velocity_at(double t) const {
+    if (mode != DofMode::oscillation) return value;
+    const double omega = 2.0 * std::numbers::pi * frequency;
+    return value * omega * std::cos(omega * t);
+  }
 
   // The applied force at time t, N or N m (force mode): value min(1, t / ramp).
   double force_at(double t) const { return ramp > 0.0 && t < ramp ? value * (t / ramp) : value; }
+
+  // The velocity at the end of a step [t, t + h] before the contacts' impulses: the imposed one (held), or the
+  // velocity v at t plus the step's impulse of the applied force, integrated by the theta-method
+  // ((1 - theta) F(t) + theta F(t + h)) when ramped, and of gravity g, on `inertia` (mass or moment).
+  double free_velocity(double v, double t, double h, double theta, double inertia, double g) const {
+    if (!free()) return velocity_at(t + h);
+    const double F = ramp > 0.0 ? (1.0 - theta) * force_at(t) + theta * force_at(t + h) : value;
+    return v + h * (F / inertia + g);
+  }
 };
 
 // Interaction laws (docs/model.md §4). Each contact group uses exactly one, fixed when the scene is built.

@@ -208,18 +208,7 @@ void free_velocity(const Scene& scene, const State& state, Workspace& ws, Team* 
     const double inertia[3] = {wall.mass, wall.mass, wall.inertia};
     const double vel[3] = {v.vx, v.vy, v.omega};
     double out[3];
-    for (int k = 0; k < 3; ++k) {
-      const WallDof& dof = wall.dof[k];
-      if (dof.mode == DofMode::velocity) {
-        out[k] = dof.value;
-        continue;
-      }
-      // A ramped force is integrated by the theta-method, (1 - theta) F(t_n) + theta F(t_n+1).
-      const double F = dof.ramp > 0.0
-                           ? (1.0 - scene.theta) * dof.force_at(state.t) + scene.theta * dof.force_at(state.t + h)
-                           : dof.value;
-      out[k] = vel[k] + h * (F / inertia[k] + g[k]);
-    }
+    for (int k = 0; k < 3; ++k) out[k] = wall.dof[k].free_velocity(vel[k], state.t, h, scene.theta, inertia[k], g[k]);
     ws.bodies[b] = {out[0], out[1], out[2], scene.inv_mx[b], scene.inv_my[b], scene.inv_I[b]};
   }
   apply_impulses(ws.contacts.hot, ws.bodies);

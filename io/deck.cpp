@@ -106,7 +106,7 @@ std::uint64_t disks_hash(const core::DiskSet& d) {
 // Phase 6: the scene, its initial state and the run's settings from the checked values.
 class SceneBuilder : public DeckValues {
  public:
-  explicit SceneBuilder(DeckValues&& deck) : DeckValues(std::move(deck)) {}
+  SceneBuilder(DeckValues&& deck, const LoadOptions& options) : DeckValues(std::move(deck)), options_(options) {}
 
   RunConfig run() {
     RunConfig config = build();
@@ -116,6 +116,7 @@ class SceneBuilder : public DeckValues {
   }
 
  private:
+  LoadOptions options_;
   std::vector<std::pair<std::string, std::uint64_t>> file_hashes_;  // RunConfig::file_hashes
   std::vector<std::filesystem::path> input_files_;                   // RunConfig::input_files
 
@@ -268,6 +269,8 @@ class SceneBuilder : public DeckValues {
       p.y_max = band_edge(in, core::wall_role_upper, real("packing.height"));
       p.periodic_x = periodic;
       p.seed = static_cast<std::uint64_t>(integer("packing.seed"));
+      p.relax = options_.relax_packing;
+      config.packing_relaxed = p.relax;
       core::DiskSet obstacles;
       for (const auto& w : in.walls) {
         obstacles.x.insert(obstacles.x.end(), w.disks.x.begin(), w.disks.x.end());
@@ -406,13 +409,12 @@ class SceneBuilder : public DeckValues {
       const core::WallDof shear_y = w.dof[1];
       w.dof[0] = w.dof[2] = core::WallDof{};
       const std::string q = "preparation.walls." + w.name + ".y";
-      if (present(q + ".force") || present(q + ".pressure") || present(q + ".velocity")) {
-        w.dof[1] = y_drive(q, w.name, width, in.depth);
+      if (const DriveKind* kind = given_drive(q, 1, true)) {
+        w.dof[1] = read_drive(q, *kind, w.name, width, in.depth);
       } else {
-        w.dof[1] = shear_y.mode == core::DofMode::force ? core::WallDof{core::DofMode::force, shear_y.value}
-                                                         : core::WallDof{};
+        w.dof[1] = shear_y.free() ? core::WallDof{core::DofMode::force, shear_y.value} : core::WallDof{};
+        read_drive_params(q, w.dof[1]);
       }
-      w.dof[1].ramp = w.dof[1].mode == core::DofMode::force && valid(q + ".ramp") ? real(q + ".ramp") : 0.0;
       ramp_end = std::max(ramp_end, w.dof[1].ramp);
     }
     prep.h = valid("preparation.h") ? real("preparation.h") : in.h;
@@ -447,15 +449,22 @@ class SceneBuilder : public DeckValues {
     return out;
   }
 
-  // A y drive under the section `q` (q.force, q.pressure or q.velocity): pressure P is the force P width depth
-  // towards the sample.
-  core::WallDof y_drive(const std::string& q, const std::string& wall, double width, double depth) const {
-    if (present(q + ".force")) return {core::DofMode::force, real(q + ".force")};
-    if (present(q + ".pressure")) {
-      const double sign = wall == core::wall_role_upper ? -1.0 : 1.0;
-      return {core::DofMode::force, sign * real(q + ".pressure") * width * depth};
+  // A dof driven by `kind` under `q`, with its modifiers: a pressure P is the force P width depth towards the
+  // sample.
+  core::WallDof read_drive(const std::string& q, const DriveKind& kind, const std::string& wall, double width,
+                           double depth) const {
+    core::WallDof dof{kind.mode, real(q + "." + std::string(kind.key))};
+    if (kind.pressure) dof.value *= (wall == core::wall_role_upper ? -1.0 : 1.0) * width * depth;
+    read_drive_params(q, dof);
+    return dof;
+  }
+
+  // The modifiers under `q` that the dof's mode reads.
+  void read_drive_params(const std::string& q, core::WallDof& dof) const {
+    for (const DriveParam& p : drive_params) {
+      const std::string key = q + "." + std::string(p.key);
+      if ((p.read_by & mode_bit(dof.mode)) && valid(key)) dof.*p.field = real(key);
     }
-    return {core::DofMode::velocity, valid(q + ".velocity") ? real(q + ".velocity") : 0.0};
   }
 
   // One wall from its row of disks: mass (given, or the disks'; the inertia scales with it) and, per degree
@@ -467,18 +476,12 @@ class SceneBuilder : public DeckValues {
     w.disks = std::move(disks);
     // The mass: given, or the disks' (core::assemble computes it, and the inertia, once).
     w.mass = valid(p + ".mass") ? real(p + ".mass") : 0.0;
-    for (std::size_t d = 0; d < 3; ++d) {
-      const std::string q = p + "." + dof_drives()[d].first;
-      if (present(q + ".force")) {
-        w.dof[d] = {core::DofMode::force, real(q + ".force")};
-        resolved_[q + ".velocity"] = {};
-      } else if (present(q + ".pressure")) {
-        w.dof[d] = y_drive(q, name, width, depth);
-        resolved_[q + ".velocity"] = {};
-      } else {
-        w.dof[d] = {core::DofMode::velocity, real(q + ".velocity")};
-      }
-      if (w.dof[d].mode == core::DofMode::force && valid(q + ".ramp")) w.dof[d].ramp = real(q + ".ramp");
+    for (std::size_t d = 0; d < dof_keys.size(); ++d) {
+      const std::string q = p + "." + std::string(dof_keys[d]);
+      const DriveKind* kind = given_drive(q, d, false);
+      if (kind == nullptr) kind = &drive_kinds.front();  // held at its default velocity, 0
+      if (kind != &drive_kinds.front()) resolved_[q + "." + std::string(drive_kinds.front().key)] = {};
+      w.dof[d] = read_drive(q, *kind, name, width, depth);
     }
     return w;
   }
@@ -815,9 +818,9 @@ class SceneBuilder : public DeckValues {
 }  // namespace
 
 RunConfig load_deck_text(const std::string& text, const std::string& path, const std::vector<std::string>& overrides,
-                         const core::PreparedSample* prepared) {
+                         const core::PreparedSample* prepared, const LoadOptions& options) {
   check_deck_text(text, path);
-  RunConfig config = SceneBuilder(check_deck(text, path, overrides, prepared)).run();
+  RunConfig config = SceneBuilder(check_deck(text, path, overrides, prepared), options).run();
   config.deck_text = text;
   config.overrides = overrides;
   return config;
@@ -843,8 +846,8 @@ std::int64_t output_count(std::int64_t every, std::int64_t n_steps) {
   return n_steps / every + 1 + (n_steps % every != 0 ? 1 : 0);
 }
 
-RunConfig load_deck(const std::string& path, const std::vector<std::string>& overrides) {
-  return load_deck_text(read_deck_file(path), path, overrides);
+RunConfig load_deck(const std::string& path, const std::vector<std::string>& overrides, const LoadOptions& options) {
+  return load_deck_text(read_deck_file(path), path, overrides, nullptr, options);
 }
 
 }  // namespace tribo::io

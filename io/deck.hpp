@@ -76,6 +76,8 @@ struct RunConfig {
   std::vector<ResolvedEntry> resolved;  // every schema key, in schema order
   std::vector<DeckError> warnings;
   double area_fraction = 0;             // -, the packing's, or 0 when not defined
+  bool packing_relaxed = true;          // false: a random packing as placed, not relaxed (LoadOptions); only
+                                        // for a description, never for a run
   std::string packing_kind;             // "random", "lattice", "file", or "prepared" (built from a PreparedSample)
   // With a preparation section: the stage to run first. `scene` and `state` are then the shear stage as
   // it would start from the unprepared packing (what `check` describes); after the stage, the run rebuilds
@@ -131,15 +133,22 @@ std::int64_t output_every_steps(double interval, double h);
 // Outputs of a run of `n_steps`: at step 0, every `every` steps, and at the end when it is not one of those.
 std::int64_t output_count(std::int64_t every, std::int64_t n_steps);
 
+// What loading builds beyond validating: a run needs all of it; `check` describes the scene without relaxing
+// a random packing (its radii, counts and area fraction are the same; its centres overlap) unless asked.
+struct LoadOptions {
+  bool relax_packing = true;
+};
+
 // Read, validate and build a deck. `overrides` are "key.path=value" texts (the --set arguments), applied
 // before validation; values are YAML scalars. Reads only the deck and its packing file; writes nothing.
 // Throws DeckErrors with every error found.
-RunConfig load_deck(const std::string& path, const std::vector<std::string>& overrides);
+RunConfig load_deck(const std::string& path, const std::vector<std::string>& overrides, const LoadOptions& options = {});
 
 // The same from deck text (`path` names it in messages and locates relative packing files). With
 // `prepared`, its disks and wall distance replace the deck's packing and the preparation (already done) is
 // not built: the shear stage that starts from a prepared sample.
 RunConfig load_deck_text(const std::string& text, const std::string& path,
-                         const std::vector<std::string>& overrides, const core::PreparedSample* prepared = nullptr);
+                         const std::vector<std::string>& overrides, const core::PreparedSample* prepared = nullptr,
+                         const LoadOptions& options = {});
 
 }  // namespace tribo::io

@@ -291,13 +291,29 @@ class DeckChecker : public DeckValues {
       } else if (present(p + ".seed") && !present(p + ".r_spread") && !present(p + ".y_spread")) {
         warning(key_mark_of(p + ".seed"), p + ".seed", "ignored: the row is regular (no r_spread or y_spread)");
       }
-      for (const auto& [dof, drives] : dof_drives()) {
-        one_drive(p + "." + dof, drives);
-        if (present(p + "." + dof + ".ramp") && !present(p + "." + dof + ".force") &&
-            !(dof == "y" && present(p + ".y.pressure"))) {
-          warning(key_mark_of(p + "." + dof + ".ramp"), p + "." + dof + ".ramp",
-                  "ignored: a ramp applies to a force or a pressure");
-        }
+      for (std::size_t d = 0; d < dof_keys.size(); ++d) check_drive(p + "." + std::string(dof_keys[d]), d, false);
+    }
+  }
+
+  // One drive under the dof section `q` (d: its dof; a preparation's y drives only), its modifiers needed by
+  // its mode and ignored by another mode (io/drive_params.hpp). A shear dof that names no drive is at velocity 0;
+  // a preparation's takes the shear's force or rest, whose modifiers are not checked here.
+  void check_drive(const std::string& q, std::size_t d, bool preparation) {
+    const std::vector<std::string> keys = drive_keys(d, preparation);
+    one_drive(q, keys);
+    const DriveKind* kind = given_drive(q, d, preparation);
+    if (kind == nullptr && !preparation) kind = &drive_kinds.front();
+    if (kind == nullptr) return;
+    for (const DriveParam& p : drive_params) {
+      const std::string key = q + "." + std::string(p.key);
+      if (present(key) && !(p.read_by & mode_bit(kind->mode))) {
+        std::string with;
+        const std::vector<std::string> readers = drive_keys(d, preparation, p.read_by);
+        for (std::size_t i = 0; i < readers.size(); ++i) with += (i == 0 ? "" : i + 1 == readers.size() ? " or " : ", ") + readers[i];
+        warning(key_mark_of(key), key, "ignored: " + std::string(p.key) + " applies only with " + with);
+      } else if (!present(key) && (p.required_by & mode_bit(kind->mode))) {
+        const std::string by = q + "." + std::string(kind->key);
+        error(key_mark_of(by), key, "required with " + by);
       }
     }
   }
@@ -322,7 +338,7 @@ class DeckChecker : public DeckValues {
       return;
     }
     for (const std::string name : core::cell_walls) {
-      one_drive("preparation.walls." + name + ".y", dof_drives()[1].second);
+      check_drive("preparation.walls." + name + ".y", 1, true);
       if (present("walls." + name + ".y.ramp")) {
         warning(key_mark_of("walls." + name + ".y.ramp"), "walls." + name + ".y.ramp",
                 "with a preparation the sample is already under its load at t = 0; this ramp unloads it first");

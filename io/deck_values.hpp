@@ -15,6 +15,7 @@
 #include "core/prepare.hpp"
 #include "io/deck.hpp"
 #include "io/deck_tree.hpp"
+#include "io/drive_params.hpp"
 #include "io/settings.hpp"
 #include "io/units.hpp"
 
@@ -133,12 +134,13 @@ class DeckValues {
     return section_exists("preparation") && !(valid("preparation.enabled") && !value("preparation.enabled").boolean);
   }
 
-  static const std::vector<std::pair<std::string, std::vector<std::string>>>& dof_drives() {
-    static const std::vector<std::pair<std::string, std::vector<std::string>>> drives{
-        {"x", {"velocity", "force"}},
-        {"y", {"velocity", "force", "pressure"}},
-        {"rotation", {"velocity", "force"}}};
-    return drives;
+  // The drive given under the wall dof section `q` (d: its dof; a preparation's drives only), the first in
+  // io/drive_params.hpp's order (the check refuses two), or nullptr.
+  const DriveKind* given_drive(const std::string& q, std::size_t d, bool preparation) const {
+    for (const DriveKind& k : drive_kinds) {
+      if ((k.dofs & dof_bit(d)) && (!preparation || k.preparation) && present(q + "." + std::string(k.key))) return &k;
+    }
+    return nullptr;
   }
 
   // The mark of a key (not its value) in the tree.

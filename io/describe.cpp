@@ -9,6 +9,7 @@
 #include "core/measure.hpp"
 #include "core/prepare.hpp"
 #include "io/columns.hpp"
+#include "io/drive_params.hpp"
 #include "io/law_params.hpp"
 #include "io/schema.hpp"
 #include "io/settings.hpp"
@@ -46,13 +47,19 @@ std::string describe_law(const core::Law& law) {
   return out;
 }
 
-// How one wall degree of freedom is driven.
-std::string describe_dof(const core::WallDof& dof, int d) {
-  const bool rot = d == 2;
-  if (dof.mode == core::DofMode::velocity) {
-    return "velocity " + format_si(dof.value, rot ? dim::angular_velocity : dim::velocity);
+// How the wall dof d is driven: its mode and value, then the modifiers its mode reads that are set
+// (io/drive_params.hpp).
+std::string describe_dof(const core::WallDof& dof, std::size_t d) {
+  const DriveKind& kind = drive_kind_of(dof.mode);
+  std::string out = std::string(kind.what) + " " + format_si(dof.value, kind.unit.of(d));
+  for (const DriveParam& p : drive_params) {
+    if ((p.read_by & mode_bit(dof.mode)) && dof.*p.field != 0.0) {
+      const double v = dof.*p.field;
+      out += " (" + std::string(p.key) + " " +
+             (p.symbol.empty() ? format_si(v, p.unit.of(d)) : format_g(v) + " " + std::string(p.symbol)) + ")";
+    }
   }
-  return "force " + format_si(dof.value, rot ? dim::torque : dim::force);
+  return out;
 }
 
 // The unit column of a key: the hint, or "-" for dimensionless reals.
@@ -126,6 +133,7 @@ std::string describe_scene(const RunConfig& config) {
   if (!config.title.empty()) out << "title: " << config.title << "\n";
   out << "packing: " << config.packing_kind;
   if (config.area_fraction > 0.0) out << ", area fraction " << format_g(config.area_fraction, 4);
+  if (!config.packing_relaxed) out << "; placed, not relaxed (check --relax relaxes it as a run does)";
   out << "\n";
 
   // particles
@@ -142,7 +150,6 @@ std::string describe_scene(const RunConfig& config) {
 
   // walls
   out << "walls: " << s.walls.size() << "\n";
-  const char* dof_names[] = {"x", "y", "rotation"};
   double r_mean = 0.0;  // the probe of the walls' roughness: a mean particle
   for (std::size_t i = 0; i < n; ++i) r_mean += s.r[i] / static_cast<double>(n);
   for (std::size_t wi = 0; wi < s.walls.size(); ++wi) {
@@ -159,11 +166,7 @@ std::string describe_scene(const RunConfig& config) {
           << format_g(rough.steepest_deg, 2) << " deg)";
     }
     out << ", mass " << format_si(w.mass, dim::mass) << ", law " << w.law;
-    for (int d = 0; d < 3; ++d) {
-      const core::WallDof& dof = w.dof[static_cast<std::size_t>(d)];
-      out << "; " << dof_names[d] << ": " << describe_dof(dof, d);
-      if (dof.mode == core::DofMode::force && dof.ramp > 0.0) out << " (ramp " << format_si(dof.ramp, dim::time) << ")";
-    }
+    for (std::size_t d = 0; d < dof_keys.size(); ++d) out << "; " << dof_keys[d] << ": " << describe_dof(w.dof[d], d);
     out << "\n";
     const std::size_t role = w.name == core::wall_role_lower ? 0 : 1;
     if (config.preparation && config.preparation->cut_depth[role] > 0.0) {
@@ -212,13 +215,28 @@ std::string describe_scene(const RunConfig& config) {
     const bool expl = s.thermal.integrator == core::ThermalIntegrator::explicit_euler;
     long held = 0;
     for (core::Index d = 0; d < net.n_disks; ++d) held += net.fixed[static_cast<std::size_t>(d)];
-    out << "heat: T0 " << format_g(s.thermal.T0) << " K, psi " << format_g(s.thermal.psi) << ", "
-        << (expl ? "explicit" : "implicit") << (s.thermal.integrator_auto ? " (auto)" : "") << " Euler, thermal step "
-        << format_si(dt, dim::time) << (s.mechanics ? " (every " + std::to_string(s.thermal.every) + " steps)" : "")
-        << ", explicit bound at t = 0 " << format_si(th.dt_bound, dim::time);
-    if (expl && dt > 0.9 * th.dt_bound) out << " (" << std::ceil(dt / (0.9 * th.dt_bound)) << " sub-steps)";
-    out << ", nu " << (s.thermal.nu > 0.0 ? format_g(s.thermal.nu)
-                                          : (s.thermal.nu_pair ? std::string("per pair") : format_g(net.nu_mean)))
+    // (the bound, the auto choice and the mean coordination come from the contact network: of a packing as
+    // placed they would describe overlaps, not the run)
+    const bool network = config.packing_relaxed;
+    out << "heat: T0 " << format_g(s.thermal.T0) << " K, psi " << format_g(s.thermal.psi) << ", ";
+    if (s.thermal.integrator_auto && !network) {
+      out << "auto (explicit or implicit, chosen on the relaxed packing)";
+    } else {
+      out << (expl ? "explicit" : "implicit") << (s.thermal.integrator_auto ? " (auto)" : "");
+    }
+    out << " Euler, thermal step " << format_si(dt, dim::time)
+        << (s.mechanics ? " (every " + std::to_string(s.thermal.every) + " steps)" : "");
+    if (network) {
+      out << ", explicit bound at t = 0 " << format_si(th.dt_bound, dim::time);
+      if (expl && dt > 0.9 * th.dt_bound) out << " (" << std::ceil(dt / (0.9 * th.dt_bound)) << " sub-steps)";
+    } else {
+      out << ", explicit bound: of the relaxed packing (check --relax)";
+    }
+    out << ", nu "
+        << (s.thermal.nu > 0.0 ? format_g(s.thermal.nu)
+                               : s.thermal.nu_pair ? std::string("per pair")
+                               : network           ? format_g(net.nu_mean)
+                                                   : std::string("of the relaxed packing"))
         << ", " << held << " held disks\n";
     for (const core::ThermalDomain& d : net.domains) {
       double height = 0.0;
@@ -247,9 +265,7 @@ std::string describe_scene(const RunConfig& config) {
     for (const auto& w : ps.walls) out << ", sample-" << w.name << " wall mu " << format_g(ps.laws[static_cast<std::size_t>(w.law)].mu);
     out << " (Coulomb)\n";
     for (const auto& w : ps.walls) {
-      out << "  " << w.name << ": x and rotation held; y: " << describe_dof(w.dof[1], 1);
-      if (w.dof[1].ramp > 0.0) out << ", ramp " << format_si(w.dof[1].ramp, dim::time);
-      out << "\n";
+      out << "  " << w.name << ": x and rotation held; y: " << describe_dof(w.dof[1], 1) << "\n";
     }
   }
 

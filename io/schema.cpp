@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "core/assemble.hpp"
+#include "io/drive_params.hpp"
 #include "io/law_params.hpp"
 #include "io/settings.hpp"
 
@@ -80,26 +81,33 @@ void add_law(Builder& b, const std::string& prefix, const std::string& what) {
   }
 }
 
-// The ramp of a force-driven wall dof `q` ("walls.upper.y"): `what` rises linearly from 0 over it.
-void add_ramp(Builder& b, const std::string& q, const std::string& what, const std::vector<std::string>& wall_kinds) {
-  kinds(at_least(b.real(q + ".ramp", dim::time, "ms",
-                        what + " rises linearly from 0 over this time (absent: applied at once)"),
-                 0),
-        wall_kinds);
-}
-
-// The y drive of a wall: velocity, force or pressure, and the ramp of a force (docs/model.md §2).
-void add_y_drive(Builder& b, const std::string& p, const std::vector<std::string>& wall_kinds, bool velocity_default) {
-  KeySpec& v = b.real(p + ".y.velocity", dim::velocity, "m/s", "imposed y velocity (not with force or pressure)");
-  if (velocity_default) with_default(v, "0 m/s");
-  kinds(v, wall_kinds);
-  kinds(b.real(p + ".y.force", dim::force, "N", "applied y force, y free (not with velocity or pressure)"),
-        wall_kinds);
-  kinds(at_least(b.real(p + ".y.pressure", dim::pressure, "MPa",
-                        "pressure on the sample, y free: force P width depth towards the sample"),
-                 0),
-        wall_kinds);
-  add_ramp(b, p + ".y", "the y force or pressure", wall_kinds);
+// The drive keys of the wall dof d under `q` ("walls.upper.y"; a preparation's y drives only): io/drive_params.hpp's
+// tables. A shear dof that names no drive is held at velocity 0.
+void add_drives(Builder& b, const std::string& q, std::size_t d, const std::vector<std::string>& wall_kinds,
+                bool preparation) {
+  DriveModes modes = 0;
+  const std::vector<std::string> keys = drive_keys(d, preparation);
+  for (const DriveKind& k : drive_kinds) {
+    if (!(k.dofs & dof_bit(d)) || (preparation && !k.preparation)) continue;
+    modes |= mode_bit(k.mode);
+    std::string doc(k.doc);
+    std::string others;
+    for (const std::string& o : keys) {
+      if (o != k.key) others += (others.empty() ? "" : ", ") + o;
+    }
+    if (!others.empty()) doc += "; not with " + others;
+    KeySpec& spec = b.real(q + "." + std::string(k.key), k.unit.of(d), std::string(k.unit.hint_of(d)), doc);
+    if (std::isfinite(k.min)) spec.min = k.min;
+    if (!preparation && &k == &drive_kinds.front()) with_default(spec, "0 " + std::string(k.unit.hint_of(d)));
+    kinds(spec, wall_kinds);
+  }
+  for (const DriveParam& p : drive_params) {
+    if (!(p.read_by & modes)) continue;
+    KeySpec& spec = b.real(q + "." + std::string(p.key), p.unit.of(d), std::string(p.unit.hint_of(d)), std::string(p.doc));
+    spec.min = p.min;
+    spec.min_exclusive = p.min_exclusive;
+    kinds(spec, wall_kinds);
+  }
 }
 
 // One rough wall: its disks, mass, law and how each degree of freedom is driven (docs/model.md §2).
@@ -150,19 +158,7 @@ void add_wall(Builder& b, const std::string& name) {
                               "sum of its disks' masses"),
               0),
         wall_kinds);
-  kinds(with_default(b.real(p + ".x.velocity", dim::velocity, "m/s", "imposed x velocity (not with force)"),
-                     "0 m/s"),
-        wall_kinds);
-  kinds(b.real(p + ".x.force", dim::force, "N", "applied x force, x free (not with velocity)"), wall_kinds);
-  add_ramp(b, p + ".x", "the x force", wall_kinds);
-  add_y_drive(b, p, wall_kinds, true);
-  kinds(with_default(b.real(p + ".rotation.velocity", dim::angular_velocity, "rad/s",
-                            "imposed spin (not with force)"),
-                     "0 rad/s"),
-        wall_kinds);
-  kinds(b.real(p + ".rotation.force", dim::torque, "N m", "applied torque, rotation free (not with velocity)"),
-        wall_kinds);
-  add_ramp(b, p + ".rotation", "the torque", wall_kinds);
+  for (std::size_t d = 0; d < dof_keys.size(); ++d) add_drives(b, p + "." + std::string(dof_keys[d]), d, wall_kinds, false);
   const std::size_t first_law_key = b.keys.size();
   add_law(b, p + ".law", "sample-" + name + " wall contacts");
   for (std::size_t k = first_law_key; k < b.keys.size(); ++k) b.keys[k].kinds = wall_kinds;
@@ -287,7 +283,7 @@ std::vector<KeySpec> build_schema() {
     }
     for (const char* wall : core::cell_walls) {
       // y only: x and rotation are held while compacting; absent: the shear's force or pressure, else at rest
-      add_y_drive(b, std::string("preparation.walls.") + wall, prep_kinds, false);
+      add_drives(b, std::string("preparation.walls.") + wall + ".y", 1, prep_kinds, true);
     }
   }
 

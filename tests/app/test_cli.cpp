@@ -66,6 +66,24 @@ TEST_CASE("cli: check prints the resolved quickstart scene and writes nothing", 
   CHECK(names_in(source_dir + "/decks") == decks_before);
 }
 
+TEST_CASE("cli: check describes a random packing as placed, not relaxed, unless --relax or --probe", "[cli]") {
+  const fs::path dir = fresh_dir("check_relax");
+  const Result placed = tribosim(dir, {"check", quickstart});
+  const Result relaxed = tribosim(dir, {"check", quickstart, "--relax"});
+  INFO(placed.out << placed.err << relaxed.out << relaxed.err);
+  REQUIRE(placed.code == 0);
+  REQUIRE(relaxed.code == 0);
+  CHECK(contains(placed.out, "packing: random, area fraction 0.7963; placed, not relaxed (check --relax relaxes it as a "
+                             "run does)\n"));
+  CHECK(contains(relaxed.out, "packing: random, area fraction 0.7963\n"));
+  // the rest of the description does not depend on where the centres are: the same text but that line
+  const auto without_packing_line = [](std::string text) {
+    const std::size_t at = text.find("packing: ");
+    return text.erase(at, text.find('\n', at) - at);
+  };
+  CHECK(without_packing_line(placed.out) == without_packing_line(relaxed.out));
+}
+
 TEST_CASE("cli: --set overrides show in check", "[cli]") {
   const fs::path dir = fresh_dir("check_set");
   SECTION("a longer time step halves the number of steps") {
@@ -496,7 +514,7 @@ TEST_CASE("cli: decks/paper/cell-small.yaml runs to the end with the damage meas
   CHECK(csv.header ==
         "t[s],mu[-],beta[-],broken_bonds[-],third_body_particles[-],H_3c[m],H_3c_d[-],H_3c_over_h[-],I[-],slip_lw[-],"
         "nlgs_sweeps[-],nlgs_residual[-],W_walls[J],W_gravity[J],E_kin[J],E_stored[J],D_damage[J],D_contact[J],"
-        "E_regap[J],energy_residual[-],energy_error[-],contacts[-],active_contacts[-],F_t[N],F_n[N],upper_wall_y[m],"
+        "E_regap[J],energy_residual[-],energy_error[-],contacts[-],active_contacts[-],F_t[N],F_n[N],upper_wall_y[m],lower_wall_x[m],"
         "dT_max[K],T_uw_minus_T_lw[K],Q_gen[J],Q_out[J],E_internal[J],heat_residual[-]");
   REQUIRE(csv.rows.size() == 501);
   // Heat (issue 4 item 4): the budget closes to 1 % (measured: 3e-13), and the heat generated is the

@@ -1,6 +1,7 @@
 // Tests of deck loading: every bad deck's exact message and location, overrides, and good decks' scenes.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -162,13 +163,45 @@ TEST_CASE("deck: heat held at a wall the deck lacks, and hold_below without hold
                                  "9:12: thermal.fixed.upper: the deck has no wall upper"});
 }
 
+TEST_CASE("deck: a random packing loaded without relaxing keeps its radii, order rule and area fraction", "[deck]") {
+  const std::string deck = std::string(TRIBO_SOURCE_DIR) + "/decks/quickstart.yaml";
+  tribo::io::LoadOptions placed_only;
+  placed_only.relax_packing = false;
+  const RunConfig relaxed = load_deck(deck, {});
+  const RunConfig placed = load_deck(deck, {}, placed_only);
+  CHECK(relaxed.packing_relaxed);
+  CHECK_FALSE(placed.packing_relaxed);
+  CHECK(placed.scene.n_particles == relaxed.scene.n_particles);
+  CHECK(placed.area_fraction == relaxed.area_fraction);
+  // the same radii (drawn before the centres), though in another order: rows by the centres' heights
+  std::vector<double> a(relaxed.scene.r.begin(), relaxed.scene.r.begin() + relaxed.scene.n_particles);
+  std::vector<double> b(placed.scene.r.begin(), placed.scene.r.begin() + placed.scene.n_particles);
+  std::sort(a.begin(), a.end());
+  std::sort(b.begin(), b.end());
+  CHECK(a == b);
+  // the centres as placed overlap (the relaxation is what removes it): the deepest pair is far beyond its
+  // 1e-4 of a radius
+  double deepest = 0.0;
+  const auto& s = placed.state;
+  for (int i = 0; i < placed.scene.n_particles; ++i) {
+    for (int j = i + 1; j < placed.scene.n_particles; ++j) {
+      const auto I = static_cast<std::size_t>(i), J = static_cast<std::size_t>(j);
+      double dx = s.x[J] - s.x[I];
+      dx -= placed.scene.period_x * std::round(dx / placed.scene.period_x);
+      const double gap = std::hypot(dx, s.y[J] - s.y[I]) - placed.scene.r[I] - placed.scene.r[J];
+      deepest = std::max(deepest, -gap / std::min(placed.scene.r[I], placed.scene.r[J]));
+    }
+  }
+  CHECK(deepest > 0.1);
+}
+
 TEST_CASE("deck: czm law without its parameters", "[deck]") {
   check_bad("czm_missing.yaml", {"8:5: laws.sample.C_t: missing required key 'C_t' (a czm law needs it)",
                                  "8:5: laws.sample.w: missing required key 'w' (a czm law needs it)"});
 }
 
 TEST_CASE("deck: two drives for one wall degree of freedom", "[deck]") {
-  check_bad("two_drives.yaml", {"12:7: walls.upper.y: give only one of velocity, force, pressure"});
+  check_bad("two_drives.yaml", {"12:7: walls.upper.y: give only one of velocity, force, pressure, amplitude"});
 }
 
 TEST_CASE("deck: eta without a wall pressure", "[deck]") {
