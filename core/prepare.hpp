@@ -23,6 +23,15 @@
 namespace tribo::core {
 
 // When the compaction ends.
+// The preparation stage's settings (docs/model.md §6): the deck's preparation section (io/settings.hpp).
+struct PreparationSettings {
+  bool enabled = true;
+  double h = 0.0;          // s, the compaction's time step (0: the shear's)
+  double max_time = 1e-3;  // s, simulated time within which it must come to rest
+  double rest = 1e-10;     // -, RestCriterion::fraction
+  double mu_sample = 0.0, mu_lower = 0.0, mu_upper = 0.0;  // -, Coulomb friction of the contacts while compacting
+};
+
 struct RestCriterion {
   double fraction = 1e-10;  // -, at rest when E_kin < fraction E_ref (moving_kinetic_energy, load_energy_scale)
   double not_before = 0.0;  // s, never before this time (the end of a load ramp)

@@ -396,16 +396,18 @@ class SceneBuilder : public DeckValues {
   // the shear stage's force or pressure, else at rest), its own time step, no bonds, no heat.
   std::optional<PreparationConfig> build_preparation(const core::SceneInput& in, double width) {
     core::SceneInput prep = in;
-    const auto coulomb = [&](const char* group) {
+    core::PreparationSettings settings;
+    read_settings("preparation", preparation_settings, settings);
+    const auto coulomb = [&](double mu) {
       core::Law law;
       law.kind = core::LawKind::coulomb;
-      law.mu = real(std::string("preparation.laws.") + group + ".mu");
+      law.mu = mu;
       return law;
     };
-    prep.sample_law = coulomb("sample");
+    prep.sample_law = coulomb(settings.mu_sample);
     double ramp_end = 0.0;
     for (core::WallInput& w : prep.walls) {
-      w.law = coulomb(w.name.c_str());
+      w.law = coulomb(w.name == core::wall_role_lower ? settings.mu_lower : settings.mu_upper);
       const core::WallDof shear_y = w.dof[1];
       w.dof[0] = w.dof[2] = core::WallDof{};
       const std::string q = "preparation.walls." + w.name + ".y";
@@ -417,9 +419,9 @@ class SceneBuilder : public DeckValues {
       }
       ramp_end = std::max(ramp_end, w.dof[1].ramp);
     }
-    prep.h = valid("preparation.h") ? real("preparation.h") : in.h;
+    prep.h = settings.h > 0.0 ? settings.h : in.h;
     resolved_["preparation.h"] = {format_full(prep.h), "s", !given("preparation.h")};
-    const double max_time = real("preparation.max_time");
+    const double max_time = settings.max_time;
     const double prep_steps = std::ceil(max_time / prep.h * (1.0 - 1e-12));
     if (!(prep_steps <= max_steps)) {
       error(key_mark_of("preparation.max_time"), "preparation.max_time",
@@ -431,8 +433,9 @@ class SceneBuilder : public DeckValues {
     prep.mechanics = true;
 
     PreparationConfig out;
+    out.settings = settings;
     core::assemble(prep, out.scene, out.state);
-    out.rest.fraction = real("preparation.rest");
+    out.rest.fraction = settings.rest;
     out.rest.not_before = ramp_end;
     out.rest.max_steps = prep.n_steps;
     out.lower = out.scene.lower_wall;

@@ -50,6 +50,7 @@ struct OutputConfig {
 // The preparation stage of a deck (docs/model.md §6): its own scene (the deck's packing and walls, the
 // stage's laws and y drives, no bonds, no heat) and when it ends.
 struct PreparationConfig {
+  core::PreparationSettings settings;  // the deck's preparation section as read (io/settings.hpp)
   core::Scene scene;
   core::State state;
   core::RestCriterion rest;

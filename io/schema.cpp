@@ -251,36 +251,10 @@ std::vector<KeySpec> build_schema() {
                   "or czm law (needs a wall with pressure); not with gamma"),
            0);
 
-  // --- preparation (docs/model.md §6); the section's presence switches it on ---
+  // --- preparation (docs/model.md §6): io/settings.hpp, then the compaction's drives ---
   {
     const std::vector<std::string> prep_kinds{"random", "file"};
-    kinds(with_default(b.add("preparation.enabled", Type::boolean,
-                             "false: the section is ignored and the shear starts from the packing as generated "
-                             "(--set preparation.enabled=false compares the two)"),
-                       "true"),
-          prep_kinds);
-    kinds(above(derived_default(b.real("preparation.h", dim::time, "s", "time step of the compaction"), "time.h"), 0),
-          prep_kinds);
-    kinds(above(with_default(b.real("preparation.max_time", dim::time, "ms",
-                                    "the compaction must come to rest within this simulated time, else the run "
-                                    "stops (exit 3)"),
-                             "1 ms"),
-                0),
-          prep_kinds);
-    kinds(above(with_default(b.real("preparation.rest", dim::none, "",
-                                    "at rest when the kinetic energy of the moving bodies is below rest x E_ref, "
-                                    "E_ref = the walls' applied load x the mean particle diameter"),
-                             "1e-10"),
-                0),
-          prep_kinds);
-    for (const char* group : {"sample", core::wall_role_lower, core::wall_role_upper}) {
-      const std::string what = std::string(group) == "sample" ? "sample-sample" : std::string("sample-") + group + " wall";
-      kinds(at_least(with_default(b.real(std::string("preparation.laws.") + group + ".mu", dim::none, "",
-                                         "Coulomb friction of the " + what + " contacts while compacting (bonds off)"),
-                                  "0"),
-                     0),
-            prep_kinds);
-    }
+    declare_settings(b.keys, "preparation", preparation_settings, prep_kinds);
     for (const char* wall : core::cell_walls) {
       // y only: x and rotation are held while compacting; absent: the shear's force or pressure, else at rest
       add_drives(b, std::string("preparation.walls.") + wall + ".y", 1, prep_kinds, true);

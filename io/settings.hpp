@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/assemble.hpp"
+#include "core/prepare.hpp"
 #include "core/scene.hpp"
 #include "io/deck.hpp"
 #include "io/schema.hpp"
@@ -39,11 +40,13 @@ struct Setting {
   double max = no_limit;
   bool max_exclusive = false;
   bool required = false;                        // the deck must give it
+  bool derived = false;                         // default_text is a rule from other keys ("time.h")
 };
 
-// The schema's keys of a section, in the table's order.
+// The schema's keys of a section, in the table's order; `kinds`: the packing kinds that use them (empty: all).
 template <class R, std::size_t N>
-void declare_settings(std::vector<KeySpec>& keys, std::string_view section, const std::array<Setting<R>, N>& table) {
+void declare_settings(std::vector<KeySpec>& keys, std::string_view section, const std::array<Setting<R>, N>& table,
+                      const std::vector<std::string>& kinds = {}) {
   for (const Setting<R>& s : table) {
     KeySpec k;
     k.path = std::string(section) + "." + std::string(s.key);
@@ -57,6 +60,8 @@ void declare_settings(std::vector<KeySpec>& keys, std::string_view section, cons
     k.max = s.max;
     k.max_exclusive = s.max_exclusive;
     k.required = s.required;
+    k.derived = s.derived;
+    k.kinds = kinds;
     for (const std::string_view c : s.choices) k.choices.emplace_back(c);
     keys.push_back(std::move(k));
   }
@@ -214,6 +219,35 @@ inline constexpr std::array<Setting<OutputConfig>, 2> checks_settings{{
      .doc = "what a series row above checks.energy_error does: warn (once; the warning is also in run.json), or "
             "stop (exit 3, the last good state saved: the state of the row before)",
      .default_text = "warn"},
+}};
+
+// --- the preparation (docs/model.md §6): core::PreparationSettings, for random and file packings; the section's
+// presence switches it on. After the table the schema has preparation.walls.<wall>.y, the drives of the
+// compaction (io/drive_params.hpp) ---
+inline constexpr std::array<Setting<core::PreparationSettings>, 7> preparation_settings{{
+    {.key = "enabled", .type = Type::boolean, .boolean = &core::PreparationSettings::enabled,
+     .doc = "false: the section is ignored and the shear starts from the packing as generated (--set "
+            "preparation.enabled=false compares the two)",
+     .default_text = "true"},
+    {.key = "h", .real = &core::PreparationSettings::h, .dim = dim::time, .unit_hint = "s",
+     .doc = "time step of the compaction", .default_text = "time.h", .min = 0.0, .min_exclusive = true,
+     .derived = true},
+    {.key = "max_time", .real = &core::PreparationSettings::max_time, .dim = dim::time, .unit_hint = "ms",
+     .doc = "the compaction must come to rest within this simulated time, else the run stops (exit 3)",
+     .default_text = "1 ms", .min = 0.0, .min_exclusive = true},
+    {.key = "rest", .real = &core::PreparationSettings::rest,
+     .doc = "at rest when the kinetic energy of the moving bodies is below rest x E_ref, E_ref = the walls' applied "
+            "load x the mean particle diameter",
+     .default_text = "1e-10", .min = 0.0, .min_exclusive = true},
+    {.key = "laws.sample.mu", .real = &core::PreparationSettings::mu_sample,
+     .doc = "Coulomb friction of the sample-sample contacts while compacting (bonds off)", .default_text = "0",
+     .min = 0.0},
+    {.key = "laws.lower.mu", .real = &core::PreparationSettings::mu_lower,
+     .doc = "Coulomb friction of the sample-lower wall contacts while compacting (bonds off)", .default_text = "0",
+     .min = 0.0},
+    {.key = "laws.upper.mu", .real = &core::PreparationSettings::mu_upper,
+     .doc = "Coulomb friction of the sample-upper wall contacts while compacting (bonds off)", .default_text = "0",
+     .min = 0.0},
 }};
 
 // --- time stepping (docs/model.md §3): core::SceneInput. Between the two tables the schema has time.duration

@@ -168,6 +168,39 @@ TEST_CASE("settings: every output and checks setting is a key, read into its fie
   CHECK(load({"output.checkpoint.wall_interval=10 min"}).output.checkpoint);
 }
 
+TEST_CASE("settings: every preparation setting is a key, read into its field and used by the compaction",
+          "[deck][settings][prepare]") {
+  const std::string deck = std::string(test::pressed_cell_deck) + "preparation: {}\n";
+  const auto load = [&](const std::vector<std::string>& sets) { return io::load_deck_text(deck, "cell.yaml", sets); };
+  const io::RunConfig plain = load({});
+  REQUIRE(plain.preparation);
+  // (switched off, the deck has no preparation to read the others from: they are the plain deck's)
+  const auto of = [&](const io::RunConfig& c) {
+    core::PreparationSettings s = c.preparation ? c.preparation->settings : plain.preparation->settings;
+    s.enabled = c.preparation.has_value();
+    return s;
+  };
+  check_table("preparation", io::preparation_settings, load, of);
+  for (const auto& s : io::preparation_settings) CHECK(io::find_key("preparation." + std::string(s.key))->kinds ==
+                                                       std::vector<std::string>{"random", "file"});
+  // the defaults are the core record's, the time step's the shear's
+  const core::PreparationSettings core_defaults;
+  CHECK(plain.preparation->settings.max_time == core_defaults.max_time);
+  CHECK(plain.preparation->settings.rest == core_defaults.rest);
+  CHECK(plain.preparation->scene.h == plain.scene.h);
+  // what the compaction takes from them: its step, its friction per group, its rest criterion and length
+  const io::RunConfig set = load({"preparation.h=2e-8 s", "preparation.max_time=0.1 ms", "preparation.rest=1e-9",
+                                  "preparation.laws.sample.mu=0.1", "preparation.laws.lower.mu=0.2",
+                                  "preparation.laws.upper.mu=0.3"});
+  const io::PreparationConfig& p = *set.preparation;
+  CHECK(p.scene.h == 2e-8);
+  CHECK(p.rest.fraction == 1e-9);
+  CHECK(p.rest.max_steps == 5000);
+  CHECK(p.scene.laws[static_cast<std::size_t>(p.scene.sample_law)].mu == 0.1);
+  CHECK(p.scene.laws[static_cast<std::size_t>(p.scene.walls[0].law)].mu == 0.2);
+  CHECK(p.scene.laws[static_cast<std::size_t>(p.scene.walls[1].law)].mu == 0.3);
+}
+
 TEST_CASE("settings: every time setting is a key, read into its field, and time.h is required", "[deck][settings]") {
   const auto load = [](const std::vector<std::string>& sets) { return io::load_deck_text(cell, "cell.yaml", sets); };
   const auto of = [](const io::RunConfig& c) {
