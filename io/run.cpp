@@ -1,5 +1,6 @@
 // A run of a deck: its output folder, the preparation, the shear driven by core::drive with the outputs as its
-// observers (series, snapshots, checkpoints, the energy check, progress), restarts, and check --probe.
+// observers (io/run_observers.hpp: series, snapshots, checkpoints, the energy check, progress), restarts, and
+// check --probe.
 #include "io/run.hpp"
 
 #include <unistd.h>
@@ -25,6 +26,7 @@
 #include "io/columns.hpp"
 #include "io/disk_file.hpp"
 #include "io/output_dir.hpp"
+#include "io/run_observers.hpp"
 #include "io/run_snapshots.hpp"
 #include "io/series.hpp"
 #include "io/summary.hpp"
@@ -36,26 +38,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 std::atomic<int>& stop_signal = core::stop_request;
-
-// A number for messages (a time in s, an energy in J): 6 significant digits ("2.7e-07", not
-// std::to_string's "0.000000").
-std::string format_6g(double t) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", t);
-  return buf;
-}
-
-std::string format_duration(double s) {
-  char buf[64];
-  if (s < 120) {
-    std::snprintf(buf, sizeof buf, "%.0fs", s);
-  } else if (s < 7200) {
-    std::snprintf(buf, sizeof buf, "%.0fm%02.0fs", std::floor(s / 60), std::fmod(s, 60));
-  } else {
-    std::snprintf(buf, sizeof buf, "%.0fh%02.0fm", std::floor(s / 3600), std::fmod(s / 60, 60));
-  }
-  return buf;
-}
 
 // The preparation stage (docs/model.md §6): compacts the deck's packing until it is at rest, writes the
 // prepared sample when asked, and replaces `config` with the shear stage built from that sample. Returns
@@ -157,14 +139,6 @@ class RestartFailed : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
-
-// One segment of a run, for run.json's "segments" and the checkpoints.
-std::string segment_json(const RunOptions& options, std::int64_t first, std::int64_t last, double wall_s,
-                         std::string_view status) {
-  return "{\"command_line\": " + io::json_string(options.command_line) + ", \"first_step\": " + std::to_string(first) +
-         ", \"last_step\": " + std::to_string(last) + ", \"wall_time_s\": " + io::json_number(wall_s) +
-         ", \"status\": " + io::json_string(status) + "}";
-}
 
 }  // namespace
 
@@ -418,56 +392,30 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
   const io::RunInfo info = run_info(config, options);
   summary.steps_planned = scene.n_steps;
 
-  // Outputs the deck asked for.
-  const std::int64_t series_every = io::output_every_steps(config.output.series_interval, scene.h);
-  const std::int64_t snap_every = io::output_every_steps(config.output.snapshot_interval, scene.h);
-  core::DamageMeter meter(scene);
-  io::SeriesRows measure(scene, state, meter);
-  std::optional<io::SeriesWriter> series;
-  if (series_every > 0) series.emplace(out, measure.columns());
-  std::optional<io::SnapshotTaker> snaps;
-  if (snap_every > 0) snaps.emplace(scene, meter, out, config.output.contacts);
-  auto flush_run_file = [&] {
-    dir.check();
-    io::write_run_h5(out, info, series ? &*series : nullptr);
-  };
-
-  const bool tty = isatty(STDERR_FILENO) != 0;
-  const auto start = Clock::now();
-  auto last_report = start, last_flush = start, last_checkpoint = start;
+  // The observers (io/run_observers.hpp): the solver's figures, the outputs the deck asked for with the energy
+  // check, the checkpoints, the progress line with run.h5's flush.
   core::Workspace ws;
   ws.team = options.team;
-  ws.track_energy = series.has_value();
-  std::int64_t sweeps_total = 0;
-  std::int64_t last_series = -1, last_snap = -1;
-  double earlier_wall = 0.0;  // s, the earlier segments'
-  std::vector<std::string> segments;
+  Segment segment;
+  ShearOutputs outputs(config, dir, summary);
+  ws.track_energy = outputs.has_series();
+  std::int64_t sweeps_before = 0;
   if (resume) {
     // The state and the outputs as they stood at the checkpoint: rows and snapshots after it are dropped.
     const io::RunProgress& p = resume->info.progress;
     try {
       io::restore_state(resume->path, scene, state);
-      // (a checkpoint of an earlier build has no run id and no hash: its series prefix is checked by length)
-      if (series) {
-        series->resume(static_cast<std::size_t>(p.series_rows), p.series_bytes,
-                       p.run_id.empty() ? std::nullopt : std::optional<std::uint64_t>(p.series_hash));
-      }
+      outputs.resume(p, state);
     } catch (const std::exception& e) {
       throw RestartFailed(e.what());
     }
-    if (snaps) snaps->resume(p.snapshots);
-    last_series = p.last_series;
-    last_snap = p.last_snap;
-    // A restart that turns the series on starts it at the next row: a row at the checkpoint's step would
-    // carry no solve (mu, sweeps and residual of a step not made here).
-    if (series && p.series_rows == 0) last_series = state.step;
-    sweeps_total = p.sweeps_total;
+    sweeps_before = p.sweeps_total;
     summary.max_sweeps = static_cast<int>(p.max_sweeps);
     summary.capped_steps = p.capped_steps;
     summary.series_rows = p.series_rows;
     summary.snapshots = static_cast<std::int64_t>(p.snapshots.size());
-    earlier_wall = p.wall_s;
-    segments = p.segments;
+    segment.earlier_wall = p.wall_s;
+    segment.earlier = p.segments;
     if (options.progress) {
       std::fprintf(stderr, "tribosim: restarting from %s at step %lld (t = %s s)\n", resume->path.string().c_str(),
                    static_cast<long long>(state.step), format_6g(state.t).c_str());
@@ -478,183 +426,18 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
     // when a time series reports it.
     core::record_initial_energy(scene, state);
   }
-  const std::int64_t first_step = state.step;
-  auto wall_now = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
-
-  // Checkpoints (io/checkpoint.hpp): every output.checkpoint.interval of simulated time or wall_interval of
-  // wall time, at the end when the deck has output.checkpoint, and on a stop signal whatever the deck says.
-  const std::int64_t checkpoint_every = io::output_every_steps(config.output.checkpoint_interval, scene.h);
-  auto write_checkpoint = [&](std::string_view status) {
-    dir.check();
-    io::CheckpointInfo ci;
-    ci.version = tribo::version;
-    ci.deck = identity;
-    ci.prepared = prepared;
-    io::RunProgress& p = ci.progress;
-    p.run_id = summary.run_id;
-    p.series_rows = series ? static_cast<std::int64_t>(series->rows()) : 0;
-    p.series_bytes = series ? series->bytes() : 0;
-    p.series_hash = series ? series->hash() : io::fnv_offset;
-    p.last_series = last_series;
-    p.last_snap = last_snap;
-    if (snaps) p.snapshots = snaps->entries();
-    p.sweeps_total = sweeps_total;
-    p.max_sweeps = summary.max_sweeps;
-    p.capped_steps = summary.capped_steps;
-    p.wall_s = earlier_wall + wall_now();
-    p.segments = segments;
-    p.segments.push_back(segment_json(options, first_step, state.step, wall_now(), status));
-    io::write_checkpoint(out, scene, state, ci);
-    summary.checkpoint = true;
-    last_checkpoint = Clock::now();
-  };
-
-  // The progress line's physics: the last series row's mu, beta, broken bonds and dT_max, those the scene has
-  // (each a column of the row and its printf format; the value kept from the last row, NaN before it).
-  struct Shown {
-    std::size_t column;
-    const char* format;
-    double value;
-  };
-  std::vector<Shown> shown;
-  if (series) {
-    const std::vector<io::Column> columns = measure.columns();
-    for (const auto& [name, format] : {std::pair<const char*, const char*>{"mu", "  mu %.3f"}, {"beta", "  beta %.3f"},
-                                       {"broken_bonds", "  broken %.0f"}, {"dT_max", "  dT_max %.3g K"}}) {
-      for (std::size_t c = 0; c < columns.size(); ++c)
-        if (columns[c].name == name) shown.push_back({c, format, std::nan("")});
-    }
-  }
-  auto physics_text = [&] {
-    std::string text;
-    char buf[64];
-    for (const Shown& f : shown) {
-      if (std::isnan(f.value)) continue;
-      std::snprintf(buf, sizeof buf, f.format, f.value);
-      text += buf;
-    }
-    return text;
-  };
-  auto write_outputs = [&](bool force, bool solved = true) {
-    if (series && (force || state.step % series_every == 0) && last_series != state.step) {
-      dir.check();
-      const std::vector<double>& row = measure.row(scene, state, ws, solved);
-      series->append(row);
-      for (Shown& f : shown) f.value = row[f.column];
-      summary.series_rows = static_cast<std::int64_t>(series->rows());
-      last_series = state.step;
-    }
-    if (snaps && (force || state.step % snap_every == 0) && last_snap != state.step) {
-      dir.check();
-      snaps->take(scene, state, ws);
-      summary.snapshots = static_cast<std::int64_t>(snaps->count());
-      last_snap = state.step;
-    }
-  };
-  // checks.energy_error (docs/model.md §8), at each series row. With on_energy_error = stop, the state and
-  // the last step's records of the last row below the threshold are kept (assigned in place: no allocation
-  // once their sizes settle), so that a stop saves that state, not the one that crossed.
-  const double max_energy_error = config.output.max_energy_error;
-  const bool energy_stop = max_energy_error > 0.0 && config.output.stop_on_energy_error;
-  std::optional<core::State> good;  // set from the start in stop mode (the start is good)
-  core::Workspace good_ws;
-  bool energy_warned = false;
-  // After a row: false when the row crossed the threshold and the run is to stop.
-  auto energy_ok = [&] {
-    if (max_energy_error <= 0.0 || last_series != state.step) return true;
-    const double err = measure.energy().error;
-    if (!(err > max_energy_error)) {  // (a NaN error crosses)
-      if (energy_stop) {
-        good = state;
-        good_ws.contacts = ws.contacts;
-        good_ws.bonds = ws.bonds;
-      }
-      return true;
-    }
-    const std::string what = "step " + std::to_string(state.step) + " (t = " + format_6g(state.t) +
-                             " s): energy_error " + format_6g(err) + " is above checks.energy_error " +
-                             format_6g(max_energy_error);
-    if (!energy_stop) {
-      if (!energy_warned) {
-        const std::string w = what + " (the numerical share of the energy balance; a smaller time.h lowers it)";
-        std::fprintf(stderr, "tribosim: warning: %s\n", w.c_str());
-        summary.warnings.push_back(w);
-        energy_warned = true;
-      }
-      return true;
-    }
-    summary.status = io::RunStatus::numerical_failure;
-    summary.message = what + "; the last good state (step " + std::to_string(good->step) + ", t = " +
-                      format_6g(good->t) + " s, the row before) is saved";
-    return false;
-  };
-  if (energy_stop) good = state;
-  write_outputs(false);
-  energy_ok();
+  segment.first_step = state.step;
+  SolverTally tally(summary, sweeps_before);
+  Checkpointer checkpoints(config, options, dir, identity, prepared, summary, outputs, tally, segment);
+  ProgressReporter progress(config, options, info, outputs, checkpoints, segment);
+  outputs.start(scene, state, ws);
   // run.h5 from the start, then every minute and at the end (it is rebuilt from series.csv each time).
-  flush_run_file();
+  outputs.flush_run_file(info);
 
-  // The shear: core::drive steps it; after each step, in this order, the solver's figures, the outputs with the
-  // energy check, the checkpoints, the progress line and run.h5's flush (and then the stop signal).
+  // The shear: core::drive steps it, showing each step to the observers in this order (then the stop signal).
   int code = exit_ok;
-  io::Performance& perf = summary.performance;
   ws.times = {};
-  core::ObserverFn counters([&](const core::Scene&, const core::State& s, const core::Workspace& w) {
-    sweeps_total += w.stats.sweeps;
-    perf.sweeps += w.stats.sweeps;
-    perf.contact_sweeps += static_cast<double>(w.stats.sweeps) * static_cast<double>(w.stats.n_contacts);
-    perf.checks += w.stats.checks;
-    perf.damage_passes += w.stats.damage_passes;
-    perf.refresh_limited += w.stats.refresh_limited ? 1 : 0;
-    perf.restarts += w.stats.restarts;
-    ++perf.steps;
-    summary.max_sweeps = std::max(summary.max_sweeps, w.stats.sweeps);
-    if (w.stats.hit_cap) {
-      if (summary.capped_steps == 0) {
-        std::fprintf(stderr, "tribosim: warning: step %lld reached the NLGS sweep cap (%d sweeps, residual %.3g)\n",
-                     static_cast<long long>(s.step), scene.solver.max_sweeps, w.stats.residual);
-      }
-      ++summary.capped_steps;
-    }
-    return true;
-  });
-  core::ObserverFn outputs([&](const core::Scene&, const core::State&, const core::Workspace&) {
-    write_outputs(false);
-    return energy_ok();
-  });
-  core::ObserverFn checkpoints([&](const core::Scene&, const core::State& s, const core::Workspace&) {
-    if (checkpoint_every > 0 && s.step % checkpoint_every == 0) write_checkpoint("running");
-    return true;
-  });
-  // Progress and periodic flush of run.h5 (and the wall-clock checkpoints), checked every 64 steps.
-  core::ObserverFn progress([&](const core::Scene&, const core::State& s, const core::Workspace& w) {
-    if ((s.step & 63) != 0) return true;
-    const auto now = Clock::now();
-    const double since = std::chrono::duration<double>(now - last_report).count();
-    if (options.progress && since >= progress_seconds(options, tty)) {
-      // (this segment's speed: a restart's earlier steps are not in `elapsed`)
-      const double elapsed = std::chrono::duration<double>(now - start).count();
-      const double frac = static_cast<double>(s.step) / static_cast<double>(scene.n_steps);
-      const double here = static_cast<double>(s.step - first_step);
-      const double rate = here / std::max(elapsed, 1e-9);
-      const double eta = static_cast<double>(scene.n_steps - s.step) / std::max(rate, 1e-12);
-      std::fprintf(stderr, "%sstep %lld/%lld (%.1f%%) t = %.4g s%s  %.0f steps/s  sweeps %d  ETA %s%s",
-                   tty ? "\r" : "", static_cast<long long>(s.step), static_cast<long long>(scene.n_steps),
-                   100.0 * frac, s.t, physics_text().c_str(), rate, w.stats.sweeps, format_duration(eta).c_str(),
-                   tty ? "   " : "\n");
-      last_report = now;
-    }
-    if (std::chrono::duration<double>(now - last_flush).count() >= 60.0) {
-      flush_run_file();
-      last_flush = now;
-    }
-    if (config.output.checkpoint_wall_interval > 0.0 &&
-        std::chrono::duration<double>(now - last_checkpoint).count() >= config.output.checkpoint_wall_interval) {
-      write_checkpoint("running");
-    }
-    return true;
-  });
-  core::StepObserver* const observers[] = {&counters, &outputs, &checkpoints, &progress};
+  core::StepObserver* const observers[] = {&tally, &outputs, &checkpoints, &progress};
   const core::DriveResult driven = core::drive(scene, state, ws, scene.n_steps, observers, &stop_signal);
   if (driven.end == core::DriveEnd::failed) {
     const core::StepStatus status = driven.status;
@@ -670,16 +453,13 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
                         " s): " + std::string(core::describe(status)) + "; the last good state (step " +
                         std::to_string(state.step) + ", t = " + format_6g(state.t) + " s) is saved";
     }
-    if (!snaps) snaps.emplace(scene, meter, out, config.output.contacts);
-    write_outputs(true, status == core::StepStatus::thermal_bound);
+    outputs.ensure_snapshots(scene);
+    outputs.write(scene, state, ws, true, status == core::StepStatus::thermal_bound);
     code = exit_numerical;
   } else if (driven.end == core::DriveEnd::observer) {
     // The energy check ended it: the row that crossed is written; the snapshot is of the last good state (the
     // row before).
-    state = *good;
-    if (!snaps) snaps.emplace(scene, meter, out, config.output.contacts);
-    snaps->take(scene, state, good_ws);
-    summary.snapshots = static_cast<std::int64_t>(snaps->count());
+    outputs.restore_good(scene, state);
     code = exit_numerical;
   } else if (driven.end == core::DriveEnd::signal) {
     summary.status = io::RunStatus::interrupted;
@@ -688,29 +468,33 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
                       config.deck_path + " --restart " + out.string();
     // The checkpoint first: the row and snapshot of the stop are extra, and a restart drops them, so
     // that the restarted series is the one an uninterrupted run writes.
-    write_checkpoint("interrupted");
-    write_outputs(true);
+    checkpoints.write(scene, state, "interrupted");
+    outputs.write(scene, state, ws, true);
     code = exit_restart;
   }
-  if (options.progress && tty) std::fprintf(stderr, "\n");
+  if (options.progress && progress.tty()) std::fprintf(stderr, "\n");
   if (code == exit_ok) {
     // As on a stop: a run extended from this checkpoint drops the end's extra row and snapshot.
-    if (config.output.checkpoint) write_checkpoint("completed");
-    write_outputs(true);
+    if (config.output.checkpoint) checkpoints.write(scene, state, "completed");
+    outputs.write(scene, state, ws, true);
   }
 
+  io::Performance& perf = summary.performance;
   for (int k = 0; k < static_cast<int>(core::Phase::count); ++k) {
     perf.phase_s.emplace_back(core::phase_names[static_cast<std::size_t>(k)], ws.times.seconds[static_cast<std::size_t>(k)]);
   }
-  summary.wall_s = earlier_wall + wall_now();
-  segments.push_back(segment_json(options, first_step, state.step, wall_now(), io::to_string(summary.status)));
+  const double wall = segment.wall_now();
+  summary.wall_s = segment.earlier_wall + wall;
+  std::vector<std::string> segments = segment.earlier;
+  segments.push_back(segment_json(options, segment.first_step, state.step, wall, io::to_string(summary.status)));
   if (resume) summary.segments = segments;
   summary.steps_done = state.step;
   summary.t_end = state.t;
-  summary.mean_sweeps = state.step > 0 ? static_cast<double>(sweeps_total) / static_cast<double>(state.step) : 0.0;
-  summary.series_rows = series ? static_cast<std::int64_t>(series->rows()) : 0;
-  summary.snapshots = snaps ? static_cast<std::int64_t>(snaps->count()) : 0;
-  flush_run_file();
+  summary.mean_sweeps =
+      state.step > 0 ? static_cast<double>(tally.sweeps_total()) / static_cast<double>(state.step) : 0.0;
+  summary.series_rows = outputs.series_rows();
+  summary.snapshots = outputs.snapshots();
+  outputs.flush_run_file(info);
   dir.check();
   io::write_run_json(out, info, summary);
   if (code == exit_numerical) std::fprintf(stderr, "tribosim: numerical failure: %s\n", summary.message.c_str());
