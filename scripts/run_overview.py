@@ -13,6 +13,7 @@ campaign_figures.py and rough_walls.py. Needs numpy, h5py and matplotlib (and th
 this script).
 """
 import argparse
+import math
 import os
 import sys
 
@@ -193,6 +194,34 @@ def snapshot_panels(axes, snap, T0=300.0, panels=None, V=None):
     return panels
 
 
+def wall_speed(run):
+    """The lower wall's speed, m/s, the top of the |v| scale: V when it slides, the peak 2 pi A f when it
+    oscillates (walls.lower.x.amplitude), None when it does neither."""
+    V = run.value("walls.lower.x.velocity", None)
+    A, f = run.value("walls.lower.x.amplitude", None), run.value("walls.lower.x.frequency", None)
+    if isinstance(A, float) and isinstance(f, float) and A != 0:
+        return 2 * math.pi * abs(A) * f
+    return abs(V) if isinstance(V, float) and V != 0 else None
+
+
+def title_lines(run, s):
+    """The figure's title: the run and how far it got (run.json's time, or the series' last row while it runs
+    or after it was killed), the deck's title, and the contact's load and the lower wall's motion."""
+    t_end = run.info.get("simulated_time_s")
+    if s is not None and len(s.t) and not (isinstance(t_end, (int, float)) and t_end >= s.t[-1]):
+        t_end = float(s.t[-1])
+    head = "%s: %s" % (run.name, run.status) + (", %.4g ms simulated" % (t_end * 1e3) if isinstance(t_end, (int, float)) else "")
+    P, V = run.value("walls.upper.y.pressure", None), run.value("walls.lower.x.velocity", None)
+    A, f = run.value("walls.lower.x.amplitude", None), run.value("walls.lower.x.frequency", None)
+    if isinstance(A, float) and isinstance(f, float):
+        motion = "lower wall oscillating +-%g um at %g Hz" % (A * 1e6, f)
+    else:
+        motion = "lower wall sliding at V = %g m/s" % V if isinstance(V, float) else ""
+    load = ", ".join(x for x in ("upper wall pressed at P = %g MPa" % (P / 1e6) if isinstance(P, float) else "",
+                                 motion) if x)
+    return [x for x in (head, run.value("title", ""), load) if x]
+
+
 def overview(run, out, snapshot=-1, T0=None):
     """The overview figure of a tribosim.Run into the PNG `out`: the series panels it has on top, the
     snapshot `snapshot`'s panels below (none when the run wrote no snapshot)."""
@@ -217,15 +246,8 @@ def overview(run, out, snapshot=-1, T0=None):
         if names is keys:
             series_panels(axes, [(run.name, s)], keys=keys, raw=True)
         else:
-            V = run.value("walls.lower.x.velocity", None)  # the sliding wall's speed: the top of the |v| scale
-            snapshot_panels(axes, snap, T0, panels, V=abs(V) if isinstance(V, float) and V != 0 else None)
-    # Title: the run, how far it got, the deck's title and the contact's load and sliding speed.
-    t_end = run.info.get("simulated_time_s")
-    head = "%s: %s" % (run.name, run.status) + (", %.4g ms simulated" % (t_end * 1e3) if isinstance(t_end, (int, float)) else "")
-    P, V = run.value("walls.upper.y.pressure", None), run.value("walls.lower.x.velocity", None)
-    load = ", ".join(x for x in ("upper wall pressed at P = %g MPa" % (P / 1e6) if isinstance(P, float) else "",
-                                 "lower wall sliding at V = %g m/s" % V if isinstance(V, float) else "") if x)
-    fig.suptitle("\n".join(x for x in (head, run.value("title", ""), load) if x))
+            snapshot_panels(axes, snap, T0, panels, V=wall_speed(run))
+    fig.suptitle("\n".join(title_lines(run, s)))
     fig.savefig(out, dpi=110)
     plt.close(fig)
     return out

@@ -32,7 +32,8 @@ add_test(NAME "python: campaign.csv windows and campaign_figures ensembles"
 set_tests_properties("python: campaign.csv windows and campaign_figures ensembles" PROPERTIES
   ENVIRONMENT "PYTHONPATH=${CMAKE_SOURCE_DIR}/scripts;PYTHONDONTWRITEBYTECODE=1"
   TIMEOUT 600)
-# scripts/fretting_loop.py's cycles and loop energies, on synthetic fretting runs written by the test (no binary).
+# scripts/fretting_loop.py's cycles and loop energies, and run_overview.py's title of such a run while it runs, on
+# synthetic fretting runs written by the test (no binary).
 add_test(NAME "python: fretting loops and their energy"
   COMMAND /usr/bin/python3 -m unittest -v tests.python.test_fretting_loop
   WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

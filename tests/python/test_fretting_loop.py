@@ -1,6 +1,7 @@
 """Tests of scripts/fretting_loop.py on a synthetic fretting run written here (no binary): a lower wall
 displaced A sin(2 pi f t) under a Coulomb plateau F_t = mu F_n sign(v) (gross slip, a rectangle of a loop)
-encloses 4 A mu F_n a cycle, and an elastic F_t = k x (no slip) none.
+encloses 4 A mu F_n a cycle, and an elastic F_t = k x (no slip) none; and scripts/run_overview.py's title of
+such a run while it runs.
 
     PYTHONPATH=scripts /usr/bin/python3 -m unittest -v tests.python.test_fretting_loop
 """
@@ -94,6 +95,43 @@ class FrettingLoop(unittest.TestCase):
         with self.assertRaises(SystemExit) as e:
             fretting_loop.cycles(tribosim.load(path))
         self.assertIn("does not oscillate", str(e.exception))
+
+
+class OverviewTitle(unittest.TestCase):
+    """scripts/run_overview.py's title and |v| scale of an oscillating lower wall, and of a run still running."""
+
+    def setUp(self):
+        self.dir = tempfile.mkdtemp(prefix="overview_title_")
+        try:
+            import run_overview  # noqa: F401  (needs matplotlib)
+        except ImportError:
+            self.skipTest("matplotlib is not installed (the figure tools need it)")
+
+    def tearDown(self):
+        shutil.rmtree(self.dir)
+
+    def test_a_running_fretting_run(self):
+        import run_overview
+        path = os.path.join(self.dir, "running")
+        write_run(path, plateau, status="running")  # run.json has no simulated time yet: the series has 3 ms
+        run = tribosim.load(path)
+        lines = run_overview.title_lines(run, run.series)
+        self.assertEqual(lines[0], "running: running, 3 ms simulated")
+        self.assertIn("lower wall oscillating +-20 um at 1000 Hz", lines[-1])
+        self.assertAlmostEqual(run_overview.wall_speed(run), 2 * math.pi * A * F)
+
+    def test_a_sliding_run_keeps_its_time_and_speed(self):
+        import run_overview
+        path = os.path.join(self.dir, "sliding")
+        write_run(path, plateau)
+        with open(os.path.join(path, "run.json"), "w") as f:
+            json.dump({"status": "completed", "simulated_time_s": 0.01,
+                       "resolved": {"walls.lower.x.velocity": {"value": 2.0, "unit": "m/s"}}}, f)
+        run = tribosim.load(path)
+        lines = run_overview.title_lines(run, run.series)
+        self.assertEqual(lines[0], "sliding: completed, 10 ms simulated")
+        self.assertEqual(lines[-1], "lower wall sliding at V = 2 m/s")
+        self.assertEqual(run_overview.wall_speed(run), 2.0)
 
 
 if __name__ == "__main__":
