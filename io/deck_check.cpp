@@ -167,6 +167,17 @@ class DeckChecker : public DeckValues {
           }
           return {"expected " + dimension_phrase(spec.dim) + ", got " + dimension_phrase(q.dim)};
         }
+        // Hz and rad/s share the dimension 1/s but differ by 2 pi: a frequency (its unit Hz) refuses rad, an
+        // angular velocity (rad/s) refuses Hz, rather than read one as the other.
+        if (spec.dim == dim::angular_velocity) {
+          const bool frequency = spec.unit_hint == "Hz";
+          const std::size_t at = t.find(frequency ? "rad" : "Hz");
+          if (at != std::string::npos) {
+            return {frequency ? "a frequency, in cycles per second: give it in Hz (rad/s is 2 pi times as many)"
+                              : "an angular velocity: give it in rad/s (1 Hz is 2 pi rad/s)",
+                    static_cast<int>(at)};
+          }
+        }
         v.real = q.value_si;
         // Far outside any physical scale of the model, a value only overflows or underflows the products it
         // enters (a mass r^2 rho L_z, an energy C T0): refused whatever the key's own range.

@@ -85,7 +85,7 @@ inline constexpr std::array<DriveParam, 2> drive_params{{
      "the force or pressure rises linearly from 0 over this time (absent: applied at once)",
      mode_bit(core::DofMode::force), 0, 0.0, false, ""},
     {"frequency", &core::WallDof::frequency, {dim::angular_velocity, "Hz", dim::angular_velocity, "Hz"},
-     "frequency of the oscillation, in cycles per second (required with amplitude; a value in rad/s is read as Hz)",
+     "frequency of the oscillation, in cycles per second (required with amplitude; a value in rad/s is refused)",
      mode_bit(core::DofMode::oscillation), mode_bit(core::DofMode::oscillation), 0.0, true, "Hz"},
 }};
 

@@ -28,12 +28,12 @@ time: {h: 1e-8 s, steps: 10}
 )";
 constexpr double width = 0.3e-3, depth = 1e-3;  // m, the cell's (depth: the default slice)
 
-// `key=v unit`, v in SI.
-std::string set_line(const std::string& key, double v, io::Dimension dim) {
+// `key=v unit`, v in SI: the dimension's SI unit, or `symbol` when the key has one (a frequency's Hz).
+std::string set_line(const std::string& key, double v, io::Dimension dim, std::string_view symbol = {}) {
   std::string line = key + "=" + io::format_g(v, 17);
   if (!dim.dimensionless()) {
     line += " ";
-    line += io::si_unit(dim);
+    line += symbol.empty() ? io::si_unit(dim) : std::string(symbol);
   }
   return line;
 }
@@ -42,7 +42,9 @@ std::string set_line(const std::string& key, double v, io::Dimension dim) {
 std::vector<std::string> drive_sets(const std::string& q, const io::DriveKind& kind, std::size_t d, double value) {
   std::vector<std::string> sets{set_line(q + "." + std::string(kind.key), value, kind.unit.of(d))};
   for (const io::DriveParam& p : drive_params) {
-    if (p.required_by & io::mode_bit(kind.mode)) sets.push_back(set_line(q + "." + std::string(p.key), 250.0, p.unit.of(d)));
+    if (p.required_by & io::mode_bit(kind.mode)) {
+      sets.push_back(set_line(q + "." + std::string(p.key), 250.0, p.unit.of(d), p.symbol));
+    }
   }
   return sets;
 }
@@ -127,7 +129,7 @@ TEST_CASE("drives: a modifier is read by the modes that declare it, needed by so
         CHECK(message.find(q + "." + std::string(p.key) + ": required with " + q + "." + std::string(kind.key)) !=
               std::string::npos);
       } else {
-        sets.push_back(set_line(q + "." + std::string(p.key), 1e-4, p.unit.of(0)));
+        sets.push_back(set_line(q + "." + std::string(p.key), 1e-4, p.unit.of(0), p.symbol));
       }
       const io::RunConfig c = io::load_deck_text(cell, "cell.yaml", sets);
       const double field = c.scene.walls[1].dof[0].*p.field;
@@ -145,6 +147,20 @@ TEST_CASE("drives: one drive per dof, the refusal listing the dof's drives", "[d
             "walls.upper.x: give only one of velocity, force, amplitude") != std::string::npos);
   CHECK(errors_of({"walls.upper.y.amplitude=1 um", "walls.upper.y.frequency=1 kHz", "walls.upper.y.pressure=1 MPa"})
             .find("walls.upper.y: give only one of velocity, force, pressure, amplitude") != std::string::npos);
+}
+
+TEST_CASE("drives: a frequency is given in Hz and an angular velocity in rad/s, not one for the other",
+          "[deck][drives][units]") {
+  // (the two share the dimension 1/s: read as each other they would be 2 pi off)
+  CHECK(errors_of({"walls.upper.x.amplitude=1 um", "walls.upper.x.frequency=12566 rad/s"})
+            .find("walls.upper.x.frequency: a frequency, in cycles per second: give it in Hz") != std::string::npos);
+  CHECK(errors_of({"walls.upper.rotation.velocity=2 Hz"})
+            .find("walls.upper.rotation.velocity: an angular velocity: give it in rad/s") != std::string::npos);
+  const io::RunConfig c =
+      io::load_deck_text(cell, "cell.yaml", {"walls.upper.x.amplitude=1 um", "walls.upper.x.frequency=2 kHz",
+                                             "walls.lower.rotation.velocity=3 rad/s"});
+  CHECK(c.scene.walls[1].dof[0].frequency == 2000.0);
+  CHECK(c.scene.walls[0].dof[2].value == 3.0);
 }
 
 TEST_CASE("drives: check describes an oscillation by its amplitude and frequency, a force by its ramp",
