@@ -195,8 +195,7 @@ Checkpointer::Checkpointer(const RunConfig& config, const RunOptions& options, c
                            const DeckIdentity& identity, const std::optional<core::PreparedSample>& prepared,
                            RunSummary& summary, const ShearOutputs& outputs, const SolverTally& tally,
                            const Segment& segment)
-    : config_(config),
-      options_(options),
+    : options_(options),
       dir_(dir),
       identity_(identity),
       prepared_(prepared),

@@ -128,7 +128,6 @@ class Checkpointer final : public core::StepObserver {
   RunClock::time_point last() const { return last_; }
 
  private:
-  const RunConfig& config_;
   const RunOptions& options_;
   const OutputDir& dir_;
   const DeckIdentity& identity_;
