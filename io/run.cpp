@@ -416,6 +416,14 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
     summary.snapshots = static_cast<std::int64_t>(p.snapshots.size());
     segment.earlier_wall = p.wall_s;
     segment.earlier = p.segments;
+    // run.json says where the run stands from its announcement on: a restart killed before its first
+    // checkpoint still shows the steps, time and segments of the checkpoint it continues, not zero.
+    summary.steps_done = state.step;
+    summary.t_end = state.t;
+    summary.wall_s = p.wall_s;
+    summary.segments = p.segments;
+    summary.checkpoint = true;
+    if (state.step > 0) summary.mean_sweeps = static_cast<double>(p.sweeps_total) / static_cast<double>(state.step);
     if (options.progress) {
       std::fprintf(stderr, "tribosim: restarting from %s at step %lld (t = %s s)\n", resume->path.string().c_str(),
                    static_cast<long long>(state.step), format_6g(state.t).c_str());

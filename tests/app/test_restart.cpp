@@ -122,6 +122,23 @@ TEST_CASE("restart: a run killed (SIGKILL) after a checkpoint continues from it,
   kill(p.pid, SIGKILL);
   CHECK(exit_code(p) == -1);
   CHECK(lines_of(read_text(out / "series.csv")).size() > 202);  // rows after the checkpoint, to be dropped
+
+  // A restart killed as soon as it has announced itself (run.json with its pid, before its first checkpoint
+  // at step 3000): run.json still says where the run stands, at the checkpoint's step 2000 with its segment,
+  // not at zero (what `scripts/campaign status` reports and projects from).
+  const Spawned again = spawn_tribosim(dir, cell_run("4e-5 s", "--restart", out));
+  const std::string pid = std::to_string(again.pid);
+  REQUIRE(wait_until(again, [&] { return json_raw(run_json(out), "pid") == pid; }));
+  kill(again.pid, SIGKILL);
+  CHECK(exit_code(again) == -1);
+  const std::string announced = run_json(out);
+  CHECK(json_raw(announced, "status") == "\"running\"");
+  CHECK(json_int(announced, "steps_done") == 2000);
+  CHECK(json_number(announced, "simulated_time_s") == Approx(2e-5).epsilon(1e-9));
+  CHECK(json_number(announced, "wall_time_s") > 0.0);
+  CHECK(json_number(announced, "mean_sweeps") > 1.0);
+  CHECK(contains(announced, "\"first_step\": 0, \"last_step\": 2000"));
+
   const Result r = tribosim(dir, cell_run("4e-5 s", "--restart", out));
   INFO(r.err);
   REQUIRE(r.code == 0);
