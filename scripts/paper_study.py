@@ -177,6 +177,10 @@ def measures(run_dir, T0=None):
     m["a_rate_early_per_ms"] = early
     m["a_rate_late_per_ms"] = late
     m["a_late_over_early"] = late / early if early > 0 else float("nan")
+    # The damage rate in windows either side of 2 ms, where the paper sees its slope change (a run shorter
+    # than a window's end has none).
+    for a_, b_ in RATE_WINDOWS:
+        m[f"a_rate_{a_:g}_{b_:g}"] = slope(t, D, a_, b_) if T >= b_ * 0.999 else float("nan")
     m["broken"] = float(s["broken_bonds"][-1])
     m["third_body"] = float(s["third_body_particles"][-1])
     m["c_H_over_h_end"] = window_mean(t, s["H_3c_over_h"], T - 0.1, T)
@@ -214,6 +218,9 @@ def measures(run_dir, T0=None):
     return m
 
 
+# The windows (ms) of the damage rate d(1 - beta)/dt: the running-in, up to 2 ms, after it.
+RATE_WINDOWS = ((0.1, 0.5), (0.5, 1.0), (1.0, 2.0), (2.0, 5.0), (5.0, 10.0))
+
 TABLES = {  # column, header, format
     "mechanics": [
         ("t_end_ms", "t [ms]", "%.2f"), ("beta_end", "beta", "%.4f"), ("third_body", "third-body particles", "%.0f"),
@@ -223,6 +230,9 @@ TABLES = {  # column, header, format
         ("c_H_diameters_end", "(c) H_3c end [d]", "%.1f"),
         ("d_mu_0_0.1", "(d) mu 0-0.1 ms", "%.3f"), ("d_mu_0.4_0.8", "(d) mu 0.4-0.8 ms", "%.3f"),
         ("d_mu_last_quarter", "(d) mu last 1/4", "%.3f"), ("e_I_end", "(e) I end", "%.3g"),
+    ],
+    "damage rate d(1 - beta)/dt [1/ms]": [
+        (f"a_rate_{a_:g}_{b_:g}", f"(a) {a_:g}-{b_:g} ms", "%.2g") for a_, b_ in RATE_WINDOWS
     ],
     "heat and numerics": [
         ("f_Tuw_Tlw_end_K", "(f) T_uw-T_lw end [K]", "%.2f"), ("f_Tuw_Tlw_slope_K_per_ms", "(f) its slope [K/ms]", "%.2f"),
