@@ -229,6 +229,23 @@ constexpr std::array<Scalar<RunProgress>, 8> progress_scalars{{
     {"wall_s", &RunProgress::wall_s},
 }};
 
+// progress/preparation: the run's PreparationSummary (its two flags as 0/1 besides).
+constexpr std::array<Scalar<PreparationSummary>, 13> preparation_scalars{{
+    {"steps", nullptr, &PreparationSummary::steps},
+    {"t_end", &PreparationSummary::t_end},
+    {"h", &PreparationSummary::h},
+    {"E_kin", &PreparationSummary::E_kin},
+    {"E_ref", &PreparationSummary::E_ref},
+    {"rest_fraction", &PreparationSummary::rest_fraction},
+    {"height_before", &PreparationSummary::height_before},
+    {"height_after", &PreparationSummary::height_after},
+    {"mean_sweeps", &PreparationSummary::mean_sweeps},
+    {"capped_steps", nullptr, &PreparationSummary::capped_steps},
+    {"wall_s", &PreparationSummary::wall_s},
+    {"glued_lower", nullptr, &PreparationSummary::glued_lower},
+    {"glued_upper", nullptr, &PreparationSummary::glued_upper},
+}};
+
 constexpr const char* format_name = "tribosim checkpoint";
 
 
@@ -385,6 +402,12 @@ void write_checkpoint(const std::filesystem::path& dir, const core::Scene& scene
     g.set_attr("run_id", p.run_id);
     g.set_attr("series_hash", std::to_string(p.series_hash));
     g.set_attr("segments", joined(p.segments));
+    if (p.preparation) {
+      h5::Group gp = g.create_group("preparation");
+      write_scalars(gp, *p.preparation, preparation_scalars);
+      gp.set_attr("done", std::int64_t{p.preparation->done ? 1 : 0});
+      gp.set_attr("at_rest", std::int64_t{p.preparation->at_rest ? 1 : 0});
+    }
     std::vector<double> snap_t;
     std::vector<std::string> snap_lines;
     for (const auto& s : p.snapshots) {
@@ -469,6 +492,14 @@ LoadedCheckpoint read_info(const std::filesystem::path& path) {
     }
   }
   p.segments = split_lines(g.attr_string("segments"));
+  if (g.has("preparation")) {
+    const h5::Group gp = g.open_group("preparation");
+    PreparationSummary prep;
+    read_scalars(gp, prep, preparation_scalars);
+    prep.done = gp.attr_int64("done") != 0;
+    prep.at_rest = gp.attr_int64("at_rest") != 0;
+    p.preparation = prep;
+  }
   const std::vector<double> snap_t = g.open_dataset("snapshot_t").read_doubles();
   const std::vector<std::string> snap_lines = split_lines(g.attr_string("snapshot_fields"));
   if (snap_lines.size() != snap_t.size()) throw std::runtime_error(path.string() + ": inconsistent snapshot list");

@@ -13,6 +13,7 @@
 #include "core/state.hpp"
 #include "io/deck.hpp"
 #include "io/snapshot.hpp"
+#include "io/summary.hpp"
 
 namespace tribo::io {
 
@@ -34,6 +35,9 @@ struct RunProgress {
   std::int64_t capped_steps = 0;
   double wall_s = 0.0;             // wall time of the earlier segments and this one so far
   std::vector<std::string> segments;  // one JSON object per segment of the run, for run.json
+  // The run's preparation as run.json reports it (none: the run had none, or the checkpoint is of an earlier
+  // build), so that a restarted run's run.json still has it.
+  std::optional<PreparationSummary> preparation;
   friend bool operator==(const RunProgress&, const RunProgress&) = default;
 };
 

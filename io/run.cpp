@@ -417,11 +417,13 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
     segment.earlier_wall = p.wall_s;
     segment.earlier = p.segments;
     // run.json says where the run stands from its announcement on: a restart killed before its first
-    // checkpoint still shows the steps, time and segments of the checkpoint it continues, not zero.
+    // checkpoint still shows the steps, time and segments of the checkpoint it continues, not zero; and a
+    // restarted run keeps its preparation's record.
     summary.steps_done = state.step;
     summary.t_end = state.t;
     summary.wall_s = p.wall_s;
     summary.segments = p.segments;
+    if (p.preparation) summary.preparation = *p.preparation;
     summary.checkpoint = true;
     if (state.step > 0) summary.mean_sweeps = static_cast<double>(p.sweeps_total) / static_cast<double>(state.step);
     if (options.progress) {

@@ -227,6 +227,7 @@ void Checkpointer::write(const core::Scene& scene, const core::State& state, std
   p.wall_s = segment_.earlier_wall + wall;
   p.segments = segment_.earlier;
   p.segments.push_back(segment_json(options_, segment_.first_step, state.step, wall, status));
+  if (summary_.preparation.done) p.preparation = summary_.preparation;
   write_checkpoint(dir_.path(), scene, state, ci);
   summary_.checkpoint = true;
   last_ = RunClock::now();

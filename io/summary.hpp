@@ -55,6 +55,7 @@ struct PreparationSummary {
   std::int64_t capped_steps = 0;
   double wall_s = 0.0;                // s
   std::int64_t glued_lower = 0, glued_upper = 0;  // particles cut into the walls (walls.<name>.cut_depth)
+  friend bool operator==(const PreparationSummary&, const PreparationSummary&) = default;
 };
 
 // The figures of a run for run.json.

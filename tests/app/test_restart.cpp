@@ -82,6 +82,13 @@ TEST_CASE("restart: 2N steps and N steps continued for N are the same run, bit f
   CHECK(contains(jb, "\"segments\": [{\"command_line\": "));
   CHECK(contains(jb, "\"first_step\": 0, \"last_step\": 2000"));
   CHECK(contains(jb, "\"first_step\": 2000, \"last_step\": 4000"));
+  // The preparation's record survives the restart: the same as the whole run's but for its wall time.
+  const auto preparation = [](const std::string& json) {
+    const std::size_t a = json.find("\"preparation\": {"), b = json.find("\"wall_time_s\"", a);
+    return a == std::string::npos || b == std::string::npos ? std::string() : json.substr(a, b - a);
+  };
+  CHECK(contains(preparation(jb), "\"at_rest\": true, \"steps\": "));
+  CHECK(preparation(jb) == preparation(ja));
   CHECK(fs::exists(parts / "checkpoint.h5"));
   CHECK(fs::exists(parts / "checkpoint.prev.h5"));
   check_no_temporaries(parts);

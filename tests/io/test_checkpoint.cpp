@@ -55,6 +55,23 @@ TEST_CASE("checkpoint: a state restored into the initial state is the state, eve
   info.progress.capped_steps = 1;
   info.progress.wall_s = 12.5;
   info.progress.segments = {"{\"first_step\": 0}"};
+  io::PreparationSummary prep;
+  prep.done = true;
+  prep.at_rest = true;
+  prep.steps = 31871;
+  prep.t_end = 3.1871e-3;
+  prep.h = 1e-7;
+  prep.E_kin = 8.8e-15;
+  prep.E_ref = 9.1e-5;
+  prep.rest_fraction = 1e-10;
+  prep.height_before = 1.2e-3;
+  prep.height_after = 1.1747884316259546e-3;
+  prep.mean_sweeps = 11.75;
+  prep.capped_steps = 2;
+  prep.wall_s = 12.5;
+  prep.glued_lower = 50;
+  prep.glued_upper = 55;
+  info.progress.preparation = prep;
   core::PreparedSample sample;
   sample.particles = {{1e-4, 2e-4}, {3e-4, 4e-4}, {1e-5, 2e-5}};
   sample.width = 1.4e-3;
@@ -83,7 +100,9 @@ TEST_CASE("checkpoint: a state restored into the initial state is the state, eve
   CHECK(loaded.info.version == "test");
   CHECK(loaded.info.deck.hash == 12345);
   CHECK(loaded.info.deck.text == info.deck.text);
-  CHECK(loaded.info.progress == info.progress);
+  CHECK(loaded.info.progress == info.progress);  // the preparation's record too, every field
+  REQUIRE(loaded.info.progress.preparation.has_value());
+  CHECK(loaded.info.progress.preparation->glued_upper == 55);
   REQUIRE(loaded.info.prepared.has_value());
   CHECK(loaded.info.prepared->particles == sample.particles);
   CHECK(loaded.info.prepared->width == sample.width);
