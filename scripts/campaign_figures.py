@@ -8,7 +8,7 @@ Reads DIR/campaign.csv (scripts/campaign collect DIR) and each point's series.cs
   fig06_snapshot.png   a late snapshot coloured by beta_i and by T (the point --point, default: the most
                        damaged point at the highest P)
   fig07_mu.png, fig08_beta.png, fig09_dT_walls.png
-                       mu (running mean over 0.01 ms), global beta and T_uw - T_lw against time, a curve per
+                       mu (running mean over 0.01 ms, or a 40th of the longest run), global beta and T_uw - T_lw against time, a curve per
                        eta, a panel per (P, V)
   fig10_dTmax_damage.png  final dT_max against 1 - beta      fig11_dTmax_mu.png  final dT_max against mean mu
   fig12_mu_eta.png, fig14_H3c_eta.png, fig15_damage_eta.png, fig16_dTmax_eta.png
@@ -176,6 +176,13 @@ def ensemble_band(r, key, running=None):
     return band_on_grid(t, [member_curve(m, key, running) for m in counted])
 
 
+def mu_window(rows):
+    """Fig. 7's running mean (ms): 0.01 ms, or a 40th of the longest run when that is longer (0.25 ms at 10 ms:
+    mu's slow fall or rise over milliseconds shows through its row-to-row noise)."""
+    ends = [float(r["series"]["t"][-1]) * 1e3 for r in rows if r["series"] is not None and len(r["series"]["t"])]
+    return max([0.01] + [e / 40.0 for e in ends])
+
+
 def couples(rows):
     """The (P, V) couples, highest P first (as the paper lists them: 10/1 ... 1/10)."""
     return sorted({(r["P_MPa"], r["V_m_s"]) for r in rows}, key=lambda c: -c[0])
@@ -240,6 +247,7 @@ def against_time(rows, key, ylabel, title, out, running=None):
     fig, axes = plt.subplots(1, len(cs), figsize=(4.2 * len(cs), 3.8), sharey=True, squeeze=False)
     cmap = matplotlib.colormaps["viridis"]
     banded = set()
+    late = []  # the values drawn after the first running window (the y range when a running mean is drawn)
     for ax, (c, pts) in zip(axes[0], cs):
         for k, r in enumerate(pts):
             s = r["series"]
@@ -248,6 +256,7 @@ def against_time(rows, key, ylabel, title, out, running=None):
             t, v = s["t"] * 1e3, s[key]
             if running:
                 t, v = ro.running_mean(t, v, running)
+                late.append(np.asarray(v)[(np.asarray(t) > running) & np.isfinite(v)])
             color = cmap(k / max(1, len(pts) - 1))
             ax.plot(t, v, lw=0.9, color=color, label="eta = %.3g" % r["eta"])
             b = ensemble_band(r, key, running)
@@ -258,6 +267,12 @@ def against_time(rows, key, ylabel, title, out, running=None):
         ax.set_title(couple_label(c), fontsize=9)
         ax.set_xlabel("t [ms]")
         ax.grid(alpha=0.3)
+    late = np.concatenate(late) if late else np.array([])
+    if late.size:  # the running-in's spike, within the first window, is left above the frame
+        lo, hi = float(late.min()), float(late.max())
+        pad = 0.1 * (hi - lo) if hi > lo else 0.1 * max(abs(hi), 1e-12)
+        axes[0][0].set_ylim(min(0.0, lo - pad), hi + pad)
+        ylabel += " (first %.3g ms clipped)" % running
     axes[0][0].set_ylabel(ylabel)
     axes[0][-1].legend(fontsize=7)
     for ax in axes[0][:-1]:
@@ -454,7 +469,9 @@ def main():
     os.makedirs(out, exist_ok=True)
     p = lambda n: os.path.join(out, n)  # noqa: E731
     snapshot(rows, a.point, p("fig06_snapshot.png"))
-    against_time(rows, "mu", "mu [-], mean over 0.01 ms", "Fig. 7: friction against time", p("fig07_mu.png"), 0.01)
+    window = mu_window(rows)
+    against_time(rows, "mu", "mu [-], mean over %.3g ms" % window, "Fig. 7: friction against time", p("fig07_mu.png"),
+                 window)
     against_time(rows, "beta", "global beta [-]", "Fig. 8: damage against time", p("fig08_beta.png"))
     against_time(rows, "T_uw_minus_T_lw", "T_uw - T_lw [K]", "Fig. 9: wall temperature difference",
                  p("fig09_dT_walls.png"))
