@@ -144,6 +144,11 @@ def slope(t, v, a, b):
     return float(np.polyfit(t[m], v[m], 1)[0])
 
 
+def window_rate(t, v, a, b):
+    """v's slope over the window [a, b] of t, NaN when the run ends before b (a window it does not cover)."""
+    return slope(t, v, a, b) if len(t) and t[-1] >= b * (1 - 1e-3) else float("nan")
+
+
 def spearman(a, b):
     m = np.isfinite(a) & np.isfinite(b)
     if m.sum() < 3:
@@ -180,7 +185,7 @@ def measures(run_dir, T0=None):
     # The damage rate in windows either side of 2 ms, where the paper sees its slope change (a run shorter
     # than a window's end has none).
     for a_, b_ in RATE_WINDOWS:
-        m[f"a_rate_{a_:g}_{b_:g}"] = slope(t, D, a_, b_) if T >= b_ * 0.999 else float("nan")
+        m[f"a_rate_{a_:g}_{b_:g}"] = window_rate(t, D, a_, b_)
     m["broken"] = float(s["broken_bonds"][-1])
     m["third_body"] = float(s["third_body_particles"][-1])
     m["c_H_over_h_end"] = window_mean(t, s["H_3c_over_h"], T - 0.1, T)

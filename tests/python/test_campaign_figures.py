@@ -1,5 +1,6 @@
 """Tests of campaign.csv's windows (tribosim.manage.collect_row, scripts/campaign collect) and of
-scripts/campaign_figures.py's ensembles (--members, --table), on synthetic campaigns written here: no binary.
+scripts/campaign_figures.py's ensembles (--members, --table) and of scripts/paper_statements.py's measures, on
+synthetic campaigns written here: no binary.
 
 Two campaign folders: the main one (seed 1 of each point) and a member folder, whose points at the main
 point's P, V and gamma are seeds 2 and 4 (finished) and 5 (killed: out of the statistics), and one point at
@@ -370,6 +371,56 @@ class Ensembles(unittest.TestCase):
         self.assertEqual(code, 2, out)  # --table needs --members
         self.assertIn("needs --members", out)
 
+
+@unittest.skipIf(cf is None, "matplotlib is missing")
+class PaperStatements(unittest.TestCase):
+    """scripts/paper_statements.py's measures, on the synthetic series: beta = 1 - g t/ms, so its damage rate
+    is g in every window; mu is 5 before 2 ms, then c + 2 t."""
+
+    @classmethod
+    def setUpClass(cls):
+        import paper_statements
+        cls.ps = paper_statements
+        cls.top = tempfile.mkdtemp(prefix="tribosim-statements-")
+        cls.main, _ = make_campaigns(cls.top)
+        collect(cls.main)
+        cls.rows = {r["point"]: r for r in cf.drawable(cf.load(cls.main))}
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.top, ignore_errors=True)
+
+    def test_mu_course(self):
+        c = SEEDS[1]["c"]
+        early, mid, late, ratio = self.ps.mu_course(self.rows[MAIN])
+        self.assertAlmostEqual(early, 5.0, delta=1e-12)
+        # 1-3 ms: the rows 1.0-1.9 ms at 5, then 2.0-3.0 ms at c + 2 t
+        self.assertAlmostEqual(mid, (50.0 + 11 * c + 2.0 * sum(k * 0.1 * MS for k in range(20, 31))) / 21, delta=1e-12)
+        self.assertAlmostEqual(late, c + 2.0 * 9 * MS, delta=1e-12)  # the rows of 8-10 ms
+        self.assertAlmostEqual(ratio, late / mid, delta=1e-15)
+
+    def test_groups_and_rates(self):
+        pts = sorted(self.rows.values(), key=lambda r: r["eta"])
+        ten = [r for r in pts if r["P_MPa"] == 10]
+        labels = [label for label, _ in self.ps.groups(ten)]
+        self.assertEqual(labels[0], "eta <= 0.1 (2)")  # gamma 3.8e-3 and 3.8e-2 N at 10 MPa: eta 0.01, 0.1
+        self.assertEqual(labels[1:], ["eta = 1"])
+        for name, seed in ((MAIN, 1), (ALONE, 2)):
+            t, beta = self.rows[name]["series"]["t"] * 1e3, self.rows[name]["series"]["beta"]
+            for a, b in self.ps.ps.RATE_WINDOWS:
+                self.assertAlmostEqual(self.ps.ps.window_rate(t, 1.0 - beta, a, b), SEEDS[seed]["g"], delta=1e-12)
+        text = self.ps.report([r for r in pts if r["status"] == "finished"])
+
+        def cells(prefix):
+            line = [ln for ln in text.splitlines() if ln.startswith(prefix)][0]
+            return [c.strip() for c in line.strip("| ").split("|")][2:]
+        # MAIN and ALONE (g 0.01 and 0.015): the median 0.0125 /ms in every window
+        rates = cells("| 10 MPa, 1 m/s | eta <= 0.1 (2) | 0.0")
+        self.assertEqual(len(rates), len(self.ps.ps.RATE_WINDOWS))
+        for v in rates:
+            self.assertAlmostEqual(float(v), 0.0125, delta=0.0006)
+        # SHORT (eta 1, 1.5 ms): g in the windows it covers, none in those it does not reach
+        self.assertEqual(cells("| 10 MPa, 1 m/s | eta = 1 | 0.0"), ["0.01", "0.01", "-", "-", "-"])
 
 if __name__ == "__main__":
     unittest.main()
