@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """The figures of the paper's §5 from a campaign (a folder of `tribosim sweep` with its campaign.csv).
 
-    scripts/campaign_figures.py DIR [--out FIGDIR] [--point NAME] [--members DIR2 ...] [--table FILE.md]
+    scripts/campaign_figures.py DIR [--out FIGDIR] [--point NAME] [--members DIR2 ...] [--table FILE.md] [--finished]
 
 Reads DIR/campaign.csv (scripts/campaign collect DIR) and each point's series.csv; writes into FIGDIR
 (default DIR/figures) one PNG a figure, with the paper's axes:
@@ -450,14 +450,19 @@ def main():
     ap.add_argument("--members", nargs="+", default=[], metavar="DIR2",
                     help="campaign folders (collected) whose points are members of DIR's point of their P, V, gamma")
     ap.add_argument("--table", metavar="FILE.md", help="write the ensembles' table (needs --members)")
+    ap.add_argument("--finished", action="store_true",
+                    help="draw DIR's finished points only (a campaign in progress: no partial run in the figures)")
     a = ap.parse_args()
     if a.table and not a.members:
         ap.error("--table is the table of the ensembles: it needs --members")
     every = load(a.dir)
     # a point that has not finished has no run.json yet, so no resolved P and V: left out, and said
     rows = drawable(every)
+    if a.finished:
+        rows = [r for r in rows if r["status"] == "finished"]
     if len(rows) < len(every):
-        print("campaign_figures: %d of %d points left out (not run, or no run.json yet)" % (len(every) - len(rows), len(every)))
+        print("campaign_figures: %d of %d points left out (%s)" % (
+            len(every) - len(rows), len(every), "not finished" if a.finished else "not run, or no run.json yet"))
     if not rows:
         sys.exit("campaign_figures: no point of %s has a series yet" % a.dir)
     if a.members:

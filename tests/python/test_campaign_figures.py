@@ -342,6 +342,20 @@ class Ensembles(unittest.TestCase):
         i_mean = np.mean([expected(s, dt=0.2 * MS if s == 4 else 0.1 * MS)["I_mean_2ms"] for s in (1, 2, 4)])
         self.assertEqual(cells["**mean** (3 finished)"][col("I mean, t >= 2 ms")], "%.4g" % i_mean)
 
+    def test_finished_only(self):
+        # the member folder's seed 5 was killed at 4 ms: --finished leaves it out of the figures, and says so
+        plain, done = os.path.join(self.top, "all-members"), os.path.join(self.top, "finished-members")
+        code, out = self.run_script(self.members, "--out", plain)
+        self.assertEqual(code, 0, out)
+        self.assertIn("4 points -> ", out)
+        code, out = self.run_script(self.members, "--out", done, "--finished")
+        self.assertEqual(code, 0, out)
+        self.assertIn("1 of 4 points left out (not finished)", out)
+        self.assertIn("3 points -> ", out)
+        import matplotlib.image as mpimg
+        self.assertFalse(np.array_equal(mpimg.imread(os.path.join(plain, "fig08_beta.png")),
+                                        mpimg.imread(os.path.join(done, "fig08_beta.png"))))
+
     def test_without_members_as_before(self):
         # no --members, and --members whose points match none: the same figures (points without members
         # are drawn as without the option)
