@@ -13,7 +13,8 @@ Reads DIR/campaign.csv (scripts/campaign collect DIR) and each point's series.cs
   fig10_dTmax_damage.png  final dT_max against 1 - beta      fig11_dTmax_mu.png  final dT_max against mean mu
   fig12_mu_eta.png, fig14_H3c_eta.png, fig15_damage_eta.png, fig16_dTmax_eta.png
                        mean mu, final H_3c/h, final 1 - beta, final dT_max against eta, a curve per (P, V)
-  fig13_H3c_time.png   H_3c/h against time: the mean over the eta of each (P, V), with its standard deviation
+  fig13_H3c_time.png   H_3c/h against time (each run's running mean, as mu's): the mean over the eta of each
+                       (P, V), with its standard deviation
 eta = 0 is drawn at the left end of the log axis (marked "0").
 
 Ensembles (--members DIR2 ...: other campaign folders, each collected, e.g. decks/sweeps/paper-ensemble.yaml's):
@@ -307,6 +308,9 @@ def scatter(rows, xkey, ykey, xlabel, ylabel, title, out, xform=lambda v: v):
 
 
 def h3c_band(rows, out):
+    """Fig. 13. H_3c is measured in bins of one d, so it flickers between two bins: each run's running mean
+    over mu_window (0.25 ms at 10 ms) is drawn."""
+    window = mu_window(rows)
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     for c, pts in by_couple(rows):
         series = [r["series"] for r in pts if r["series"] is not None and "H_3c_over_h" in r["series"]]
@@ -314,20 +318,20 @@ def h3c_band(rows, out):
             continue
         n = min(len(s["t"]) for s in series)
         t = series[0]["t"][:n] * 1e3
-        h = np.array([s["H_3c_over_h"][:n] for s in series])
+        h = np.array([ro.running_mean(s["t"][:n] * 1e3, s["H_3c_over_h"][:n], window)[1] for s in series])
         m, sd = h.mean(axis=0), h.std(axis=0)
         (line,) = ax.plot(t, m, label=couple_label(c) + " (%d eta)" % len(series))
         ax.fill_between(t, m - sd, m + sd, color=line.get_color(), alpha=0.2, lw=0)
         for r in pts:  # an ensemble's point: its run, and the min - max of its members (hatched)
-            b = ensemble_band(r, "H_3c_over_h")
+            b = ensemble_band(r, "H_3c_over_h", window)
             if b is None:
                 continue
-            ax.plot(r["series"]["t"] * 1e3, r["series"]["H_3c_over_h"], lw=0.8, ls="--", color=line.get_color(),
+            ax.plot(*member_curve(r, "H_3c_over_h", window), lw=0.8, ls="--", color=line.get_color(),
                     label="eta = %.3g: %s, hatched: min - max of %d seeds" % (r["eta"], r["point"], len(spread(r))))
             ax.fill_between(b[0], b[1], b[2], facecolor="none", edgecolor=line.get_color(), hatch="///", lw=0,
                             alpha=0.6)
     ax.set_xlabel("t [ms]")
-    ax.set_ylabel("H_3c / h [-], mean over eta +- std")
+    ax.set_ylabel("H_3c / h [-] (mean over %.3g ms), mean over eta +- std" % window)
     ax.set_title("Fig. 13: third-body thickness against time")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
