@@ -133,6 +133,15 @@ io::RunInfo run_info(const io::RunConfig& config, const RunOptions& options) {
 int run_stages(io::RunConfig& config, const RunOptions& options, const io::OutputDir& dir, io::RunSummary& summary,
                const io::DeckIdentity& identity, const std::optional<io::LoadedCheckpoint>& resume);
 
+// Where the run stands, for run.json: the step and time reached, the wall time of every segment so far and
+// the mean sweeps per step over the steps done.
+void record_standing(io::RunSummary& summary, const core::State& state, std::int64_t sweeps_total, double wall_s) {
+  summary.steps_done = state.step;
+  summary.t_end = state.t;
+  summary.wall_s = wall_s;
+  summary.mean_sweeps = state.step > 0 ? static_cast<double>(sweeps_total) / static_cast<double>(state.step) : 0.0;
+}
+
 // A checkpoint that passed the deck check but cannot be restored (damaged, or its series.csv is not the
 // run's): a bad input, not an output failure.
 class RestartFailed : public std::runtime_error {
@@ -419,13 +428,10 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
     // run.json says where the run stands from its announcement on: a restart killed before its first
     // checkpoint still shows the steps, time and segments of the checkpoint it continues, not zero; and a
     // restarted run keeps its preparation's record.
-    summary.steps_done = state.step;
-    summary.t_end = state.t;
-    summary.wall_s = p.wall_s;
+    record_standing(summary, state, p.sweeps_total, p.wall_s);
     summary.segments = p.segments;
     if (p.preparation) summary.preparation = *p.preparation;
     summary.checkpoint = true;
-    if (state.step > 0) summary.mean_sweeps = static_cast<double>(p.sweeps_total) / static_cast<double>(state.step);
     if (options.progress) {
       std::fprintf(stderr, "tribosim: restarting from %s at step %lld (t = %s s)\n", resume->path.string().c_str(),
                    static_cast<long long>(state.step), format_6g(state.t).c_str());
@@ -494,14 +500,10 @@ int run_stages(io::RunConfig& config, const RunOptions& options, const io::Outpu
     perf.phase_s.emplace_back(core::phase_names[static_cast<std::size_t>(k)], ws.times.seconds[static_cast<std::size_t>(k)]);
   }
   const double wall = segment.wall_now();
-  summary.wall_s = segment.earlier_wall + wall;
+  record_standing(summary, state, tally.sweeps_total(), segment.earlier_wall + wall);
   std::vector<std::string> segments = segment.earlier;
   segments.push_back(segment_json(options, segment.first_step, state.step, wall, io::to_string(summary.status)));
   if (resume) summary.segments = segments;
-  summary.steps_done = state.step;
-  summary.t_end = state.t;
-  summary.mean_sweeps =
-      state.step > 0 ? static_cast<double>(tally.sweeps_total()) / static_cast<double>(state.step) : 0.0;
   summary.series_rows = outputs.series_rows();
   summary.snapshots = outputs.snapshots();
   outputs.flush_run_file(info);

@@ -307,10 +307,9 @@ def scatter(rows, xkey, ykey, xlabel, ylabel, title, out, xform=lambda v: v):
     plt.close(fig)
 
 
-def h3c_band(rows, out):
+def h3c_band(rows, out, window):
     """Fig. 13. H_3c is measured in bins of one d, so it flickers between two bins: each run's running mean
-    over mu_window (0.25 ms at 10 ms) is drawn."""
-    window = mu_window(rows)
+    over `window` ms (mu_window, as Fig. 7's: 0.25 ms at 10 ms) is drawn."""
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     for c, pts in by_couple(rows):
         series = [r["series"] for r in pts if r["series"] is not None and "H_3c_over_h" in r["series"]]
@@ -490,7 +489,7 @@ def main():
             p("fig11_dTmax_mu.png"))
     against_eta(rows, "mu_mean", "mean mu [-] (campaign.csv window)", "Fig. 12: friction against eta",
                 p("fig12_mu_eta.png"))
-    h3c_band(rows, p("fig13_H3c_time.png"))
+    h3c_band(rows, p("fig13_H3c_time.png"), window)
     against_eta(rows, "H3c_h_end", "H_3c / h at the end [-]", "Fig. 14: third-body thickness against eta",
                 p("fig14_H3c_eta.png"))
     against_eta(rows, "beta_final", "1 - beta at the end [-]", "Fig. 15: damage against eta",

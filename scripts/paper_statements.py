@@ -36,11 +36,16 @@ COLUMNS = [("mu_mean_2ms", "mu, t >= 2 ms", "%.3f"), ("I_mean_2ms", "I, t >= 2 m
            ("wall_time_s", "wall [min]", "%.0f")]
 
 
+def is_low(r):
+    """eta at most the paper's threshold (to a relative 1e-6: gamma / (P d L_z) is not exactly 0.1)."""
+    return r["eta"] <= LOW * (1 + 1e-6)
+
+
 def groups(pts):
     """A couple's points as (label, points): eta <= 0.1 together, each larger eta alone."""
-    low = [r for r in pts if r["eta"] <= LOW * (1 + 1e-6)]
+    low = [r for r in pts if is_low(r)]
     out = [("eta <= %g (%d)" % (LOW, len(low)), low)] if low else []
-    return out + [("eta = %.2g" % r["eta"], [r]) for r in pts if r["eta"] > LOW * (1 + 1e-6)]
+    return out + [("eta = %.2g" % r["eta"], [r]) for r in pts if not is_low(r)]
 
 
 def span(values, fmt):
@@ -51,18 +56,13 @@ def span(values, fmt):
     return fmt % lo if fmt % lo == fmt % hi else (fmt % lo) + " - " + (fmt % hi)
 
 
-def window_mean(t, v, a, b):
-    m = (t >= a) & (t <= b) & np.isfinite(v)
-    return float(v[m].mean()) if m.any() else math.nan
-
-
 def mu_course(r):
     """(mu over 0-0.1 ms, over 1-3 ms, over the last 2 ms, the last over the 1-3 ms one) of r's run."""
     s = r["series"]
     t, mu = s["t"] * 1e3, s["mu"]
     end = float(t[-1])
-    mid, late = window_mean(t, mu, 1.0, 3.0), window_mean(t, mu, end - 2.0, end)
-    return window_mean(t, mu, 0.0, 0.1), mid, late, late / mid
+    mid, late = ps.window_mean(t, mu, 1.0, 3.0), ps.window_mean(t, mu, end - 2.0, end)
+    return ps.window_mean(t, mu, 0.0, 0.1), mid, late, late / mid
 
 
 def rank_corr(a, b):
@@ -103,7 +103,7 @@ def report(rows):
                        " | ".join(span([x[k] for x in courses], "%.3f") for k in range(4)) + " |")
 
     out += ["", "**Across the couples** (the eta <= 0.1 group's mean, highest P first)", ""]
-    lows = [(c, [r for r in pts if r["eta"] <= LOW * (1 + 1e-6)]) for c, pts in cs]
+    lows = [(c, [r for r in pts if is_low(r)]) for c, pts in cs]
     for k, what in (("mu_mean_2ms", "mu, t >= 2 ms"), ("beta_final", "1 - beta at the end"),
                     ("dT_max_final_K", "dT_max at the end [K]"), ("H3c_h_end", "H_3c/h at the end"),
                     ("I_mean_2ms", "I, t >= 2 ms")):
