@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """One run at a glance: the time series a tribologist looks at first and a snapshot of the cell.
 
-    scripts/run_overview.py RUN_DIR [--out overview.png] [--snapshot K] [--T0 K]
+    scripts/run_overview.py RUN_DIR [--out overview.png] [--snapshot K] [--T0 K] [--title TEXT]
 
 RUN_DIR is a tribosim output directory. The top row has, of mu (its running mean over 0.01 ms on the raw
 rows), global beta, H_3c/h, the upper wall's height change and dT_max, the columns the run has; the bottom
@@ -204,9 +204,10 @@ def wall_speed(run):
     return abs(V) if isinstance(V, float) and V != 0 else None
 
 
-def title_lines(run, s):
+def title_lines(run, s, title=None):
     """The figure's title: the run and how far it got (run.json's time, or the series' last row while it runs
-    or after it was killed), the deck's title, and the contact's load and the lower wall's motion."""
+    or after it was killed), the deck's title (or `title` instead; "" drops it), and the contact's load and
+    the lower wall's motion."""
     t_end = run.info.get("simulated_time_s")
     if s is not None and len(s.t) and not (isinstance(t_end, (int, float)) and t_end >= s.t[-1]):
         t_end = float(s.t[-1])
@@ -219,12 +220,12 @@ def title_lines(run, s):
         motion = "lower wall sliding at V = %g m/s" % V if isinstance(V, float) else ""
     load = ", ".join(x for x in ("upper wall pressed at P = %g MPa" % (P / 1e6) if isinstance(P, float) else "",
                                  motion) if x)
-    return [x for x in (head, run.value("title", ""), load) if x]
+    return [x for x in (head, run.value("title", "") if title is None else title, load) if x]
 
 
-def overview(run, out, snapshot=-1, T0=None):
+def overview(run, out, snapshot=-1, T0=None, title=None):
     """The overview figure of a tribosim.Run into the PNG `out`: the series panels it has on top, the
-    snapshot `snapshot`'s panels below (none when the run wrote no snapshot)."""
+    snapshot `snapshot`'s panels below (none when the run wrote no snapshot); `title` as in title_lines."""
     if T0 is None:
         T0 = run.value("thermal.T0", 300.0)
     try:
@@ -247,7 +248,7 @@ def overview(run, out, snapshot=-1, T0=None):
             series_panels(axes, [(run.name, s)], keys=keys, raw=True)
         else:
             snapshot_panels(axes, snap, T0, panels, V=wall_speed(run))
-    fig.suptitle("\n".join(title_lines(run, s)))
+    fig.suptitle("\n".join(title_lines(run, s, title)))
     fig.savefig(out, dpi=110)
     plt.close(fig)
     return out
@@ -259,12 +260,15 @@ def main():
     ap.add_argument("--out", help="PNG to write (default RUN_DIR/overview.png)")
     ap.add_argument("--snapshot", type=int, default=-1, help="snapshot index (default: the last)")
     ap.add_argument("--T0", type=float, default=None, help="reference temperature, K (default: the deck's thermal.T0)")
+    ap.add_argument("--title", default=None,
+                    help="the title's second line instead of the deck's title (which a run's --set overrides do "
+                         "not update); \"\" drops it")
     a = ap.parse_args()
     try:
         run = tribosim.load(a.run_dir)
     except (FileNotFoundError, ValueError) as e:
         sys.exit("run_overview: %s" % e)
-    print(overview(run, a.out or os.path.join(a.run_dir, "overview.png"), a.snapshot, a.T0))
+    print(overview(run, a.out or os.path.join(a.run_dir, "overview.png"), a.snapshot, a.T0, a.title))
 
 
 if __name__ == "__main__":

@@ -133,6 +133,22 @@ class OverviewTitle(unittest.TestCase):
         self.assertEqual(lines[-1], "lower wall sliding at V = 2 m/s")
         self.assertEqual(run_overview.wall_speed(run), 2.0)
 
+    def test_a_title_replaces_the_decks(self):
+        import run_overview
+        path = os.path.join(self.dir, "titled")
+        write_run(path, plateau)
+        with open(os.path.join(path, "run.json"), "w") as f:
+            json.dump({"status": "completed", "simulated_time_s": 0.01,
+                       "resolved": {"title": {"value": "cell at P = 10 MPa", "unit": ""},
+                                    "walls.upper.y.pressure": {"value": 1e6, "unit": "Pa"}}}, f)
+        run = tribosim.load(path)
+        self.assertEqual(run_overview.title_lines(run, run.series),
+                         ["titled: completed, 10 ms simulated", "cell at P = 10 MPa",
+                          "upper wall pressed at P = 1 MPa"])
+        self.assertEqual(run_overview.title_lines(run, run.series, "cell at 1 MPa")[1], "cell at 1 MPa")
+        self.assertEqual(run_overview.title_lines(run, run.series, ""),
+                         ["titled: completed, 10 ms simulated", "upper wall pressed at P = 1 MPa"])
+
 
 if __name__ == "__main__":
     unittest.main()
