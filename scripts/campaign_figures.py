@@ -178,10 +178,9 @@ def ensemble_band(r, key, running=None):
 
 
 def mu_window(rows):
-    """Fig. 7's running mean (ms): 0.01 ms, or a 40th of the longest run when that is longer (0.25 ms at 10 ms:
-    mu's slow fall or rise over milliseconds shows through its row-to-row noise)."""
+    """Fig. 7's running mean (ms): run_overview.mu_window of the longest run (0.25 ms at 10 ms)."""
     ends = [float(r["series"]["t"][-1]) * 1e3 for r in rows if r["series"] is not None and len(r["series"]["t"])]
-    return max([0.01] + [e / 40.0 for e in ends])
+    return ro.mu_window(max(ends, default=0.0))
 
 
 def couples(rows):
@@ -248,7 +247,7 @@ def against_time(rows, key, ylabel, title, out, running=None):
     fig, axes = plt.subplots(1, len(cs), figsize=(4.2 * len(cs), 3.8), sharey=True, squeeze=False)
     cmap = matplotlib.colormaps["viridis"]
     banded = set()
-    late = []  # the values drawn after the first running window (the y range when a running mean is drawn)
+    late = []  # the values drawn after the running-in (the y range when a running mean is drawn)
     for ax, (c, pts) in zip(axes[0], cs):
         for k, r in enumerate(pts):
             s = r["series"]
@@ -257,7 +256,7 @@ def against_time(rows, key, ylabel, title, out, running=None):
             t, v = s["t"] * 1e3, s[key]
             if running:
                 t, v = ro.running_mean(t, v, running)
-                late.append(np.asarray(v)[(np.asarray(t) > running) & np.isfinite(v)])
+                late.append(ro.after_running_in(t, v, running))
             color = cmap(k / max(1, len(pts) - 1))
             ax.plot(t, v, lw=0.9, color=color, label="eta = %.3g" % r["eta"])
             b = ensemble_band(r, key, running)
@@ -269,11 +268,9 @@ def against_time(rows, key, ylabel, title, out, running=None):
         ax.set_xlabel("t [ms]")
         ax.grid(alpha=0.3)
     late = np.concatenate(late) if late else np.array([])
-    if late.size:  # the running-in's spike, within the first window, is left above the frame
-        lo, hi = float(late.min()), float(late.max())
-        pad = 0.1 * (hi - lo) if hi > lo else 0.1 * max(abs(hi), 1e-12)
-        axes[0][0].set_ylim(min(0.0, lo - pad), hi + pad)
-        ylabel += " (first %.3g ms clipped)" % running
+    if late.size:  # the running-in's spike is left above the frame
+        ro.frame_to(axes[0][0], late)
+        ylabel += " (first %.3g ms clipped)" % (2 * running)
     axes[0][0].set_ylabel(ylabel)
     axes[0][-1].legend(fontsize=7)
     for ax in axes[0][:-1]:

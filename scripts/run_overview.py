@@ -3,14 +3,14 @@
 
     scripts/run_overview.py RUN_DIR [--out overview.png] [--snapshot K] [--T0 K] [--title TEXT]
 
-RUN_DIR is a tribosim output directory. The top row has, of mu (its running mean over 0.01 ms on the raw
-rows), global beta, H_3c/h, the upper wall's height change and dT_max, the columns the run has; the bottom
-row the snapshot K (default: the last) with its disks coloured by damage beta_i (eq. 18; with bonds), by
-speed |v| and by the temperature rise T - T0 (with heat; T0 from the deck unless --T0). Third-body
-particles (kind 1: every bond broken) are orange in the damage panel and outlined in cyan in the others;
-wall disks are grey. The functions are also the building blocks of scripts/paper_study.py,
-campaign_figures.py and rough_walls.py. Needs numpy, h5py and matplotlib (and the tribosim package next to
-this script).
+RUN_DIR is a tribosim output directory. The top row has, of mu (its running mean over a 40th of the run,
+at least 0.01 ms, on the raw rows, which are clipped to the mean's range), global beta, H_3c/h, the upper
+wall's height change and dT_max, the columns the run has; the bottom row the snapshot K (default: the
+last) with its disks coloured by damage beta_i (eq. 18; with bonds), by speed |v| and by the temperature
+rise T - T0 (with heat; T0 from the deck unless --T0). Third-body particles (kind 1: every bond broken)
+are orange in the damage panel and outlined in cyan in the others; wall disks are grey. The functions are
+also the building blocks of scripts/paper_study.py, campaign_figures.py and rough_walls.py. Needs numpy,
+h5py and matplotlib (and the tribosim package next to this script).
 """
 import argparse
 import math
@@ -54,6 +54,28 @@ def running_mean(t, v, window):
         return t, (c[i] - c[lo]) / (n[i] - n[lo])
 
 
+def mu_window(t_end_ms):
+    """The running mean's window (ms) for mu over a run of t_end_ms: 0.01 ms, or a 40th of the run when that
+    is longer (0.25 ms at 10 ms: mu's slow fall or rise over milliseconds shows through its row-to-row
+    noise)."""
+    return max(0.01, t_end_ms / 40.0)
+
+
+def after_running_in(t, v, window):
+    """The finite values of a running mean (t, v) over `window` after two windows: a spike in the first
+    window (the running-in's interlock) has left the mean by then."""
+    t, v = np.asarray(t, dtype=float), np.asarray(v, dtype=float)
+    return v[(t > t[0] + 2 * window) & np.isfinite(v)] if len(t) else v
+
+
+def frame_to(ax, values):
+    """ax's y range to `values`' (with 10 % to spare, and 0 in it); nothing when there are none."""
+    if len(values):
+        lo, hi = float(np.min(values)), float(np.max(values))
+        pad = 0.1 * (hi - lo) if hi > lo else 0.1 * max(abs(hi), 1e-12)
+        ax.set_ylim(min(0.0, lo - pad), hi + pad)
+
+
 def series_keys(runs, keys=None):
     """The panel columns (SERIES_PANELS', or `keys`) that at least one series of (label, series) has."""
     keys = [k for k, _ in SERIES_PANELS] if keys is None else list(keys)
@@ -63,8 +85,9 @@ def series_keys(runs, keys=None):
 def series_panels(axes, runs, every=1, mu_window=0.01, keys=None, raw=False):
     """Draw each (label, series) of `runs` against time (ms) on one axis a column of `keys` (default:
     series_keys(runs)): mu as its running mean over mu_window ms (the wall-disk period makes it jagged;
-    with `raw`, for one run, the rows faintly behind it and a legend), upper_wall_y as its change from
-    t = 0. Returns the keys drawn."""
+    with `raw`, for one run, the rows faintly behind it, clipped to the range of the mean after the
+    running-in (after_running_in), and a legend), upper_wall_y as its change from t = 0.
+    Returns the keys drawn."""
     keys = series_keys(runs) if keys is None else keys
     labels = dict(SERIES_PANELS)
     for ax, key in zip(axes, keys):
@@ -77,9 +100,11 @@ def series_panels(axes, runs, every=1, mu_window=0.01, keys=None, raw=False):
             curve = name
             if key == "mu":
                 if raw:
-                    ax.plot(t[::every], v[::every], lw=0.4, color="0.7", label="each row")
+                    ax.plot(t[::every], v[::every], lw=0.4, color="0.82", label="each row (clipped)")
                     curve = "mean over %g ms" % mu_window
                 t, v = running_mean(t, v, mu_window)
+                if raw:
+                    frame_to(ax, after_running_in(t, v, mu_window))
             ax.plot(t[::every], v[::every], label=curve, lw=1.0)
         if key == "mu" and raw:
             ax.legend(fontsize=7, loc="upper right")
@@ -245,7 +270,8 @@ def overview(run, out, snapshot=-1, T0=None, title=None):
     for sub, (names, _) in zip(subfigs, rows):
         axes = sub.subplots(1, len(names), squeeze=False)[0]
         if names is keys:
-            series_panels(axes, [(run.name, s)], keys=keys, raw=True)
+            window = mu_window(1e3 * float(s.t[-1]) if len(s.t) else 0.0)
+            series_panels(axes, [(run.name, s)], mu_window=window, keys=keys, raw=True)
         else:
             snapshot_panels(axes, snap, T0, panels, V=wall_speed(run))
     fig.suptitle("\n".join(title_lines(run, s, title)))

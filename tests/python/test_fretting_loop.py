@@ -150,5 +150,30 @@ class OverviewTitle(unittest.TestCase):
                          ["titled: completed, 10 ms simulated", "upper wall pressed at P = 1 MPa"])
 
 
+class OverviewMuPanel(unittest.TestCase):
+    """run_overview's mu panel with the raw rows: its frame is the running mean's range after the first
+    window, so a running-in spike of 40 and rows swinging by +-5 leave a mean of 0.25 readable."""
+
+    def test_the_spike_is_clipped(self):
+        try:
+            import matplotlib
+            matplotlib.use("Agg")
+            import matplotlib.pyplot as plt
+            import numpy as np
+            import run_overview
+        except ImportError:
+            self.skipTest("matplotlib is not installed (the figure tools need it)")
+        t = np.arange(0, 10001) * 1e-6  # 10 ms, a row every 1 us
+        mu = 0.25 + 5.0 * np.where(np.arange(t.size) % 2, 1.0, -1.0)  # rows swinging +-5 about 0.25
+        mu[:20] = 40.0  # the interlock's spike, in the first 0.02 ms
+        fig, ax = plt.subplots()
+        run_overview.series_panels([ax], [("run", {"t": t, "mu": mu})], mu_window=0.25, keys=["mu"], raw=True)
+        lo, hi = ax.get_ylim()
+        plt.close(fig)
+        self.assertEqual(lo, 0.0)
+        self.assertGreater(hi, 0.25)
+        self.assertLess(hi, 0.3)  # the mean over 0.25 ms (250 rows, 125 of each sign) is 0.25 within 0.02
+
+
 if __name__ == "__main__":
     unittest.main()
