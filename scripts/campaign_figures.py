@@ -178,9 +178,9 @@ def ensemble_band(r, key, running=None):
 
 
 def mu_window(rows):
-    """Fig. 7's running mean (ms): run_overview.mu_window of the longest run (0.25 ms at 10 ms)."""
+    """Fig. 7's running mean (ms): run_overview.running_window of the longest run (0.25 ms at 10 ms)."""
     ends = [float(r["series"]["t"][-1]) * 1e3 for r in rows if r["series"] is not None and len(r["series"]["t"])]
-    return ro.mu_window(max(ends, default=0.0))
+    return ro.running_window(max(ends, default=0.0))
 
 
 def couples(rows):
@@ -270,7 +270,7 @@ def against_time(rows, key, ylabel, title, out, running=None):
     late = np.concatenate(late) if late else np.array([])
     if late.size:  # the running-in's spike is left above the frame
         ro.frame_to(axes[0][0], late)
-        ylabel += " (first %.3g ms clipped)" % (2 * running)
+        ylabel += " (first %.3g ms clipped)" % ro.running_in(running)
     axes[0][0].set_ylabel(ylabel)
     axes[0][-1].legend(fontsize=7)
     for ax in axes[0][:-1]:

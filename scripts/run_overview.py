@@ -54,18 +54,23 @@ def running_mean(t, v, window):
         return t, (c[i] - c[lo]) / (n[i] - n[lo])
 
 
-def mu_window(t_end_ms):
+def running_window(t_end_ms):
     """The running mean's window (ms) for mu over a run of t_end_ms: 0.01 ms, or a 40th of the run when that
     is longer (0.25 ms at 10 ms: mu's slow fall or rise over milliseconds shows through its row-to-row
     noise)."""
     return max(0.01, t_end_ms / 40.0)
 
 
+def running_in(window):
+    """How long (ms) a running mean over `window` carries the running-in: two windows, by when a spike in
+    the first window (the interlock breaking) has left the mean."""
+    return 2 * window
+
+
 def after_running_in(t, v, window):
-    """The finite values of a running mean (t, v) over `window` after two windows: a spike in the first
-    window (the running-in's interlock) has left the mean by then."""
+    """The finite values of a running mean (t, v) over `window` after running_in(window)."""
     t, v = np.asarray(t, dtype=float), np.asarray(v, dtype=float)
-    return v[(t > t[0] + 2 * window) & np.isfinite(v)] if len(t) else v
+    return v[(t > t[0] + running_in(window)) & np.isfinite(v)] if len(t) else v
 
 
 def frame_to(ax, values):
@@ -270,7 +275,7 @@ def overview(run, out, snapshot=-1, T0=None, title=None):
     for sub, (names, _) in zip(subfigs, rows):
         axes = sub.subplots(1, len(names), squeeze=False)[0]
         if names is keys:
-            window = mu_window(1e3 * float(s.t[-1]) if len(s.t) else 0.0)
+            window = running_window(1e3 * float(s.t[-1]) if len(s.t) else 0.0)
             series_panels(axes, [(run.name, s)], mu_window=window, keys=keys, raw=True)
         else:
             snapshot_panels(axes, snap, T0, panels, V=wall_speed(run))

@@ -151,8 +151,8 @@ class OverviewTitle(unittest.TestCase):
 
 
 class OverviewMuPanel(unittest.TestCase):
-    """run_overview's mu panel with the raw rows: its frame is the running mean's range after the first
-    window, so a running-in spike of 40 and rows swinging by +-5 leave a mean of 0.25 readable."""
+    """run_overview's mu panel with the raw rows: its frame is the running mean's range after the
+    running-in (two windows), so a running-in spike of 40 and rows swinging by +-5 leave a mean of 0.25 readable."""
 
     def test_the_spike_is_clipped(self):
         try:
@@ -172,7 +172,7 @@ class OverviewMuPanel(unittest.TestCase):
         plt.close(fig)
         self.assertEqual(lo, 0.0)
         self.assertGreater(hi, 0.25)
-        self.assertLess(hi, 0.3)  # the mean over 0.25 ms (250 rows, 125 of each sign) is 0.25 within 0.02
+        self.assertLess(hi, 0.3)  # the mean over 0.25 ms (250 rows, 125 of each sign) is 0.25; 10 % to spare
 
 
 if __name__ == "__main__":
