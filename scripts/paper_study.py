@@ -24,6 +24,9 @@ The measures, with the paper's statement each one tests:
   (f) T_uw - T_lw grows with time (its value at the end, and its slope over the second half); dT_max grows
       with 1 - beta (Spearman rank correlation over the rows)
   (g) heat localizes in the third body: mean T - T0 of third-body particles / of first-body particles
+and the state at the paper's times 2, 5 and 10 ms (1 - beta, H_3c in mean diameters over the 0.1 ms before,
+dT_max, T_uw - T_lw; none past a run's end), mu over 1-3 ms and the last 2 ms, I after 2 ms, and the upper
+wall's largest rise (the interlock's break) and its place at the end.
 """
 import argparse
 import csv
@@ -144,6 +147,13 @@ def slope(t, v, a, b):
     return float(np.polyfit(t[m], v[m], 1)[0])
 
 
+def value_at(t, v, T):
+    """v at time T: its last row at or before T, NaN when the run ends before T."""
+    if not len(t) or t[-1] < T * (1 - 1e-3):
+        return float("nan")
+    return float(v[max(int(np.searchsorted(t, T * (1 + 1e-9), side="right")) - 1, 0)])
+
+
 def window_rate(t, v, a, b):
     """v's slope over the window [a, b] of t, NaN when the run ends before b (a window it does not cover)."""
     return slope(t, v, a, b) if len(t) and t[-1] >= b * (1 - 1e-3) else float("nan")
@@ -195,6 +205,24 @@ def measures(run_dir, T0=None):
     m["d_mu_0.4_0.8"] = window_mean(t, s["mu"], 0.4, 0.8)
     m["d_mu_last_quarter"] = window_mean(t, s["mu"], q, T)
     m["e_I_end"] = window_mean(t, s["I"], T - 0.1, T)
+    # The state at the paper's times (a run that ends before one has none there) and the windows after the
+    # running-in of docs/campaign (mu over 1-3 ms and the last 2 ms, I after 2 ms).
+    for T_ in STATE_TIMES:
+        m[f"a_damage_{T_:g}ms"] = value_at(t, D, T_)
+        m[f"c_H_diameters_{T_:g}ms"] = (window_mean(t, s["H_3c"], T_ - 0.1, T_) / (2.0 * R_MEAN)
+                                        if T >= T_ * (1 - 1e-3) else float("nan"))
+        if "dT_max" in s:
+            m[f"f_dTmax_{T_:g}ms"] = value_at(t, s["dT_max"], T_)
+            m[f"f_Tuw_Tlw_{T_:g}ms"] = value_at(t, s["T_uw_minus_T_lw"], T_)
+    m["d_mu_1_3"] = window_mean(t, s["mu"], 1.0, 3.0) if T >= 3.0 * (1 - 1e-3) else float("nan")
+    m["d_mu_last_2ms"] = window_mean(t, s["mu"], T - 2.0, T) if T >= 4.0 * (1 - 1e-3) else float("nan")
+    m["e_I_after_2ms"] = window_mean(t, s["I"], 2.0, T) if T >= 2.0 * (1 - 1e-3) else float("nan")
+    if "upper_wall_y" in s:  # the upper wall's largest rise above its start (the interlock's break), and when
+        y = s["upper_wall_y"]
+        top = int(np.nanargmax(y))
+        m["upper_wall_rise_um"] = float(y[top] - y[0]) * 1e6
+        m["upper_wall_rise_at_ms"] = float(t[top])
+        m["upper_wall_end_um"] = float(y[-1] - y[0]) * 1e6
     if "T_uw_minus_T_lw" in s:
         m["f_Tuw_Tlw_end_K"] = float(s["T_uw_minus_T_lw"][-1])
         m["f_Tuw_Tlw_slope_K_per_ms"] = slope(t, s["T_uw_minus_T_lw"], T / 2, T)
@@ -223,6 +251,9 @@ def measures(run_dir, T0=None):
     return m
 
 
+# The times (ms) of the paper's statements (c): H_3c at 2 and 10 ms; its Figs. 9-16 at 2 and 10 ms.
+STATE_TIMES = (2.0, 5.0, 10.0)
+
 # The windows (ms) of the damage rate d(1 - beta)/dt: the running-in, up to 2 ms, after it.
 RATE_WINDOWS = ((0.1, 0.5), (0.5, 1.0), (1.0, 2.0), (2.0, 5.0), (5.0, 10.0))
 
@@ -238,6 +269,16 @@ TABLES = {  # column, header, format
     ],
     "damage rate d(1 - beta)/dt [1/ms]": [
         (f"a_rate_{a_:g}_{b_:g}", f"(a) {a_:g}-{b_:g} ms", "%.2g") for a_, b_ in RATE_WINDOWS
+    ],
+    "state at 2, 5, 10 ms": [
+        (f"a_damage_{T_:g}ms", f"(a) 1-beta {T_:g} ms", "%.3f") for T_ in STATE_TIMES
+    ] + [(f"c_H_diameters_{T_:g}ms", f"(c) H_3c {T_:g} ms [d]", "%.1f") for T_ in STATE_TIMES
+         ] + [(f"f_dTmax_{T_:g}ms", f"(f) dT_max {T_:g} ms [K]", "%.1f") for T_ in STATE_TIMES
+              ] + [(f"f_Tuw_Tlw_{T_:g}ms", f"(f) T_uw-T_lw {T_:g} ms [K]", "%.2f") for T_ in STATE_TIMES],
+    "after the running-in": [
+        ("d_mu_1_3", "(d) mu 1-3 ms", "%.3f"), ("d_mu_last_2ms", "(d) mu last 2 ms", "%.3f"),
+        ("e_I_after_2ms", "(e) I, t >= 2 ms", "%.2g"), ("upper_wall_rise_um", "upper wall's top rise [um]", "%.0f"),
+        ("upper_wall_rise_at_ms", "at [ms]", "%.2f"), ("upper_wall_end_um", "upper wall at the end [um]", "%.0f"),
     ],
     "heat and numerics": [
         ("f_Tuw_Tlw_end_K", "(f) T_uw-T_lw end [K]", "%.2f"), ("f_Tuw_Tlw_slope_K_per_ms", "(f) its slope [K/ms]", "%.2f"),

@@ -1,6 +1,7 @@
 """Tests of campaign.csv's windows (tribosim.manage.collect_row, scripts/campaign collect) and of
 scripts/campaign_figures.py's ensembles (--members, --table) and of scripts/paper_statements.py's measures, on
-synthetic campaigns written here: no binary.
+synthetic campaigns written here, and of scripts/paper_study.py's state at 2, 5 and 10 ms (what
+`scripts/rough_walls.py paper` tables) on synthetic run folders: no binary.
 
 Two campaign folders: the main one (seed 1 of each point) and a member folder, whose points at the main
 point's P, V and gamma are seeds 2 and 4 (finished) and 5 (killed: out of the statistics), and one point at
@@ -435,6 +436,80 @@ class PaperStatements(unittest.TestCase):
             self.assertAlmostEqual(float(v), 0.0125, delta=0.0006)
         # SHORT (eta 1, 1.5 ms): g in the windows it covers, none in those it does not reach
         self.assertEqual(cells("| 10 MPa, 1 m/s | eta = 1 | 0.0"), ["0.01", "0.01", "-", "-", "-"])
+
+RUN_HEADER = ("t[s],mu[-],beta[-],broken_bonds[-],third_body_particles[-],H_3c[m],H_3c_over_h[-],I[-],"
+              "energy_residual[-],upper_wall_y[m],dT_max[K],T_uw_minus_T_lw[K]\n")
+
+
+def run_folder(path, t_end, g=0.01, q=3.0, r=0.2, dt=0.1 * MS):
+    """A run folder whose series is known in closed form (u = t / 1 ms): beta = 1 - g u; H_3c = (2 + u) mean
+    diameters; mu 1 before 1 ms, then 0.2 + 0.01 u; I NaN before 1 ms, then 0.01 u; dT_max = q u,
+    T_uw - T_lw = -r u; the upper wall 3 mm, 50 um higher at the row of 0.03 ms only, 4 um lower at the end."""
+    os.makedirs(path)
+    d = 2 * 19e-6
+    times = rows_of(dt, t_end)
+    lines = [RUN_HEADER]
+    for j, t in enumerate(times):
+        u = t / MS
+        late = t >= 1 * MS * (1 - 1e-9)
+        y = 3e-3 + (50e-6 if abs(t - 0.03 * MS) < 1e-12 else 0.0) - (4e-6 if j == len(times) - 1 else 0.0)
+        row = [t, 0.2 + 0.01 * u if late else 1.0, 1.0 - g * u, 10 * u, 5 * u, (2 + u) * d, (2 + u) * d / 3e-3,
+               0.01 * u if late else math.nan, 0.0, y, q * u, -r * u]
+        lines.append(",".join("%.17g" % v for v in row) + "\n")
+    write(os.path.join(path, "series.csv"), "".join(lines))
+    write(os.path.join(path, "run.json"), json.dumps({"status": "completed", "series_rows": len(times),
+                                                      "simulated_time_s": t_end, "wall_time_s": 60.0}))
+    return path
+
+
+@unittest.skipIf(cf is None, "matplotlib is missing")
+class PaperMeasures(unittest.TestCase):
+    """paper_study.measures' state at the paper's times and its windows after the running-in, on rows every
+    0.01 ms (so 0.03 ms is a row) of a 10 ms run and a 3 ms one."""
+
+    @classmethod
+    def setUpClass(cls):
+        import paper_study
+        cls.ps = paper_study
+        cls.top = tempfile.mkdtemp(prefix="tribosim-measures-")
+        cls.ten = paper_study.measures(run_folder(os.path.join(cls.top, "ten"), 10 * MS, dt=0.01 * MS))
+        cls.three = paper_study.measures(run_folder(os.path.join(cls.top, "three"), 3 * MS, g=0.02, dt=0.01 * MS))
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.top, ignore_errors=True)
+
+    def test_the_state_at_2_5_10_ms(self):
+        m = self.ten
+        for T in (2, 5, 10):
+            self.assertAlmostEqual(m[f"a_damage_{T}ms"], 0.01 * T, delta=1e-12)  # the row at T, not the one before
+            self.assertAlmostEqual(m[f"f_dTmax_{T}ms"], 3.0 * T, delta=1e-9)
+            self.assertAlmostEqual(m[f"f_Tuw_Tlw_{T}ms"], -0.2 * T, delta=1e-9)
+            # H_3c's mean over the rows T - 0.1 .. T: 2 + (T - 0.05) diameters
+            self.assertAlmostEqual(m[f"c_H_diameters_{T}ms"], 2 + T - 0.05, delta=1e-9)
+
+    def test_a_run_shorter_than_a_time_has_no_state_there(self):
+        m = self.three
+        self.assertAlmostEqual(m["a_damage_2ms"], 0.04, delta=1e-12)
+        for k in ("a_damage_5ms", "a_damage_10ms", "c_H_diameters_5ms", "f_dTmax_10ms", "d_mu_last_2ms"):
+            self.assertTrue(math.isnan(m[k]), k)
+
+    def test_the_windows_after_the_running_in(self):
+        m = self.ten
+        self.assertAlmostEqual(m["d_mu_1_3"], 0.22, delta=1e-12)  # u's mean over the rows 1-3 ms is 2
+        self.assertAlmostEqual(m["d_mu_last_2ms"], 0.29, delta=1e-12)  # and over 8-10 ms 9
+        self.assertAlmostEqual(m["e_I_after_2ms"], 0.06, delta=1e-12)  # over 2-10 ms 6
+        self.assertAlmostEqual(self.three["d_mu_1_3"], 0.22, delta=1e-12)
+        self.assertAlmostEqual(m["upper_wall_rise_um"], 50.0, delta=1e-6)
+        self.assertAlmostEqual(m["upper_wall_rise_at_ms"], 0.03, delta=1e-12)
+        self.assertAlmostEqual(m["upper_wall_end_um"], -4.0, delta=1e-6)
+
+    def test_the_tables_name_every_measure(self):
+        keys = {k for k, _, _ in self.ps.TABLE}
+        for k in ("a_damage_5ms", "c_H_diameters_2ms", "f_Tuw_Tlw_10ms", "d_mu_1_3", "e_I_after_2ms"):
+            self.assertIn(k, keys)
+            self.assertIn(k, self.ten)
+
 
 if __name__ == "__main__":
     unittest.main()
