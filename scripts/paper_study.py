@@ -41,6 +41,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import run_overview as ro  # noqa: E402
 import tribosim  # noqa: E402
+from tribosim import manage  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 EXE = os.path.join(ROOT, "build", "native", "tribosim")
@@ -147,16 +148,14 @@ def slope(t, v, a, b):
     return float(np.polyfit(t[m], v[m], 1)[0])
 
 
-def value_at(t, v, T):
-    """v at time T: its last row at or before T, NaN when the run ends before T."""
-    if not len(t) or t[-1] < T * (1 - 1e-3):
-        return float("nan")
-    return float(v[max(int(np.searchsorted(t, T * (1 + 1e-9), side="right")) - 1, 0)])
+def covers(t, b):
+    """Whether the run's rows t (ms) reach b (a relative 1e-3 short counts)."""
+    return len(t) > 0 and t[-1] >= b * (1 - 1e-3)
 
 
 def window_rate(t, v, a, b):
     """v's slope over the window [a, b] of t, NaN when the run ends before b (a window it does not cover)."""
-    return slope(t, v, a, b) if len(t) and t[-1] >= b * (1 - 1e-3) else float("nan")
+    return slope(t, v, a, b) if covers(t, b) else float("nan")
 
 
 def spearman(a, b):
@@ -208,15 +207,12 @@ def measures(run_dir, T0=None):
     # The state at the paper's times (a run that ends before one has none there) and the windows after the
     # running-in of docs/campaign (mu over 1-3 ms and the last 2 ms, I after 2 ms).
     for T_ in STATE_TIMES:
-        m[f"a_damage_{T_:g}ms"] = value_at(t, D, T_)
+        m[f"a_damage_{T_:g}ms"] = 1.0 - manage.value_at(s, "beta", T_ * 1e-3)
         m[f"c_H_diameters_{T_:g}ms"] = (window_mean(t, s["H_3c"], T_ - 0.1, T_) / (2.0 * R_MEAN)
-                                        if T >= T_ * (1 - 1e-3) else float("nan"))
-        if "dT_max" in s:
-            m[f"f_dTmax_{T_:g}ms"] = value_at(t, s["dT_max"], T_)
-            m[f"f_Tuw_Tlw_{T_:g}ms"] = value_at(t, s["T_uw_minus_T_lw"], T_)
-    m["d_mu_1_3"] = window_mean(t, s["mu"], 1.0, 3.0) if T >= 3.0 * (1 - 1e-3) else float("nan")
-    m["d_mu_last_2ms"] = window_mean(t, s["mu"], T - 2.0, T) if T >= 4.0 * (1 - 1e-3) else float("nan")
-    m["e_I_after_2ms"] = window_mean(t, s["I"], 2.0, T) if T >= 2.0 * (1 - 1e-3) else float("nan")
+                                        if covers(t, T_) else float("nan"))
+    m["d_mu_1_3"] = window_mean(t, s["mu"], 1.0, 3.0) if covers(t, 3.0) else float("nan")
+    m["d_mu_last_2ms"] = window_mean(t, s["mu"], T - 2.0, T) if covers(t, 4.0) else float("nan")
+    m["e_I_after_2ms"] = window_mean(t, s["I"], 2.0, T) if covers(t, 2.0) else float("nan")
     if "upper_wall_y" in s:  # the upper wall's largest rise above its start (the interlock's break), and when
         y = s["upper_wall_y"]
         top = int(np.nanargmax(y))
@@ -229,6 +225,9 @@ def measures(run_dir, T0=None):
         m["f_dTmax_end_K"] = float(s["dT_max"][-1])
         # (meaningless while nothing is damaged)
         m["f_corr_dTmax_damage"] = spearman(D, s["dT_max"]) if D[-1] > 1e-3 else float("nan")
+        for T_ in STATE_TIMES:
+            m[f"f_dTmax_{T_:g}ms"] = manage.value_at(s, "dT_max", T_ * 1e-3)
+            m[f"f_Tuw_Tlw_{T_:g}ms"] = manage.value_at(s, "T_uw_minus_T_lw", T_ * 1e-3)
     m["energy_residual_max"] = float(np.nanmax(np.abs(s["energy_residual"])))
     if run.snapshot_files:
         snap = run.snapshot(-1)
@@ -251,7 +250,7 @@ def measures(run_dir, T0=None):
     return m
 
 
-# The times (ms) of the paper's statements (c): H_3c at 2 and 10 ms; its Figs. 9-16 at 2 and 10 ms.
+# The times (ms) the state is reported at: the paper's 2 and 10 ms (H_3c in (c)) and 5 ms between them.
 STATE_TIMES = (2.0, 5.0, 10.0)
 
 # The windows (ms) of the damage rate d(1 - beta)/dt: the running-in, up to 2 ms, after it.

@@ -5,6 +5,7 @@ killed, inconsistent, finished), the campaign lock, the tribosim binary, and the
 Only the standard library, so that `scripts/campaign run`, `slurm` and `status` work where numpy is not
 installed (a cluster's login node); collect_row reads the series through the package (numpy).
 """
+import bisect
 import csv
 import fcntl
 import json
@@ -172,12 +173,13 @@ def read_series(point):
 
 
 def value_at(series, name, t):
-    """The column's value at the last row with time <= t (nan when none, or when the run ended before t)."""
+    """The column's value at the last row with time <= t (nan when none, or when the run ended before t); the
+    series is a mapping of columns, lists here or a tribosim Series' arrays."""
     ts = series["t"]
-    if not ts or ts[-1] < t * (1 - 1e-9) or name not in series:
+    if len(ts) == 0 or ts[-1] < t * (1 - 1e-9) or name not in series:
         return math.nan
-    k = max(i for i, x in enumerate(ts) if x <= t * (1 + 1e-9))
-    return series[name][k]
+    k = bisect.bisect_right(ts, t * (1 + 1e-9)) - 1
+    return float(series[name][k]) if k >= 0 else math.nan
 
 
 def window(series, name, start):
