@@ -33,6 +33,8 @@ struct StepStats {
   bool hit_cap = false;
   bool refresh_limited = false;  // converged with the damage refreshed max_refreshes times: the last refresh
                                  // changed bonds, so beta may be off by more than solver.damage_tol
+  bool quad_unmet = false;     // ended below the cap on a state that fails Quad on its final operators (a
+                               // refresh applied after the last check; neither DamageScheme returns one)
   int restarts = 0;            // accelerated: times the history was dropped (residual grew, singular, refresh)
   Index n_contacts = 0;        // contacts in the local problem
   Index n_active = 0;          // contacts with R != 0

@@ -276,35 +276,45 @@ void nlgs_sweeps(std::span<Contact> contacts, std::span<BondContact> bonds, std:
 namespace {
 
 // A check pass and, at a converged check, the refresh: what both solves do at a check. Every member of the
-// team calls run(); it returns true when the solve is done (converged and nothing refreshed, or converged with
-// the refreshes used up). When the refresh changed records, member 0 calls moved() (the accelerated solve drops
-// its history there) and the sweeps go on.
+// team calls run(); it returns true when the solve is done. When the refresh changed records, the recheck scheme
+// takes the Quad residual again at once on the new operators and is done if it is still below tol; otherwise
+// (and always with fixed_point) member 0 calls moved() (the accelerated solve drops its history there) and the
+// sweeps go on. So every state returned below the cap meets Quad on its final operators.
 struct CheckPass {
   std::array<QuadSums, 2 * quad_chunks> chunks{};
   std::atomic<int> changed{0};  // records the members' refresh changed at this check (nothing allocated per solve)
   bool converged = false;       // written by member 0 between two barriers, read by all after the second
+  bool stale = false;           // member 0: the records changed after the last measure (the state returned then
+                                // is not known to meet Quad: StepStats::quad_unmet)
 
-  template <class Moved>
-  bool run(std::span<const Contact> contacts, std::span<const BondContact> bonds, std::span<const SolverBody> bodies,
-           double tol, const Refresh* refresh, StepStats& stats, int sweep, int rank, int size, Team* team,
-           Moved moved) {
-    auto sync = [&]() {
-      if (size > 1) team->barrier();
-    };
+  // The Quad residual of the current records into stats (member 0) and `converged` (all members).
+  void measure(std::span<const Contact> contacts, std::span<const BondContact> bonds,
+               std::span<const SolverBody> bodies, double tol, StepStats& stats, int rank, int size, Team* team) {
     for (int c = rank; c < 2 * quad_chunks; c += size) {
       chunks[static_cast<std::size_t>(c)] = quad_chunk(contacts, bonds, bodies, c);
     }
-    sync();
+    if (size > 1) team->barrier();
     if (rank == 0) {
       const QuadCheck q = quad_residual(chunks);
-      stats.sweeps = sweep;
       ++stats.checks;
       stats.residual = q.residual;
       stats.n_active = q.n_active;
       converged = q.residual < tol;
       stats.converged = converged;
+      stale = false;
     }
-    sync();
+    if (size > 1) team->barrier();
+  }
+
+  template <class Moved>
+  bool run(std::span<const Contact> contacts, std::span<const BondContact> bonds, std::span<const SolverBody> bodies,
+           const SolverSettings& settings, const Refresh* refresh, StepStats& stats, int sweep, int rank, int size,
+           Team* team, Moved moved) {
+    auto sync = [&]() {
+      if (size > 1) team->barrier();
+    };
+    if (rank == 0) stats.sweeps = sweep;
+    measure(contacts, bonds, bodies, settings.tol, stats, rank, size, team);
     if (!converged) return false;
     // Converged on these records: refresh them (the sums above are taken, so the records may change).
     if (refresh == nullptr) return true;
@@ -314,16 +324,25 @@ struct CheckPass {
     }
     changed.fetch_add((*refresh)(rank, size), std::memory_order_relaxed);
     sync();
+    const bool refreshed = changed.load(std::memory_order_relaxed) > 0;
+    sync();  // (every member has read it)
+    if (!refreshed) return true;
     if (rank == 0) {
-      if (changed.exchange(0, std::memory_order_relaxed) > 0) {
-        ++stats.damage_passes;
-        stats.converged = false;
-        moved();
-      }
-      converged = stats.converged;
+      changed.store(0, std::memory_order_relaxed);
+      ++stats.damage_passes;
+      stale = true;
+    }
+    if (settings.damage_scheme == DamageScheme::recheck) {
+      measure(contacts, bonds, bodies, settings.tol, stats, rank, size, team);
+      if (converged) return true;
+    }
+    if (rank == 0) {
+      stats.converged = false;
+      converged = false;
+      moved();
     }
     sync();
-    return converged;
+    return false;
   }
 };
 
@@ -345,7 +364,7 @@ StepStats plain_solve(std::span<Contact> contacts, std::span<BondContact> bonds,
     for (int sweep = 1; sweep <= settings.max_sweeps; ++sweep) {
       sweep_member(contacts, bonds, bodies, omega, plan, rank, size, team);
       if (sweep % every != 0 && sweep != settings.max_sweeps) continue;
-      if (check.run(contacts, bonds, bodies, settings.tol, refresh, stats, sweep, rank, size, team, [] {})) return;
+      if (check.run(contacts, bonds, bodies, settings, refresh, stats, sweep, rank, size, team, [] {})) return;
     }
   };
   on_team(team, member);
@@ -353,6 +372,7 @@ StepStats plain_solve(std::span<Contact> contacts, std::span<BondContact> bonds,
     stats.sweeps = settings.max_sweeps;
     stats.hit_cap = true;
   }
+  stats.quad_unmet = !stats.hit_cap && check.stale;
   return stats;
 }
 
@@ -752,7 +772,7 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
       sync();
       if (check) {
         // A refresh that changed records changed the map: its history no longer describes it.
-        const bool done = checker.run(contacts, bonds, bodies, settings.tol, refresh, stats, sweep, rank, size, team, [&] {
+        const bool done = checker.run(contacts, bonds, bodies, settings, refresh, stats, sweep, rank, size, team, [&] {
           w.has_prev = false;
           w.m = 0;
           w.gamma.fill(0.0);
@@ -783,6 +803,7 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
     stats.sweeps = settings.max_sweeps;
     stats.hit_cap = true;
   }
+  stats.quad_unmet = !stats.hit_cap && checker.stale;
   // The velocities again from the impulses, v = v_start + M^-1 H^T (R - R_start): the extrapolations moved them
   // by stored differences, whose rounding would otherwise add up from step to step.
   on_team(team, [&](int rank) {

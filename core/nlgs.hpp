@@ -171,8 +171,10 @@ struct SolveWork {
 // The bodies must already hold the free velocities plus the warm-start impulses' contribution. Each sweep
 // visits the bonds first, then the contacts, split over `team` (nullptr: this thread) as `plan` says
 // (plan_sweeps of these records). With `refresh`, a check whose residual is below tol calls it; if it
-// changed records, the sweeps go on (StepStats::damage_passes counts those checks, at most max_refreshes)
-// until a converged check at which it changes nothing. Damage is so evaluated only at converged iterates:
+// changed records (StepStats::damage_passes counts those checks, at most max_refreshes), settings.damage_scheme
+// says what follows: recheck, the Quad residual again at once on the new records, done if still below tol, else
+// the sweeps go on; fixed_point, the sweeps go on until a converged check at which it changes nothing. Either
+// way a state returned below the cap meets Quad on its final records. Damage is so evaluated only at converged iterates:
 // with a softening law the fixed point reached depends on the path, and iterates that are not converged
 // (over-relaxed ones overshoot) can land on a more damaged one (measured on the bonded lattice of
 // tests/core/test_relaxation.cpp, whose over-relaxed run then stalled).

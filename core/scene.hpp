@@ -103,6 +103,11 @@ struct Wall {
 // sweep's fixed-point map (Walker and Ni 2011, type II); the nonsmooth nonlinear conjugate gradient (NNCG,
 // Silcowitz, Niebe and Erleben 2010).
 enum class Acceleration : std::uint8_t { none, anderson, nncg };
+// How the implicit damage closes a step's solve (core/nlgs.hpp, docs/model.md §4.3). Both re-evaluate beta at
+// a converged check and apply only moves larger than damage_tol. recheck: when that changed a bond, the Quad
+// residual is taken again at once on the new operators, and the solve ends if it is still below tol (else the
+// sweeps go on). fixed_point: the sweeps go on after every change, until a converged check changes no bond.
+enum class DamageScheme : std::uint8_t { recheck, fixed_point };
 
 struct SolverSettings {
   double tol = 1.666e-4;       // -, LMGC90 `Quad` tolerance
@@ -110,7 +115,8 @@ struct SolverSettings {
   int check_every = 10;        // sweeps between convergence checks
   double relaxation = 1.0;     // -, omega of the sweep: R <- R + omega (R_local - R), projected (LMGC90's RELAX)
   bool cap_is_error = false;   // a step reaching the cap stops the run (else: counted, warned)
-  double damage_tol = 1e-6;    // -, a check converges only if no bond's beta moved by more than this of itself
+  double damage_tol = 1e-6;    // -, a move of a bond's beta smaller than this share of itself is not applied
+  DamageScheme damage_scheme = DamageScheme::fixed_point;
   Acceleration acceleration = Acceleration::anderson;
   int depth = 3;               // Anderson: sweeps remembered (1-8)
   bool predict_checks = true;  // accelerated: check also when the sweep's own change predicts convergence

@@ -396,8 +396,8 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
     const bool rebuilt = ws.stats.rebuilt;
     BondRecords& bonds = ws.bonds;
     // Damage is implicit (docs/model.md §4.3): a converged check re-evaluates beta at that iterate, each member
-    // for its share of the bonds, and the solve converges at a check whose Quad residual is below tol and at
-    // which no bond's beta moved by more than solver.damage_tol (1e-6) of itself.
+    // for its share of the bonds, applying the moves larger than solver.damage_tol of beta; the solve ends when
+    // Quad holds on the latest beta (solver.damage_scheme).
     auto update = [&](int rank, int size) {
       int changed = 0;
       for_member_records(ws.plan.bonds, bonds.size(), rank, size, [&](std::size_t b, std::size_t e) {

@@ -48,6 +48,7 @@ bool SolverTally::after_step(const core::Scene& scene, const core::State& state,
   perf.checks += st.checks;
   perf.damage_passes += st.damage_passes;
   perf.refresh_limited += st.refresh_limited ? 1 : 0;
+  perf.quad_unmet += st.quad_unmet ? 1 : 0;
   perf.restarts += st.restarts;
   ++perf.steps;
   summary_.max_sweeps = std::max(summary_.max_sweeps, st.sweeps);

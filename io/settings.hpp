@@ -89,7 +89,8 @@ std::string describe_settings(const R& record, const std::array<Setting<R>, N>& 
 // --- the NLGS solver (docs/model.md §3): core::SolverSettings ---
 inline constexpr std::array<std::string_view, 3> acceleration_names{"none", "anderson", "nncg"};  // core::Acceleration
 inline constexpr std::array<std::string_view, 2> on_cap_names{"warn", "error"};
-inline constexpr std::array<Setting<core::SolverSettings>, 9> solver_settings{{
+inline constexpr std::array<std::string_view, 2> damage_scheme_names{"recheck", "fixed_point"};  // core::DamageScheme
+inline constexpr std::array<Setting<core::SolverSettings>, 10> solver_settings{{
     {.key = "tol", .real = &core::SolverSettings::tol, .doc = "Quad convergence tolerance", .default_text = "1.666e-4",
      .min = 0.0, .min_exclusive = true},
     {.key = "max_sweeps", .type = Type::integer, .integer = &core::SolverSettings::max_sweeps,
@@ -102,10 +103,18 @@ inline constexpr std::array<Setting<core::SolverSettings>, 9> solver_settings{{
             "solution and the Quad check do not depend on it",
      .default_text = "1", .min = 0.0, .min_exclusive = true, .max = 2.0},
     {.key = "damage_tol", .real = &core::SolverSettings::damage_tol,
-     .doc = "implicit damage: every check pass re-evaluates each bond's beta at the current iterate; a step converges "
-            "at a check where no beta moved by more than damage_tol of itself (a smaller move is not applied, so beta "
-            "lags by at most this)",
+     .doc = "implicit damage (docs/model.md §4.3): at a converged check each bond's beta is re-evaluated at that "
+            "iterate, and a move of beta larger than damage_tol of itself is applied (a smaller one is not, so beta "
+            "lags by at most this); the step ends when Quad holds on the latest beta (solver.damage_scheme)",
      .default_text = "1e-6", .min = 0.0, .min_exclusive = true},
+    {.key = "damage_scheme", .type = Type::choice, .choices = damage_scheme_names,
+     .set_choice = [](core::SolverSettings& s, std::size_t k) { s.damage_scheme = static_cast<core::DamageScheme>(k); },
+     .get_choice = [](const core::SolverSettings& s) { return static_cast<std::size_t>(s.damage_scheme); },
+     .doc = "what follows a damage re-evaluation that moved a beta (docs/model.md §4.3): recheck, the Quad residual "
+            "taken again at once on the new operators, the step done if it is still below tol, else the sweeps go "
+            "on; fixed_point, the sweeps go on until a converged check moves no beta (the earlier default, kept "
+            "for comparison)",
+     .default_text = "fixed_point"},
     {.key = "acceleration", .type = Type::choice, .choices = acceleration_names,
      .set_choice = [](core::SolverSettings& s, std::size_t k) { s.acceleration = static_cast<core::Acceleration>(k); },
      .get_choice = [](const core::SolverSettings& s) { return static_cast<std::size_t>(s.acceleration); },
@@ -124,6 +133,8 @@ inline constexpr std::array<Setting<core::SolverSettings>, 9> solver_settings{{
      .get_choice = [](const core::SolverSettings& s) -> std::size_t { return s.cap_is_error ? 1 : 0; },
      .doc = "what a step reaching the cap does", .default_text = "warn"},
 }};
+static_assert(static_cast<std::size_t>(core::DamageScheme::recheck) == 0 &&
+              static_cast<std::size_t>(core::DamageScheme::fixed_point) == 1);
 static_assert(static_cast<std::size_t>(core::Acceleration::none) == 0 &&
               static_cast<std::size_t>(core::Acceleration::anderson) == 1 &&
               static_cast<std::size_t>(core::Acceleration::nncg) == 2);

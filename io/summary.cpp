@@ -217,6 +217,7 @@ std::string performance_json(const Performance& p) {
          ", \"checks_per_step\": " + json_number(ratio(p.checks, steps)) +
          ", \"damage_passes_per_step\": " + json_number(ratio(p.damage_passes, steps)) +
          ", \"refresh_limited_steps\": " + json_int(p.refresh_limited) +
+         ", \"quad_unmet_steps\": " + json_int(p.quad_unmet) +
          ", \"restarts_per_step\": " + json_number(ratio(p.restarts, steps)) +
          ", \"phase_s\": " + phases + "}";
 }

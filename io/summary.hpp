@@ -70,6 +70,8 @@ struct Performance {
   double damage_passes = 0.0;                             // checks at which the damage changed, summed
   std::int64_t refresh_limited = 0;                       // steps that ended at core::max_refreshes (damage
                                                           // possibly not converged to solver.damage_tol)
+  std::int64_t quad_unmet = 0;                            // steps that ended below the cap on a state failing
+                                                          // Quad on its final operators (core::StepStats)
   double restarts = 0.0;                                  // accelerated solves: history drops, summed
   double solve_s() const;                                 // s, the "solve" phase
   double step_s() const;                                  // s, all phases
@@ -105,7 +107,8 @@ struct RunSummary {
 // "performance": {"threads", "steps", "ms_per_step", "sweeps_per_step", "ns_per_contact_sweep",
 // "rest_in_sweeps" (the time of everything but the solve, in sweeps), "checks_per_step",
 // "damage_passes_per_step", "refresh_limited_steps" (steps whose damage was refreshed core::max_refreshes
-// times, the last one still changing bonds), "restarts_per_step" (accelerated solves), "phase_s": {"<phase>": s}},
+// times, the last one still changing bonds), "quad_unmet_steps" (steps that ended below the cap on a state failing
+// Quad on its final operators: 0 by construction, a witness), "restarts_per_step" (accelerated solves), "phase_s": {"<phase>": s}},
 // and "resolved": {"path": {"value", "unit"}}}.
 // A resolved value is written as a JSON number when its text is a JSON number, as a boolean for
 // true/false, as a string otherwise. Non-finite numbers are written as null. Creates `dir` if missing.
