@@ -499,7 +499,7 @@ TEST_CASE("faults: every shipped deck passes check, every shipped sweep expands"
     // (each shipped sweep's size, so that an axis lost or added by a change of the expansion shows)
     static const std::map<std::string, int> points{{"paper", 24},         {"paper-short", 24},   {"paper-ensemble", 4},
                                                    {"stiffness", 12},     {"accel-ensemble", 10}, {"rough-ensemble", 5},
-                                                   {"rough-variants", 5}, {"cell-couples", 4}};
+                                                   {"rough-variants", 5}, {"cell-couples", 4},    {"damage-scheme", 15}};
     const auto it = points.find(sweep.stem().string());
     REQUIRE(it != points.end());  // a new sweep file: give its size here
     CHECK(contains(r.out, std::to_string(it->second) + " points in "));
