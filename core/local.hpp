@@ -9,8 +9,9 @@
 
 namespace tribo::core {
 
-// The solver's record of one body: generalized velocity and inverse mass (zero for driven dofs).
-struct SolverBody {
+// The solver's record of one body: generalized velocity and inverse mass (zero for driven dofs). One cache line
+// (64 bytes, two of them padding), so that the packed kernels load a body in one vector (core/pack.cpp).
+struct alignas(64) SolverBody {
   double vx = 0.0, vy = 0.0, omega = 0.0;   // m/s, m/s, rad/s
   double inv_mx = 0.0, inv_my = 0.0;        // 1/kg
   double inv_I = 0.0;                       // 1/(kg m^2)

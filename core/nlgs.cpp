@@ -129,130 +129,7 @@ QuadCheck quad_residual(const std::array<QuadSums, 2 * quad_chunks>& chunks) {
   return out;
 }
 
-// Cuts `records` into runs of records sharing no body, merging runs shorter than min_parallel.
-template <class C>
-void plan_records(std::span<const C> records, Index n_particles, SweepPlan& plan, std::vector<SweepSegment>& out) {
-  out.clear();
-  const Index n = static_cast<Index>(records.size());
-  Index begin = 0;
-  auto close = [&](Index end) {
-    if (end == begin) return;
-    const bool parallel = end - begin >= plan.min_parallel;
-    if (!parallel && !out.empty() && !out.back().parallel) {
-      out.back().end = end;  // merge into the serial segment before
-    } else {
-      out.push_back({begin, end, parallel, 0.0f});
-    }
-    begin = end;
-  };
-  // Where each serial segment's particles are, as a fraction of the particle numbering.
-  auto locate = [&]() {
-    for (SweepSegment& g : out) {
-      if (g.parallel) continue;
-      double sum = 0.0;
-      Index count = 0;
-      for (Index k = g.begin; k < g.end; ++k) {
-        const C& c = records[static_cast<std::size_t>(k)];
-        for (const Index b : {c.i, c.j}) {
-          if (b < n_particles) {
-            sum += b;
-            ++count;
-          }
-        }
-      }
-      g.where = count > 0 && n_particles > 0 ? static_cast<float>(sum / count / n_particles) : 0.0f;
-    }
-  };
-  std::int64_t id = ++plan.run_id;
-  for (Index k = 0; k < n; ++k) {
-    const C& c = records[static_cast<std::size_t>(k)];
-    std::int64_t& si = plan.stamp[static_cast<std::size_t>(c.i)];
-    std::int64_t& sj = plan.stamp[static_cast<std::size_t>(c.j)];
-    if (si == id || sj == id) {
-      close(k);
-      id = ++plan.run_id;
-    }
-    si = id;
-    sj = id;
-  }
-  close(n);
-  locate();
-}
-
-// Runs one sweep's segments on member `rank` of `size`, each split as member_part says; a barrier after each.
-template <class C, class Sweep>
-inline void sweep_segments(std::span<C> records, const std::vector<SweepSegment>& segments, int rank, int size,
-                           Team* team, Sweep sweep) {
-  if (size == 1) {
-    if (!records.empty()) sweep(records);
-    return;
-  }
-  for (const SweepSegment& s : segments) {
-    const RecordRange part = member_part(s, rank, size);
-    if (part.end > part.begin) sweep(records.subspan(part.begin, part.end - part.begin));
-    team->barrier();
-  }
-}
-
-// One sweep, bonds then contacts, on member `rank` of `size`.
-inline void sweep_member(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,
-                         double omega, const SweepPlan& plan, int rank, int size, Team* team) {
-  sweep_segments(bonds, plan.bonds, rank, size, team,
-                 [omega, bodies](std::span<BondContact> r) { bond_sweep(r, bodies, omega); });
-  sweep_segments(contacts, plan.contacts, rank, size, team,
-                 [omega, bodies](std::span<Contact> r) { nlgs_sweep(r, bodies, omega); });
-}
-
-// The same, tapped for Anderson (SweepTap): each record's pending correction, and the new history column.
-inline void tapped_sweep_member(std::span<Contact> contacts, std::span<BondContact> bonds,
-                                std::span<SolverBody> bodies, double omega, const SweepPlan& plan, int rank, int size,
-                                Team* team, SolveWork& w) {
-  const std::size_t D = static_cast<std::size_t>(w.depth);
-  const double* gamma = w.m > 0 ? w.gamma.data() : nullptr;
-  auto tap_at = [&](std::size_t r) {
-    SweepTap t;
-    t.hist = w.hist.data() + r * D * 4;
-    t.gamma = gamma;
-    t.f_prev = w.f_last.data() + 2 * r;
-    t.depth = w.depth;
-    t.slot = w.head;
-    t.column = w.has_prev;
-    return t;
-  };
-  // (a part's first record: its offset in the records, bonds then contacts)
-  const BondContact* b0 = bonds.data();
-  const Contact* c0 = contacts.data();
-  const std::size_t nb = bonds.size();
-  sweep_segments(bonds, plan.bonds, rank, size, team, [&](std::span<BondContact> r) {
-    bond_sweep(r, bodies, omega, tap_at(static_cast<std::size_t>(r.data() - b0)));
-  });
-  sweep_segments(contacts, plan.contacts, rank, size, team, [&](std::span<Contact> r) {
-    nlgs_sweep(r, bodies, omega, tap_at(nb + static_cast<std::size_t>(r.data() - c0)));
-  });
-}
-
-
-
 }  // namespace
-
-void plan_sweeps(std::span<const Contact> contacts, std::span<const BondContact> bonds, Index n_particles,
-                 Index n_bodies, SweepPlan& plan) {
-  if (plan.stamp.size() != static_cast<std::size_t>(n_bodies)) {
-    plan.stamp.assign(static_cast<std::size_t>(n_bodies), 0);
-    plan.run_id = 0;
-  }
-  plan_records(bonds, n_particles, plan, plan.bonds);
-  plan_records(contacts, n_particles, plan, plan.contacts);
-}
-
-void apply_impulses(std::span<const BondContact> bonds, std::span<SolverBody> bodies, const SweepPlan& plan,
-                    Team* team) {
-  const int size = team != nullptr ? team->size() : 1;
-  on_team(team, [&](int rank) {
-    sweep_segments(bonds, plan.bonds, rank, size, team,
-                   [bodies](std::span<const BondContact> r) { apply_impulses(r, bodies); });
-  });
-}
 
 QuadCheck nlgs_check(std::span<const Contact> contacts, std::span<const BondContact> bonds,
                      std::span<const SolverBody> bodies) {
@@ -265,124 +142,17 @@ QuadCheck nlgs_check(std::span<const Contact> contacts, std::span<const SolverBo
   return nlgs_check(contacts, {}, bodies);
 }
 
-void nlgs_sweeps(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,
-                 double omega, int count, const SweepPlan& plan, Team* team) {
-  const int size = team != nullptr ? team->size() : 1;
-  on_team(team, [&](int rank) {
-    for (int k = 0; k < count; ++k) sweep_member(contacts, bonds, bodies, omega, plan, rank, size, team);
-  });
-}
-
+// --- The packed solve (core/pack.hpp) ---
+//
+// The unknowns are the lanes of the plan's blocks in its unknowns' order (SweepPlan::blocks), 2 lanes-vectors a
+// block (normal, tangential), cut into 2 quad_chunks fixed chunks, and the bodies into as many; member `rank`
+// works on a contiguous range of chunks (the blocks come band by band and the particles are numbered in
+// spatial order, so its chunks hold the records and bodies it sweeps). Every pass over them is elementwise or
+// summed per chunk, the chunks' sums added in chunk order by member 0: the numbers do not depend on the team.
+// The passes that write the bodies from the records (sweeps, impulses applied) are ordered passes
+// (core/pack.hpp): each body gets its changes in the sweep's order, whatever the team.
 namespace {
 
-// A check pass and, at a converged check, the refresh: what both solves do at a check. Every member of the
-// team calls run(); it returns true when the solve is done. When the refresh changed records, the recheck scheme
-// takes the Quad residual again at once on the new operators and is done if it is still below tol; otherwise
-// (and always with fixed_point) member 0 calls moved() (the accelerated solve drops its history there) and the
-// sweeps go on. So every state returned below the cap meets Quad on its final operators.
-struct CheckPass {
-  std::array<QuadSums, 2 * quad_chunks> chunks{};
-  std::atomic<int> changed{0};  // records the members' refresh changed at this check (nothing allocated per solve)
-  bool converged = false;       // written by member 0 between two barriers, read by all after the second
-  bool stale = false;           // member 0: the records changed after the last measure (the state returned then
-                                // is not known to meet Quad: StepStats::quad_unmet)
-
-  // The Quad residual of the current records into stats (member 0) and `converged` (all members).
-  void measure(std::span<const Contact> contacts, std::span<const BondContact> bonds,
-               std::span<const SolverBody> bodies, double tol, StepStats& stats, int rank, int size, Team* team) {
-    for (int c = rank; c < 2 * quad_chunks; c += size) {
-      chunks[static_cast<std::size_t>(c)] = quad_chunk(contacts, bonds, bodies, c);
-    }
-    if (size > 1) team->barrier();
-    if (rank == 0) {
-      const QuadCheck q = quad_residual(chunks);
-      ++stats.checks;
-      stats.residual = q.residual;
-      stats.n_active = q.n_active;
-      converged = q.residual < tol;
-      stats.converged = converged;
-      stale = false;
-    }
-    if (size > 1) team->barrier();
-  }
-
-  template <class Moved>
-  bool run(std::span<const Contact> contacts, std::span<const BondContact> bonds, std::span<const SolverBody> bodies,
-           const SolverSettings& settings, const Refresh* refresh, StepStats& stats, int sweep, int rank, int size,
-           Team* team, Moved moved) {
-    auto sync = [&]() {
-      if (size > 1) team->barrier();
-    };
-    if (rank == 0) stats.sweeps = sweep;
-    measure(contacts, bonds, bodies, settings.tol, stats, rank, size, team);
-    if (!converged) return false;
-    // Converged on these records: refresh them (the sums above are taken, so the records may change).
-    if (refresh == nullptr) return true;
-    if (stats.damage_passes >= max_refreshes) {
-      if (rank == 0) stats.refresh_limited = true;
-      return true;
-    }
-    changed.fetch_add((*refresh)(rank, size), std::memory_order_relaxed);
-    sync();
-    const bool refreshed = changed.load(std::memory_order_relaxed) > 0;
-    sync();  // (every member has read it)
-    if (!refreshed) return true;
-    if (rank == 0) {
-      changed.store(0, std::memory_order_relaxed);
-      ++stats.damage_passes;
-      stale = true;
-    }
-    if (settings.damage_scheme == DamageScheme::recheck) {
-      measure(contacts, bonds, bodies, settings.tol, stats, rank, size, team);
-      if (converged) return true;
-    }
-    if (rank == 0) {
-      stats.converged = false;
-      converged = false;
-      moved();
-    }
-    sync();
-    return false;
-  }
-};
-
-// Plain sweeps, checked every check_every.
-StepStats plain_solve(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,
-                      const SolverSettings& settings, const SweepPlan& plan, Team* team, const Refresh* refresh) {
-  StepStats stats;
-  stats.n_contacts = static_cast<Index>(contacts.size() + bonds.size());
-  stats.converged = false;
-  if (contacts.empty() && bonds.empty()) {
-    stats.converged = true;
-    return stats;
-  }
-  const int size = team != nullptr ? team->size() : 1;
-  const double omega = settings.relaxation;
-  const int every = std::max(1, settings.check_every);
-  CheckPass check;
-  auto member = [&](int rank) {
-    for (int sweep = 1; sweep <= settings.max_sweeps; ++sweep) {
-      sweep_member(contacts, bonds, bodies, omega, plan, rank, size, team);
-      if (sweep % every != 0 && sweep != settings.max_sweeps) continue;
-      if (check.run(contacts, bonds, bodies, settings, refresh, stats, sweep, rank, size, team, [] {})) return;
-    }
-  };
-  on_team(team, member);
-  if (!stats.converged) {
-    stats.sweeps = settings.max_sweeps;
-    stats.hit_cap = true;
-  }
-  stats.quad_unmet = !stats.hit_cap && check.stale;
-  return stats;
-}
-
-
-// --- Accelerated solve (nlgs.hpp's SolveWork) ---
-//
-// The unknowns are cut into 2 quad_chunks fixed chunks (bonds, then contacts, in record order) and the bodies
-// into as many; member `rank` works on a contiguous block of them (the particles are numbered in spatial order,
-// so a block's bodies are near the ones it swept). Every pass is elementwise, so any
-// split gives the same numbers, and the sums are taken per chunk, then added in chunk order by member 0.
 constexpr int accel_chunks = 2 * quad_chunks;
 // Anderson's safeguard: the history is dropped when the change |G(x) - x|^2 is this many times the smallest
 // since the history began (the extrapolation diverges). Not every growth: the residual of an accelerated
@@ -406,18 +176,206 @@ struct Range {
 inline Range chunk_range(std::size_t n, int c) {
   return {n * static_cast<std::size_t>(c) / accel_chunks, n * static_cast<std::size_t>(c + 1) / accel_chunks};
 }
+// Member rank's chunks.
+inline Range member_chunks(int rank, int size) {
+  return {static_cast<std::size_t>(accel_chunks * rank / size), static_cast<std::size_t>(accel_chunks * (rank + 1) / size)};
+}
 
-// Calls fn(records, first) for the records of unknown-chunk c: a span of bonds or contacts and the record
-// index (bonds then contacts) of its first.
-template <class Fn>
-inline void chunk_records(std::span<Contact> contacts, std::span<BondContact> bonds, int c, Fn&& fn) {
-  const std::size_t nb = bonds.size();
-  const Range r = chunk_range(nb + contacts.size(), c);
-  if (r.begin < nb) fn(bonds.subspan(r.begin, std::min(r.end, nb) - r.begin), r.begin);
-  if (r.end > nb) {
-    const std::size_t b = std::max(r.begin, nb);
-    fn(contacts.subspan(b - nb, r.end - b), b);
+constexpr std::size_t per_block = 2 * lanes;  // doubles a block of unknowns takes in a per-unknown array
+
+// Calls on_bonds(blocks, first) and on_contacts(blocks, first) for the blocks of unknowns [begin, end) of the
+// plan, in order (first: the unknowns' index of the span's first block).
+template <class B, class C>
+void for_blocks(SweepPlan& plan, Range r, B&& on_bonds, C&& on_contacts) {
+  for (const SweepGroup& g : plan.groups) {
+    const std::size_t g0 = static_cast<std::size_t>(g.first);
+    const std::size_t nb = static_cast<std::size_t>(g.bond_end - g.bond_begin);
+    const std::size_t g1 = g0 + nb + static_cast<std::size_t>(g.contact_end - g.contact_begin);
+    if (g1 <= r.begin) continue;
+    if (g0 >= r.end) break;
+    std::size_t b = std::max(r.begin, g0), e = std::min(r.end, g0 + nb);
+    if (b < e) on_bonds(std::span<BondLanes>(plan.bond_blocks).subspan(static_cast<std::size_t>(g.bond_begin) + (b - g0), e - b), b);
+    b = std::max(r.begin, g0 + nb);
+    e = std::min(r.end, g1);
+    if (b < e) {
+      on_contacts(std::span<ContactLanes>(plan.contact_blocks).subspan(static_cast<std::size_t>(g.contact_begin) + (b - g0 - nb), e - b), b);
+    }
   }
+}
+
+inline std::span<BondLanes> bond_span(SweepPlan& plan, const SweepGroup& g) {
+  return std::span<BondLanes>(plan.bond_blocks).subspan(static_cast<std::size_t>(g.bond_begin),
+                                                        static_cast<std::size_t>(g.bond_end - g.bond_begin));
+}
+inline std::span<ContactLanes> contact_span(SweepPlan& plan, const SweepGroup& g) {
+  return std::span<ContactLanes>(plan.contact_blocks).subspan(static_cast<std::size_t>(g.contact_begin),
+                                                              static_cast<std::size_t>(g.contact_end - g.contact_begin));
+}
+inline std::size_t contact_first(const SweepGroup& g) {
+  return static_cast<std::size_t>(g.first + (g.bond_end - g.bond_begin));
+}
+inline bool owns(const SweepGroup& g, int rank, int size) { return size == 1 || g.owner == rank; }
+
+// The ordered passes of a solve, counted on each member (every member makes the same ones).
+struct Passes {
+  SweepPlan& plan;
+  int rank, size;
+  std::uint32_t next = 0;
+  template <class Fn>
+  void run(Fn&& fn) {
+    ordered_pass(plan, rank, size, next++, fn);
+  }
+};
+
+// The start of a solve, on every member: its groups packed from the records (the warm starts with them), then
+// the warm starts applied to the bodies (v = v_free + M^-1 H R, in the sweep's order).
+void pack_and_warm_start(SweepPlan& plan, std::span<const Contact> contacts, std::span<const BondContact> bonds,
+                         SolverBody* bodies, Passes& passes) {
+  for (const SweepGroup& g : plan.groups) {
+    if (owns(g, passes.rank, passes.size)) pack_group(plan, g, contacts, bonds, passes.rank);
+  }
+  passes.run([&](const SweepGroup& g) {
+    apply_blocks(bond_span(plan, g), bodies, nullptr);
+    apply_blocks(contact_span(plan, g), bodies, nullptr);
+  });
+}
+
+void unpack_owned(SweepPlan& plan, std::span<Contact> contacts, std::span<BondContact> bonds, int rank, int size) {
+  for (const SweepGroup& g : plan.groups) {
+    if (owns(g, rank, size)) unpack_group(plan, g, contacts, bonds);
+  }
+}
+
+// One plain sweep (bonds, then contacts, group by group).
+void plain_sweep(Passes& passes, SolverBody* bodies, double omega) {
+  passes.run([&](const SweepGroup& g) {
+    sweep_blocks(bond_span(passes.plan, g), bodies, omega);
+    sweep_blocks(contact_span(passes.plan, g), bodies, omega);
+  });
+}
+
+// A check pass and, at a converged check, the refresh: what both solves do at a check. Every member of the
+// team calls run(); it returns true when the solve is done. When the refresh changed records, they are packed
+// again (their operators) and the recheck scheme takes the Quad residual again at once on them, done if it is
+// still below tol; otherwise (and always with fixed_point) member 0 calls moved() (the accelerated solve drops
+// its history there) and the sweeps go on. So every state returned below the cap meets Quad on its final
+// operators.
+struct CheckPass {
+  std::array<QuadSums, 2 * quad_chunks> chunks{};
+  std::atomic<int> changed{0};  // records the members' refresh changed at this check (nothing allocated per solve)
+  bool converged = false;       // written by member 0 between two barriers, read by all after the second
+  bool stale = false;           // member 0: the records changed after the last measure (the state returned then
+                                // is not known to meet Quad: StepStats::quad_unmet)
+
+  // The Quad residual of the blocks into stats (member 0) and `converged` (all members); with `sync_first`, once
+  // every member has finished what it was doing.
+  void measure(SweepPlan& plan, const SolverBody* bodies, double tol, StepStats& stats, int rank, int size, Team* team,
+               bool sync_first) {
+    if (size > 1 && sync_first) team->barrier();
+    const Range mine = member_chunks(rank, size);
+    const std::size_t n = plan.blocks.size();
+    for (std::size_t c = mine.begin; c < mine.end; ++c) {
+      QuadSums q;
+      for_blocks(plan, chunk_range(n, static_cast<int>(c)),
+                 [&](std::span<BondLanes> b, std::size_t) { check_blocks(std::span<const BondLanes>(b), bodies, q); },
+                 [&](std::span<ContactLanes> b, std::size_t) { check_blocks(std::span<const ContactLanes>(b), bodies, q); });
+      chunks[c] = q;
+    }
+    if (size > 1) team->barrier();
+    if (rank == 0) {
+      const QuadCheck q = quad_residual(chunks);
+      ++stats.checks;
+      stats.residual = q.residual;
+      stats.n_active = q.n_active;
+      converged = q.residual < tol;
+      stats.converged = converged;
+      stale = false;
+    }
+    if (size > 1) team->barrier();
+  }
+
+  template <class Moved>
+  bool run(SweepPlan& plan, std::span<const BondContact> bonds, const SolverBody* bodies, const SolverSettings& settings,
+           const Refresh* refresh, StepStats& stats, int sweep, int rank, int size, Team* team, bool sync_first,
+           Moved moved) {
+    auto sync = [&]() {
+      if (size > 1) team->barrier();
+    };
+    if (rank == 0) stats.sweeps = sweep;
+    measure(plan, bodies, settings.tol, stats, rank, size, team, sync_first);
+    if (!converged) return false;
+    // Converged on these records: refresh them (the sums above are taken, so the records may change).
+    if (refresh == nullptr) return true;
+    if (stats.damage_passes >= max_refreshes) {
+      if (rank == 0) stats.refresh_limited = true;
+      return true;
+    }
+    changed.fetch_add((*refresh)(rank, size), std::memory_order_relaxed);
+    sync();
+    const bool refreshed = changed.load(std::memory_order_relaxed) > 0;
+    sync();  // (every member has read it)
+    if (!refreshed) return true;
+    if (rank == 0) {
+      changed.store(0, std::memory_order_relaxed);
+      ++stats.damage_passes;
+      stale = true;
+    }
+    for (const SweepGroup& g : plan.groups) {
+      if (owns(g, rank, size)) repack_bond_operators(plan, g, bonds);
+    }
+    if (settings.damage_scheme == DamageScheme::recheck) {
+      measure(plan, bodies, settings.tol, stats, rank, size, team, true);
+      if (converged) return true;
+    }
+    if (rank == 0) {
+      stats.converged = false;
+      converged = false;
+      moved();
+    }
+    sync();
+    return false;
+  }
+};
+
+// Plain sweeps, checked every check_every.
+StepStats plain_solve(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,
+                      const SolverSettings& settings, SweepPlan& plan, Team* team, const Refresh* refresh) {
+  StepStats stats;
+  stats.n_contacts = static_cast<Index>(contacts.size() + bonds.size());
+  stats.converged = false;
+  const int size = plan.members;
+  const double omega = settings.relaxation;
+  const int every = std::max(1, settings.check_every);
+  CheckPass check;
+  plan.done.reset(plan.groups.size());
+  auto member = [&](int rank) {
+    Passes passes{plan, rank, size};
+    pack_and_warm_start(plan, contacts, bonds, bodies.data(), passes);
+    for (int sweep = 1; sweep <= settings.max_sweeps; ++sweep) {
+      plain_sweep(passes, bodies.data(), omega);
+      if (sweep % every != 0 && sweep != settings.max_sweeps) continue;
+      if (check.run(plan, bonds, bodies.data(), settings, refresh, stats, sweep, rank, size, team, true, [] {})) break;
+    }
+    unpack_owned(plan, contacts, bonds, rank, size);
+  };
+  on_team(size > 1 ? team : nullptr, member);
+  if (!stats.converged) {
+    stats.sweeps = settings.max_sweeps;
+    stats.hit_cap = true;
+  }
+  stats.quad_unmet = !stats.hit_cap && check.stale;
+  return stats;
+}
+
+// --- Accelerated solve (nlgs.hpp's SolveWork), on the packed unknowns ---
+
+using simd::vdouble;
+using vfloat = float __attribute__((vector_size(4 * lanes)));
+
+inline vdouble load_float(const float* p) {
+  vfloat f;
+  __builtin_memcpy(&f, p, sizeof f);
+  return __builtin_convertvector(f, vdouble);
 }
 
 // Calls f(std::integral_constant<int, depth>{}): the passes are compiled for each depth.
@@ -441,87 +399,89 @@ inline void load_velocity(const SolverBody& b, double* v) {
   v[2] = b.omega;
 }
 
-// Start of a solve, one chunk: the impulses and velocities the solve starts from.
-// (NNCG also takes them as its first sweep's start.)
-// Returns their |x|^2.
-template <class C>
-double start_records(std::span<const C> recs, std::size_t first, bool nncg, SolveWork& w) {
-  double xx = 0.0;
-  for (std::size_t q = 0; q < recs.size(); ++q) {
-    const std::size_t u = 2 * (first + q);
-    w.R0[u] = recs[q].R_n;
-    w.R0[u + 1] = recs[q].R_t;
-    xx += recs[q].R_n * recs[q].R_n + recs[q].R_t * recs[q].R_t;
+// Start of a solve, the blocks of one chunk: the impulses the solve starts from (NNCG also takes them as its
+// first sweep's start). Returns their |x|^2.
+template <class L>
+double start_blocks(std::span<L> blocks, std::size_t first, bool nncg, SolveWork& w) {
+  vdouble xx = simd::splat(0.0);
+  for (std::size_t q = 0; q < blocks.size(); ++q) {
+    const vdouble rn = simd::load(blocks[q].R_n), rt = simd::load(blocks[q].R_t);
+    double* r0 = w.R0.data() + (first + q) * per_block;
+    simd::store(r0, rn);
+    simd::store(r0 + lanes, rt);
+    xx += rn * rn + rt * rt;
     if (nncg) {
-      w.x_in[u] = recs[q].R_n;
-      w.x_in[u + 1] = recs[q].R_t;
+      double* x = w.x_in.data() + (first + q) * per_block;
+      simd::store(x, rn);
+      simd::store(x + lanes, rt);
     }
   }
-  return xx;
+  return simd::sum(xx);
 }
 
-// After sweep k, one chunk of the unknowns: |f|^2 and, when the sweep wrote a new history column (slot
+// After sweep k, the blocks of unknowns rr: |f|^2 and, when the sweep wrote a new history column (slot
 // w.head), its products with every slot and each slot's product with f.
 template <int D>
 void anderson_dots(Range rr, const SolveWork& w, SolveWork::Dots& d) {
   const std::size_t s_new = static_cast<std::size_t>(w.head);
-  const float* __restrict f = w.f_last.data();
-  const double* __restrict hist = w.hist.data();
-  double ff = 0.0;
-  std::array<double, D> gram{}, rhs{};
-  if (w.has_prev) {
-    for (std::size_t r = rr.begin; r < rr.end; ++r) {
-      const double fn = f[2 * r], ft = f[2 * r + 1];  // (float to double)
-      const double* __restrict h = hist + r * D * 4;
-      const double dfn = h[4 * s_new], dft = h[4 * s_new + 1];
-      ff += fn * fn + ft * ft;
-      for (int s = 0; s < D; ++s) {
-        const double an = h[4 * s], at = h[4 * s + 1];
-        gram[static_cast<std::size_t>(s)] += an * dfn + at * dft;
-        rhs[static_cast<std::size_t>(s)] += an * fn + at * ft;
-      }
-    }
-  } else {
-    for (std::size_t r = rr.begin; r < rr.end; ++r) {
-      const double fn = f[2 * r], ft = f[2 * r + 1];
-      ff += fn * fn + ft * ft;
+  const float* f = w.f_last.data();
+  const double* hist = w.hist.data();
+  vdouble ff = simd::splat(0.0);
+  vdouble gram[D], rhs[D];
+  for (int s = 0; s < D; ++s) gram[s] = rhs[s] = simd::splat(0.0);
+  for (std::size_t u = rr.begin; u < rr.end; ++u) {
+    const vdouble fn = load_float(f + u * per_block), ft = load_float(f + u * per_block + lanes);
+    ff += fn * fn + ft * ft;
+    if (!w.has_prev) continue;
+    const double* h = hist + u * D * 4 * lanes;
+    const vdouble dfn = simd::load(h + 4 * s_new * lanes), dft = simd::load(h + (4 * s_new + 1) * lanes);
+    for (int s = 0; s < D; ++s) {
+      const vdouble an = simd::load(h + static_cast<std::size_t>(4 * s) * lanes);
+      const vdouble at = simd::load(h + static_cast<std::size_t>(4 * s + 1) * lanes);
+      gram[s] += an * dfn + at * dft;
+      rhs[s] += an * fn + at * ft;
     }
   }
-  d.ff += ff;
+  d.ff += simd::sum(ff);
   for (int s = 0; s < D; ++s) {
-    d.gram[static_cast<std::size_t>(s)] += gram[static_cast<std::size_t>(s)];
-    d.rhs[static_cast<std::size_t>(s)] += rhs[static_cast<std::size_t>(s)];
+    d.gram[static_cast<std::size_t>(s)] += simd::sum(gram[s]);
+    d.rhs[static_cast<std::size_t>(s)] += simd::sum(rhs[s]);
   }
 }
 
-// NNCG after sweep k, one chunk: f = g - x_in into f_prev.
-template <class C>
-void nncg_collect(std::span<const C> recs, std::size_t first, SolveWork& w, SolveWork::Dots& d) {
-  for (std::size_t q = 0; q < recs.size(); ++q) {
-    const std::size_t u = 2 * (first + q);
-    const double fn = recs[q].R_n - w.x_in[u], ft = recs[q].R_t - w.x_in[u + 1];
-    d.ff += fn * fn + ft * ft;
-    w.f_prev[u] = fn;
-    w.f_prev[u + 1] = ft;
+// NNCG after sweep k, the blocks of one chunk: f = g - x_in into f_prev.
+template <class L>
+void nncg_collect(std::span<L> blocks, std::size_t first, SolveWork& w, SolveWork::Dots& d) {
+  vdouble ff = simd::splat(0.0);
+  for (std::size_t q = 0; q < blocks.size(); ++q) {
+    const std::size_t u = (first + q) * per_block;
+    const vdouble fn = simd::load(blocks[q].R_n) - simd::load(&w.x_in[u]);
+    const vdouble ft = simd::load(blocks[q].R_t) - simd::load(&w.x_in[u + lanes]);
+    ff += fn * fn + ft * ft;
+    simd::store(&w.f_prev[u], fn);
+    simd::store(&w.f_prev[u + lanes], ft);
   }
+  d.ff += simd::sum(ff);
 }
 
-// NNCG before sweep k + 1, one chunk: the extrapolated impulses x = g + beta p, then p = f + beta p (the step
-// from x_k to x_k+1), x stored as the sweep's input. (Anderson's corrections are made by the tapped sweep.)
-template <class C>
-void nncg_extrapolate(std::span<C> recs, std::size_t first, SolveWork& w) {
+// NNCG before sweep k + 1, the blocks of one chunk: the extrapolated impulses x = g + beta p, then p = f + beta p
+// (the step from x_k to x_k+1), x stored as the sweep's input. (Anderson's corrections are made by the tapped
+// sweep.)
+template <class L>
+void nncg_extrapolate(std::span<L> blocks, std::size_t first, SolveWork& w) {
   const double beta = w.beta;
-  for (std::size_t q = 0; q < recs.size(); ++q) {
-    const std::size_t r = first + q, u = 2 * r;
-    C& c = recs[q];
-    double* p = &w.p[u];
-    const double cn = beta * p[0], ct = beta * p[1];
-    c.R_n += cn;
-    c.R_t += ct;
-    p[0] = w.f_prev[u] + cn;
-    p[1] = w.f_prev[u + 1] + ct;
-    w.x_in[u] = c.R_n;
-    w.x_in[u + 1] = c.R_t;
+  for (std::size_t q = 0; q < blocks.size(); ++q) {
+    const std::size_t u = (first + q) * per_block;
+    L& b = blocks[q];
+    for (int a = 0; a < 2; ++a) {
+      double* R = a == 0 ? b.R_n : b.R_t;
+      double* p = &w.p[u + static_cast<std::size_t>(a) * lanes];
+      const vdouble c = beta * simd::load(p);
+      const vdouble r = simd::load(R) + c;
+      simd::store(R, r);
+      simd::store(p, simd::load(&w.f_prev[u + static_cast<std::size_t>(a) * lanes]) + c);
+      simd::store(&w.x_in[u + static_cast<std::size_t>(a) * lanes], r);
+    }
   }
 }
 
@@ -667,42 +627,50 @@ double accelerate_coefficients(Acceleration kind, SolveWork& w, StepStats& stats
   return ff;
 }
 
-// The impulses' changes since the start, R - R0, applied to the bodies (one compiled body: see nlgs_sweep).
-template <class C>
-[[gnu::noinline]] void apply_changes_since(std::span<C> recs, std::size_t first, const std::vector<double>& R0,
-                                           std::span<SolverBody> bodies) {
-  for (std::size_t q = 0; q < recs.size(); ++q) {
-    const C& c = recs[q];
-    const std::size_t u = 2 * (first + q);
-    const double dn = c.R_n - R0[u], dt = c.R_t - R0[u + 1];
-    if (dn != 0.0 || dt != 0.0) apply_impulse(c, dn, dt, bodies[c.i], bodies[c.j]);
-  }
+// One tapped sweep (Anderson): each group's blocks with their history.
+void tapped_sweep(Passes& passes, SolverBody* bodies, double omega, SolveWork& w) {
+  const std::size_t hist_block = static_cast<std::size_t>(w.depth) * 4 * lanes;
+  auto tap_at = [&](std::size_t u) {
+    LaneTap t;
+    t.hist = w.hist.data() + u * hist_block;
+    t.gamma = w.m > 0 ? w.gamma.data() : nullptr;
+    t.f_prev = w.f_last.data() + u * per_block;
+    t.depth = w.depth;
+    t.slot = w.head;
+    t.column = w.has_prev;
+    return t;
+  };
+  passes.run([&](const SweepGroup& g) {
+    sweep_blocks(bond_span(passes.plan, g), bodies, omega, tap_at(static_cast<std::size_t>(g.first)));
+    sweep_blocks(contact_span(passes.plan, g), bodies, omega, tap_at(contact_first(g)));
+  });
 }
 
 StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,
-                            const SolverSettings& settings, const SweepPlan& plan, Team* team, const Refresh* refresh,
+                            const SolverSettings& settings, SweepPlan& plan, Team* team, const Refresh* refresh,
                             SolveWork& w) {
   StepStats stats;
   stats.n_contacts = static_cast<Index>(contacts.size() + bonds.size());
   stats.converged = false;
   const Acceleration kind = settings.acceleration;
-  const int size = team != nullptr ? team->size() : 1;
+  const bool nncg = kind == Acceleration::nncg;
+  const int size = plan.members;
   const double omega = settings.relaxation;
   const int every = std::max(1, settings.check_every);
   // Sizing (the vectors keep their capacity from solve to solve).
-  w.depth = kind == Acceleration::nncg ? 1 : std::clamp(settings.depth, 1, SolveWork::max_depth);
-  const std::size_t n = bonds.size() + contacts.size(), nbody = bodies.size();
-  w.R0.resize(2 * n);
+  w.depth = nncg ? 1 : std::clamp(settings.depth, 1, SolveWork::max_depth);
+  const std::size_t n = plan.blocks.size() * per_block, nbody = bodies.size();
+  w.R0.resize(n);
   for (std::vector<double>* v : {&w.v0, &w.v_prev}) v->resize(3 * nbody);
-  if (kind == Acceleration::nncg) {
+  if (nncg) {
     w.v_in.resize(3 * nbody);
-    w.x_in.resize(2 * n);
-    w.f_prev.resize(2 * n);
-    w.p.resize(2 * n);
-    w.vp.resize(3 * nbody);
+    w.x_in.resize(n);
+    w.f_prev.resize(n);
+    w.p.assign(n, 0.0);
+    w.vp.assign(3 * nbody, 0.0);
   } else {
-    w.f_last.resize(2 * n);
-    w.hist.resize(4 * n * static_cast<std::size_t>(w.depth));
+    w.f_last.resize(n);
+    w.hist.resize(2 * n * static_cast<std::size_t>(w.depth));
     w.vhist.resize(3 * nbody * static_cast<std::size_t>(w.depth));
   }
   w.m = 0;
@@ -710,52 +678,54 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
   w.has_prev = false;
   w.gamma.fill(0.0);
   w.beta = 0.0;
+  plan.done.reset(plan.groups.size());
 
   CheckPass checker;
   bool check = false;                     // written by member 0 between two barriers
   double calibration = 0.0;               // the last check's residual over its sweep's change
   double theta = 1.0;                     // predicted checks: below theta tol (0.1 once damage changed)
   int last_check = 0;
-  auto sync = [&]() {
-    if (size > 1) team->barrier();
-  };
+  const std::size_t nblocks = plan.blocks.size();
   auto member = [&](int rank) {
-    for (int c = accel_chunks * rank / size; c < accel_chunks * (rank + 1) / size; ++c) {
-      double& xx = w.start_sq[static_cast<std::size_t>(c)];
+    auto sync = [&]() {
+      if (size > 1) team->barrier();
+    };
+    Passes passes{plan, rank, size};
+    const Range mine = member_chunks(rank, size);
+    pack_and_warm_start(plan, contacts, bonds, bodies.data(), passes);
+    sync();
+    for (std::size_t c = mine.begin; c < mine.end; ++c) {
+      double& xx = w.start_sq[c];
       xx = 0.0;
-      chunk_records(contacts, bonds, c, [&](auto recs, std::size_t first) {
-        xx += start_records(std::span<const typename decltype(recs)::value_type>(recs), first,
-                            kind == Acceleration::nncg, w);
-      });
-      const Range br = chunk_range(nbody, c);
+      for_blocks(plan, chunk_range(nblocks, static_cast<int>(c)),
+                 [&](std::span<BondLanes> b, std::size_t first) { xx += start_blocks(b, first, nncg, w); },
+                 [&](std::span<ContactLanes> b, std::size_t first) { xx += start_blocks(b, first, nncg, w); });
+      const Range br = chunk_range(nbody, static_cast<int>(c));
       for (std::size_t k = br.begin; k < br.end; ++k) {
         load_velocity(bodies[k], &w.v0[3 * k]);
-        if (kind == Acceleration::nncg) load_velocity(bodies[k], &w.v_in[3 * k]);
+        if (nncg) load_velocity(bodies[k], &w.v_in[3 * k]);
       }
     }
     sync();
     for (int sweep = 1; sweep <= settings.max_sweeps; ++sweep) {
-      if (kind == Acceleration::nncg) {
-        sweep_member(contacts, bonds, bodies, omega, plan, rank, size, team);
+      if (nncg) {
+        plain_sweep(passes, bodies.data(), omega);
       } else {
-        tapped_sweep_member(contacts, bonds, bodies, omega, plan, rank, size, team, w);
+        tapped_sweep(passes, bodies.data(), omega, w);
       }
+      sync();
       // The sweep's change and the new history column.
-      for (int c = accel_chunks * rank / size; c < accel_chunks * (rank + 1) / size; ++c) {
-        SolveWork::Dots& d = w.dots[static_cast<std::size_t>(c)];
+      for (std::size_t c = mine.begin; c < mine.end; ++c) {
+        SolveWork::Dots& d = w.dots[c];
         d = SolveWork::Dots{};
-        if (kind == Acceleration::nncg) {
-          chunk_records(contacts, bonds, c, [&](auto recs, std::size_t first) {
-            nncg_collect(std::span<const typename decltype(recs)::value_type>(recs), first, w, d);
-          });
-        } else {
-          const Range rr = chunk_range(n, c);
-          with_depth(w.depth, [&](auto D) { anderson_dots<decltype(D)::value>(rr, w, d); });
-        }
-        const Range br = chunk_range(nbody, c);
-        if (kind == Acceleration::nncg) {
+        const Range rr = chunk_range(nblocks, static_cast<int>(c));
+        const Range br = chunk_range(nbody, static_cast<int>(c));
+        if (nncg) {
+          for_blocks(plan, rr, [&](std::span<BondLanes> b, std::size_t first) { nncg_collect(b, first, w, d); },
+                     [&](std::span<ContactLanes> b, std::size_t first) { nncg_collect(b, first, w, d); });
           nncg_collect_bodies(bodies, br, w);
         } else {
+          with_depth(w.depth, [&](auto D) { anderson_dots<decltype(D)::value>(rr, w, d); });
           with_depth(w.depth, [&](auto D) { anderson_collect_bodies<decltype(D)::value>(bodies, br, w); });
         }
       }
@@ -772,24 +742,25 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
       sync();
       if (check) {
         // A refresh that changed records changed the map: its history no longer describes it.
-        const bool done = checker.run(contacts, bonds, bodies, settings, refresh, stats, sweep, rank, size, team, [&] {
-          w.has_prev = false;
-          w.m = 0;
-          w.gamma.fill(0.0);
-          w.beta = 0.0;
-          theta = 0.1;
-        });
-        if (done) return;
+        const bool done = checker.run(plan, bonds, bodies.data(), settings, refresh, stats, sweep, rank, size, team,
+                                      false, [&] {
+                                        w.has_prev = false;
+                                        w.m = 0;
+                                        w.gamma.fill(0.0);
+                                        w.beta = 0.0;
+                                        theta = 0.1;
+                                      });
+        if (done) break;
         if (rank == 0) calibration *= stats.residual;
       }
       // The next sweep's start.
-      for (int c = accel_chunks * rank / size; c < accel_chunks * (rank + 1) / size; ++c) {
+      for (std::size_t c = mine.begin; c < mine.end; ++c) {
         // (Anderson: the records' corrections are made by the next sweep, each before its local solve)
-        if (kind == Acceleration::nncg) {
-          chunk_records(contacts, bonds, c, [&](auto recs, std::size_t first) { nncg_extrapolate(recs, first, w); });
-        }
-        const Range br = chunk_range(nbody, c);
-        if (kind == Acceleration::nncg) {
+        const Range br = chunk_range(nbody, static_cast<int>(c));
+        if (nncg) {
+          for_blocks(plan, chunk_range(nblocks, static_cast<int>(c)),
+                     [&](std::span<BondLanes> b, std::size_t first) { nncg_extrapolate(b, first, w); },
+                     [&](std::span<ContactLanes> b, std::size_t first) { nncg_extrapolate(b, first, w); });
           nncg_extrapolate_bodies(bodies, br, w);
         } else {
           with_depth(w.depth, [&](auto D) { anderson_extrapolate_bodies<decltype(D)::value>(bodies, br, w); });
@@ -797,18 +768,11 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
       }
       sync();
     }
-  };
-  on_team(team, member);
-  if (!stats.converged) {
-    stats.sweeps = settings.max_sweeps;
-    stats.hit_cap = true;
-  }
-  stats.quad_unmet = !stats.hit_cap && checker.stale;
-  // The velocities again from the impulses, v = v_start + M^-1 H^T (R - R_start): the extrapolations moved them
-  // by stored differences, whose rounding would otherwise add up from step to step.
-  on_team(team, [&](int rank) {
-    for (int c = accel_chunks * rank / size; c < accel_chunks * (rank + 1) / size; ++c) {
-      const Range br = chunk_range(nbody, c);
+    // The velocities again from the impulses, v = v_start + M^-1 H^T (R - R_start): the extrapolations moved them
+    // by stored differences, whose rounding would otherwise add up from step to step.
+    sync();
+    for (std::size_t c = mine.begin; c < mine.end; ++c) {
+      const Range br = chunk_range(nbody, static_cast<int>(c));
       for (std::size_t k = br.begin; k < br.end; ++k) {
         bodies[k].vx = w.v0[3 * k];
         bodies[k].vy = w.v0[3 * k + 1];
@@ -816,23 +780,45 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
       }
     }
     sync();
-    const std::size_t nb = bonds.size();
-    sweep_segments(bonds, plan.bonds, rank, size, team, [&](std::span<BondContact> r) {
-      apply_changes_since(r, static_cast<std::size_t>(r.data() - bonds.data()), w.R0, bodies);
+    passes.run([&](const SweepGroup& g) {
+      apply_blocks(bond_span(plan, g), bodies.data(), w.R0.data() + static_cast<std::size_t>(g.first) * per_block);
+      apply_blocks(contact_span(plan, g), bodies.data(), w.R0.data() + contact_first(g) * per_block);
     });
-    sweep_segments(contacts, plan.contacts, rank, size, team, [&](std::span<Contact> r) {
-      apply_changes_since(r, nb + static_cast<std::size_t>(r.data() - contacts.data()), w.R0, bodies);
-    });
-  });
+    unpack_owned(plan, contacts, bonds, rank, size);
+  };
+  on_team(size > 1 ? team : nullptr, member);
+  if (!stats.converged) {
+    stats.sweeps = settings.max_sweeps;
+    stats.hit_cap = true;
+  }
+  stats.quad_unmet = !stats.hit_cap && checker.stale;
   return stats;
 }
 
 }  // namespace
 
+void nlgs_sweeps(std::span<SolverBody> bodies, double omega, int count, SweepPlan& plan, Team* team) {
+  const int size = plan.members;
+  plan.done.reset(plan.groups.size());
+  on_team(size > 1 ? team : nullptr, [&](int rank) {
+    Passes passes{plan, rank, size};
+    for (int k = 0; k < count; ++k) plain_sweep(passes, bodies.data(), omega);
+  });
+}
+
+void pack_records(std::span<const Contact> contacts, std::span<const BondContact> bonds, SweepPlan& plan) {
+  for (const SweepGroup& g : plan.groups) pack_group(plan, g, contacts, bonds, g.owner);
+}
+
 StepStats nlgs_solve(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,
-                     const SolverSettings& settings, const SweepPlan& plan, Team* team, const Refresh* refresh,
+                     const SolverSettings& settings, SweepPlan& plan, Team* team, const Refresh* refresh,
                      SolveWork* work) {
-  if (settings.acceleration == Acceleration::none || (contacts.empty() && bonds.empty())) {
+  if (contacts.empty() && bonds.empty()) {
+    StepStats stats;
+    stats.converged = true;
+    return stats;
+  }
+  if (settings.acceleration == Acceleration::none) {
     return plain_solve(contacts, bonds, bodies, settings, plan, team, refresh);
   }
   if (work != nullptr) return accelerated_solve(contacts, bonds, bodies, settings, plan, team, refresh, *work);

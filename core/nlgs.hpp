@@ -1,16 +1,17 @@
 // Nonlinear Gauss-Seidel solver of the contact problem of one time step (docs/model.md §3, §4.1-4.2).
 //
 // Design note. The solver sees a plain view: an array of SolverBody records (velocity and inverse mass of
-// every body, 48 bytes each) and an array of Contact records (geometry, Delassus block W_aa, impulses).
-// One sweep visits the contacts in array order; for each it rebuilds the local relative velocity from
-// the two bodies, solves the 2x2 Signorini-Coulomb problem exactly with the other contacts frozen, and
-// applies the impulse increment to both bodies at once. Nothing is allocated and nothing is dispatched per
-// contact: every contact carries its friction coefficient and cohesive shift, so one projection serves
-// the Coulomb and cohesive laws. The contacts come in the colour order of the Verlet list (ContactSet),
-// no two neighbours sharing a body.
+// every body, 48 bytes each) and arrays of Contact and BondContact records (geometry, local operator,
+// impulses). A sweep rebuilds each record's local relative velocity from its two bodies, solves the 2x2
+// Signorini-Coulomb problem exactly with the other records frozen, and applies the impulse increment to both
+// bodies at once. Nothing is allocated and nothing is dispatched per record: every contact carries its
+// friction coefficient and cohesive shift, so one projection serves the Coulomb and cohesive laws. The step's
+// solve works on the records packed `lanes` at a time, band by band (core/pack.hpp), and writes their
+// impulses back; the sweeps over plain record arrays below are the scalar reference (tests, benchmarks).
 //
 // Convergence uses LMGC90's `Quad` criterion (docs/model.md §3) in a check pass every `check_every` sweeps:
-// each contact is solved once more without updating; r_b is the stored impulse, r_a the new one.
+// each record is solved once more without updating (LMGC90's `solve_nlgs(i_check)`); r_b is the stored
+// impulse, r_a the new one.
 #pragma once
 
 #include <algorithm>
@@ -22,66 +23,11 @@
 #include "core/bonds.hpp"
 #include "core/contacts.hpp"
 #include "core/local.hpp"
+#include "core/pack.hpp"
 #include "core/scene.hpp"
 #include "core/team.hpp"
 
 namespace tribo::core {
-
-// How a sweep splits over a team of threads. The records (bonds, then contacts) are cut into consecutive
-// runs in which no two records share a body; the records of such a run can be solved in any order, on any
-// thread, and give the serial sweep's result bit for bit (each touches only its own two bodies, whose
-// velocities no other record of the run reads). The Verlet list and the bonds come in colour order, so the
-// runs are long, except where every record touches one wall: runs shorter than `min_parallel` are merged
-// into serial segments (one member solves them, the others wait; the member whose share of the particles,
-// numbered in spatial order, the segment's records touch, so that their bodies stay in its cache). A sweep is therefore the same for any
-// number of threads, and so is the check pass, whose sums are taken over fixed chunks (quad_chunks) in a
-// fixed order: a run's results do not depend on --threads.
-struct SweepSegment {
-  Index begin = 0, end = 0;
-  bool parallel = false;
-  float where = 0.0f;  // serial: the mean particle index of its records over the particle count, in [0, 1):
-                       // the member whose share of the particles that falls in solves it (its cache has them)
-};
-struct SweepPlan {
-  Index min_parallel = 32;                    // records
-  std::vector<SweepSegment> bonds, contacts;
-  std::vector<std::int64_t> stamp;            // per body: the last run that touched it (scratch)
-  std::int64_t run_id = 0;
-};
-inline constexpr int quad_chunks = 16;        // chunks of the contacts, and as many of the bonds, per check
-
-// The records [begin, end) of `segment` that member `rank` of a team of `size` sweeps (empty if none): a
-// parallel segment split into `size` contiguous parts, a serial one whole to the member its `where` names.
-// The phases around the solve that work record by record (building the bond records, applying the warm
-// starts) split the same way, so that each member finds in its cache the records and bodies it sweeps.
-struct RecordRange {
-  std::size_t begin = 0, end = 0;
-};
-inline RecordRange member_part(const SweepSegment& segment, int rank, int size) {
-  const std::size_t b = static_cast<std::size_t>(segment.begin), n = static_cast<std::size_t>(segment.end - segment.begin);
-  if (segment.parallel) {
-    return {b + n * static_cast<std::size_t>(rank) / static_cast<std::size_t>(size),
-            b + n * static_cast<std::size_t>(rank + 1) / static_cast<std::size_t>(size)};
-  }
-  if (rank == std::min(size - 1, static_cast<int>(segment.where * static_cast<float>(size)))) return {b, b + n};
-  return {b, b};
-}
-
-// Calls part(begin, end) for the records of `segments` that member `rank` of a team of `size` sweeps
-// (member_part of each); with one member, once for all `count` records. For work done record by record,
-// each record alone, so that its result does not depend on the split.
-template <class Part>
-inline void for_member_records(const std::vector<SweepSegment>& segments, std::size_t count, int rank, int size,
-                               Part&& part) {
-  if (size == 1) {
-    part(std::size_t{0}, count);
-    return;
-  }
-  for (const SweepSegment& s : segments) {
-    const RecordRange r = member_part(s, rank, size);
-    if (r.end > r.begin) part(r.begin, r.end);
-  }
-}
 
 // Runs member(rank) on every member of `team` (or on this thread alone, as rank 0).
 template <class F>
@@ -93,9 +39,17 @@ inline void on_team(Team* team, F&& member) {
   }
 }
 
-// Cuts this step's records into runs (call after the narrow phase and the bond records are built).
-void plan_sweeps(std::span<const Contact> contacts, std::span<const BondContact> bonds, Index n_particles,
-                 Index n_bodies, SweepPlan& plan);
+// Member `rank` of `size`'s share [begin, end) of `count` records, for the work done record by record around the
+// solve (each record alone, so that the split does not change the result).
+struct RecordRange {
+  std::size_t begin = 0, end = 0;
+};
+inline RecordRange member_records(std::size_t count, int rank, int size) {
+  return {count * static_cast<std::size_t>(rank) / static_cast<std::size_t>(size),
+          count * static_cast<std::size_t>(rank + 1) / static_cast<std::size_t>(size)};
+}
+
+inline constexpr int quad_chunks = 16;        // the check's sums: 2 quad_chunks fixed chunks of the blocks
 
 // Quad criterion sums of one check pass, and the residual they give.
 struct QuadCheck {
@@ -115,9 +69,10 @@ QuadCheck nlgs_check(std::span<const Contact> contacts, std::span<const BondCont
                      std::span<const SolverBody> bodies);
 QuadCheck nlgs_check(std::span<const Contact> contacts, std::span<const SolverBody> bodies);
 
-// `count` sweeps (bonds, then contacts) split over `team` as `plan` says, without checks (benchmarks).
-void nlgs_sweeps(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,
-                 double omega, int count, const SweepPlan& plan, Team* team);
+// `count` plain sweeps of the packed records (pack_records) split over `team` as `plan` says (benchmarks).
+void nlgs_sweeps(std::span<SolverBody> bodies, double omega, int count, SweepPlan& plan, Team* team);
+// Packs every group of `plan` (each on its owner's dummy body), as a solve does at its start (benchmarks).
+void pack_records(std::span<const Contact> contacts, std::span<const BondContact> bonds, SweepPlan& plan);
 
 // What a converged check pass refreshes (the bonds' damage, core/step.cpp): called on every member of the
 // team, refresh(rank, size) updates its share of the records' operators and returns how many it changed.
@@ -168,9 +123,10 @@ struct SolveWork {
 };
 
 // Sweeps until the Quad residual is below settings.tol (checked every check_every sweeps) or the cap.
-// The bodies must already hold the free velocities plus the warm-start impulses' contribution. Each sweep
-// visits the bonds first, then the contacts, split over `team` (nullptr: this thread) as `plan` says
-// (plan_sweeps of these records). With `refresh`, a check whose residual is below tol calls it; if it
+// `plan` is plan_sweeps of these records (for a team of plan.members: `team`'s size, or 1); `bodies` hold the
+// free velocities, and plan.bodies_needed() of them (the padding lanes' at the end, zero). The solve packs the
+// records, applies their impulses (the warm start), sweeps the groups in the plan's order (each its bonds, then
+// its contacts) and writes the impulses back into the records. With `refresh`, a check whose residual is below tol calls it; if it
 // changed records (StepStats::damage_passes counts those checks, at most max_refreshes), settings.damage_scheme
 // says what follows: recheck, the Quad residual again at once on the new records, done if still below tol, else
 // the sweeps go on; fixed_point, the sweeps go on until a converged check at which it changes nothing. Either
@@ -192,14 +148,11 @@ struct SolveWork {
 // refresh changed records in this solve). All sums are over fixed chunks in a fixed order: the result does
 // not depend on the team. `work` (nullptr: a temporary) keeps the history.
 StepStats nlgs_solve(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,
-                     const SolverSettings& settings, const SweepPlan& plan, Team* team = nullptr,
+                     const SolverSettings& settings, SweepPlan& plan, Team* team = nullptr,
                      const Refresh* refresh = nullptr, SolveWork* work = nullptr);
 
-// Apply the impulses stored in `contacts` to the bodies (warm start: v = v_free + M^-1 H R).
+// Apply the impulses stored in `contacts` to the bodies (warm start: v = v_free + M^-1 H R; the solve does its own).
 void apply_impulses(std::span<const Contact> contacts, std::span<SolverBody> bodies);
 void apply_impulses(std::span<const BondContact> bonds, std::span<SolverBody> bodies);
-// The same split over `team` as `plan` says (the same result: each body gets its impulses in record order).
-void apply_impulses(std::span<const BondContact> bonds, std::span<SolverBody> bodies, const SweepPlan& plan,
-                    Team* team);
 
 }  // namespace tribo::core

@@ -190,8 +190,8 @@ void commit_contacts(State& state, Workspace& ws, bool rebuilt) {
 }
 
 // Free velocity v_free = v^n + h M^-1 F_ext (constant external forces, so theta drops out); driven
-// degrees of freedom take their imposed velocity. Then the warm-start impulses are applied.
-void free_velocity(const Scene& scene, const State& state, Workspace& ws, Team* team) {
+// degrees of freedom take their imposed velocity.
+void free_velocity(const Scene& scene, const State& state, Workspace& ws) {
   const Index np = scene.n_particles, nb = scene.n_bodies();
   const double h = scene.h;
   ws.bodies.resize(nb);
@@ -211,8 +211,9 @@ void free_velocity(const Scene& scene, const State& state, Workspace& ws, Team* 
     for (int k = 0; k < 3; ++k) out[k] = wall.dof[k].free_velocity(vel[k], state.t, h, scene.theta, inertia[k], g[k]);
     ws.bodies[b] = {out[0], out[1], out[2], scene.inv_mx[b], scene.inv_my[b], scene.inv_I[b]};
   }
-  apply_impulses(ws.contacts.hot, ws.bodies);
-  if (!ws.bonds.empty()) apply_impulses(ws.bonds.hot, ws.bodies, ws.plan, team);
+  // The padding lanes' bodies (core/pack.hpp), at rest and immovable. (The solve applies the warm starts.)
+  ws.bodies.resize(ws.plan.bodies_needed());
+  for (std::size_t b = static_cast<std::size_t>(nb); b < ws.bodies.size(); ++b) ws.bodies[b] = SolverBody{};
 }
 
 // Bond of each candidate pair (after a rebuild), so the narrow phase leaves intact bonds to the bond kernel.
@@ -371,25 +372,23 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
     narrow_phase(scene, ws.stats.rebuilt ? ws.next_list : state.contacts, state, ws);
     const bool bonds = !state.bonds.empty();
     if (bonds) list_bond_records(scene, state.bonds, ws.bonds);
-    // The team when there is enough to split (the result is the same either way).
-    team = ws.team != nullptr && ws.team->size() > 1 &&
-                   static_cast<Index>(ws.contacts.size() + ws.bonds.size()) >= ws.parallel_from
-               ? ws.team
-               : nullptr;
-    if (team != nullptr) plan_sweeps(ws.contacts.hot, ws.bonds.hot, scene.n_particles, scene.n_bodies(), ws.plan);
-    // The bond records, each member building those it will sweep.
+    // The team when there is enough to split (the result is the same either way), and the solve's plan.
+    const int members = solve_members(ws.team, ws.contacts.size() + ws.bonds.size(),
+                                      static_cast<std::size_t>(std::max<Index>(0, ws.parallel_from)));
+    team = members > 1 ? ws.team : nullptr;
+    plan_sweeps(ws.contacts.hot, ws.bonds.hot, scene.n_particles, scene.n_bodies(), members, ws.plan);
+    // The bond records, split over the team.
     if (bonds) {
       on_team(team, [&](int rank) {
-        for_member_records(ws.plan.bonds, ws.bonds.size(), rank, team_size(team), [&](std::size_t b, std::size_t e) {
-          build_bond_contacts(scene, state.bonds, ws.bonds, state.v, state.disk_x, state.disk_y, ws.pred_x,
-                              ws.pred_y, ws.off_x, ws.off_y, b, e);
-        });
+        const RecordRange r = member_records(ws.bonds.size(), rank, team_size(team));
+        build_bond_contacts(scene, state.bonds, ws.bonds, state.v, state.disk_x, state.disk_y, ws.pred_x, ws.pred_y,
+                            ws.off_x, ws.off_y, r.begin, r.end);
       });
     }
   }
   {
     PhaseTimer timer(ws.times, Phase::free_velocity);
-    free_velocity(scene, state, ws, team);
+    free_velocity(scene, state, ws);
   }
   {
     PhaseTimer timer(ws.times, Phase::solve);
@@ -399,11 +398,8 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
     // for its share of the bonds, applying the moves larger than solver.damage_tol of beta; the solve ends when
     // Quad holds on the latest beta (solver.damage_scheme).
     auto update = [&](int rank, int size) {
-      int changed = 0;
-      for_member_records(ws.plan.bonds, bonds.size(), rank, size, [&](std::size_t b, std::size_t e) {
-        changed += update_damage(scene, state.bonds, bonds, ws.bodies, scene.solver.damage_tol, b, e);
-      });
-      return changed;
+      const RecordRange r = member_records(bonds.size(), rank, size);
+      return update_damage(scene, state.bonds, bonds, ws.bodies, scene.solver.damage_tol, r.begin, r.end);
     };
     const Refresh damage(update);
     ws.stats = nlgs_solve(ws.contacts.hot, bonds.hot, ws.bodies, scene.solver, ws.plan, team,
@@ -427,9 +423,8 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
     // The end of the bonds' step: each member settles the records it swept, then one adds them up.
     if (!ws.bonds.empty()) {
       on_team(team, [&](int rank) {
-        for_member_records(ws.plan.bonds, ws.bonds.size(), rank, team_size(team), [&](std::size_t b, std::size_t e) {
-          settle_bonds(scene, state.bonds, ws.bonds, ws.bodies, b, e);
-        });
+        const RecordRange r = member_records(ws.bonds.size(), rank, team_size(team));
+        settle_bonds(scene, state.bonds, ws.bonds, ws.bodies, r.begin, r.end);
       });
       ws.stats.bonds_broken = collect_bonds(scene, state.bonds, ws.bonds, heat);
     }

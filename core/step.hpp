@@ -50,7 +50,7 @@ struct Workspace {
   StepStats stats;                           // figures of the last step's solve
   Team* team = nullptr;                      // threads the solve splits over (nullptr: this thread alone);
                                              // the results are the same whatever the team (core/nlgs.hpp)
-  SweepPlan plan;                            // how this step's sweeps split over the team
+  SweepPlan plan;                            // this step's records packed for the solve, and their schedule
   SolveWork solve;                           // the accelerated solver's history (core/nlgs.hpp)
   Index parallel_from = 4096;                // contacts + bonds from which the team is used (below, the
                                              // barriers cost more than the split saves: cell-medium's 2,235

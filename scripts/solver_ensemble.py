@@ -1,16 +1,18 @@
 #!/usr/bin/python3
 """Does a solver setting change the physics beyond the chaos of the shear? (docs/accuracy.md)
 
-    scripts/solver_ensemble.py CAMPAIGN [--axis solver] [--md FILE] [--png FILE]
+    scripts/solver_ensemble.py CAMPAIGN [--axis solver [--axis ...]] [--md FILE] [--png FILE]
 
 CAMPAIGN is an expanded sweep whose first axis is the solver setting (decks/sweeps/accel-ensemble.yaml: each
 setting run as an ensemble of members that differ by a perturbation of the sliding velocity far below any
-physical question). For every group (one value of --axis) and quantity (convergence.py's: windowed mean mu,
+physical question). For every group (one value of --axis, or of several: their values joined, as the point's
+points.csv row gives them) and quantity (convergence.py's: windowed mean mu,
 beta at the end, windowed H_3c/h, dT_max and T_uw - T_lw) it gives the members' mean and spread (max - min);
 the difference of two groups' means is within the chaos when it is below the larger spread. Also each group's
 cost (run.json's performance block: sweeps and ms per step, capped steps, steps at the refresh limit) and the
 worst energy error. --png draws each member's mu, beta, H_3c/h and dT_max against time, one colour a group
-(matplotlib).
+(matplotlib). Besides convergence.py's quantities: the broken bonds at the end, and the steps that ended on a state
+failing Quad on its final operators (run.json's quad_unmet_steps).
 """
 import argparse
 import math
@@ -30,15 +32,19 @@ def fmt(x, digits=4):
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("campaign")
-    p.add_argument("--axis", default="solver", help="the point-name parameter that names a group")
+    p.add_argument("--axis", action="append", help="the sweep's parameter that names a group (default solver; "
+                   "repeat it for a group named by several)")
     p.add_argument("--md", help="write the table to this file too")
     p.add_argument("--png", help="draw the members' histories to this file")
     a = p.parse_args()
+    axes = a.axis or ["solver"]
+    table = campaign.parameters(a.campaign)
     groups = {}
     histories = {}
     unfinished = []
     for point in campaign.points(a.campaign):
-        params = dict(kv.split("=", 1) for kv in os.path.basename(point).split("_") if "=" in kv)
+        params = table.get(os.path.basename(point), {})
+        group = " ".join(f"{x}={params.get(x, '?')}" for x in axes)
         m = convergence.measure(point)
         if m is None:
             unfinished.append(os.path.basename(point))
@@ -48,12 +54,15 @@ def main():
         m["ms_per_step"] = perf.get("ms_per_step", math.nan)
         m["capped"] = run.info.get("nlgs", {}).get("capped_steps", math.nan)
         m["refresh_limited"] = perf.get("refresh_limited_steps", math.nan)
-        groups.setdefault(params.get(a.axis, "?"), []).append(m)
-        histories.setdefault(params.get(a.axis, "?"), []).append(run.series)
-    names = [q[0] for q in convergence.QUANTITIES]
-    lines = [f"| {a.axis} | members | " + " | ".join(f"{n}: mean (spread)" for n in names) +
-             " | sweeps/step | ms/step | capped | at refresh limit | max energy error |",
-             "|" + "---|" * (len(names) + 7)]
+        m["quad_unmet"] = perf.get("quad_unmet_steps", math.nan)
+        if "broken_bonds" in run.series:
+            m["broken bonds"] = float(run.series.broken_bonds[-1])
+        groups.setdefault(group, []).append(m)
+        histories.setdefault(group, []).append(run.series)
+    names = [q[0] for q in convergence.QUANTITIES] + ["broken bonds"]
+    lines = [f"| {' '.join(axes)} | members | " + " | ".join(f"{n}: mean (spread)" for n in names) +
+             " | sweeps/step | ms/step | capped | at refresh limit | failing Quad at the end | max energy error |",
+             "|" + "---|" * (len(names) + 8)]
     summary = {}
     for g, ms in groups.items():
         cells = []
@@ -73,7 +82,8 @@ def main():
 
         lines.append(f"| {g} | {len(ms)} | " + " | ".join(cells) +
                      f" | {fmt(avg('sweeps'), 3)} | {fmt(avg('ms_per_step'), 3)} | {total('capped'):.0f} |"
-                     f" {total('refresh_limited'):.0f} | {fmt(max(m['energy_error'] for m in ms), 2)} |")
+                     f" {total('refresh_limited'):.0f} | {total('quad_unmet'):.0f} |"
+                     f" {fmt(max(m['energy_error'] for m in ms), 2)} |")
     # Each pair of groups: the difference of means against the larger spread.
     gs = list(groups)
     verdicts = []

@@ -73,33 +73,105 @@ void BM_bond_tapped(benchmark::State& st) {
              [&tap](auto& bonds, auto& bodies) { core::bond_sweep(bonds, bodies, 1.0, tap); });
 }
 
-// One sweep over the bonds and contacts of the paper's cell (the paper's laws, omega 1.6) split over a team of
-// arg threads, as a step solves them (core/nlgs.hpp): real time, ns per record update. The sweep's result is
-// the same for any team.
+// The loaded cell's records packed as a step's solve packs them (core/pack.hpp), for a team of `members`, and
+// its bodies with the padding lanes' at the end.
+struct Packed {
+  core::SweepPlan plan;
+  std::vector<core::SolverBody> bodies;
+  std::size_t records = 0, bonds = 0;
+};
+Packed packed_cell(const bench::Cell& cell, int members, bool with_bonds = true, bool with_contacts = true) {
+  Packed p;
+  const std::span<const core::Contact> contacts =
+      with_contacts ? std::span<const core::Contact>(cell.ws.contacts.hot) : std::span<const core::Contact>();
+  const std::span<const core::BondContact> bonds =
+      with_bonds ? std::span<const core::BondContact>(cell.ws.bonds.hot) : std::span<const core::BondContact>();
+  core::plan_sweeps(contacts, bonds, cell.scene.n_particles, cell.scene.n_bodies(), members, p.plan);
+  p.bodies = cell.ws.bodies;
+  p.bodies.resize(p.plan.bodies_needed());
+  for (std::size_t b = static_cast<std::size_t>(cell.scene.n_bodies()); b < p.bodies.size(); ++b) p.bodies[b] = {};
+  core::pack_records(contacts, bonds, p.plan);
+  p.records = contacts.size() + bonds.size();
+  p.bonds = bonds.size();
+  return p;
+}
+
+void per_record(benchmark::State& st, double n, const char* name) {
+  st.SetItemsProcessed(static_cast<std::int64_t>(static_cast<double>(st.iterations()) * n));
+  st.counters[std::string(name) + "s"] = n;
+  st.counters[std::string("ns_per_") + name] =
+      benchmark::Counter(n, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
+// One packed sweep (the step's kernel, `lanes` records at a time) over the bonds of the paper's cell (arg 0,
+// bond springs at theta 0.5) or over the contacts of the loaded cell at 10 mu = arg (0, 3), one thread: ns per
+// record update. arg 1: 1 tapped for Anderson (depth 3, the history column written), 0 plain.
+void BM_packed_sweep(benchmark::State& st) {
+  const bool bonds = st.range(0) < 0;
+  const bench::Cell& cell = loaded_cell(bonds ? -1 : static_cast<int>(st.range(0)));
+  Packed p = packed_cell(cell, 1, bonds, !bonds);
+  const bool tapped = st.range(1) != 0;
+  const std::size_t blocks = p.plan.blocks.size();
+  std::vector<double> hist(blocks * 4 * 3 * core::lanes, 1e-12);
+  std::vector<float> f(blocks * 2 * core::lanes, 0.0f);
+  std::array<double, 8> gamma{0.1, 0.05, 0.02};
+  core::LaneTap tap;
+  tap.hist = hist.data();
+  tap.gamma = gamma.data();
+  tap.f_prev = f.data();
+  tap.depth = 3;
+  tap.column = true;
+  for (auto _ : st) {
+    if (bonds) {
+      if (tapped) {
+        core::sweep_blocks(std::span<core::BondLanes>(p.plan.bond_blocks), p.bodies.data(), 1.0, tap);
+      } else {
+        core::sweep_blocks(std::span<core::BondLanes>(p.plan.bond_blocks), p.bodies.data(), 1.0);
+      }
+    } else if (tapped) {
+      core::sweep_blocks(std::span<core::ContactLanes>(p.plan.contact_blocks), p.bodies.data(), 1.0, tap);
+    } else {
+      core::sweep_blocks(std::span<core::ContactLanes>(p.plan.contact_blocks), p.bodies.data(), 1.0);
+    }
+    benchmark::ClobberMemory();
+  }
+  per_record(st, static_cast<double>(p.records), bonds ? "bond" : "contact");
+  st.counters["lanes"] = core::lanes;
+  st.counters["fill"] = static_cast<double>(p.records) / static_cast<double>(blocks * core::lanes);
+}
+
+// One check pass (the Quad sums) over the packed bonds and contacts of the paper's cell, one thread: ns per
+// record, to compare with a sweep's (BM_team_sweep/1).
+void BM_packed_check(benchmark::State& st) {
+  const bench::Cell& cell = loaded_cell(-1);
+  Packed p = packed_cell(cell, 1);
+  for (auto _ : st) {
+    core::QuadSums q;
+    core::check_blocks(std::span<const core::BondLanes>(p.plan.bond_blocks), p.bodies.data(), q);
+    core::check_blocks(std::span<const core::ContactLanes>(p.plan.contact_blocks), p.bodies.data(), q);
+    benchmark::DoNotOptimize(q);
+  }
+  per_record(st, static_cast<double>(p.records), "record");
+}
+
+// One packed sweep over the bonds and contacts of the paper's cell (the paper's laws) split over a team of arg
+// threads as a step's solve splits it (core/pack.hpp: bands, groups, one wait at the interface): real time, ns per
+// record update. The sweep's result is the same for any team.
 void BM_team_sweep(benchmark::State& st) {
   const int threads = static_cast<int>(st.range(0));
   const bench::Cell& cell = loaded_cell(-1);
-  std::vector<core::Contact> contacts = cell.ws.contacts.hot;
-  std::vector<core::BondContact> bonds = cell.ws.bonds.hot;
-  std::vector<core::SolverBody> bodies = cell.ws.bodies;
+  Packed p = packed_cell(cell, threads);
   core::Team team(threads);
-  core::SweepPlan plan;
-  core::plan_sweeps(contacts, bonds, cell.scene.n_particles, cell.scene.n_bodies(), plan);
   for (auto _ : st) {
-    core::nlgs_sweeps(contacts, bonds, bodies, 1.6, 1, plan, threads > 1 ? &team : nullptr);
+    core::nlgs_sweeps(p.bodies, 1.0, 1, p.plan, threads > 1 ? &team : nullptr);
     benchmark::ClobberMemory();
   }
-  const double n = static_cast<double>(contacts.size() + bonds.size());
-  st.SetItemsProcessed(static_cast<std::int64_t>(st.iterations() * n));
-  st.counters["records"] = n;
-  std::size_t serial = 0;
-  for (const auto* segs : {&plan.bonds, &plan.contacts}) {
-    for (const auto& g : *segs) serial += g.parallel ? 0 : static_cast<std::size_t>(g.end - g.begin);
-  }
-  st.counters["serial_fraction"] = static_cast<double>(serial) / n;
-  st.counters["segments"] = static_cast<double>(plan.bonds.size() + plan.contacts.size());
-  st.counters["ns_per_record"] =
-      benchmark::Counter(n, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  per_record(st, static_cast<double>(p.records), "record");
+  st.counters["groups"] = static_cast<double>(p.plan.groups.size());
+  st.counters["bands"] = p.plan.bands;
+  std::size_t waits = 0;
+  for (const auto& g : p.plan.groups) waits += g.before.size() + g.after.size();
+  st.counters["waits"] = static_cast<double>(waits);
 }
 
 // A whole step; reports sweeps per step and everything but the solve in units of one sweep.
@@ -169,14 +241,28 @@ void BM_iteration(benchmark::State& st) {
   settings.predict_checks = false;
   std::vector<core::Contact> contacts = cell.ws.contacts.hot;
   std::vector<core::BondContact> bonds = cell.ws.bonds.hot;
-  std::vector<core::SolverBody> bodies = cell.ws.bodies;
   core::SweepPlan plan;
+  core::plan_sweeps(contacts, bonds, cell.scene.n_particles, cell.scene.n_bodies(), 1, plan);
+  // The free velocities the step's solve started from: its end velocities less its impulses (the solve applies
+  // them again as its warm start).
+  std::vector<core::SolverBody> free = cell.ws.bodies;
+  free.resize(plan.bodies_needed());
+  for (std::size_t b = static_cast<std::size_t>(cell.scene.n_bodies()); b < free.size(); ++b) free[b] = {};
+  {
+    std::vector<core::Contact> minus_c = contacts;
+    std::vector<core::BondContact> minus_b = bonds;
+    for (auto& c : minus_c) c.R_n = -c.R_n, c.R_t = -c.R_t;
+    for (auto& c : minus_b) c.R_n = -c.R_n, c.R_t = -c.R_t;
+    core::apply_impulses(std::span<const core::Contact>(minus_c), std::span<core::SolverBody>(free));
+    core::apply_impulses(std::span<const core::BondContact>(minus_b), std::span<core::SolverBody>(free));
+  }
+  std::vector<core::SolverBody> bodies = free;
   core::SolveWork work;
   for (auto _ : st) {
     st.PauseTiming();
     contacts = cell.ws.contacts.hot;
     bonds = cell.ws.bonds.hot;
-    bodies = cell.ws.bodies;
+    bodies = free;
     st.ResumeTiming();
     benchmark::DoNotOptimize(core::nlgs_solve(contacts, bonds, bodies, settings, plan, nullptr, nullptr, &work));
   }
@@ -192,6 +278,8 @@ BENCHMARK(BM_nlgs_sweep)->Arg(0)->Arg(3)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_bond_sweep)->Arg(100)->Arg(160)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_bond_tapped)->Args({0, 0})->Args({0, 1})->Args({3, 0})->Args({3, 1})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_team_sweep)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_packed_sweep)->Args({-1, 0})->Args({-1, 1})->Args({0, 0})->Args({3, 0})->Args({3, 1})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_packed_check)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_iteration)->ArgsProduct({{0, 1, 2}, {3}, {10, 40}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_step)
     ->ArgsProduct({{0, 3, -1, -2}, {100}, {0, 1}})
@@ -212,3 +300,33 @@ void BM_bond_subset(benchmark::State& st) {
 }
 }  // namespace
 BENCHMARK(BM_bond_subset)->Arg(1000)->Arg(3000)->Arg(6000)->Arg(12000)->Unit(benchmark::kMicrosecond);
+
+namespace {
+// One packed sweep over the first arg blocks of the paper's cell's bonds, plain (arg 1 = 0) or tapped: is the
+// kernel bound by its instructions (the same ns at any size) or by memory (faster once it fits in L2)?
+void BM_packed_subset(benchmark::State& st) {
+  const bench::Cell& cell = loaded_cell(-1);
+  Packed p = packed_cell(cell, 1, true, false);
+  const std::size_t blocks = std::min<std::size_t>(static_cast<std::size_t>(st.range(0)), p.plan.bond_blocks.size());
+  std::span<core::BondLanes> b(p.plan.bond_blocks.data(), blocks);
+  std::vector<double> hist(blocks * 4 * 3 * core::lanes, 1e-12);
+  std::vector<float> f(blocks * 2 * core::lanes, 0.0f);
+  std::array<double, 8> gamma{0.1, 0.05, 0.02};
+  core::LaneTap tap;
+  tap.hist = hist.data();
+  tap.gamma = gamma.data();
+  tap.f_prev = f.data();
+  tap.depth = 3;
+  tap.column = true;
+  for (auto _ : st) {
+    if (st.range(1) != 0) {
+      core::sweep_blocks(b, p.bodies.data(), 1.0, tap);
+    } else {
+      core::sweep_blocks(b, p.bodies.data(), 1.0);
+    }
+    benchmark::ClobberMemory();
+  }
+  per_record(st, static_cast<double>(blocks * core::lanes), "bond");
+}
+}  // namespace
+BENCHMARK(BM_packed_subset)->ArgsProduct({{100, 400, 1600}, {0, 1}})->Unit(benchmark::kMicrosecond);

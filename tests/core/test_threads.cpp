@@ -33,9 +33,9 @@ TEST_CASE("team: every member runs the job, and no member passes a barrier befor
   }
 }
 
-TEST_CASE("nlgs: steps solved by a team of two threads are the serial steps, bit for bit", "[threads][nlgs]") {
+TEST_CASE("nlgs: steps solved by a team of two or three threads are the serial steps, bit for bit", "[threads][nlgs]") {
   // A bonded, sheared, frictional cell of 1200 disks (the paper's laws: CZM bonds, cohesion on the lower
-  // wall), solved serially and by two threads from the same state, the team used however small the step.
+  // wall), solved serially and by two and three threads from the same state, the team used however small the step.
   // Each iteration: plain, Anderson and NNCG (their passes between sweeps are split too).
   const auto accel = GENERATE(core::Acceleration::anderson, core::Acceleration::none, core::Acceleration::nncg);
   bench::Cell serial;
@@ -47,12 +47,16 @@ TEST_CASE("nlgs: steps solved by a team of two threads are the serial steps, bit
   serial.scene.thermal.enabled = true;
   serial.scene.thermal.every = 10;
   core::init_thermal(serial.scene, serial.state);
+  const int threads = GENERATE(2, 3);
+  INFO("threads " << threads);
+  // Bands of 128 particles (8 on this sample; a step's plan depends on the records alone, so the serial run
+  // needs them too).
+  serial.ws.plan.min_band_particles = 128;
   bench::Cell threaded = serial;
-  core::Team team(2);
+  core::Team team(threads);
   threaded.ws.team = &team;
   threaded.ws.parallel_from = 0;
-  threaded.ws.plan.min_parallel = 16;  // the few contacts of a bonded sample split too
-  std::size_t parallel_bond_segments = 0, parallel_contact_segments = 0;
+  std::size_t other_bond_groups = 0, other_contact_groups = 0, waits = 0;
   int damage_passes = 0;
   for (int k = 0; k < 60; ++k) {
     REQUIRE(core::step(serial.scene, serial.state, serial.ws) == core::StepStatus::ok);
@@ -64,12 +68,18 @@ TEST_CASE("nlgs: steps solved by a team of two threads are the serial steps, bit
     REQUIRE(threaded.state.contacts.cand_R_n == serial.state.contacts.cand_R_n);
     REQUIRE(threaded.state.x == serial.state.x);
     damage_passes += serial.ws.stats.damage_passes;
-    for (const auto& s : threaded.ws.plan.bonds) parallel_bond_segments += s.parallel ? 1 : 0;
-    for (const auto& s : threaded.ws.plan.contacts) parallel_contact_segments += s.parallel ? 1 : 0;
+    for (const auto& g : threaded.ws.plan.groups) {
+      other_bond_groups += g.owner > 0 && g.bond_end > g.bond_begin ? 1 : 0;
+      other_contact_groups += g.owner > 0 && g.contact_end > g.contact_begin ? 1 : 0;
+      waits += g.before.size() + g.after.size();
+    }
   }
-  // The split was real: both the bonds and the contacts had runs solved on two threads.
-  CHECK(parallel_bond_segments > 0);
-  CHECK(parallel_contact_segments > 0);
+  // The split was real: members other than the first swept bonds and contacts, and waited for each other.
+  CHECK(serial.ws.plan.bands == 8);
+  CHECK(threaded.ws.plan.members == threads);
+  CHECK(other_bond_groups > 0);
+  CHECK(other_contact_groups > 0);
+  CHECK(waits > 0);
   CHECK(serial.state.bonds.size() > 1000);
   CHECK(serial.ws.stats.sweeps > 10);
   CHECK(damage_passes > 0);  // the bonds damaged: the damage updates ran split too
