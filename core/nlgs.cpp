@@ -187,7 +187,7 @@ constexpr std::size_t per_block = 2 * lanes;  // doubles a block of unknowns tak
 // plan, in order (first: the unknowns' index of the span's first block).
 template <class B, class C>
 void for_blocks(SweepPlan& plan, Range r, B&& on_bonds, C&& on_contacts) {
-  for (const SweepGroup& g : plan.groups) {
+  for (const SweepGroup& g : plan.groups()) {
     const std::size_t g0 = static_cast<std::size_t>(g.first);
     const std::size_t nb = static_cast<std::size_t>(g.bond_end - g.bond_begin);
     const std::size_t g1 = g0 + nb + static_cast<std::size_t>(g.contact_end - g.contact_begin);
@@ -231,7 +231,7 @@ struct Passes {
 // the warm starts applied to the bodies (v = v_free + M^-1 H R, in the sweep's order).
 void pack_and_warm_start(SweepPlan& plan, std::span<const Contact> contacts, std::span<const BondContact> bonds,
                          SolverBody* bodies, Passes& passes) {
-  for (const SweepGroup& g : plan.groups) {
+  for (const SweepGroup& g : plan.groups()) {
     if (owns(g, passes.rank, passes.size)) pack_group(plan, g, contacts, bonds, passes.rank);
   }
   passes.run([&](const SweepGroup& g) {
@@ -241,7 +241,7 @@ void pack_and_warm_start(SweepPlan& plan, std::span<const Contact> contacts, std
 }
 
 void unpack_owned(SweepPlan& plan, std::span<Contact> contacts, std::span<BondContact> bonds, int rank, int size) {
-  for (const SweepGroup& g : plan.groups) {
+  for (const SweepGroup& g : plan.groups()) {
     if (owns(g, rank, size)) unpack_group(plan, g, contacts, bonds);
   }
 }
@@ -320,7 +320,7 @@ struct CheckPass {
       ++stats.damage_passes;
       stale = true;
     }
-    for (const SweepGroup& g : plan.groups) {
+    for (const SweepGroup& g : plan.groups()) {
       if (owns(g, rank, size)) repack_bond_operators(plan, g, bonds);
     }
     if (settings.damage_scheme == DamageScheme::recheck) {
@@ -347,7 +347,7 @@ StepStats plain_solve(std::span<Contact> contacts, std::span<BondContact> bonds,
   const double omega = settings.relaxation;
   const int every = std::max(1, settings.check_every);
   CheckPass check;
-  plan.done.reset(plan.groups.size());
+  plan.done.reset(plan.group_count);
   auto member = [&](int rank) {
     Passes passes{plan, rank, size};
     pack_and_warm_start(plan, contacts, bonds, bodies.data(), passes);
@@ -678,7 +678,7 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
   w.has_prev = false;
   w.gamma.fill(0.0);
   w.beta = 0.0;
-  plan.done.reset(plan.groups.size());
+  plan.done.reset(plan.group_count);
 
   CheckPass checker;
   bool check = false;                     // written by member 0 between two barriers
@@ -799,7 +799,7 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
 
 void nlgs_sweeps(std::span<SolverBody> bodies, double omega, int count, SweepPlan& plan, Team* team) {
   const int size = plan.members;
-  plan.done.reset(plan.groups.size());
+  plan.done.reset(plan.group_count);
   on_team(size > 1 ? team : nullptr, [&](int rank) {
     Passes passes{plan, rank, size};
     for (int k = 0; k < count; ++k) plain_sweep(passes, bodies.data(), omega);
@@ -807,7 +807,7 @@ void nlgs_sweeps(std::span<SolverBody> bodies, double omega, int count, SweepPla
 }
 
 void pack_records(std::span<const Contact> contacts, std::span<const BondContact> bonds, SweepPlan& plan) {
-  for (const SweepGroup& g : plan.groups) pack_group(plan, g, contacts, bonds, g.owner);
+  for (const SweepGroup& g : plan.groups()) pack_group(plan, g, contacts, bonds, g.owner);
 }
 
 StepStats nlgs_solve(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,

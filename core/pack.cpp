@@ -46,23 +46,17 @@ int band_count(Index n_particles, Index min_band_particles) {
   return d;
 }
 
-// The groups in sweep order, as a table from the two zones of a record (bands 0..D-1, walls D..Z-1).
-struct GroupTable {
-  int D = 1, Z = 1, count = 0;
-  std::vector<int> of;  // Z x Z
-  int rest = 0;
-  int at(int a, int b) const { return of[static_cast<std::size_t>(a * Z + b)]; }
-};
-
-GroupTable group_table(int D, int walls) {
-  GroupTable t;
-  t.D = D;
-  t.Z = D + walls;
-  t.of.assign(static_cast<std::size_t>(t.Z * t.Z), -1);
+// The groups in sweep order, as a table from the two zones of a record (bands 0..D-1, walls D..Z-1), into
+// plan.group_of (made again only when the bands or the walls change). Returns the number of groups.
+int group_table(SweepPlan& plan, int D, int walls) {
+  const int Z = D + walls;
+  if (plan.table_bands == D && plan.table_walls == walls) return plan.table_groups;
+  plan.group_of.assign(static_cast<std::size_t>(Z * Z), -1);
+  int count = 0;
   auto set = [&](int a, int b) {
-    t.of[static_cast<std::size_t>(a * t.Z + b)] = t.count;
-    t.of[static_cast<std::size_t>(b * t.Z + a)] = t.count;
-    ++t.count;
+    plan.group_of[static_cast<std::size_t>(a * Z + b)] = count;
+    plan.group_of[static_cast<std::size_t>(b * Z + a)] = count;
+    ++count;
   };
   for (int d = 0; d < D; ++d) set(d, d);                     // inside a band
   for (int d = 0; d + 1 < D; d += 2) set(d, d + 1);          // the even interfaces
@@ -70,11 +64,14 @@ GroupTable group_table(int D, int walls) {
   for (int w = 0; w < walls; ++w) {
     for (int d = 0; d < D; ++d) set(d, D + w);               // a wall with a band
   }
-  t.rest = t.count++;                                        // anything else (two walls; bands apart)
-  for (int& g : t.of) {
-    if (g < 0) g = t.rest;
+  const int rest = count++;                                  // anything else (two walls; bands apart)
+  for (int& g : plan.group_of) {
+    if (g < 0) g = rest;
   }
-  return t;
+  plan.table_bands = D;
+  plan.table_walls = walls;
+  plan.table_groups = count;
+  return count;
 }
 
 // The owner of a group: the member whose bands hold its lowest band (the rest: member 0).
@@ -127,93 +124,92 @@ void plan_sweeps(std::span<const Contact> contacts, std::span<const BondContact>
         b < n_particles ? static_cast<std::int32_t>(static_cast<long long>(b) * D / n_particles)
                         : static_cast<std::int32_t>(D + std::min<Index>(b - n_particles, walls - 1));
   }
-  const GroupTable table = group_table(D, walls);
+  const int group_count = group_table(plan, D, walls);
+  const int Z = D + walls;
   if (plan.stamp.size() < static_cast<std::size_t>(n_bodies)) {
     plan.stamp.assign(static_cast<std::size_t>(n_bodies), -1);
     plan.next_stamp = 0;
   }
   std::int64_t& block_id = plan.next_stamp;
 
-  // Each kind's records bucketed by group, in record order (a counting sort).
-  struct Kind {
-    std::vector<Index> first;  // per group, into order
-  };
-  auto bucket = [&](auto records, Kind& kind) {
-    const std::size_t n = records.size(), G = static_cast<std::size_t>(table.count);
-    kind.first.assign(G + 1, 0);
+  // Each kind's records bucketed by group, in record order (a counting sort; the plan's buffers keep their
+  // capacity, so nothing is allocated once they have grown).
+  const std::size_t G = static_cast<std::size_t>(group_count);
+  auto bucket = [&](auto records, std::vector<Index>& first, std::vector<std::int32_t>& order) {
+    const std::size_t n = records.size();
+    first.assign(G + 1, 0);
     plan.bucket.resize(n);
     for (std::size_t q = 0; q < n; ++q) {
-      const int g = table.at(plan.zone[static_cast<std::size_t>(records[q].i)], plan.zone[static_cast<std::size_t>(records[q].j)]);
+      const int g = plan.group_of[static_cast<std::size_t>(plan.zone[static_cast<std::size_t>(records[q].i)] * Z +
+                                                           plan.zone[static_cast<std::size_t>(records[q].j)])];
       plan.bucket[q] = g;
-      ++kind.first[static_cast<std::size_t>(g) + 1];
+      ++first[static_cast<std::size_t>(g) + 1];
     }
-    for (std::size_t g = 0; g < G; ++g) kind.first[g + 1] += kind.first[g];
-    std::vector<Index> at(kind.first.begin(), kind.first.end() - 1);
-    plan.order.resize(n);
-    for (std::size_t q = 0; q < n; ++q) plan.order[static_cast<std::size_t>(at[static_cast<std::size_t>(plan.bucket[q])]++)] = static_cast<std::int32_t>(q);
+    for (std::size_t g = 0; g < G; ++g) first[g + 1] += first[g];
+    plan.at.assign(first.begin(), first.end() - 1);
+    order.resize(n);
+    for (std::size_t q = 0; q < n; ++q) order[static_cast<std::size_t>(plan.at[static_cast<std::size_t>(plan.bucket[q])]++)] = static_cast<std::int32_t>(q);
   };
-  Kind kb, kc;
-  std::vector<std::int32_t> bond_order, contact_order;
-  bucket(bonds, kb);
-  bond_order.swap(plan.order);
-  bucket(contacts, kc);
-  contact_order.swap(plan.order);
+  bucket(bonds, plan.bond_first, plan.bond_order);
+  bucket(contacts, plan.contact_first, plan.contact_order);
 
-  // The blocks, group by group.
-  plan.groups.clear();
+  // The blocks, group by group (the groups' vectors reused).
   plan.blocks.clear();
   plan.bond_record.clear();
   plan.contact_record.clear();
   Index nb_blocks = 0, nc_blocks = 0;
-  for (int g = 0; g < table.count; ++g) {
-    SweepGroup group;
+  std::size_t used = 0;
+  for (std::size_t g = 0; g < G; ++g) {
+    if (plan.group_store.size() <= used) plan.group_store.emplace_back();
+    SweepGroup& group = plan.group_store[used];
     group.first = static_cast<Index>(plan.blocks.size());
+    group.zones = 0;
     group.bond_begin = nb_blocks;
-    const std::size_t b0 = static_cast<std::size_t>(kb.first[static_cast<std::size_t>(g)]);
-    const std::size_t b1 = static_cast<std::size_t>(kb.first[static_cast<std::size_t>(g) + 1]);
-    nb_blocks += pack_layout(bonds, bond_order.data() + b0, b1 - b0, plan, plan.bond_record, block_id);
+    const std::size_t b0 = static_cast<std::size_t>(plan.bond_first[g]), b1 = static_cast<std::size_t>(plan.bond_first[g + 1]);
+    nb_blocks += pack_layout(bonds, plan.bond_order.data() + b0, b1 - b0, plan, plan.bond_record, block_id);
     group.bond_end = nb_blocks;
     group.contact_begin = nc_blocks;
-    const std::size_t c0 = static_cast<std::size_t>(kc.first[static_cast<std::size_t>(g)]);
-    const std::size_t c1 = static_cast<std::size_t>(kc.first[static_cast<std::size_t>(g) + 1]);
-    nc_blocks += pack_layout(contacts, contact_order.data() + c0, c1 - c0, plan, plan.contact_record, block_id);
+    const std::size_t c0 = static_cast<std::size_t>(plan.contact_first[g]);
+    const std::size_t c1 = static_cast<std::size_t>(plan.contact_first[g + 1]);
+    nc_blocks += pack_layout(contacts, plan.contact_order.data() + c0, c1 - c0, plan, plan.contact_record, block_id);
     group.contact_end = nc_blocks;
     if (group.bond_end == group.bond_begin && group.contact_end == group.contact_begin) continue;
     for (std::size_t k = b0; k < b1; ++k) {
-      const BondContact& c = bonds[static_cast<std::size_t>(bond_order[k])];
+      const BondContact& c = bonds[static_cast<std::size_t>(plan.bond_order[k])];
       group.zones |= std::uint64_t{1} << plan.zone[static_cast<std::size_t>(c.i)];
       group.zones |= std::uint64_t{1} << plan.zone[static_cast<std::size_t>(c.j)];
     }
     for (std::size_t k = c0; k < c1; ++k) {
-      const Contact& c = contacts[static_cast<std::size_t>(contact_order[k])];
+      const Contact& c = contacts[static_cast<std::size_t>(plan.contact_order[k])];
       group.zones |= std::uint64_t{1} << plan.zone[static_cast<std::size_t>(c.i)];
       group.zones |= std::uint64_t{1} << plan.zone[static_cast<std::size_t>(c.j)];
     }
     for (Index b = group.bond_begin; b < group.bond_end; ++b) plan.blocks.push_back({static_cast<std::int32_t>(b), true});
     for (Index b = group.contact_begin; b < group.contact_end; ++b) plan.blocks.push_back({static_cast<std::int32_t>(b), false});
-    plan.groups.push_back(std::move(group));
+    ++used;
   }
+  plan.group_count = used;
   plan.bond_blocks.resize(static_cast<std::size_t>(nb_blocks));
   plan.contact_blocks.resize(static_cast<std::size_t>(nc_blocks));
 
   // The schedule: owners, and whom each group waits for.
-  const std::size_t G = plan.groups.size();
-  for (SweepGroup& g : plan.groups) {
+  const std::size_t used_groups = plan.group_count;
+  for (SweepGroup& g : plan.groups()) {
     g.owner = members > 1 ? owner_of(g.zones, D, members) : 0;
     g.before.clear();
     g.after.clear();
   }
   if (members > 1) {
-    for (std::size_t x = 0; x < G; ++x) {
-      SweepGroup& gx = plan.groups[x];
-      for (std::size_t y = 0; y < G; ++y) {
-        const SweepGroup& gy = plan.groups[y];
+    for (std::size_t x = 0; x < used_groups; ++x) {
+      SweepGroup& gx = plan.group_store[x];
+      for (std::size_t y = 0; y < used_groups; ++y) {
+        const SweepGroup& gy = plan.group_store[y];
         if (y == x || gy.owner == gx.owner || (gy.zones & gx.zones) == 0) continue;
         (y < x ? gx.before : gx.after).push_back(static_cast<int>(y));
       }
     }
   }
-  plan.done.reset(G);
+  plan.done.reset(used_groups);
 }
 
 // --- packing ---

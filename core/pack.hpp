@@ -101,15 +101,21 @@ struct SweepPlan {
   std::vector<BondLanes> bond_blocks;
   std::vector<ContactLanes> contact_blocks;
   std::vector<std::int32_t> bond_record, contact_record;  // per lane: its record (-1: padding)
-  std::vector<SweepGroup> groups;   // in sweep order, empty ones dropped
+  std::vector<SweepGroup> group_store;  // the groups in sweep order, empty ones dropped: the first group_count
+  std::size_t group_count = 0;         // (the rest kept with their buffers, so that nothing is allocated a step)
   std::vector<BlockRef> blocks;     // every block in the unknowns' order: group by group, bonds then contacts
   PassFlags done;                   // per group: ordered passes completed in this solve
   // scratch
   std::vector<std::int64_t> stamp;  // per body: the block that last took it
   std::int64_t next_stamp = 0;
   std::vector<std::int32_t> zone;   // per body
-  std::vector<std::int32_t> order, bucket;
+  std::vector<std::int32_t> bucket, bond_order, contact_order;
+  std::vector<Index> bond_first, contact_first, at;
+  std::vector<int> group_of;        // zone x zone -> group (for table_bands bands and table_walls walls)
+  int table_bands = -1, table_walls = -1, table_groups = 0;
 
+  std::span<SweepGroup> groups() { return {group_store.data(), group_count}; }
+  std::span<const SweepGroup> groups() const { return {group_store.data(), group_count}; }
   std::size_t bodies_needed() const { return static_cast<std::size_t>(n_bodies) + static_cast<std::size_t>(members); }
 };
 
@@ -170,11 +176,11 @@ void wait_for_pass(std::atomic<std::uint32_t>& flag, std::uint32_t at_least);
 template <class Fn>
 void ordered_pass(SweepPlan& plan, int rank, int size, std::uint32_t pass, Fn&& fn) {
   if (size == 1) {
-    for (const SweepGroup& g : plan.groups) fn(g);
+    for (const SweepGroup& g : plan.groups()) fn(g);
     return;
   }
-  for (std::size_t k = 0; k < plan.groups.size(); ++k) {
-    const SweepGroup& g = plan.groups[k];
+  for (std::size_t k = 0; k < plan.group_count; ++k) {
+    const SweepGroup& g = plan.group_store[k];
     if (g.owner != rank) continue;
     for (const int y : g.before) wait_for_pass(plan.done[static_cast<std::size_t>(y)], pass + 1);
     if (pass > 0) {

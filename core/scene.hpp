@@ -116,7 +116,7 @@ struct SolverSettings {
   double relaxation = 1.0;     // -, omega of the sweep: R <- R + omega (R_local - R), projected (LMGC90's RELAX)
   bool cap_is_error = false;   // a step reaching the cap stops the run (else: counted, warned)
   double damage_tol = 1e-6;    // -, a move of a bond's beta smaller than this share of itself is not applied
-  DamageScheme damage_scheme = DamageScheme::fixed_point;
+  DamageScheme damage_scheme = DamageScheme::recheck;
   Acceleration acceleration = Acceleration::anderson;
   int depth = 3;               // Anderson: sweeps remembered (1-8)
   bool predict_checks = true;  // accelerated: check also when the sweep's own change predicts convergence

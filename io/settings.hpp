@@ -114,7 +114,7 @@ inline constexpr std::array<Setting<core::SolverSettings>, 10> solver_settings{{
             "taken again at once on the new operators, the step done if it is still below tol, else the sweeps go "
             "on; fixed_point, the sweeps go on until a converged check moves no beta (the earlier default, kept "
             "for comparison)",
-     .default_text = "fixed_point"},
+     .default_text = "recheck"},
     {.key = "acceleration", .type = Type::choice, .choices = acceleration_names,
      .set_choice = [](core::SolverSettings& s, std::size_t k) { s.acceleration = static_cast<core::Acceleration>(k); },
      .get_choice = [](const core::SolverSettings& s) { return static_cast<std::size_t>(s.acceleration); },

@@ -167,10 +167,10 @@ void BM_team_sweep(benchmark::State& st) {
     benchmark::ClobberMemory();
   }
   per_record(st, static_cast<double>(p.records), "record");
-  st.counters["groups"] = static_cast<double>(p.plan.groups.size());
+  st.counters["groups"] = static_cast<double>(p.plan.group_count);
   st.counters["bands"] = p.plan.bands;
   std::size_t waits = 0;
-  for (const auto& g : p.plan.groups) waits += g.before.size() + g.after.size();
+  for (const auto& g : p.plan.groups()) waits += g.before.size() + g.after.size();
   st.counters["waits"] = static_cast<double>(waits);
 }
 

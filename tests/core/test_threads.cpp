@@ -68,7 +68,7 @@ TEST_CASE("nlgs: steps solved by a team of two or three threads are the serial s
     REQUIRE(threaded.state.contacts.cand_R_n == serial.state.contacts.cand_R_n);
     REQUIRE(threaded.state.x == serial.state.x);
     damage_passes += serial.ws.stats.damage_passes;
-    for (const auto& g : threaded.ws.plan.groups) {
+    for (const auto& g : threaded.ws.plan.groups()) {
       other_bond_groups += g.owner > 0 && g.bond_end > g.bond_begin ? 1 : 0;
       other_contact_groups += g.owner > 0 && g.contact_end > g.contact_begin ? 1 : 0;
       waits += g.before.size() + g.after.size();
