@@ -190,8 +190,11 @@ void build_bond_contacts(const Scene& scene, const BondSet& bonds, BondRecords& 
   for (std::size_t q = begin; q < end; ++q) {
     const std::size_t k = static_cast<std::size_t>(rec.bond[q]);
     const Index a = topo.disk_a[k], b = topo.disk_b[k];
-    BondContact c;
-    BondGeometry geo;
+    // (built in place: a local copied in whole after set_bond_operator's stores stalled on store forwarding,
+    // a fifth of the step's time on the paper's cell)
+    BondContact& c = rec.hot[q];
+    BondGeometry& geo = rec.geometry[q];
+    geo.W_nn = geo.W_nt = geo.W_tt = 0.0;
     const double dx = min_image(pred_x[b] - pred_x[a], L);
     const double dy = pred_y[b] - pred_y[a];
     const double dist = std::sqrt(dx * dx + dy * dy);
@@ -230,8 +233,6 @@ void build_bond_contacts(const Scene& scene, const BondSet& bonds, BondRecords& 
     c.R_n = bonds.R_n[k];
     c.R_t = bonds.R_t[k];
     set_bond_operator(c, geo, law, topo.S[k], bonds.beta[k], h, scene.bond_theta);
-    rec.hot[q] = c;
-    rec.geometry[q] = geo;
     rec.beta[q] = bonds.beta[k];
   }
 }

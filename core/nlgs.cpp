@@ -102,16 +102,16 @@ QuadSums quad_chunk(std::span<const Contact> contacts, std::span<const BondConta
   return q;
 }
 
-QuadCheck quad_residual(const std::array<QuadSums, 2 * quad_chunks>& chunks) {
-  QuadSums q;
-  for (const QuadSums& c : chunks) {
-    q.WR2 += c.WR2;
-    q.RWR += c.RWR;
-    q.dv2 += c.dv2;
-    q.dv2r2 += c.dv2r2;
-    q.rdv += c.rdv;
-    q.n += c.n;
-  }
+void add_sums(QuadSums& q, const QuadSums& c) {
+  q.WR2 += c.WR2;
+  q.RWR += c.RWR;
+  q.dv2 += c.dv2;
+  q.dv2r2 += c.dv2r2;
+  q.rdv += c.rdv;
+  q.n += c.n;
+}
+
+QuadCheck residual_of(const QuadSums& q) {
   QuadCheck out;
   out.n_active = q.n;
   if (q.n == 0) return out;
@@ -127,6 +127,12 @@ QuadCheck quad_residual(const std::array<QuadSums, 2 * quad_chunks>& chunks) {
   const double e3 = std::abs(q.rdv) / (N * MeanWRR);
   out.residual = std::max({e1, e2, e3});
   return out;
+}
+
+QuadCheck quad_residual(const std::array<QuadSums, 2 * quad_chunks>& chunks) {
+  QuadSums q;
+  for (const QuadSums& c : chunks) add_sums(q, c);
+  return residual_of(q);
 }
 
 }  // namespace
@@ -419,36 +425,6 @@ double start_blocks(std::span<L> blocks, std::size_t first, bool nncg, SolveWork
   return simd::sum(xx);
 }
 
-// After sweep k, the blocks of unknowns rr: |f|^2 and, when the sweep wrote a new history column (slot
-// w.head), its products with every slot and each slot's product with f.
-template <int D>
-void anderson_dots(Range rr, const SolveWork& w, SolveWork::Dots& d) {
-  const std::size_t s_new = static_cast<std::size_t>(w.head);
-  const float* f = w.f_last.data();
-  const double* hist = w.hist.data();
-  vdouble ff = simd::splat(0.0);
-  vdouble gram[D], rhs[D];
-  for (int s = 0; s < D; ++s) gram[s] = rhs[s] = simd::splat(0.0);
-  for (std::size_t u = rr.begin; u < rr.end; ++u) {
-    const vdouble fn = load_float(f + u * per_block), ft = load_float(f + u * per_block + lanes);
-    ff += fn * fn + ft * ft;
-    if (!w.has_prev) continue;
-    const double* h = hist + u * D * 4 * lanes;
-    const vdouble dfn = simd::load(h + 4 * s_new * lanes), dft = simd::load(h + (4 * s_new + 1) * lanes);
-    for (int s = 0; s < D; ++s) {
-      const vdouble an = simd::load(h + static_cast<std::size_t>(4 * s) * lanes);
-      const vdouble at = simd::load(h + static_cast<std::size_t>(4 * s + 1) * lanes);
-      gram[s] += an * dfn + at * dft;
-      rhs[s] += an * fn + at * ft;
-    }
-  }
-  d.ff += simd::sum(ff);
-  for (int s = 0; s < D; ++s) {
-    d.gram[static_cast<std::size_t>(s)] += simd::sum(gram[s]);
-    d.rhs[static_cast<std::size_t>(s)] += simd::sum(rhs[s]);
-  }
-}
-
 // NNCG after sweep k, the blocks of one chunk: f = g - x_in into f_prev.
 template <class L>
 void nncg_collect(std::span<L> blocks, std::size_t first, SolveWork& w, SolveWork::Dots& d) {
@@ -485,32 +461,26 @@ void nncg_extrapolate(std::span<L> blocks, std::size_t first, SolveWork& w) {
   }
 }
 
-// The bodies' side of the passes above, on bodies [b, e).
+// Anderson, the bodies [b, e) after a sweep and its coefficients: the sweep's velocity change as the new column
+// of the bodies' history (in the slot its records wrote theirs to, when they did), then the next sweep's start,
+// v -= dV gamma (the records' corrections are made by the next sweep, each before its local solve).
 template <int D>
-void anderson_collect_bodies(std::span<const SolverBody> bodies, Range br, SolveWork& w) {
-  const std::size_t s_new = static_cast<std::size_t>(w.head);
-  const bool prev = w.has_prev;
+void anderson_bodies(std::span<SolverBody> bodies, Range br, SolveWork& w) {
+  const int slot = w.column_slot;
   double* __restrict v_prev = w.v_prev.data();
   double* __restrict vhist = w.vhist.data();
+  std::array<double, D> gamma;
+  for (int s = 0; s < D; ++s) gamma[static_cast<std::size_t>(s)] = w.gamma[static_cast<std::size_t>(s)];
+  const bool correct = w.m > 0;
   for (std::size_t k = br.begin; k < br.end; ++k) {
     const double v[3] = {bodies[k].vx, bodies[k].vy, bodies[k].omega};
     double* __restrict vp = v_prev + 3 * k;
-    if (prev) {
-      double* __restrict h = vhist + (k * D + s_new) * 3;
-      for (int a = 0; a < 3; ++a) h[a] = v[a] - vp[a];
+    double* __restrict h = vhist + k * D * 3;
+    if (slot >= 0) {
+      for (int a = 0; a < 3; ++a) h[3 * slot + a] = v[a] - vp[a];
     }
     for (int a = 0; a < 3; ++a) vp[a] = v[a];
-  }
-}
-
-template <int D>
-void anderson_extrapolate_bodies(std::span<SolverBody> bodies, Range br, const SolveWork& w) {
-  if (w.m == 0) return;
-  std::array<double, D> gamma;
-  for (int s = 0; s < D; ++s) gamma[static_cast<std::size_t>(s)] = w.gamma[static_cast<std::size_t>(s)];
-  const double* __restrict vhist = w.vhist.data();
-  for (std::size_t k = br.begin; k < br.end; ++k) {
-    const double* __restrict h = vhist + k * D * 3;
+    if (!correct) continue;
     double c[3] = {0.0, 0.0, 0.0};
     for (int s = 0; s < D; ++s) {
       for (int a = 0; a < 3; ++a) c[a] += gamma[static_cast<std::size_t>(s)] * h[3 * s + a];
@@ -548,10 +518,9 @@ void nncg_extrapolate_bodies(std::span<SolverBody> bodies, Range br, SolveWork& 
 
 // Member 0, after a collect: the new Anderson coefficients (or NNCG's beta) from the chunks' sums; returns
 // |f|^2. Drops the history (restarts) when |f| grew, or when the least-squares problem is singular.
-double accelerate_coefficients(Acceleration kind, SolveWork& w, StepStats& stats) {
+double accelerate_coefficients(Acceleration kind, const SolveWork::Dots& sums, SolveWork& w, StepStats& stats) {
   const int D = w.depth;
-  double ff = 0.0;
-  for (const SolveWork::Dots& d : w.dots) ff += d.ff;
+  const double ff = sums.ff;
   auto restart = [&]() {
     w.ff_min = ff;
     w.m = 0;
@@ -585,8 +554,7 @@ double accelerate_coefficients(Acceleration kind, SolveWork& w, StepStats& stats
   // The new column's products with every slot (row and column `head` of the ring's Gram matrix).
   const int h = w.head;
   for (int t = 0; t < D; ++t) {
-    double g = 0.0;
-    for (const SolveWork::Dots& d : w.dots) g += d.gram[static_cast<std::size_t>(t)];
+    const double g = sums.gram[static_cast<std::size_t>(t)];
     w.gram[static_cast<std::size_t>(h * D + t)] = g;
     w.gram[static_cast<std::size_t>(t * D + h)] = g;
   }
@@ -609,9 +577,7 @@ double accelerate_coefficients(Acceleration kind, SolveWork& w, StepStats& stats
   double trace = 0.0;
   for (int j = 0; j < m; ++j) {
     const int sj = slot[static_cast<std::size_t>(j)];
-    double r = 0.0;
-    for (const SolveWork::Dots& d : w.dots) r += d.rhs[static_cast<std::size_t>(sj)];
-    b(j) = r;
+    b(j) = sums.rhs[static_cast<std::size_t>(sj)];
     for (int l = 0; l < m; ++l) A(j, l) = w.gram[static_cast<std::size_t>(sj * D + slot[static_cast<std::size_t>(l)])];
     trace += A(j, j);
   }
@@ -630,19 +596,24 @@ double accelerate_coefficients(Acceleration kind, SolveWork& w, StepStats& stats
 // One tapped sweep (Anderson): each group's blocks with their history.
 void tapped_sweep(Passes& passes, SolverBody* bodies, double omega, SolveWork& w) {
   const std::size_t hist_block = static_cast<std::size_t>(w.depth) * 4 * lanes;
-  auto tap_at = [&](std::size_t u) {
+  auto tap_at = [&](std::size_t u, SweepSums* sums) {
     LaneTap t;
     t.hist = w.hist.data() + u * hist_block;
     t.gamma = w.m > 0 ? w.gamma.data() : nullptr;
     t.f_prev = w.f_last.data() + u * per_block;
+    t.sums = sums;
     t.depth = w.depth;
     t.slot = w.head;
     t.column = w.has_prev;
     return t;
   };
+  const SweepGroup* first = passes.plan.group_store.data();
   passes.run([&](const SweepGroup& g) {
-    sweep_blocks(bond_span(passes.plan, g), bodies, omega, tap_at(static_cast<std::size_t>(g.first)));
-    sweep_blocks(contact_span(passes.plan, g), bodies, omega, tap_at(contact_first(g)));
+    // (the group's sums: its owner's, added in its order, so that they do not depend on the team)
+    SweepSums* sums = &w.group_sums[static_cast<std::size_t>(&g - first)];
+    *sums = SweepSums{};
+    sweep_blocks(bond_span(passes.plan, g), bodies, omega, tap_at(static_cast<std::size_t>(g.first), sums));
+    sweep_blocks(contact_span(passes.plan, g), bodies, omega, tap_at(contact_first(g), sums));
   });
 }
 
@@ -672,7 +643,9 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
     w.f_last.resize(n);
     w.hist.resize(2 * n * static_cast<std::size_t>(w.depth));
     w.vhist.resize(3 * nbody * static_cast<std::size_t>(w.depth));
+    w.group_sums.resize(plan.group_count);
   }
+  w.column_slot = -1;
   w.m = 0;
   w.head = 0;
   w.has_prev = false;
@@ -683,7 +656,9 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
   CheckPass checker;
   bool check = false;                     // written by member 0 between two barriers
   double calibration = 0.0;               // the last check's residual over its sweep's change
-  double theta = 1.0;                     // predicted checks: below theta tol (0.1 once damage changed)
+  double theta = 1.0;                     // NNCG's predicted checks: below theta tol (0.1 once damage changed)
+  double own_ratio = 1.0;                 // Anderson: the last check's residual over its sweep's own residual
+  double own_at_check = 0.0;
   int last_check = 0;
   const std::size_t nblocks = plan.blocks.size();
   auto member = [&](int rank) {
@@ -711,32 +686,50 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
       if (nncg) {
         plain_sweep(passes, bodies.data(), omega);
       } else {
-        tapped_sweep(passes, bodies.data(), omega, w);
+        tapped_sweep(passes, bodies.data(), omega, w);  // (with its products and its Quad sums, per group)
       }
       sync();
-      // The sweep's change and the new history column.
-      for (std::size_t c = mine.begin; c < mine.end; ++c) {
-        SolveWork::Dots& d = w.dots[c];
-        d = SolveWork::Dots{};
-        const Range rr = chunk_range(nblocks, static_cast<int>(c));
-        const Range br = chunk_range(nbody, static_cast<int>(c));
-        if (nncg) {
-          for_blocks(plan, rr, [&](std::span<BondLanes> b, std::size_t first) { nncg_collect(b, first, w, d); },
+      if (nncg) {
+        // The sweep's change, per chunk.
+        for (std::size_t c = mine.begin; c < mine.end; ++c) {
+          SolveWork::Dots& d = w.dots[c];
+          d = SolveWork::Dots{};
+          for_blocks(plan, chunk_range(nblocks, static_cast<int>(c)),
+                     [&](std::span<BondLanes> b, std::size_t first) { nncg_collect(b, first, w, d); },
                      [&](std::span<ContactLanes> b, std::size_t first) { nncg_collect(b, first, w, d); });
-          nncg_collect_bodies(bodies, br, w);
-        } else {
-          with_depth(w.depth, [&](auto D) { anderson_dots<decltype(D)::value>(rr, w, d); });
-          with_depth(w.depth, [&](auto D) { anderson_collect_bodies<decltype(D)::value>(bodies, br, w); });
+          nncg_collect_bodies(bodies, chunk_range(nbody, static_cast<int>(c)), w);
         }
+        sync();
       }
-      sync();
       if (rank == 0) {
-        const double change = std::sqrt(accelerate_coefficients(kind, w, stats));
-        check = sweep - last_check >= every || sweep == settings.max_sweeps ||
-                (settings.predict_checks && calibration > 0.0 && calibration * change < theta * settings.tol);
+        SolveWork::Dots total;
+        QuadSums own;  // (Anderson: the sweep's Quad sums of its own changes)
+        if (nncg) {
+          for (const SolveWork::Dots& d : w.dots) total.ff += d.ff;
+        } else {
+          for (std::size_t k = 0; k < plan.group_count; ++k) {
+            const SweepSums& g = w.group_sums[k];
+            total.ff += g.ff;
+            for (int t = 0; t < w.depth; ++t) {
+              total.gram[static_cast<std::size_t>(t)] += g.gram[static_cast<std::size_t>(t)];
+              total.rhs[static_cast<std::size_t>(t)] += g.rhs[static_cast<std::size_t>(t)];
+            }
+            add_sums(own, g.quad);
+          }
+          w.column_slot = w.has_prev ? w.head : -1;
+        }
+        const double change = std::sqrt(accelerate_coefficients(kind, total, w, stats));
+        // Predicted: Anderson, the sweep's own Quad residual times the last check's ratio of the two; NNCG, the
+        // change times the last check's residual over its change.
+        const double own_residual = nncg ? 0.0 : residual_of(own).residual;
+        const bool predicted = settings.predict_checks &&
+                               (nncg ? calibration > 0.0 && calibration * change < theta * settings.tol
+                                     : own_ratio * own_residual < settings.tol);
+        check = sweep - last_check >= every || sweep == settings.max_sweeps || predicted;
         if (check) {
           last_check = sweep;
           calibration = change > 0.0 ? 1.0 / change : 0.0;  // times the residual, below
+          own_at_check = own_residual;
         }
       }
       sync();
@@ -751,11 +744,13 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
                                         theta = 0.1;
                                       });
         if (done) break;
-        if (rank == 0) calibration *= stats.residual;
+        if (rank == 0) {
+          calibration *= stats.residual;
+          if (own_at_check > 0.0) own_ratio = stats.residual / own_at_check;
+        }
       }
       // The next sweep's start.
       for (std::size_t c = mine.begin; c < mine.end; ++c) {
-        // (Anderson: the records' corrections are made by the next sweep, each before its local solve)
         const Range br = chunk_range(nbody, static_cast<int>(c));
         if (nncg) {
           for_blocks(plan, chunk_range(nblocks, static_cast<int>(c)),
@@ -763,7 +758,7 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
                      [&](std::span<ContactLanes> b, std::size_t first) { nncg_extrapolate(b, first, w); });
           nncg_extrapolate_bodies(bodies, br, w);
         } else {
-          with_depth(w.depth, [&](auto D) { anderson_extrapolate_bodies<decltype(D)::value>(bodies, br, w); });
+          with_depth(w.depth, [&](auto D) { anderson_bodies<decltype(D)::value>(bodies, br, w); });
         }
       }
       sync();

@@ -92,25 +92,29 @@ class Refresh {
 inline constexpr int max_refreshes = 20;
 
 // What an accelerated solve keeps between its sweeps (Workspace::solve, sized by the first solve, reused).
-// Unknowns: the impulses (R_n, R_t) of the bonds, then of the contacts, in record order (record r, entries 2r
-// and 2r + 1); the body velocities are affine in them (v = v_free + M^-1 H^T R), so every change of the
-// unknowns made outside a sweep is made to the velocities at once, from stored velocity changes.
+// Unknowns: the impulses (R_n, R_t) of the packed records, block by block in the plan's unknowns' order
+// (core/pack.hpp: SweepPlan::blocks, 2 lanes-vectors a block, normal then tangential); the body velocities are
+// affine in them (v = v_free + M^-1 H^T R), so every change of the unknowns made outside a sweep is made to the
+// velocities at once, from stored velocity changes.
 struct SolveWork {
   int depth = 0;                          // slots of the history
   std::vector<float> f_last;              // Anderson, per unknown: the last sweep's change G(x) - x
-  std::vector<double> hist;               // Anderson, per record: `depth` slots of (dF_n, dF_t, dG_n, dG_t)
+  std::vector<double> hist;               // Anderson, per block: `depth` slots of (dF_n, dF_t, dG_n, dG_t)
   std::vector<double> vhist;              // Anderson, per body: `depth` slots of dV (vx, vy, omega)
   std::vector<double> x_in, f_prev, p;    // NNCG, per unknown: the sweep's start and change, the last step
   std::vector<double> vp;                 // NNCG, per body: the last step's velocity change
   std::vector<double> R0;                 // per unknown: the impulses at the start (velocity resync)
   std::vector<double> v0, v_in, v_prev;   // per body (vx, vy, omega): at the start, before and after a sweep
-  // Per chunk of the unknowns (fixed, whatever the team): |f|^2, dF_new . dF_s and dF_s . f per slot.
-  static constexpr int max_depth = 8;
+  // |f|^2, dF_new . dF_s and dF_s . f per slot: NNCG per chunk of the unknowns (fixed, whatever the team),
+  // Anderson per group of the plan (each added up by the tapped sweep as it goes, core/pack.hpp's SweepSums).
+  static constexpr int max_depth = max_tap_depth;
   struct Dots {
     double ff = 0.0;
     std::array<double, max_depth> gram{}, rhs{};
   };
   std::array<Dots, 2 * quad_chunks> dots{};
+  std::vector<SweepSums> group_sums;
+  int column_slot = -1;                   // Anderson: the slot the last sweep wrote its column to (-1: none)
   std::array<double, 2 * quad_chunks> start_sq{};  // per chunk: |x|^2 of the impulses the solve starts from
   double scale_sq = 0.0;                            // Anderson: |x|^2's bound, (|x_0| + |f_1|)^2
   // The small dense problem, kept by member 0.

@@ -510,79 +510,12 @@ inline void solve_lanes(const BondLanes& b, double omega, vdouble Un, vdouble Ut
   relax_bond(b, omega, R_n, R_t, r_n, r_t);
 }
 
-// One sweep over blocks; with a tap (Anderson) each lane's pending correction before its solve and the new
-// history column after it (core/local.hpp's tapped_sweep).
-template <int D, class L>
-inline void sweep_lanes(std::span<L> blocks, SolverBody* bodies, double omega, const LaneTap* tap) {
-  using vfloat = float __attribute__((vector_size(4 * lanes)));
-  const std::size_t per_hist = tap != nullptr ? static_cast<std::size_t>(tap->depth) * 4 * lanes : 0;
-  double gamma[D > 0 ? D : 1] = {};
-  if constexpr (D > 0) {
-    for (int s = 0; s < D; ++s) gamma[s] = tap->gamma[s];
-  }
-  for (std::size_t q = 0; q < blocks.size(); ++q) {
-    L& b = blocks[q];
-    vdouble R_n = simd::load(b.R_n), R_t = simd::load(b.R_t);
-    vdouble c_n = simd::splat(0.0), c_t = simd::splat(0.0);
-    double* h = tap != nullptr ? tap->hist + q * per_hist : nullptr;
-    if constexpr (D > 0) {
-      for (int s = 0; s < D; ++s) {
-        c_n += gamma[s] * simd::load(h + (4 * s + 2) * lanes);
-        c_t += gamma[s] * simd::load(h + (4 * s + 3) * lanes);
-      }
-      R_n -= c_n;
-      R_t -= c_t;
-    }
-    const Frame f = frame(b);
-    Side bi = gather(bodies, b.i), bj = gather(bodies, b.j);
-    vdouble Un, Ut, r_n, r_t;
-    relative(f, bi, bj, Un, Ut);
-    solve_lanes(b, omega, Un, Ut, R_n, R_t, r_n, r_t);
-    const vdouble dn = r_n - R_n, dt = r_t - R_t;
-    apply(f, dn, dt, bi, bj);
-    scatter(bodies, b.i, bi);
-    scatter(bodies, b.j, bj);
-    simd::store(b.R_n, r_n);
-    simd::store(b.R_t, r_t);
-    if (tap != nullptr) {
-      float* fp = tap->f_prev + q * 2 * lanes;
-      if (tap->column) {
-        vfloat fpn, fpt;
-        __builtin_memcpy(&fpn, fp, sizeof fpn);
-        __builtin_memcpy(&fpt, fp + lanes, sizeof fpt);
-        double* col = h + static_cast<std::size_t>(4 * tap->slot) * lanes;
-        simd::store(col, dn - __builtin_convertvector(fpn, vdouble));
-        simd::store(col + lanes, dt - __builtin_convertvector(fpt, vdouble));
-        simd::store(col + 2 * lanes, dn - c_n);
-        simd::store(col + 3 * lanes, dt - c_t);
-      }
-      const vfloat nf = __builtin_convertvector(dn, vfloat), tf = __builtin_convertvector(dt, vfloat);
-      __builtin_memcpy(fp, &nf, sizeof nf);
-      __builtin_memcpy(fp + lanes, &tf, sizeof tf);
-    }
-  }
-}
-
-template <class L>
-inline void sweep_tapped(std::span<L> blocks, SolverBody* bodies, double omega, const LaneTap& tap) {
-  switch (tap.gamma == nullptr ? 0 : tap.depth) {
-    case 0: sweep_lanes<0>(blocks, bodies, omega, &tap); break;
-    case 1: sweep_lanes<1>(blocks, bodies, omega, &tap); break;
-    case 2: sweep_lanes<2>(blocks, bodies, omega, &tap); break;
-    case 3: sweep_lanes<3>(blocks, bodies, omega, &tap); break;
-    case 4: sweep_lanes<4>(blocks, bodies, omega, &tap); break;
-    case 5: sweep_lanes<5>(blocks, bodies, omega, &tap); break;
-    case 6: sweep_lanes<6>(blocks, bodies, omega, &tap); break;
-    case 7: sweep_lanes<7>(blocks, bodies, omega, &tap); break;
-    default: sweep_lanes<8>(blocks, bodies, omega, &tap); break;
-  }
-}
-
 // Quad sums of blocks (core/local.hpp's add_quad per lane), W the local operator.
 struct LaneQuad {
   vdouble WR2{}, RWR{}, dv2{}, dv2r2{}, rdv{};
   int n = 0;
-  void add(vdouble W_nn, vdouble W_nt, vdouble W_tt, vdouble rb_n, vdouble rb_t, vdouble ra_n, vdouble ra_t) {
+  [[gnu::always_inline]] void add(vdouble W_nn, vdouble W_nt, vdouble W_tt, vdouble rb_n, vdouble rb_t, vdouble ra_n,
+                                  vdouble ra_t) {
     const vlong active = (ra_n != 0.0) | (ra_t != 0.0) | (rb_n != 0.0) | (rb_t != 0.0);
     for (int l = 0; l < lanes; ++l) n += active[l] != 0 ? 1 : 0;
     const vdouble Wrb_n = W_nn * rb_n + W_nt * rb_t, Wrb_t = W_nt * rb_n + W_tt * rb_t;
@@ -605,6 +538,119 @@ struct LaneQuad {
     q.n += n;
   }
 };
+
+// The local operator the Quad sums weigh a record's impulses with: W (contacts), the condensed W' (bonds).
+inline void quad_operator(const ContactLanes& b, vdouble& nn, vdouble& nt, vdouble& tt) {
+  nn = simd::load(b.W_nn);
+  nt = simd::load(b.W_nt);
+  tt = simd::load(b.W_tt);
+}
+inline void quad_operator(const BondLanes& b, vdouble& nn, vdouble& nt, vdouble& tt) {
+  nn = simd::load(b.Wp_nn);
+  nt = simd::load(b.Wp_nt);
+  tt = simd::load(b.Wp_tt);
+}
+
+// One sweep over blocks; with a tap (Anderson) each lane's pending correction before its solve and the new
+// history column after it (core/local.hpp's tapped_sweep).
+// D: the history's depth (tap->depth; 0: no tap).
+template <int D, class L>
+inline void sweep_lanes(std::span<L> blocks, SolverBody* bodies, double omega, const LaneTap* tap) {
+  using vfloat = float __attribute__((vector_size(4 * lanes)));
+  constexpr int depth = D;
+  constexpr std::size_t per_hist = static_cast<std::size_t>(D) * 4 * lanes;
+  const bool correct = D > 0 && tap->gamma != nullptr;
+  double gamma[D > 0 ? D : 1] = {};
+  if constexpr (D > 0) {
+    for (int s = 0; s < D; ++s) gamma[s] = correct ? tap->gamma[s] : 0.0;
+  }
+  // The sums (SweepSums), lane by lane.
+  const bool sums = tap != nullptr && tap->sums != nullptr;
+  vdouble ff = simd::splat(0.0), gram[D > 0 ? D : 1], rhs[D > 0 ? D : 1];
+  for (int s = 0; s < (D > 0 ? D : 1); ++s) gram[s] = rhs[s] = simd::splat(0.0);
+  LaneQuad quad;
+  for (std::size_t q = 0; q < blocks.size(); ++q) {
+    L& b = blocks[q];
+    vdouble R_n = simd::load(b.R_n), R_t = simd::load(b.R_t);
+    vdouble c_n = simd::splat(0.0), c_t = simd::splat(0.0);
+    double* h = tap != nullptr ? tap->hist + q * per_hist : nullptr;
+    if constexpr (D > 0) {
+      if (correct) {
+        for (int s = 0; s < D; ++s) {
+          c_n += gamma[s] * simd::load(h + (4 * s + 2) * lanes);
+          c_t += gamma[s] * simd::load(h + (4 * s + 3) * lanes);
+        }
+        R_n -= c_n;
+        R_t -= c_t;
+      }
+    }
+    const Frame f = frame(b);
+    Side bi = gather(bodies, b.i), bj = gather(bodies, b.j);
+    vdouble Un, Ut, r_n, r_t;
+    relative(f, bi, bj, Un, Ut);
+    solve_lanes(b, omega, Un, Ut, R_n, R_t, r_n, r_t);
+    const vdouble dn = r_n - R_n, dt = r_t - R_t;
+    apply(f, dn, dt, bi, bj);
+    scatter(bodies, b.i, bi);
+    scatter(bodies, b.j, bj);
+    simd::store(b.R_n, r_n);
+    simd::store(b.R_t, r_t);
+    if constexpr (D > 0) {
+      float* fp = tap->f_prev + q * 2 * lanes;
+      if (tap->column) {
+        vfloat fpn, fpt;
+        __builtin_memcpy(&fpn, fp, sizeof fpn);
+        __builtin_memcpy(&fpt, fp + lanes, sizeof fpt);
+        double* col = h + static_cast<std::size_t>(4 * tap->slot) * lanes;
+        const vdouble dFn = dn - __builtin_convertvector(fpn, vdouble), dFt = dt - __builtin_convertvector(fpt, vdouble);
+        simd::store(col, dFn);
+        simd::store(col + lanes, dFt);
+        simd::store(col + 2 * lanes, dn - c_n);
+        simd::store(col + 3 * lanes, dt - c_t);
+        if (sums) {
+          for (int s = 0; s < depth; ++s) {
+            const vdouble an = simd::load(h + static_cast<std::size_t>(4 * s) * lanes);
+            const vdouble at = simd::load(h + static_cast<std::size_t>(4 * s + 1) * lanes);
+            gram[s] += an * dFn + at * dFt;
+            rhs[s] += an * dn + at * dt;
+          }
+        }
+      }
+      const vfloat nf = __builtin_convertvector(dn, vfloat), tf = __builtin_convertvector(dt, vfloat);
+      __builtin_memcpy(fp, &nf, sizeof nf);
+      __builtin_memcpy(fp + lanes, &tf, sizeof tf);
+      if (sums) {
+        ff += dn * dn + dt * dt;
+        vdouble Wnn, Wnt, Wtt;
+        quad_operator(b, Wnn, Wnt, Wtt);
+        quad.add(Wnn, Wnt, Wtt, R_n, R_t, r_n, r_t);
+      }
+    }
+  }
+  if (D > 0 && sums) {
+    SweepSums& out = *tap->sums;
+    out.ff += simd::sum(ff);
+    for (int s = 0; s < depth; ++s) {
+      out.gram[static_cast<std::size_t>(s)] += simd::sum(gram[s]);
+      out.rhs[static_cast<std::size_t>(s)] += simd::sum(rhs[s]);
+    }
+    quad.into(out.quad);
+  }
+}
+
+template <class L>
+inline void sweep_tapped(std::span<L> blocks, SolverBody* bodies, double omega, const LaneTap& tap) {
+  switch (tap.depth) {
+    case 1: sweep_lanes<1>(blocks, bodies, omega, &tap); break;
+    case 2: sweep_lanes<2>(blocks, bodies, omega, &tap); break;
+    case 3: sweep_lanes<3>(blocks, bodies, omega, &tap); break;
+    case 4: sweep_lanes<4>(blocks, bodies, omega, &tap); break;
+    case 5: sweep_lanes<5>(blocks, bodies, omega, &tap); break;
+    case 6: sweep_lanes<6>(blocks, bodies, omega, &tap); break;
+    case 7: sweep_lanes<7>(blocks, bodies, omega, &tap); break;
+    default: sweep_lanes<8>(blocks, bodies, omega, &tap); break;
+  }
+}
 
 }  // namespace
 

@@ -19,6 +19,7 @@
 // the interface of the two halves, instead of a barrier per colour.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <memory>
@@ -133,13 +134,25 @@ void pack_group(SweepPlan& plan, const SweepGroup& g, std::span<const Contact> c
 void repack_bond_operators(SweepPlan& plan, const SweepGroup& g, std::span<const BondContact> bonds);
 void unpack_group(const SweepPlan& plan, const SweepGroup& g, std::span<Contact> contacts, std::span<BondContact> bonds);
 
+// What a tapped sweep adds up as it goes, for the accelerated solve (core/nlgs.cpp): the Anderson fit's
+// products (|f|^2 of the sweep's change f; when it writes a history column, each slot's product with the new
+// column and with f) and the Quad sums of the sweep's own changes (r_b a record's impulse before its solve, r_a
+// after it: a Gauss-Seidel measure of the residual, which predicts when a check will pass).
+inline constexpr int max_tap_depth = 8;
+struct SweepSums {
+  double ff = 0.0;
+  std::array<double, max_tap_depth> gram{}, rhs{};
+  QuadSums quad;
+};
+
 // What a tapped (accelerated) sweep of blocks reads and writes beside them (core/local.hpp's SweepTap, per
 // block): `depth` slots of (dF_n, dF_t, dG_n, dG_t), lanes each, and the last change (f_n, f_t) in single
-// precision. Pointers at the first block's.
+// precision. Pointers at the first block's. With `sums`, the sweep's sums are added to it.
 struct LaneTap {
   double* hist = nullptr;
   const double* gamma = nullptr;  // nullptr: no correction
   float* f_prev = nullptr;
+  SweepSums* sums = nullptr;
   int depth = 0;
   int slot = 0;
   bool column = false;
