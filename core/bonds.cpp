@@ -162,6 +162,13 @@ Impulse bond_contact_part(const BondContact& c, const LocalVelocity& U) {
 
 void list_bond_records(const Scene& scene, const BondSet& bonds, BondRecords& rec) {
   const BondTopology& topo = scene.bonds;
+  // (the same list as the last step's while no bond broke: bonds break only at a step's end, collect_bonds)
+  if (rec.listed_broken == bonds.n_broken && rec.listed_size == bonds.size() &&
+      rec.bond.size() == bonds.size() - static_cast<std::size_t>(bonds.n_broken)) {
+    return;
+  }
+  rec.listed_broken = bonds.n_broken;
+  rec.listed_size = bonds.size();
   rec.bond.clear();
   for (std::size_t k = 0; k < bonds.size(); ++k) {
     if (!bonds.broken[k]) rec.bond.push_back(static_cast<Index>(k));

@@ -96,6 +96,8 @@ struct BondRecords {
   std::vector<double> released;           // J, energy each record's bond released this step (settle_bonds)
   std::vector<double> regap;              // J, energy each record's bond gained at its re-measured opening
   std::vector<double> theta_loss;         // J, what each record's spring dissipated numerically (theta > 0.5)
+  Index listed_broken = -1;               // BondSet::n_broken and size when the records were last listed
+  std::size_t listed_size = 0;
 
   std::size_t size() const { return hot.size(); }
   bool empty() const { return hot.empty(); }

@@ -238,7 +238,7 @@ struct Passes {
 void pack_and_warm_start(SweepPlan& plan, std::span<const Contact> contacts, std::span<const BondContact> bonds,
                          SolverBody* bodies, Passes& passes) {
   for (const SweepGroup& g : plan.groups()) {
-    if (owns(g, passes.rank, passes.size)) pack_group(plan, g, contacts, bonds, passes.rank);
+    if (owns(g, passes.rank, passes.size)) pack_group(plan, g, contacts, bonds);
   }
   passes.run([&](const SweepGroup& g) {
     apply_blocks(bond_span(plan, g), bodies, nullptr);
@@ -609,6 +609,12 @@ void tapped_sweep(Passes& passes, SolverBody* bodies, double omega, SolveWork& w
   };
   const SweepGroup* first = passes.plan.group_store.data();
   passes.run([&](const SweepGroup& g) {
+    // The bodies it is the first to touch: their history column and the extrapolation (before their records).
+    for (Index r = g.new_begin; r < g.new_end; ++r) {
+      const std::pair<Index, Index> b = passes.plan.new_bodies[static_cast<std::size_t>(r)];
+      const Range br{static_cast<std::size_t>(b.first), static_cast<std::size_t>(b.second)};
+      with_depth(w.depth, [&](auto D) { anderson_bodies<decltype(D)::value>(std::span<SolverBody>(bodies, br.end), br, w); });
+    }
     // (the group's sums: its owner's, added in its order, so that they do not depend on the team)
     SweepSums* sums = &w.group_sums[static_cast<std::size_t>(&g - first)];
     *sums = SweepSums{};
@@ -750,18 +756,17 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
         }
       }
       // The next sweep's start.
-      for (std::size_t c = mine.begin; c < mine.end; ++c) {
+      for (std::size_t c = mine.begin; c < mine.end && nncg; ++c) {
         const Range br = chunk_range(nbody, static_cast<int>(c));
-        if (nncg) {
+        {
           for_blocks(plan, chunk_range(nblocks, static_cast<int>(c)),
                      [&](std::span<BondLanes> b, std::size_t first) { nncg_extrapolate(b, first, w); },
                      [&](std::span<ContactLanes> b, std::size_t first) { nncg_extrapolate(b, first, w); });
           nncg_extrapolate_bodies(bodies, br, w);
-        } else {
-          with_depth(w.depth, [&](auto D) { anderson_bodies<decltype(D)::value>(bodies, br, w); });
         }
       }
-      sync();
+      // (Anderson: the bodies are moved by the next sweep, each group its own before its records, tapped_sweep)
+      if (nncg) sync();
     }
     // The velocities again from the impulses, v = v_start + M^-1 H^T (R - R_start): the extrapolations moved them
     // by stored differences, whose rounding would otherwise add up from step to step.
@@ -802,7 +807,7 @@ void nlgs_sweeps(std::span<SolverBody> bodies, double omega, int count, SweepPla
 }
 
 void pack_records(std::span<const Contact> contacts, std::span<const BondContact> bonds, SweepPlan& plan) {
-  for (const SweepGroup& g : plan.groups()) pack_group(plan, g, contacts, bonds, g.owner);
+  for (const SweepGroup& g : plan.groups()) pack_group(plan, g, contacts, bonds);
 }
 
 StepStats nlgs_solve(std::span<Contact> contacts, std::span<BondContact> bonds, std::span<SolverBody> bodies,

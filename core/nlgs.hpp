@@ -71,7 +71,7 @@ QuadCheck nlgs_check(std::span<const Contact> contacts, std::span<const SolverBo
 
 // `count` plain sweeps of the packed records (pack_records) split over `team` as `plan` says (benchmarks).
 void nlgs_sweeps(std::span<SolverBody> bodies, double omega, int count, SweepPlan& plan, Team* team);
-// Packs every group of `plan` (each on its owner's dummy body), as a solve does at its start (benchmarks).
+// Packs every group of `plan`, as a solve does at its start (benchmarks).
 void pack_records(std::span<const Contact> contacts, std::span<const BondContact> bonds, SweepPlan& plan);
 
 // What a converged check pass refreshes (the bonds' damage, core/step.cpp): called on every member of the

@@ -92,9 +92,11 @@ Index pack_layout(std::span<const C> records, const std::int32_t* order, std::si
   std::size_t base = lane_record.size();
   for (std::size_t k = 0; k < n; ++k) {
     const C& c = records[static_cast<std::size_t>(order[k])];
+    // (an immovable body is read, never written: records share it freely)
+    const bool fi = plan.fixed[static_cast<std::size_t>(c.i)] != 0, fj = plan.fixed[static_cast<std::size_t>(c.j)] != 0;
     std::int64_t& si = plan.stamp[static_cast<std::size_t>(c.i)];
     std::int64_t& sj = plan.stamp[static_cast<std::size_t>(c.j)];
-    if (fill == lanes || si == block_id || sj == block_id) {
+    if (fill == lanes || (!fi && si == block_id) || (!fj && sj == block_id)) {
       ++block_id;
       ++blocks;
       base = lane_record.size();
@@ -102,8 +104,8 @@ Index pack_layout(std::span<const C> records, const std::int32_t* order, std::si
       fill = 0;
     }
     lane_record[base + static_cast<std::size_t>(fill++)] = order[k];
-    si = block_id;
-    sj = block_id;
+    if (!fi) si = block_id;
+    if (!fj) sj = block_id;
   }
   return blocks;
 }
@@ -111,13 +113,22 @@ Index pack_layout(std::span<const C> records, const std::int32_t* order, std::si
 }  // namespace
 
 void plan_sweeps(std::span<const Contact> contacts, std::span<const BondContact> bonds, Index n_particles,
-                 Index n_bodies, int members, SweepPlan& plan) {
+                 Index n_bodies, int members, SweepPlan& plan, std::int64_t bonds_key,
+                 std::span<const std::uint8_t> immovable) {
   const int D = band_count(n_particles, plan.min_band_particles);
   const int walls = static_cast<int>(std::min<Index>(n_bodies - n_particles, 64 - D));
+  // The bonds' layout is kept while their records are the same (the caller's key) on the same bodies and bands.
+  const bool same_bonds = bonds_key >= 0 && bonds_key == plan.bonds_key && bonds.size() == plan.bond_count &&
+                          D == plan.bands && n_bodies == plan.n_bodies && n_particles == plan.n_particles;
+  plan.bonds_key = bonds_key;
+  plan.bond_count = bonds.size();
+  plan.n_particles = n_particles;
   plan.bands = D;
   plan.n_bodies = n_bodies;
   plan.members = members;
   // Zones of the bodies: bands of the particle numbers, then one per wall.
+  plan.fixed.assign(static_cast<std::size_t>(n_bodies), 0);
+  for (std::size_t b = 0; b < immovable.size() && b < plan.fixed.size(); ++b) plan.fixed[b] = immovable[b];
   plan.zone.resize(static_cast<std::size_t>(n_bodies));
   for (Index b = 0; b < n_bodies; ++b) {
     plan.zone[static_cast<std::size_t>(b)] =
@@ -150,12 +161,16 @@ void plan_sweeps(std::span<const Contact> contacts, std::span<const BondContact>
     order.resize(n);
     for (std::size_t q = 0; q < n; ++q) order[static_cast<std::size_t>(plan.at[static_cast<std::size_t>(plan.bucket[q])]++)] = static_cast<std::int32_t>(q);
   };
-  bucket(bonds, plan.bond_first, plan.bond_order);
+  if (!same_bonds) bucket(bonds, plan.bond_first, plan.bond_order);
   bucket(contacts, plan.contact_first, plan.contact_order);
 
-  // The blocks, group by group (the groups' vectors reused).
+  // The blocks, group by group (the groups' vectors reused; the bonds' from the last plan when they are the same).
   plan.blocks.clear();
-  plan.bond_record.clear();
+  if (!same_bonds) {
+    plan.bond_record.clear();
+    plan.bond_blocks_in.assign(G, 0);
+    plan.bond_zones_in.assign(G, 0);
+  }
   plan.contact_record.clear();
   Index nb_blocks = 0, nc_blocks = 0;
   std::size_t used = 0;
@@ -165,20 +180,24 @@ void plan_sweeps(std::span<const Contact> contacts, std::span<const BondContact>
     group.first = static_cast<Index>(plan.blocks.size());
     group.zones = 0;
     group.bond_begin = nb_blocks;
-    const std::size_t b0 = static_cast<std::size_t>(plan.bond_first[g]), b1 = static_cast<std::size_t>(plan.bond_first[g + 1]);
-    nb_blocks += pack_layout(bonds, plan.bond_order.data() + b0, b1 - b0, plan, plan.bond_record, block_id);
+    if (!same_bonds) {
+      const std::size_t b0 = static_cast<std::size_t>(plan.bond_first[g]), b1 = static_cast<std::size_t>(plan.bond_first[g + 1]);
+      plan.bond_blocks_in[g] = pack_layout(bonds, plan.bond_order.data() + b0, b1 - b0, plan, plan.bond_record, block_id);
+      for (std::size_t k = b0; k < b1; ++k) {
+        const BondContact& c = bonds[static_cast<std::size_t>(plan.bond_order[k])];
+        plan.bond_zones_in[g] |= std::uint64_t{1} << plan.zone[static_cast<std::size_t>(c.i)];
+        plan.bond_zones_in[g] |= std::uint64_t{1} << plan.zone[static_cast<std::size_t>(c.j)];
+      }
+    }
+    nb_blocks += plan.bond_blocks_in[g];
     group.bond_end = nb_blocks;
+    group.zones = plan.bond_zones_in[g];
     group.contact_begin = nc_blocks;
     const std::size_t c0 = static_cast<std::size_t>(plan.contact_first[g]);
     const std::size_t c1 = static_cast<std::size_t>(plan.contact_first[g + 1]);
     nc_blocks += pack_layout(contacts, plan.contact_order.data() + c0, c1 - c0, plan, plan.contact_record, block_id);
     group.contact_end = nc_blocks;
     if (group.bond_end == group.bond_begin && group.contact_end == group.contact_begin) continue;
-    for (std::size_t k = b0; k < b1; ++k) {
-      const BondContact& c = bonds[static_cast<std::size_t>(plan.bond_order[k])];
-      group.zones |= std::uint64_t{1} << plan.zone[static_cast<std::size_t>(c.i)];
-      group.zones |= std::uint64_t{1} << plan.zone[static_cast<std::size_t>(c.j)];
-    }
     for (std::size_t k = c0; k < c1; ++k) {
       const Contact& c = contacts[static_cast<std::size_t>(plan.contact_order[k])];
       group.zones |= std::uint64_t{1} << plan.zone[static_cast<std::size_t>(c.i)];
@@ -191,6 +210,31 @@ void plan_sweeps(std::span<const Contact> contacts, std::span<const BondContact>
   plan.group_count = used;
   plan.bond_blocks.resize(static_cast<std::size_t>(nb_blocks));
   plan.contact_blocks.resize(static_cast<std::size_t>(nc_blocks));
+
+  // Each zone's bodies by the first group that touches the zone (bands: their particle ranges; walls: theirs).
+  plan.new_bodies.clear();
+  {
+    std::uint64_t seen = 0;
+    for (std::size_t k = 0; k < plan.group_count; ++k) {
+      SweepGroup& g = plan.group_store[k];
+      g.new_begin = static_cast<Index>(plan.new_bodies.size());
+      const std::uint64_t fresh = g.zones & ~seen;
+      seen |= g.zones;
+      for (int d = 0; d < D; ++d) {
+        if (fresh & (std::uint64_t{1} << d)) {
+          // (the particles b whose zone, b D / n_particles rounded down, is d)
+          const long long np = n_particles;
+          plan.new_bodies.push_back({static_cast<Index>((d * np + D - 1) / D), static_cast<Index>(((d + 1) * np + D - 1) / D)});
+        }
+      }
+      for (Index b = n_particles; b < n_bodies; ++b) {
+        if ((fresh & (std::uint64_t{1} << plan.zone[static_cast<std::size_t>(b)])) && !plan.fixed[static_cast<std::size_t>(b)]) {
+          plan.new_bodies.push_back({b, b + 1});
+        }
+      }
+      g.new_end = static_cast<Index>(plan.new_bodies.size());
+    }
+  }
 
   // The schedule: owners, and whom each group waits for.
   const std::size_t used_groups = plan.group_count;
@@ -246,8 +290,15 @@ void set_bond_operator_lane(BondLanes& b, int l, const BondContact& c) {
 }  // namespace
 
 void pack_group(SweepPlan& plan, const SweepGroup& g, std::span<const Contact> contacts,
-                std::span<const BondContact> bonds, int member) {
-  const std::int32_t dummy = static_cast<std::int32_t>(plan.n_bodies + member);
+                std::span<const BondContact> bonds) {
+  const std::int32_t dummy = static_cast<std::int32_t>(plan.n_bodies);
+  auto masks = [&](auto& b) {
+    b.write_i = b.write_j = 0;
+    for (int l = 0; l < lanes; ++l) {
+      if (b.i[l] != dummy && !plan.fixed[static_cast<std::size_t>(b.i[l])]) b.write_i |= static_cast<std::uint8_t>(1u << l);
+      if (b.j[l] != dummy && !plan.fixed[static_cast<std::size_t>(b.j[l])]) b.write_j |= static_cast<std::uint8_t>(1u << l);
+    }
+  };
   for (Index k = g.bond_begin; k < g.bond_end; ++k) {
     BondLanes& b = plan.bond_blocks[static_cast<std::size_t>(k)];
     const std::int32_t* rec = plan.bond_record.data() + static_cast<std::size_t>(k) * lanes;
@@ -274,6 +325,7 @@ void pack_group(SweepPlan& plan, const SweepGroup& g, std::span<const Contact> c
       b.R_n[l] = c.R_n;
       b.R_t[l] = c.R_t;
     }
+    masks(b);
   }
   for (Index k = g.contact_begin; k < g.contact_end; ++k) {
     ContactLanes& b = plan.contact_blocks[static_cast<std::size_t>(k)];
@@ -305,6 +357,7 @@ void pack_group(SweepPlan& plan, const SweepGroup& g, std::span<const Contact> c
       b.R_n[l] = c.R_n;
       b.R_t[l] = c.R_t;
     }
+    masks(b);
   }
 }
 
@@ -352,7 +405,7 @@ struct Side {
 // transposed into the six columns (unpack pairs, then swap 128-bit lanes twice: 22 shuffles), and back: the
 // velocity columns transposed into rows (12 shuffles) and stored with a mask (vx, vy, omega only).
 static_assert(sizeof(SolverBody) == 64 && lanes == 8);
-inline Side gather(const SolverBody* body, const std::int32_t* idx) {
+[[gnu::always_inline]] inline Side gather(const SolverBody* body, const std::int32_t* idx) {
   __m512d r[8];
   for (int l = 0; l < 8; ++l) r[l] = _mm512_loadu_pd(&body[idx[l]].vx);
   const __m512d t0 = _mm512_unpacklo_pd(r[0], r[1]), t1 = _mm512_unpackhi_pd(r[0], r[1]);
@@ -367,21 +420,21 @@ inline Side gather(const SolverBody* body, const std::int32_t* idx) {
           vdouble(_mm512_shuffle_f64x2(u1, u5, 0x88)), vdouble(_mm512_shuffle_f64x2(u3, u7, 0x88)),
           vdouble(_mm512_shuffle_f64x2(u0, u4, 0xDD)), vdouble(_mm512_shuffle_f64x2(u2, u6, 0xDD))};
 }
-inline void scatter(SolverBody* body, const std::int32_t* idx, const Side& s) {
+[[gnu::always_inline]] inline void scatter(SolverBody* body, const std::int32_t* idx, std::uint8_t write, const Side& s) {
   const __m512d c0 = __m512d(s.vx), c1 = __m512d(s.vy), c2 = __m512d(s.om);
   const __m512d t0 = _mm512_unpacklo_pd(c0, c1), t1 = _mm512_unpackhi_pd(c0, c1);
   const __m512d t2 = _mm512_unpacklo_pd(c2, c2), t3 = _mm512_unpackhi_pd(c2, c2);
   const __m512d u0 = _mm512_shuffle_f64x2(t0, t2, 0x88), u1 = _mm512_shuffle_f64x2(t0, t2, 0xDD);
   const __m512d u2 = _mm512_shuffle_f64x2(t1, t3, 0x88), u3 = _mm512_shuffle_f64x2(t1, t3, 0xDD);
   // (row l's first three elements: vx, vy, omega of lane l)
-  _mm512_mask_storeu_pd(&body[idx[0]].vx, 0x07, _mm512_shuffle_f64x2(u0, u0, 0x88));
-  _mm512_mask_storeu_pd(&body[idx[1]].vx, 0x07, _mm512_shuffle_f64x2(u2, u2, 0x88));
-  _mm512_mask_storeu_pd(&body[idx[2]].vx, 0x07, _mm512_shuffle_f64x2(u1, u1, 0x88));
-  _mm512_mask_storeu_pd(&body[idx[3]].vx, 0x07, _mm512_shuffle_f64x2(u3, u3, 0x88));
-  _mm512_mask_storeu_pd(&body[idx[4]].vx, 0x07, _mm512_shuffle_f64x2(u0, u0, 0xDD));
-  _mm512_mask_storeu_pd(&body[idx[5]].vx, 0x07, _mm512_shuffle_f64x2(u2, u2, 0xDD));
-  _mm512_mask_storeu_pd(&body[idx[6]].vx, 0x07, _mm512_shuffle_f64x2(u1, u1, 0xDD));
-  _mm512_mask_storeu_pd(&body[idx[7]].vx, 0x07, _mm512_shuffle_f64x2(u3, u3, 0xDD));
+  _mm512_mask_storeu_pd(&body[idx[0]].vx, write & 1 ? 0x07 : 0, _mm512_shuffle_f64x2(u0, u0, 0x88));
+  _mm512_mask_storeu_pd(&body[idx[1]].vx, write & 2 ? 0x07 : 0, _mm512_shuffle_f64x2(u2, u2, 0x88));
+  _mm512_mask_storeu_pd(&body[idx[2]].vx, write & 4 ? 0x07 : 0, _mm512_shuffle_f64x2(u1, u1, 0x88));
+  _mm512_mask_storeu_pd(&body[idx[3]].vx, write & 8 ? 0x07 : 0, _mm512_shuffle_f64x2(u3, u3, 0x88));
+  _mm512_mask_storeu_pd(&body[idx[4]].vx, write & 16 ? 0x07 : 0, _mm512_shuffle_f64x2(u0, u0, 0xDD));
+  _mm512_mask_storeu_pd(&body[idx[5]].vx, write & 32 ? 0x07 : 0, _mm512_shuffle_f64x2(u2, u2, 0xDD));
+  _mm512_mask_storeu_pd(&body[idx[6]].vx, write & 64 ? 0x07 : 0, _mm512_shuffle_f64x2(u1, u1, 0xDD));
+  _mm512_mask_storeu_pd(&body[idx[7]].vx, write & 128 ? 0x07 : 0, _mm512_shuffle_f64x2(u3, u3, 0xDD));
 }
 #else
 template <std::size_t... L>
@@ -389,11 +442,12 @@ inline Side gather(const SolverBody* body, const std::int32_t* idx, std::index_s
   return {vdouble{body[idx[L]].vx...},    vdouble{body[idx[L]].vy...},     vdouble{body[idx[L]].omega...},
           vdouble{body[idx[L]].inv_mx...}, vdouble{body[idx[L]].inv_my...}, vdouble{body[idx[L]].inv_I...}};
 }
-inline Side gather(const SolverBody* body, const std::int32_t* idx) {
+[[gnu::always_inline]] inline Side gather(const SolverBody* body, const std::int32_t* idx) {
   return gather(body, idx, std::make_index_sequence<lanes>{});
 }
-inline void scatter(SolverBody* body, const std::int32_t* idx, const Side& s) {
+[[gnu::always_inline]] inline void scatter(SolverBody* body, const std::int32_t* idx, std::uint8_t write, const Side& s) {
   for (int l = 0; l < lanes; ++l) {
+    if (!(write & (1u << l))) continue;
     SolverBody& b = body[idx[l]];
     b.vx = s.vx[l];
     b.vy = s.vy[l];
@@ -591,8 +645,8 @@ inline void sweep_lanes(std::span<L> blocks, SolverBody* bodies, double omega, c
     solve_lanes(b, omega, Un, Ut, R_n, R_t, r_n, r_t);
     const vdouble dn = r_n - R_n, dt = r_t - R_t;
     apply(f, dn, dt, bi, bj);
-    scatter(bodies, b.i, bi);
-    scatter(bodies, b.j, bj);
+    scatter(bodies, b.i, b.write_i, bi);
+    scatter(bodies, b.j, b.write_j, bj);
     simd::store(b.R_n, r_n);
     simd::store(b.R_t, r_t);
     if constexpr (D > 0) {
@@ -711,8 +765,8 @@ inline void apply_lanes(std::span<const L> blocks, SolverBody* bodies, const dou
     const Frame f = frame(b);
     Side bi = gather(bodies, b.i), bj = gather(bodies, b.j);
     apply(f, dn, dt, bi, bj);
-    scatter(bodies, b.i, bi);
-    scatter(bodies, b.j, bj);
+    scatter(bodies, b.i, b.write_i, bi);
+    scatter(bodies, b.j, b.write_j, bj);
   }
 }
 }  // namespace

@@ -37,14 +37,16 @@ namespace tribo::core {
 using simd::lanes;
 
 // `lanes` contacts (core::Contact's fields, one array each). A padding lane (no record) has the identity
-// operator, no impulse and a body of its own with no velocity and no inverse mass (SweepPlan::dummy), so that
-// solving it changes nothing.
+// operator, no impulse and the dummy body (SweepPlan::n_bodies: no velocity, no inverse mass), so that solving it
+// changes nothing. write_i, write_j: bit l set where lane l's body is written back, which a padding lane's and an
+// immovable body's (a wall driven in every dof) never are: several lanes, and threads, may then read one such body.
 struct alignas(64) ContactLanes {
   std::int32_t i[lanes], j[lanes];
   double nx[lanes], ny[lanes], cni[lanes], cti[lanes], cnj[lanes], ctj[lanes];
   double W_nn[lanes], W_nt[lanes], W_tt[lanes], inv_W_nn[lanes];
   double gap_rate[lanes], mu[lanes], shift[lanes];
   double R_n[lanes], R_t[lanes];
+  std::uint8_t write_i = 0, write_j = 0;
 };
 
 // `lanes` bonds (core::BondContact's fields).
@@ -56,6 +58,7 @@ struct alignas(64) BondLanes {
   double Ku_n[lanes], Ku_t[lanes], hK_n[lanes], hK_t[lanes];
   double gap_rate[lanes], mu[lanes];
   double R_n[lanes], R_t[lanes];
+  std::uint8_t write_i = 0, write_j = 0;
 };
 
 // The records of one zone class, swept as a unit by its owner: its bond blocks, then its contact blocks.
@@ -67,6 +70,8 @@ struct SweepGroup {
   int owner = 0;                               // the member that sweeps it (for SweepPlan::members)
   std::vector<int> before, after;              // groups of other members it waits for: earlier ones in this
                                                // pass, later ones in the pass before
+  Index new_begin = 0, new_end = 0;            // its first bodies: SweepPlan::new_bodies[new_begin, new_end), the
+                                               // ranges of bodies no group before it in the sweep touches
 };
 
 // Passes each group has completed, one cache line each (copies start at zero: a schedule's flags are its own).
@@ -97,7 +102,7 @@ struct SweepPlan {
   Index min_band_particles = 1024;  // particles per band at least (bands: a power of two, at most 16); tests
                                     // lower it to split a small sample
   int bands = 1;
-  Index n_bodies = 0;               // the real bodies; bodies n_bodies + m are the padding lanes' of member m
+  Index n_bodies = 0;               // the real bodies; body n_bodies is the padding lanes' (read, never written)
   int members = 1;                  // the team size the schedule is for
   std::vector<BondLanes> bond_blocks;
   std::vector<ContactLanes> contact_blocks;
@@ -105,32 +110,46 @@ struct SweepPlan {
   std::vector<SweepGroup> group_store;  // the groups in sweep order, empty ones dropped: the first group_count
   std::size_t group_count = 0;         // (the rest kept with their buffers, so that nothing is allocated a step)
   std::vector<BlockRef> blocks;     // every block in the unknowns' order: group by group, bonds then contacts
+  // Body ranges [first, second) by the group that touches them first in a sweep (SweepGroup::new_begin): the
+  // accelerated solve moves a body's velocity there, by its owner, before the group's records read it. Immovable
+  // bodies are in none.
+  std::vector<std::pair<Index, Index>> new_bodies;
   PassFlags done;                   // per group: ordered passes completed in this solve
   // scratch
   std::vector<std::int64_t> stamp;  // per body: the block that last took it
   std::int64_t next_stamp = 0;
   std::vector<std::int32_t> zone;   // per body
+  std::vector<std::uint8_t> fixed;  // per body: immovable (plan_sweeps)
   std::vector<std::int32_t> bucket, bond_order, contact_order;
   std::vector<Index> bond_first, contact_first, at;
   std::vector<int> group_of;        // zone x zone -> group (for table_bands bands and table_walls walls)
+  std::vector<Index> bond_blocks_in;         // per group of the table: its bond blocks (kept with the bonds)
+  std::vector<std::uint64_t> bond_zones_in;  // ... and their zones
+  std::int64_t bonds_key = -1;
+  std::size_t bond_count = 0;
+  Index n_particles = 0;
   int table_bands = -1, table_walls = -1, table_groups = 0;
 
   std::span<SweepGroup> groups() { return {group_store.data(), group_count}; }
   std::span<const SweepGroup> groups() const { return {group_store.data(), group_count}; }
-  std::size_t bodies_needed() const { return static_cast<std::size_t>(n_bodies) + static_cast<std::size_t>(members); }
+  std::size_t bodies_needed() const { return static_cast<std::size_t>(n_bodies) + 1; }
 };
 
 // The step's plan: groups, blocks and which lane holds which record, from the records' bodies only (call after
 // the narrow phase and list_bond_records), and the schedule for a team of `members`. The records' data is
-// packed by pack_group, in the solve.
+// packed by pack_group, in the solve. `immovable` (per body, or empty): 1 for a body no impulse moves (every dof
+// driven at its velocity): records may share it in a block.
+// With bonds_key >= 0, the bonds' part of the layout is kept from the last plan made with the same key (the
+// caller's promise that the bond records are the same ones, in the same order: the step passes its count of
+// broken bonds).
 void plan_sweeps(std::span<const Contact> contacts, std::span<const BondContact> bonds, Index n_particles,
-                 Index n_bodies, int members, SweepPlan& plan);
+                 Index n_bodies, int members, SweepPlan& plan, std::int64_t bonds_key = -1,
+                 std::span<const std::uint8_t> immovable = {});
 
-// Copies group g's records into its blocks (the padding lanes on the dummy body of `member`), with the records'
-// impulses (the warm start); repack_bond_operators copies only the bonds' operators (after a damage refresh:
+// Copies group g's records into its blocks, with the records' impulses (the warm start); repack_bond_operators copies only the bonds' operators (after a damage refresh:
 // the impulses in the blocks are the solve's). unpack_group writes the blocks' impulses back to the records.
 void pack_group(SweepPlan& plan, const SweepGroup& g, std::span<const Contact> contacts,
-                std::span<const BondContact> bonds, int member);
+                std::span<const BondContact> bonds);
 void repack_bond_operators(SweepPlan& plan, const SweepGroup& g, std::span<const BondContact> bonds);
 void unpack_group(const SweepPlan& plan, const SweepGroup& g, std::span<Contact> contacts, std::span<BondContact> bonds);
 

@@ -271,15 +271,35 @@ inline void impulse_powers(const C& c, const SolverBody& vi, const SolverBody& v
   P_j = Rn * (c.nx * vj.vx + c.ny * vj.vy + c.cnj * vj.omega) + Rt * (tx * vj.vx + ty * vj.vy + c.ctj * vj.omega);
 }
 
-// With `heat`, each contact's dissipation is also deposited as heat on its two disks (docs/model.md §5).
-EnergyBudget step_energy(const Scene& scene, Workspace& ws, ThermalState* heat) {
-  const Index np = scene.n_particles, nb = scene.n_bodies();
-  ws.v_mid.resize(static_cast<std::size_t>(nb));
-  for (Index b = 0; b < nb; ++b) {
+// The per-record part of step_energy, in parts that can run in parallel (each value alone; one compiled body,
+// whatever the split): v_mid of the bodies of a range, then each record's powers at it: a contact's (P_i, P_j)
+// into ws.contact_power, a bond's whole impulse's and its unilateral part's (P_i, P_j, Q_i, Q_j) into
+// ws.bond_power.
+[[gnu::noinline]] void mid_velocities(Workspace& ws, RecordRange bodies) {
+  for (std::size_t b = bodies.begin; b < bodies.end; ++b) {
     const BodyVelocity& v0 = ws.v_begin[b];
     const SolverBody& v1 = ws.bodies[b];
     ws.v_mid[b] = {0.5 * (v0.vx + v1.vx), 0.5 * (v0.vy + v1.vy), 0.5 * (v0.omega + v1.omega), 0.0, 0.0, 0.0};
   }
+}
+[[gnu::noinline]] void contact_powers(Workspace& ws, RecordRange contacts, RecordRange bonds) {
+  for (std::size_t k = contacts.begin; k < contacts.end; ++k) {
+    const Contact& c = ws.contacts.hot[k];
+    impulse_powers(c, ws.v_mid[c.i], ws.v_mid[c.j], c.R_n, c.R_t, ws.contact_power[2 * k], ws.contact_power[2 * k + 1]);
+  }
+  for (std::size_t q = bonds.begin; q < bonds.end; ++q) {
+    const BondContact& c = ws.bonds.hot[q];
+    double* P = &ws.bond_power[4 * q];
+    impulse_powers(c, ws.v_mid[c.i], ws.v_mid[c.j], c.R_n, c.R_t, P[0], P[1]);
+    const Impulse ru = bond_contact_part(c, relative_velocity(c, ws.bodies[c.i], ws.bodies[c.j]));
+    impulse_powers(c, ws.v_mid[c.i], ws.v_mid[c.j], ru.n, ru.t, P[2], P[3]);
+  }
+}
+
+// With `heat`, each contact's dissipation is also deposited as heat on its two disks (docs/model.md §5). After
+// record_powers and contact_powers (all parts): adds the powers up in record order.
+EnergyBudget step_energy(const Scene& scene, Workspace& ws, ThermalState* heat) {
+  const Index np = scene.n_particles;
   double W_walls = 0.0, D_contact = 0.0, W_gravity = 0.0;
   // The walls' work is that of the whole impulse on the wall bodies.
   auto add_wall_work = [&](const auto& c, double P_i, double P_j) {
@@ -288,26 +308,20 @@ EnergyBudget step_energy(const Scene& scene, Workspace& ws, ThermalState* heat) 
   };
   const ContactRecords& rec = ws.contacts;
   for (std::size_t k = 0; k < rec.size(); ++k) {
-    const Contact& c = rec.hot[k];
-    double P_i, P_j;
-    impulse_powers(c, ws.v_mid[c.i], ws.v_mid[c.j], c.R_n, c.R_t, P_i, P_j);
-    add_wall_work(c, P_i, P_j);
+    const double P_i = ws.contact_power[2 * k], P_j = ws.contact_power[2 * k + 1];
+    add_wall_work(rec.hot[k], P_i, P_j);
     D_contact -= P_j - P_i;
     if (heat != nullptr) deposit_heat(scene, *heat, rec.disk_a[k], rec.disk_b[k], P_i - P_j);
   }
   // A bond's impulse works on the walls whole; only its unilateral part counts as contact dissipation
   // (the spring part goes to stored energy and damage).
   for (std::size_t q = 0; q < ws.bonds.size(); ++q) {
-    const BondContact& c = ws.bonds.hot[q];
-    double P_i, P_j, Q_i, Q_j;
-    impulse_powers(c, ws.v_mid[c.i], ws.v_mid[c.j], c.R_n, c.R_t, P_i, P_j);
-    add_wall_work(c, P_i, P_j);
-    const Impulse ru = bond_contact_part(c, relative_velocity(c, ws.bodies[c.i], ws.bodies[c.j]));
-    impulse_powers(c, ws.v_mid[c.i], ws.v_mid[c.j], ru.n, ru.t, Q_i, Q_j);
-    D_contact -= Q_j - Q_i;
+    const double* P = &ws.bond_power[4 * q];
+    add_wall_work(ws.bonds.hot[q], P[0], P[1]);
+    D_contact -= P[3] - P[2];
     if (heat != nullptr) {
       const std::size_t b = static_cast<std::size_t>(ws.bonds.bond[q]);
-      deposit_heat(scene, *heat, scene.bonds.disk_a[b], scene.bonds.disk_b[b], Q_i - Q_j);
+      deposit_heat(scene, *heat, scene.bonds.disk_a[b], scene.bonds.disk_b[b], P[2] - P[3]);
     }
   }
   if (scene.gravity_x != 0.0 || scene.gravity_y != 0.0) {
@@ -376,7 +390,12 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
     const int members = solve_members(ws.team, ws.contacts.size() + ws.bonds.size(),
                                       static_cast<std::size_t>(std::max<Index>(0, ws.parallel_from)));
     team = members > 1 ? ws.team : nullptr;
-    plan_sweeps(ws.contacts.hot, ws.bonds.hot, scene.n_particles, scene.n_bodies(), members, ws.plan);
+    ws.immovable.resize(static_cast<std::size_t>(scene.n_bodies()));
+    for (Index b = 0; b < scene.n_bodies(); ++b) {
+      ws.immovable[static_cast<std::size_t>(b)] = scene.inv_mx[b] == 0.0 && scene.inv_my[b] == 0.0 && scene.inv_I[b] == 0.0;
+    }
+    plan_sweeps(ws.contacts.hot, ws.bonds.hot, scene.n_particles, scene.n_bodies(), members, ws.plan,
+                state.bonds.n_broken, ws.immovable);
     // The bond records, split over the team.
     if (bonds) {
       on_team(team, [&](int rank) {
@@ -413,21 +432,32 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
   {
     PhaseTimer timer(ws.times, Phase::update);
     commit_contacts(state, ws, ws.stats.rebuilt);
-    // The step's energy terms before update() (which keeps the velocities in ws.bodies and ws.v_begin).
-    const EnergyBudget de =
-        ws.track_energy || heat != nullptr ? step_energy(scene, ws, heat) : EnergyBudget{};
+    // The step's energy terms (before update(), which keeps the velocities in ws.bodies and ws.v_begin) and the
+    // end of the bonds' step, split over the team; then added up in record order on this thread.
+    const bool energy = ws.track_energy || heat != nullptr;
+    if (energy) {
+      ws.v_mid.resize(static_cast<std::size_t>(scene.n_bodies()));
+      ws.contact_power.resize(2 * ws.contacts.size());
+      ws.bond_power.resize(4 * ws.bonds.size());
+    }
+    if (energy || !ws.bonds.empty()) {
+      on_team(team, [&](int rank) {
+        const int size = team_size(team);
+        if (energy) {
+          mid_velocities(ws, member_records(static_cast<std::size_t>(scene.n_bodies()), rank, size));
+          if (size > 1) team->barrier();
+          contact_powers(ws, member_records(ws.contacts.size(), rank, size), member_records(ws.bonds.size(), rank, size));
+        }
+        const RecordRange r = member_records(ws.bonds.size(), rank, size);
+        if (!ws.bonds.empty()) settle_bonds(scene, state.bonds, ws.bonds, ws.bodies, r.begin, r.end);
+      });
+    }
+    const EnergyBudget de = energy ? step_energy(scene, ws, heat) : EnergyBudget{};
     update(scene, state, ws);
     state.energy.W_walls += de.W_walls;
     state.energy.D_contact += de.D_contact;
     state.energy.W_gravity += de.W_gravity;
-    // The end of the bonds' step: each member settles the records it swept, then one adds them up.
-    if (!ws.bonds.empty()) {
-      on_team(team, [&](int rank) {
-        const RecordRange r = member_records(ws.bonds.size(), rank, team_size(team));
-        settle_bonds(scene, state.bonds, ws.bonds, ws.bodies, r.begin, r.end);
-      });
-      ws.stats.bonds_broken = collect_bonds(scene, state.bonds, ws.bonds, heat);
-    }
+    if (!ws.bonds.empty()) ws.stats.bonds_broken = collect_bonds(scene, state.bonds, ws.bonds, heat);
   }
   if (heat != nullptr) {
     PhaseTimer timer(ws.times, Phase::thermal);

@@ -37,6 +37,7 @@ struct Workspace {
   PhaseTimes times;
   bool track_energy = false;                 // accumulate State::energy (one extra pass per step)
   std::vector<SolverBody> v_mid;             // (v^n + v^n+1)/2 per body, for the energy terms
+  std::vector<double> contact_power, bond_power;  // J, the work of each record's impulse at v_mid (step_energy)
   ContactRecords contacts;                   // this step's contacts
   // The candidates the narrow phase visits when there are bonds: those that are not intact bonds (an intact
   // bond is solved by the bond kernel), in list order. Made again when the list is rebuilt or a bond breaks.
@@ -51,6 +52,7 @@ struct Workspace {
   Team* team = nullptr;                      // threads the solve splits over (nullptr: this thread alone);
                                              // the results are the same whatever the team (core/nlgs.hpp)
   SweepPlan plan;                            // this step's records packed for the solve, and their schedule
+  std::vector<std::uint8_t> immovable;       // per body: every dof held at its velocity (no impulse moves it)
   SolveWork solve;                           // the accelerated solver's history (core/nlgs.hpp)
   Index parallel_from = 4096;                // contacts + bonds from which the team is used (below, the
                                              // barriers cost more than the split saves: cell-medium's 2,235

@@ -34,12 +34,12 @@ TEST_CASE("team: every member runs the job, and no member passes a barrier befor
 }
 
 TEST_CASE("nlgs: steps solved by a team of two or three threads are the serial steps, bit for bit", "[threads][nlgs]") {
-  // A bonded, sheared, frictional cell of 1200 disks (the paper's laws: CZM bonds, cohesion on the lower
+  // A bonded, sheared, frictional cell of 1199 disks (the paper's laws: CZM bonds, cohesion on the lower
   // wall), solved serially and by two and three threads from the same state, the team used however small the step.
   // Each iteration: plain, Anderson and NNCG (their passes between sweeps are split too).
   const auto accel = GENERATE(core::Acceleration::anderson, core::Acceleration::none, core::Acceleration::nncg);
   bench::Cell serial;
-  bench::make_cell(serial, 0.3, 0, 1200, 1.4e-3, true);
+  bench::make_cell(serial, 0.3, 0, 1199, 1.4e-3, true);  // (a count no band divides)
   serial.scene.solver.acceleration = accel;
   INFO("acceleration " << static_cast<int>(accel));
   if (accel != core::Acceleration::none) serial.scene.solver.relaxation = 1.0;
