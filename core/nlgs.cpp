@@ -667,6 +667,19 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
   double own_at_check = 0.0;
   int last_check = 0;
   const std::size_t nblocks = plan.blocks.size();
+  // Anderson can stall on a hard step: its sweeps keep changing the impulses by the same amount, a cycle its short
+  // history does not break, where over-relaxed plain sweeps still converge. Stalled: past stall_after sweeps, the
+  // change |f| has not fallen by a tenth in the last stall_window sweeps (a converging solve's falls
+  // geometrically, Anderson's with rises); then plain sweeps over-relaxed at stall_relaxation to the end of the
+  // step. Measured on cell-small at 1 MPa, 10 m/s, gamma 0.38 N, 8 members of 30,000 steps: 3 capped steps against
+  // 6; the bonded lattice of tests/core/test_relaxation.cpp (up to 400 accelerated sweeps a step at tol 1e-6, on
+  // which over-relaxed plain sweeps are slower than plain ones) and the paper's cell (19-70 sweeps a step at
+  // 1 ms) are not touched. (member 0 decides, between two barriers)
+  constexpr int stall_window = 50;
+  bool stall = false;
+  double stall_mark = 0.0;  // the change to fall below 0.9 of
+  int stall_at = 0;         // the sweep it was set at
+  auto stalled = [&](int) { return stall; };
   auto member = [&](int rank) {
     auto sync = [&]() {
       if (size > 1) team->barrier();
@@ -692,7 +705,8 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
       if (nncg) {
         plain_sweep(passes, bodies.data(), omega);
       } else {
-        tapped_sweep(passes, bodies.data(), omega, w);  // (with its products and its Quad sums, per group)
+        // (past stall_after, plain over-relaxed sweeps: the history is dropped after each, below)
+        tapped_sweep(passes, bodies.data(), stalled(sweep) ? settings.stall_relaxation : omega, w);
       }
       sync();
       if (nncg) {
@@ -725,12 +739,27 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
           w.column_slot = w.has_prev ? w.head : -1;
         }
         const double change = std::sqrt(accelerate_coefficients(kind, total, w, stats));
+        if (!nncg && settings.stall_after > 0 && !stall) {
+          if (stall_at == 0 || change < 0.9 * stall_mark) {
+            stall_mark = change;
+            stall_at = sweep;
+          } else if (sweep - stall_at >= stall_window && sweep > settings.stall_after) {
+            stall = true;
+          }
+        }
+        if (stalled(sweep)) {
+          w.m = 0;
+          w.gamma.fill(0.0);
+        }
         // Predicted: Anderson, the sweep's own Quad residual times the last check's ratio of the two; NNCG, the
         // change times the last check's residual over its change.
         const double own_residual = nncg ? 0.0 : residual_of(own).residual;
+        // (Anderson: only once a check has measured the ratio: a solve that stops at its first sweeps, just below
+        // tol, leaves a kinetic energy that a quiet sample never loses; measured: cell-small's preparation at
+        // 1 MPa stalled at 6.7e-11 J against its rest bound 2.5e-15 J)
         const bool predicted = settings.predict_checks &&
                                (nncg ? calibration > 0.0 && calibration * change < theta * settings.tol
-                                     : own_ratio * own_residual < settings.tol);
+                                     : last_check > 0 && own_ratio * own_residual < settings.tol);
         check = sweep - last_check >= every || sweep == settings.max_sweeps || predicted;
         if (check) {
           last_check = sweep;

@@ -651,6 +651,9 @@ inline void sweep_lanes(std::span<L> blocks, SolverBody* bodies, double omega, c
     simd::store(b.R_t, r_t);
     if constexpr (D > 0) {
       float* fp = tap->f_prev + q * 2 * lanes;
+      // (the change as the history keeps it, in single precision: the fit's f, consistent with its dF columns)
+      const vfloat nf = __builtin_convertvector(dn, vfloat), tf = __builtin_convertvector(dt, vfloat);
+      const vdouble fn = __builtin_convertvector(nf, vdouble), ft = __builtin_convertvector(tf, vdouble);
       if (tap->column) {
         vfloat fpn, fpt;
         __builtin_memcpy(&fpn, fp, sizeof fpn);
@@ -666,15 +669,14 @@ inline void sweep_lanes(std::span<L> blocks, SolverBody* bodies, double omega, c
             const vdouble an = simd::load(h + static_cast<std::size_t>(4 * s) * lanes);
             const vdouble at = simd::load(h + static_cast<std::size_t>(4 * s + 1) * lanes);
             gram[s] += an * dFn + at * dFt;
-            rhs[s] += an * dn + at * dt;
+            rhs[s] += an * fn + at * ft;
           }
         }
       }
-      const vfloat nf = __builtin_convertvector(dn, vfloat), tf = __builtin_convertvector(dt, vfloat);
       __builtin_memcpy(fp, &nf, sizeof nf);
       __builtin_memcpy(fp + lanes, &tf, sizeof tf);
       if (sums) {
-        ff += dn * dn + dt * dt;
+        ff += fn * fn + ft * ft;
         vdouble Wnn, Wnt, Wtt;
         quad_operator(b, Wnn, Wnt, Wtt);
         quad.add(Wnn, Wnt, Wtt, R_n, R_t, r_n, r_t);

@@ -90,7 +90,7 @@ std::string describe_settings(const R& record, const std::array<Setting<R>, N>& 
 inline constexpr std::array<std::string_view, 3> acceleration_names{"none", "anderson", "nncg"};  // core::Acceleration
 inline constexpr std::array<std::string_view, 2> on_cap_names{"warn", "error"};
 inline constexpr std::array<std::string_view, 2> damage_scheme_names{"recheck", "fixed_point"};  // core::DamageScheme
-inline constexpr std::array<Setting<core::SolverSettings>, 10> solver_settings{{
+inline constexpr std::array<Setting<core::SolverSettings>, 12> solver_settings{{
     {.key = "tol", .real = &core::SolverSettings::tol, .doc = "Quad convergence tolerance", .default_text = "1.666e-4",
      .min = 0.0, .min_exclusive = true},
     {.key = "max_sweeps", .type = Type::integer, .integer = &core::SolverSettings::max_sweeps,
@@ -125,9 +125,18 @@ inline constexpr std::array<Setting<core::SolverSettings>, 10> solver_settings{{
     {.key = "depth", .type = Type::integer, .integer = &core::SolverSettings::depth,
      .doc = "acceleration anderson: sweeps its extrapolation remembers", .default_text = "3", .min = 1.0, .max = 8.0},
     {.key = "predict_checks", .type = Type::boolean, .boolean = &core::SolverSettings::predict_checks,
-     .doc = "accelerated: check also when the residual predicted from the sweep's change (scaled at the last check) "
-            "is below tol, not only every check_every sweeps",
+     .doc = "accelerated: once a step has made its first check, check also when the residual predicted from the "
+            "sweep's own Quad measure of its changes (anderson; nncg: from the change) is below tol, not only every "
+            "check_every sweeps",
      .default_text = "true"},
+    {.key = "stall_after", .type = Type::integer, .integer = &core::SolverSettings::stall_after,
+     .doc = "acceleration anderson: past this many sweeps, a step whose sweeps' change has not fallen by a tenth in "
+            "the last 50 has stalled (a cycle the history does not break) and goes on with plain sweeps "
+            "over-relaxed at stall_relaxation to its end (0: never)",
+     .default_text = "400", .min = 0.0},
+    {.key = "stall_relaxation", .real = &core::SolverSettings::stall_relaxation,
+     .doc = "the relaxation omega of the sweeps past stall_after", .default_text = "1.5", .min = 0.0,
+     .min_exclusive = true, .max = 2.0},
     {.key = "on_cap", .type = Type::choice, .choices = on_cap_names,
      .set_choice = [](core::SolverSettings& s, std::size_t k) { s.cap_is_error = k == 1; },
      .get_choice = [](const core::SolverSettings& s) -> std::size_t { return s.cap_is_error ? 1 : 0; },
