@@ -566,3 +566,32 @@ class Overview(unittest.TestCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+@unittest.skipUnless(EXE, "TRIBOSIM_EXE names no tribosim binary")
+class BenchThreads(unittest.TestCase):
+    """scripts/bench_threads.py continues a checkpointed run on one and two threads, in copies: the same sweeps a
+    step either way (a run's results do not depend on the threads), the run left as it was."""
+
+    def test_continues_a_run_on_each_thread_count(self):
+        tmp = tempfile.mkdtemp(prefix="tribosim-bench-")
+        try:
+            out = os.path.join(tmp, "run")
+            args = ["run", DECK, "-o", out, "-q", "--threads", "1"]
+            for k, v in dict(COMMON, **{"output.checkpoint.interval": "1 us"}).items():
+                args += ["--set", "%s=%s" % (k, v)]
+            _run(*args)
+            before = os.path.getmtime(os.path.join(out, "run.json"))
+            md = os.path.join(tmp, "threads.md")
+            p = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "bench_threads.py"), out, "--bin", EXE,
+                                "--window", "0.5 us", "--threads", "1,2", "--repeat", "1", "--md", md],
+                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+            self.assertEqual(p.returncode, 0, p.stdout)
+            with open(md) as f:
+                rows = [line.split("|")[1:-1] for line in f if line.startswith("| run ") and "threads" not in line]
+            self.assertEqual([r[1].strip() for r in rows], ["1", "2"])
+            self.assertEqual(rows[0][3], rows[1][3])  # sweeps a step
+            self.assertEqual(rows[0][5].strip(), "1.00")
+            self.assertEqual(os.path.getmtime(os.path.join(out, "run.json")), before)  # the run itself untouched
+        finally:
+            shutil.rmtree(tmp)
