@@ -28,6 +28,8 @@ struct StepStats {
   int sweeps = 0;              // NLGS sweeps done
   int checks = 0;              // Quad check passes done
   int damage_passes = 0;       // check passes at which the damage update changed a bond (CZM bonds)
+  int first_converged = 0;     // sweeps done at the first check that met tol (0: none did); the sweeps after it
+                               // are the damage's re-convergence
   double residual = 0.0;       // -, max over the Quad criteria of (value / tolerance-scaled bound) * tol
   bool converged = true;
   bool hit_cap = false;

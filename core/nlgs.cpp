@@ -310,6 +310,7 @@ struct CheckPass {
     if (rank == 0) stats.sweeps = sweep;
     measure(plan, bodies, settings.tol, stats, rank, size, team, sync_first);
     if (!converged) return false;
+    if (rank == 0 && stats.first_converged == 0) stats.first_converged = sweep;
     // Converged on these records: refresh them (the sums above are taken, so the records may change).
     if (refresh == nullptr) return true;
     if (stats.damage_passes >= max_refreshes) {

@@ -7,7 +7,11 @@
 #include <utility>
 
 #if defined(__x86_64__) || defined(__i386__)
+// GCC 12 flags the AVX-512 headers' own _mm512_undefined_pd() as maybe uninitialized (GCC bug 105593, fixed in 13).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <immintrin.h>
+#pragma GCC diagnostic pop
 #endif
 
 namespace tribo::core {

@@ -47,6 +47,7 @@ bool SolverTally::after_step(const core::Scene& scene, const core::State& state,
   perf.contact_sweeps += static_cast<double>(st.sweeps) * static_cast<double>(st.n_contacts);
   perf.checks += st.checks;
   perf.damage_passes += st.damage_passes;
+  perf.first_converged += st.first_converged > 0 ? st.first_converged : st.sweeps;
   perf.refresh_limited += st.refresh_limited ? 1 : 0;
   perf.quad_unmet += st.quad_unmet ? 1 : 0;
   perf.restarts += st.restarts;

@@ -214,6 +214,7 @@ std::string performance_json(const Performance& p) {
          ", \"sweeps_per_step\": " + json_number(ratio(p.sweeps, steps)) +
          ", \"ns_per_contact_sweep\": " + json_number(1e9 * ratio(p.solve_s(), p.contact_sweeps)) +
          ", \"rest_in_sweeps\": " + json_number(ratio(ratio(p.step_s() - p.solve_s(), steps), per_sweep)) +
+         ", \"sweeps_to_first_converged\": " + json_number(ratio(p.first_converged, steps)) +
          ", \"checks_per_step\": " + json_number(ratio(p.checks, steps)) +
          ", \"damage_passes_per_step\": " + json_number(ratio(p.damage_passes, steps)) +
          ", \"refresh_limited_steps\": " + json_int(p.refresh_limited) +

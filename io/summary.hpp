@@ -68,6 +68,7 @@ struct Performance {
   double contact_sweeps = 0.0;                            // sum over steps of sweeps x (contacts + bonds)
   double checks = 0.0;                                    // Quad check passes, summed over the steps
   double damage_passes = 0.0;                             // checks at which the damage changed, summed
+  double first_converged = 0.0;                           // sweeps to a step's first converged check, summed
   std::int64_t refresh_limited = 0;                       // steps that ended at core::max_refreshes (damage
                                                           // possibly not converged to solver.damage_tol)
   std::int64_t quad_unmet = 0;                            // steps that ended below the cap on a state failing
@@ -105,7 +106,8 @@ struct RunSummary {
 // "steps", "simulated_time_s", "h_s", "E_kin_J", "E_ref_J", "rest_fraction", "height_before_m",
 // "height_after_m", "mean_sweeps", "capped_steps", "wall_time_s"}, "checkpoint" (bool), "segments": [...],
 // "performance": {"threads", "steps", "ms_per_step", "sweeps_per_step", "ns_per_contact_sweep",
-// "rest_in_sweeps" (the time of everything but the solve, in sweeps), "checks_per_step",
+// "rest_in_sweeps" (the time of everything but the solve, in sweeps), "sweeps_to_first_converged" (per step, the
+// sweeps before its first check that met tol; the rest of its sweeps re-converge after a damage refresh), "checks_per_step",
 // "damage_passes_per_step", "refresh_limited_steps" (steps whose damage was refreshed core::max_refreshes
 // times, the last one still changing bonds), "quad_unmet_steps" (steps that ended below the cap on a state failing
 // Quad on its final operators: 0 by construction, a witness), "restarts_per_step" (accelerated solves), "phase_s": {"<phase>": s}},

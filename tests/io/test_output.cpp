@@ -502,6 +502,7 @@ TEST_CASE("run.json: every field, string escaping, non-finite numbers", "[output
                   {"solve", 12.0},   {"update", 0.5},       {"thermal", 0.75}};
   perf.sweeps = 63375.0;  // 42.25 per step
   perf.contact_sweeps = 6.3375e7;
+  perf.first_converged = 45000.0;  // 30 per step
   perf.checks = 7500.0;         // 5 per step
   perf.damage_passes = 3000.0;  // 2 per step
   summary.run_id = "0123456789abcdef";
@@ -525,7 +526,7 @@ TEST_CASE("run.json: every field, string escaping, non-finite numbers", "[output
   "warnings": ["laws.sample.w: ignored for kind coulomb"],
   "checkpoint": false,
   "segments": [],
-  "performance": {"threads": 2, "steps": 1500, "ms_per_step": 10, "sweeps_per_step": 42.25, "ns_per_contact_sweep": 189.3491124260355, "rest_in_sweeps": 10.5625, "checks_per_step": 5, "damage_passes_per_step": 2, "refresh_limited_steps": 0, "quad_unmet_steps": 0, "restarts_per_step": 0, "phase_s": {"predict": 0.25, "broad_phase": 0.25, "narrow_phase": 1, "free_velocity": 0.25, "solve": 12, "update": 0.5, "thermal": 0.75}},
+  "performance": {"threads": 2, "steps": 1500, "ms_per_step": 10, "sweeps_per_step": 42.25, "ns_per_contact_sweep": 189.3491124260355, "rest_in_sweeps": 10.5625, "sweeps_to_first_converged": 30, "checks_per_step": 5, "damage_passes_per_step": 2, "refresh_limited_steps": 0, "quad_unmet_steps": 0, "restarts_per_step": 0, "phase_s": {"predict": 0.25, "broad_phase": 0.25, "narrow_phase": 1, "free_velocity": 0.25, "solve": 12, "update": 0.5, "thermal": 0.75}},
   "resolved": {
     "time.h": {"value": 1e-08, "unit": "s"},
     "title": {"value": "cell\ttest", "unit": ""},
