@@ -120,7 +120,7 @@ struct SolverSettings {
   Acceleration acceleration = Acceleration::anderson;
   int depth = 3;               // Anderson: sweeps remembered (1-8)
   bool predict_checks = true;  // accelerated: check also when the sweep's own Quad residual predicts convergence
-  int stall_after = 400;       // Anderson: sweeps past which a step whose change has not fallen by a tenth in 50
+  int stall_after = 0;         // Anderson: sweeps past which a step whose change has not fallen by a tenth in 50
                                // has stalled and goes on with plain sweeps relaxed at stall_relaxation (0: never)
   double stall_relaxation = 1.5;  // -, their omega (0: the history is kept; 1: plain)
 };

@@ -132,8 +132,9 @@ inline constexpr std::array<Setting<core::SolverSettings>, 12> solver_settings{{
     {.key = "stall_after", .type = Type::integer, .integer = &core::SolverSettings::stall_after,
      .doc = "acceleration anderson: past this many sweeps, a step whose sweeps' change has not fallen by a tenth in "
             "the last 50 has stalled (a cycle the history does not break) and goes on with plain sweeps "
-            "over-relaxed at stall_relaxation to its end (0: never)",
-     .default_text = "400", .min = 0.0},
+            "over-relaxed at stall_relaxation to its end (0: never; 400 halves the capped steps of cell-small at 1 MPa, "
+            "10 m/s, gamma 0.38 N and caps 2 steps of the paper's cell that converge without it)",
+     .default_text = "0", .min = 0.0},
     {.key = "stall_relaxation", .real = &core::SolverSettings::stall_relaxation,
      .doc = "the relaxation omega of the sweeps past stall_after", .default_text = "1.5", .min = 0.0,
      .min_exclusive = true, .max = 2.0},

@@ -147,7 +147,7 @@ TEST_CASE("settings: check prints every solver setting as its key and value", "[
   const std::string text = io::describe_scene(io::load_deck(lattice, {"time.steps=1", "solver.on_cap=error",
                                                                      "solver.acceleration=nncg", "solver.depth=5"}));
   CHECK(text.find("\nsolver: tol 0.0001666, max_sweeps 1000, check_every 10, relaxation 1, damage_tol 1e-06, damage_scheme recheck, "
-                  "acceleration nncg, depth 5, predict_checks true, stall_after 400, stall_relaxation 1.5, on_cap error\n") != std::string::npos);
+                  "acceleration nncg, depth 5, predict_checks true, stall_after 0, stall_relaxation 1.5, on_cap error\n") != std::string::npos);
 }
 
 TEST_CASE("settings: every output and checks setting is a key, read into its field", "[deck][settings][output]") {
