@@ -343,8 +343,7 @@ void settle_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, std::spa
   }
 }
 
-int collect_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, ThermalState* heat) {
-  const BondTopology& topo = scene.bonds;
+int collect_bonds(BondSet& bonds, BondRecords& rec) {
   int broken_now = 0;
   for (std::size_t q = 0; q < rec.hot.size(); ++q) {
     const std::size_t k = static_cast<std::size_t>(rec.bond[q]);
@@ -352,9 +351,7 @@ int collect_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, ThermalS
     bonds.regap_energy += rec.regap[q];
     bonds.theta_dissipated += rec.theta_loss[q];
     const double released = rec.released[q];
-    if (released == 0.0) continue;  // (adding it would change nothing)
-    bonds.damage_dissipated += released;
-    if (heat != nullptr) deposit_heat(scene, *heat, topo.disk_a[k], topo.disk_b[k], released);
+    if (released != 0.0) bonds.damage_dissipated += released;  // (adding 0 would change nothing)
   }
   bonds.n_broken += broken_now;
   if (broken_now > 0) {  // keep the records to the intact bonds, in order

@@ -66,6 +66,8 @@ struct BondSet {
   std::vector<double> open_n, open_t;     // m, end-of-step jumps of the last step (energy, damage)
   std::vector<std::uint8_t> broken;       // 1 once broken, for good
   std::vector<double> R_n, R_t;           // N s, total impulse of the last step: the next step's warm start
+  std::vector<double> deficit;            // J, each bond's carried heat deficit (<= 0; docs/model.md §5), handed to
+                                          // the pair's contact when it breaks (empty without heat)
   Index n_broken = 0;
   double damage_dissipated = 0.0;         // J, accumulated
   // J, accumulated: energy the bonds gained when their openings were re-measured at the start of a step.
@@ -148,12 +150,12 @@ int update_damage(const Scene& scene, const BondSet& bonds, BondRecords& rec, st
 // After the step's solve, in two parts. settle_bonds, for records [begin, end) (parts can run in parallel:
 // each writes only its bond and its rec.released): accept beta, accumulate u_t, store the end-of-step jumps,
 // break bonds whose beta fell below beta_break (their stored energy goes to damage dissipation).
-// collect_bonds, on one thread, over all records: adds the released energy in record order (with `heat`,
-// deposited as heat on the bond's two disks), counts the broken bonds and drops their records (so the wall
-// forces of the step count only intact bonds). Returns bonds broken now.
+// collect_bonds, on one thread, over all records: adds the released energy in record order (its heat is
+// deposited with the bond's other dissipation, core::step_energy), counts the broken bonds and drops their
+// records (so the wall forces of the step count only intact bonds). Returns bonds broken now.
 void settle_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, std::span<const SolverBody> bodies,
                   std::size_t begin, std::size_t end);
-int collect_bonds(const Scene& scene, BondSet& bonds, BondRecords& rec, ThermalState* heat);
+int collect_bonds(BondSet& bonds, BondRecords& rec);
 
 // Elastic energy stored in the intact bonds at the last step's end-of-step jumps, J.
 double stored_energy(const Scene& scene, const BondSet& bonds);

@@ -57,6 +57,8 @@ struct ContactSet {
   std::vector<Index> cand_a, cand_b;     // disk pairs, a < b, in colour order
   std::vector<double> cand_R_n, cand_R_t;  // N s, last step's impulse of each candidate (warm start)
   std::vector<Index> cand_bond;          // bond of each candidate pair, -1 if none (empty: no bonds)
+  std::vector<double> cand_deficit;      // J, each candidate's carried heat deficit (<= 0; docs/model.md §5), carried
+                                         // over a rebuild as the warm start is (empty without heat)
   std::vector<double> ref_x, ref_y;      // m, disk centres when the list was built
   bool valid = false;
   std::uint64_t generation = 0;          // bumped by every build (caches of the list are keyed on it; not saved)

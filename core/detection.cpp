@@ -8,6 +8,7 @@
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
+#include <utility>
 
 namespace tribo::core {
 
@@ -155,11 +156,13 @@ void colour_order(const Scene& scene, ContactSet& set, CellGrid& grid) {
   }
   std::partial_sum(count.begin(), count.end(), count.begin());
 
-  // Old impulses by key, for the carry-over.
+  // Old impulses and heat deficits by key, for the carry-over.
+  const bool heat = scene.thermal.enabled;
   grid.old_keys.clear();
   for (std::size_t k = 0; k < set.cand_R_n.size(); ++k) {
-    if (set.cand_R_n[k] != 0.0 || set.cand_R_t[k] != 0.0) {
-      grid.old_keys.push_back({pair_key(grid.old_a[k], grid.old_b[k]), set.cand_R_n[k], set.cand_R_t[k]});
+    const double c = k < set.cand_deficit.size() ? set.cand_deficit[k] : 0.0;
+    if (set.cand_R_n[k] != 0.0 || set.cand_R_t[k] != 0.0 || c != 0.0) {
+      grid.old_keys.push_back({pair_key(grid.old_a[k], grid.old_b[k]), set.cand_R_n[k], set.cand_R_t[k], c});
     }
   }
   std::sort(grid.old_keys.begin(), grid.old_keys.end(),
@@ -178,6 +181,11 @@ void colour_order(const Scene& scene, ContactSet& set, CellGrid& grid) {
   set.cand_b.swap(grid.new_b);
   set.cand_R_n.assign(m, 0.0);
   set.cand_R_t.assign(m, 0.0);
+  if (heat) {
+    set.cand_deficit.assign(m, 0.0);
+  } else {
+    set.cand_deficit.clear();
+  }
   if (!grid.old_keys.empty()) {
     for (std::size_t k = 0; k < m; ++k) {
       const PairKey key = pair_key(set.cand_a[k], set.cand_b[k]);
@@ -186,9 +194,13 @@ void colour_order(const Scene& scene, ContactSet& set, CellGrid& grid) {
       if (it != grid.old_keys.end() && it->key == key) {
         set.cand_R_n[k] = it->R_n;
         set.cand_R_t[k] = it->R_t;
+        if (heat) set.cand_deficit[k] = std::exchange(it->deficit, 0.0);
       }
     }
   }
+  // The deficits of the old pairs that found no new one end here (commit_contacts books them).
+  grid.dropped_deficit = 0.0;
+  for (const CellGrid::KeyedImpulse& p : grid.old_keys) grid.dropped_deficit += p.deficit;
 }
 
 }  // namespace tribo::core

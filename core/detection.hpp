@@ -22,7 +22,9 @@ struct CellGrid {
   struct KeyedImpulse {
     PairKey key;
     double R_n, R_t;
+    double deficit;  // J, the pair's carried heat deficit (ContactSet::cand_deficit)
   };
+  double dropped_deficit = 0.0;  // J, set by each colour_order: the deficits of old pairs not in the new list
   std::vector<std::uint64_t> body_colours;  // colours taken at each body
   std::vector<std::uint8_t> pair_colour;
   std::vector<Index> old_a, old_b, new_a, new_b;

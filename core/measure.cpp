@@ -136,6 +136,13 @@ double lower_wall_slip(const Scene& scene, const State& state, const ContactReco
   return n > 0 ? (v_lw - sum / static_cast<double>(n)) / V : nan;
 }
 
+double heat_deficit(const State& state) {
+  double c = 0.0;
+  for (const double x : state.contacts.cand_deficit) c += x;
+  for (const double x : state.bonds.deficit) c += x;
+  return c;
+}
+
 EnergyTerms energy_terms(const Scene& scene, const State& state) {
   const EnergyBudget& b = state.energy;
   EnergyTerms e;
@@ -145,17 +152,24 @@ EnergyTerms energy_terms(const Scene& scene, const State& state) {
   e.E_stored = state.bonds.empty() ? 0.0 : stored_energy(scene, state.bonds);
   e.D_damage = state.bonds.damage_dissipated;
   e.D_contact = b.D_contact;
+  e.E_coh = b.E_coh;
   e.E_regap = state.bonds.regap_energy;
   e.D_theta = state.bonds.theta_dissipated;
   // Relative defect of W = Delta, scaled by the larger side in magnitude (0 when both are 0).
   const double dK = e.E_kin - b.E_kin0, dS = e.E_stored - b.E_stored0;
   const double work = e.W_walls + e.W_gravity + e.E_regap;
-  const double change = dK + dS + e.D_damage + e.D_contact + e.D_theta;
+  const double change = dK + dS + e.D_damage + e.D_contact + e.D_theta + e.E_coh;
   const double scale = std::max(std::abs(e.W_walls) + std::abs(e.W_gravity) + std::abs(e.E_regap),
                                 std::abs(dK) + std::abs(dS) + std::abs(e.D_damage) + std::abs(e.D_contact) +
-                                    std::abs(e.D_theta));
+                                    std::abs(e.D_theta) + std::abs(e.E_coh));
+  if (state.heat.enabled()) {
+    e.D_deferred = heat_deficit(state);
+    e.D_unrepaid = state.heat.deficit_lost;
+  }
   e.residual = scale > 0.0 ? (work - change) / scale : 0.0;
-  e.error = scale > 0.0 ? (std::abs(e.E_regap) + std::abs(e.D_theta) + std::abs(work - change)) / scale : 0.0;
+  e.error = scale > 0.0
+                ? (std::abs(e.E_regap) + std::abs(e.D_theta) + std::abs(e.D_unrepaid) + std::abs(work - change)) / scale
+                : 0.0;
   return e;
 }
 

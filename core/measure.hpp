@@ -56,7 +56,8 @@ double lower_wall_slip(const Scene& scene, const State& state, const ContactReco
 // --- energy budget (docs/model.md §8, mechanical part) ---
 
 // The terms of W_walls + W_gravity + E_regap = (E_kin - E_kin0) + (E_stored - E_stored0) + D_damage + D_contact
-// + D_theta.
+// + D_theta + E_coh, and with heat, of the heat generated: Q_gen = psi (D_damage + D_contact - D_deferred -
+// D_unrepaid).
 struct EnergyTerms {
   double W_walls = 0.0;    // J, work of the walls on the sample since t = 0 (State::energy)
   double W_gravity = 0.0;  // J, work of gravity on the sample since t = 0 (State::energy)
@@ -66,19 +67,27 @@ struct EnergyTerms {
   double D_contact = 0.0;  // J, State::energy.D_contact
   double E_regap = 0.0;    // J, BondSet::regap_energy: stored in the bonds by re-measuring their openings
   double D_theta = 0.0;    // J, BondSet::theta_dissipated: a bond_theta > 0.5 spring's numerical damping
+  double E_coh = 0.0;      // J, State::energy.E_coh: stored in the cohesive laws' pull inside d_w
+  double D_deferred = 0.0; // J, <= 0, heat_deficit(): the live interactions' carried heat deficits (heat
+                           // deposited ahead of their dissipation, repaid by their later steps)
+  double D_unrepaid = 0.0; // J, <= 0, ThermalState::deficit_lost: the deficits of interactions that ended
   // -, relative defect of the balance: (W - Delta) / scale with W = W_walls + W_gravity + E_regap and
   // Delta = (E_kin - E_kin0) + (E_stored - E_stored0) + D_damage + D_contact + D_theta; the scale is
   // max(|W_walls| + |W_gravity| + |E_regap|, |E_kin - E_kin0| + |E_stored - E_stored0| + |D_damage| + |D_contact|), the
   // larger side of the balance in magnitude (the walls' work once the walls drive the sample, yet never 0
   // while anything moves); the residual is 0 when the scale is 0 (at t = 0, or nothing happened).
   double residual = 0.0;
-  // -, the share of the balance that is numerical, not physical: (|E_regap| + |D_theta| + |W - Delta|) / scale.
+  // -, the share of the balance that is numerical, not physical: (|E_regap| + |D_theta| + |D_unrepaid| +
+  // |W - Delta|) / scale.
   // E_regap is energy the time discretization made or destroyed (the step's linearized kinematics), D_theta
   // what a bond_theta above 0.5 damps; the defect is what no term accounts for (a fault). E_regap vanishes
   // as h -> 0.
   double error = 0.0;
 };
 EnergyTerms energy_terms(const Scene& scene, const State& state);
+
+// J, <= 0: the sum of the carried heat deficits of the candidates and the bonds (docs/model.md §5; 0 without heat).
+double heat_deficit(const State& state);
 
 // Records E_kin0 and E_stored0 of the balance into state.energy from the current state (call at t = 0).
 void record_initial_energy(const Scene& scene, State& state);

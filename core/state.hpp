@@ -21,12 +21,14 @@ struct BodyVelocity {
 
 // Mechanical energy budget of the sample (docs/model.md §8), J, accumulated from t = 0 when the workspace's
 // track_energy is on. Balance: W_walls + W_gravity = (E_kin - E_kin0) + (E_stored - E_stored0)
-// + D_damage + D_contact, with E_kin = kinetic_energy(), E_stored = stored_energy(), D_damage =
+// + D_damage + D_contact + E_coh, with E_kin = kinetic_energy(), E_stored = stored_energy(), D_damage =
 // bonds.damage_dissipated; energy_residual() is its relative defect.
 struct EnergyBudget {
   double W_walls = 0.0;    // work done on the sample by the walls (contact impulses on wall bodies)
   double W_gravity = 0.0;  // work of gravity on the sample
-  double D_contact = 0.0;  // dissipated by contact impulses (unilateral, friction, cohesion, bonds' contact part)
+  double D_contact = 0.0;  // dissipated by contact impulses (unilateral, friction, bonds' contact part)
+  double E_coh = 0.0;      // stored in the cohesive laws' constant pull inside d_w, V(g) = -gamma (d_w - g)+:
+                           // the work of the shift gamma h, sum of gamma h U_mid,n (docs/model.md §8)
   double E_kin0 = 0.0, E_stored0 = 0.0;  // at t = 0
   friend bool operator==(const EnergyBudget&, const EnergyBudget&) = default;
 };

@@ -182,6 +182,9 @@ void commit_contacts(State& state, Workspace& ws, bool rebuilt) {
   if (rebuilt) std::swap(state.contacts, ws.next_list);
   ContactSet& set = state.contacts;
   for (const Index k : ws.cleared) set.cand_R_n[k] = set.cand_R_t[k] = 0.0;
+  // A pair's heat deficit stays in its candidate slot while it is a candidate (out of contact for a while, it
+  // is repaid when the contact returns); a pair the rebuild dropped takes its deficit out of the carry.
+  if (rebuilt && !set.cand_deficit.empty()) state.heat.deficit_lost += ws.grid.dropped_deficit;
   const ContactRecords& rec = ws.contacts;
   for (std::size_t k = 0; k < rec.size(); ++k) {
     set.cand_R_n[rec.cand[k]] = rec.hot[k].R_n;
@@ -273,7 +276,7 @@ inline void impulse_powers(const C& c, const SolverBody& vi, const SolverBody& v
 
 // The per-record part of step_energy, in parts that can run in parallel (each value alone; one compiled body,
 // whatever the split): v_mid of the bodies of a range, then each record's powers at it: a contact's (P_i, P_j)
-// into ws.contact_power, a bond's whole impulse's and its unilateral part's (P_i, P_j, Q_i, Q_j) into
+// and, inside d_w, its dissipation -rho . U_mid and its cohesive shift's power gamma h U_mid,n into ws.contact_power, a bond's whole impulse's and its unilateral part's (P_i, P_j, Q_i, Q_j) into
 // ws.bond_power.
 [[gnu::noinline]] void mid_velocities(Workspace& ws, RecordRange bodies) {
   for (std::size_t b = bodies.begin; b < bodies.end; ++b) {
@@ -285,7 +288,19 @@ inline void impulse_powers(const C& c, const SolverBody& vi, const SolverBody& v
 [[gnu::noinline]] void contact_powers(Workspace& ws, RecordRange contacts, RecordRange bonds) {
   for (std::size_t k = contacts.begin; k < contacts.end; ++k) {
     const Contact& c = ws.contacts.hot[k];
-    impulse_powers(c, ws.v_mid[c.i], ws.v_mid[c.j], c.R_n, c.R_t, ws.contact_power[2 * k], ws.contact_power[2 * k + 1]);
+    double* P = &ws.contact_power[4 * k];
+    impulse_powers(c, ws.v_mid[c.i], ws.v_mid[c.j], c.R_n, c.R_t, P[0], P[1]);
+    if (c.shift == 0.0) {
+      P[2] = P[0] - P[1];
+      P[3] = 0.0;
+      continue;
+    }
+    // (-rho . U_mid from rho itself: 0 exactly while the pull alone acts, rho = 0)
+    double A_i, A_j, C_i, C_j;
+    impulse_powers(c, ws.v_mid[c.i], ws.v_mid[c.j], c.R_n + c.shift, c.R_t, A_i, A_j);
+    impulse_powers(c, ws.v_mid[c.i], ws.v_mid[c.j], c.shift, 0.0, C_i, C_j);
+    P[2] = A_i - A_j;
+    P[3] = C_j - C_i;
   }
   for (std::size_t q = bonds.begin; q < bonds.end; ++q) {
     const BondContact& c = ws.bonds.hot[q];
@@ -296,32 +311,55 @@ inline void impulse_powers(const C& c, const SolverBody& vi, const SolverBody& v
   }
 }
 
-// With `heat`, each contact's dissipation is also deposited as heat on its two disks (docs/model.md §5). After
-// record_powers and contact_powers (all parts): adds the powers up in record order.
-EnergyBudget step_energy(const Scene& scene, Workspace& ws, ThermalState* heat) {
+// A bond broken with a heat deficit (rare: its stored energy is released at the break) hands it to its pair's
+// candidate slot, whose contact repays it; a pair that is no candidate (opened past the list's reach) ends it.
+void hand_over_deficit(ContactSet& set, Index bond, double c, ThermalState& heat) {
+  const auto it = std::find(set.cand_bond.begin(), set.cand_bond.end(), bond);
+  if (it == set.cand_bond.end()) {
+    heat.deficit_lost += c;
+    return;
+  }
+  set.cand_deficit[static_cast<std::size_t>(it - set.cand_bond.begin())] += c;
+}
+
+// A contact's impulse R = rho - gamma h e_n (its cohesive shift inside d_w) dissipates -rho . U_mid; the
+// shift's part gamma h U_mid,n is the change of the cohesion's potential, stored (E_coh). With `heat`, each
+// interaction's dissipation (a bond's: its unilateral part and the energy its damage released) is deposited
+// on its two disks with the interaction's carried deficit (deposit_heat; docs/model.md §5); a bond broken in
+// this step hands its deficit to its pair's candidate slot. After mid_velocities and contact_powers (all
+// parts) and settle_bonds: adds up in record order.
+EnergyBudget step_energy(const Scene& scene, State& state, Workspace& ws, ThermalState* heat) {
   const Index np = scene.n_particles;
-  double W_walls = 0.0, D_contact = 0.0, W_gravity = 0.0;
+  double W_walls = 0.0, D_contact = 0.0, W_gravity = 0.0, E_coh = 0.0;
   // The walls' work is that of the whole impulse on the wall bodies.
   auto add_wall_work = [&](const auto& c, double P_i, double P_j) {
     if (c.i >= np) W_walls += P_i;
     if (c.j >= np) W_walls -= P_j;
   };
   const ContactRecords& rec = ws.contacts;
+  ContactSet& set = state.contacts;
   for (std::size_t k = 0; k < rec.size(); ++k) {
-    const double P_i = ws.contact_power[2 * k], P_j = ws.contact_power[2 * k + 1];
-    add_wall_work(rec.hot[k], P_i, P_j);
-    D_contact -= P_j - P_i;
-    if (heat != nullptr) deposit_heat(scene, *heat, rec.disk_a[k], rec.disk_b[k], P_i - P_j);
+    const double* P = &ws.contact_power[4 * k];
+    add_wall_work(rec.hot[k], P[0], P[1]);
+    const double d = P[2];
+    D_contact += d;
+    E_coh += P[3];
+    if (heat != nullptr) {
+      deposit_heat(scene, *heat, rec.disk_a[k], rec.disk_b[k], d, set.cand_deficit[static_cast<std::size_t>(rec.cand[k])]);
+    }
   }
   // A bond's impulse works on the walls whole; only its unilateral part counts as contact dissipation
   // (the spring part goes to stored energy and damage).
   for (std::size_t q = 0; q < ws.bonds.size(); ++q) {
     const double* P = &ws.bond_power[4 * q];
     add_wall_work(ws.bonds.hot[q], P[0], P[1]);
-    D_contact -= P[3] - P[2];
+    const double d = P[2] - P[3];
+    D_contact += d;
     if (heat != nullptr) {
       const std::size_t b = static_cast<std::size_t>(ws.bonds.bond[q]);
-      deposit_heat(scene, *heat, scene.bonds.disk_a[b], scene.bonds.disk_b[b], P[2] - P[3]);
+      double& c = state.bonds.deficit[b];
+      deposit_heat(scene, *heat, scene.bonds.disk_a[b], scene.bonds.disk_b[b], d + ws.bonds.released[q], c);
+      if (state.bonds.broken[b] && c != 0.0) hand_over_deficit(set, static_cast<Index>(b), std::exchange(c, 0.0), *heat);
     }
   }
   if (scene.gravity_x != 0.0 || scene.gravity_y != 0.0) {
@@ -333,6 +371,7 @@ EnergyBudget step_energy(const Scene& scene, Workspace& ws, ThermalState* heat) 
   e.W_walls = W_walls;
   e.D_contact = D_contact;
   e.W_gravity = W_gravity;
+  e.E_coh = E_coh;
   return e;
 }
 
@@ -437,7 +476,7 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
     const bool energy = ws.track_energy || heat != nullptr;
     if (energy) {
       ws.v_mid.resize(static_cast<std::size_t>(scene.n_bodies()));
-      ws.contact_power.resize(2 * ws.contacts.size());
+      ws.contact_power.resize(4 * ws.contacts.size());
       ws.bond_power.resize(4 * ws.bonds.size());
     }
     if (energy || !ws.bonds.empty()) {
@@ -452,12 +491,13 @@ StepStatus step(const Scene& scene, State& state, Workspace& ws) {
         if (!ws.bonds.empty()) settle_bonds(scene, state.bonds, ws.bonds, ws.bodies, r.begin, r.end);
       });
     }
-    const EnergyBudget de = energy ? step_energy(scene, ws, heat) : EnergyBudget{};
+    const EnergyBudget de = energy ? step_energy(scene, state, ws, heat) : EnergyBudget{};
     update(scene, state, ws);
     state.energy.W_walls += de.W_walls;
     state.energy.D_contact += de.D_contact;
     state.energy.W_gravity += de.W_gravity;
-    if (!ws.bonds.empty()) ws.stats.bonds_broken = collect_bonds(scene, state.bonds, ws.bonds, heat);
+    state.energy.E_coh += de.E_coh;
+    if (!ws.bonds.empty()) ws.stats.bonds_broken = collect_bonds(state.bonds, ws.bonds);
   }
   if (heat != nullptr) {
     PhaseTimer timer(ws.times, Phase::thermal);

@@ -37,7 +37,8 @@ struct Workspace {
   PhaseTimes times;
   bool track_energy = false;                 // accumulate State::energy (one extra pass per step)
   std::vector<SolverBody> v_mid;             // (v^n + v^n+1)/2 per body, for the energy terms
-  std::vector<double> contact_power, bond_power;  // J, the work of each record's impulse at v_mid (step_energy)
+  std::vector<double> contact_power, bond_power;  // J, the work of each record's impulse at v_mid (step_energy;
+                                                  // a contact's 4: P_i, P_j, -rho . U_mid, its shift's; a bond's 4)
   ContactRecords contacts;                   // this step's contacts
   // The candidates the narrow phase visits when there are bonds: those that are not intact bonds (an intact
   // bond is solved by the bond kernel), in list order. Made again when the list is rebuilt or a bond breaks.

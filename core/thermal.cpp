@@ -154,7 +154,11 @@ void init_thermal(Scene& scene, State& state) {
   ThermalState& th = state.heat;
   net = ThermalNetwork{};
   th = ThermalState{};
+  state.bonds.deficit.clear();
   if (!scene.thermal.enabled) return;
+  state.bonds.deficit.assign(state.bonds.size(), 0.0);
+  if (state.contacts.cand_deficit.size() != state.contacts.cand_a.size())
+    state.contacts.cand_deficit.assign(state.contacts.cand_a.size(), 0.0);
   const std::size_t n = scene.r.size();
   const Material& m = scene.material;
   net.n_disks = static_cast<Index>(n);

@@ -23,6 +23,7 @@
 // A scene without a thermal section has thermal.enabled false: nothing is allocated, no pass runs.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -55,6 +56,8 @@ struct ThermalState {
   int since = 0;                    // mechanical steps since the last thermal step
   double Q_gen = 0.0;               // J, generated (psi x dissipated), accumulated
   double Q_out = 0.0;               // J, heat that left through fixed-temperature disks (in: negative)
+  double deficit_lost = 0.0;        // J, <= 0: the carried deficits of the interactions that ended with one (heat
+                                    // deposited ahead of a dissipation that never came; docs/model.md §5)
   double E_internal0 = 0.0;         // J, internal energy at t = 0 (relative to T0)
   double dt_bound = 0.0;            // s, explicit stability bound at the last thermal step
   std::int64_t thermal_steps = 0;   // thermal steps done
@@ -96,9 +99,15 @@ double internal_energy(const Scene& scene, const ThermalState& th);
 // Relative defect of the heat balance Q_gen = (E_internal - E_internal0) + Q_out (0 when nothing moved).
 double heat_residual(const Scene& scene, const ThermalState& th);
 
-// Deposit the heat `D` (J, dissipated at the interaction of disks a and b) as psi D / 2 on each.
-inline void deposit_heat(const Scene& scene, ThermalState& th, Index a, Index b, double D) {
-  const double q = 0.5 * scene.thermal.psi * D;
+// Deposits the step's dissipation `d` (J) of the interaction of disks a and b, which carries the deficit `c`
+// (<= 0; docs/model.md §5): x = c + d, psi max(0, x) / 2 on each disk, and c = min(0, x). A step in which the
+// interaction hands energy back (d < 0: the constraints act at the position level) deposits nothing and
+// leaves the interaction owing that much dissipation, repaid first by its later steps.
+inline void deposit_heat(const Scene& scene, ThermalState& th, Index a, Index b, double d, double& c) {
+  const double x = c + d;
+  c = std::min(0.0, x);
+  if (!(x > 0.0)) return;
+  const double q = 0.5 * scene.thermal.psi * x;
   th.pending[static_cast<std::size_t>(a)] += q;
   th.pending[static_cast<std::size_t>(b)] += q;
   th.Q_gen += 2.0 * q;

@@ -70,19 +70,23 @@ enum class Extent {
   disks,       // every disk
   candidates,  // the Verlet list's pairs: as many as the checkpoint's cand_a (read first)
   cand_bonds,  // a candidate's bond: the candidates when the scene has bonds, else none
+  cand_heat,   // a candidate's heat deficit: the candidates when the scene has heat, else none
+  bond_heat,   // a bond's heat deficit: the bonds when the scene has heat, else none
   list_disks,  // the list's reference centres: the disks when the list is valid, else none
   bonds,
   nodes,       // thermal nodes
 };
 struct Extents {
-  std::size_t bodies = 0, disks = 0, candidates = static_cast<std::size_t>(-1), cand_bonds = 0, list_disks = 0,
-              bonds = 0, nodes = 0;
+  std::size_t bodies = 0, disks = 0, candidates = static_cast<std::size_t>(-1), cand_bonds = 0, cand_heat = 0,
+              list_disks = 0, bonds = 0, bond_heat = 0, nodes = 0;
   std::size_t& of(Extent e) {
     switch (e) {
       case Extent::bodies: return bodies;
       case Extent::disks: return disks;
       case Extent::candidates: return candidates;
       case Extent::cand_bonds: return cand_bonds;
+      case Extent::cand_heat: return cand_heat;
+      case Extent::bond_heat: return bond_heat;
       case Extent::list_disks: return list_disks;
       case Extent::bonds: return bonds;
       case Extent::nodes: break;
@@ -167,12 +171,13 @@ constexpr std::array<Array<State>, 8> body_arrays{{
 }};
 // The Verlet list as it stands (its order is the sweep order: a rebuilt list would differ bitwise); `valid`
 // is the group's attribute, read first (it gives the reference centres' extent).
-constexpr std::array<Array<ContactSet>, 7> contact_arrays{{
+constexpr std::array<Array<ContactSet>, 8> contact_arrays{{
     {"cand_a", Extent::candidates, nullptr, &ContactSet::cand_a},
     {"cand_b", Extent::candidates, nullptr, &ContactSet::cand_b},
     {"cand_R_n", Extent::candidates, &ContactSet::cand_R_n},
     {"cand_R_t", Extent::candidates, &ContactSet::cand_R_t},
     {"cand_bond", Extent::cand_bonds, nullptr, &ContactSet::cand_bond},
+    {"cand_deficit", Extent::cand_heat, &ContactSet::cand_deficit},
     {"ref_x", Extent::list_disks, &ContactSet::ref_x},
     {"ref_y", Extent::list_disks, &ContactSet::ref_y},
 }};
@@ -183,7 +188,7 @@ constexpr std::array<Array<core::BondTopology>, 2> bond_pairs{{
     {"disk_b", Extent::bonds, nullptr, &core::BondTopology::disk_b},
 }};
 // The bonds' evolving part.
-constexpr std::array<Array<BondSet>, 7> bond_arrays{{
+constexpr std::array<Array<BondSet>, 8> bond_arrays{{
     {"beta", Extent::bonds, &BondSet::beta},
     {"u_t", Extent::bonds, &BondSet::u_t},
     {"open_n", Extent::bonds, &BondSet::open_n},
@@ -191,6 +196,7 @@ constexpr std::array<Array<BondSet>, 7> bond_arrays{{
     {"broken", Extent::bonds, nullptr, nullptr, &BondSet::broken},
     {"R_n", Extent::bonds, &BondSet::R_n},  // the warm start
     {"R_t", Extent::bonds, &BondSet::R_t},
+    {"deficit", Extent::bond_heat, &BondSet::deficit},
 }};
 constexpr std::array<Scalar<BondSet>, 4> bond_scalars{{
     {"n_broken", nullptr, nullptr, &BondSet::n_broken},
@@ -202,17 +208,19 @@ constexpr std::array<Array<ThermalState>, 2> heat_arrays{{
     {"T", Extent::nodes, &ThermalState::T},
     {"pending", Extent::nodes, &ThermalState::pending},
 }};
-constexpr std::array<Scalar<EnergyBudget>, 5> energy_scalars{{
+constexpr std::array<Scalar<EnergyBudget>, 6> energy_scalars{{
     {"W_walls", &EnergyBudget::W_walls},
     {"W_gravity", &EnergyBudget::W_gravity},
     {"D_contact", &EnergyBudget::D_contact},
+    {"E_coh", &EnergyBudget::E_coh},
     {"E_kin0", &EnergyBudget::E_kin0},
     {"E_stored0", &EnergyBudget::E_stored0},
 }};
-constexpr std::array<Scalar<ThermalState>, 7> heat_scalars{{
+constexpr std::array<Scalar<ThermalState>, 8> heat_scalars{{
     {"since", nullptr, nullptr, &ThermalState::since},
     {"Q_gen", &ThermalState::Q_gen},
     {"Q_out", &ThermalState::Q_out},
+    {"deficit_lost", &ThermalState::deficit_lost},
     {"E_internal0", &ThermalState::E_internal0},
     {"dt_bound", &ThermalState::dt_bound},
     {"thermal_steps", nullptr, &ThermalState::thermal_steps},
@@ -443,12 +451,12 @@ LoadedCheckpoint read_info(const std::filesystem::path& path) {
   if (!f.has_attr("format") || f.attr_string("format") != format_name)
     throw std::runtime_error(path.string() + " is not a tribosim checkpoint");
   const std::int64_t version = f.attr_int64("format_version");
-  if (version != checkpoint_format_version && version != 2) {
+  if (version != checkpoint_format_version) {
     throw std::runtime_error(path.string() + " is a checkpoint of format version " + std::to_string(version) +
                              " (tribosim " + f.attr_string("version") + "); this tribosim reads version " +
                              std::to_string(checkpoint_format_version));
   }
-  if (version >= 3 && !sealed) throw std::runtime_error(path.string() + " is damaged: its seal is missing");
+  if (!sealed) throw std::runtime_error(path.string() + " is damaged: its seal is missing");
   LoadedCheckpoint c;
   c.path = path;
   c.step = f.attr_int64("step");
@@ -572,6 +580,7 @@ void restore_state(const std::filesystem::path& checkpoint, const core::Scene& s
   n.disks = nd;
   n.list_disks = valid ? nd : 0;
   n.bonds = state.bonds.size();
+  n.bond_heat = state.heat.enabled() ? n.bonds : 0;
   n.nodes = state.heat.T.size();
   read_arrays(f.open_group("bodies"), state, body_arrays, n);
   read_scalars(f.open_group("energy"), state.energy, energy_scalars);
@@ -582,7 +591,8 @@ void restore_state(const std::filesystem::path& checkpoint, const core::Scene& s
   const std::span<const Array<ContactSet>> list(contact_arrays);
   read_arrays(c, cs, list.first(4), m);
   m.cand_bonds = state.bonds.empty() ? 0 : m.candidates;
-  read_arrays(c, cs, list.last(3), m);
+  m.cand_heat = state.heat.enabled() ? m.candidates : 0;
+  read_arrays(c, cs, list.last(4), m);
   // Indices, range-checked (a damaged or crafted file must not index past the bodies or the bonds).
   const std::size_t nc = cs.cand_a.size();
   for (std::size_t k = 0; k < nc; ++k) {

@@ -17,9 +17,10 @@
 
 namespace tribo::io {
 
-// 3: sealed (the FNV-1a hash of every byte after the HDF5 user block, written into it); 2 is still read,
-// unverified.
-inline constexpr std::int64_t checkpoint_format_version = 3;
+// 3: sealed (the FNV-1a hash of every byte after the HDF5 user block, written into it). 4: the heat's carried
+// deficits and the cohesion's stored energy (docs/model.md §5, §8); earlier versions are refused (their heat
+// and D_contact were booked otherwise, so a restart from one would not continue the same run).
+inline constexpr std::int64_t checkpoint_format_version = 4;
 
 // Where the outputs of the run stood at the checkpoint, and its bookkeeping so far.
 struct RunProgress {

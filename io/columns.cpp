@@ -18,6 +18,7 @@ bool SceneFeatures::has(Needs n) const {
     case Needs::walls: return walls;
     case Needs::heat: return heat;
     case Needs::damped_bonds: return damped_bonds;
+    case Needs::cohesion: return cohesion;
   }
   return false;
 }
@@ -30,6 +31,8 @@ SceneFeatures scene_features(const core::Scene& scene, const core::State& state)
   f.cell = f.bonds && f.walls;
   f.heat = state.heat.enabled();
   f.damped_bonds = f.bonds && scene.bond_theta != 0.5;
+  f.cohesion = std::any_of(scene.laws.begin(), scene.laws.end(),
+                           [](const core::Law& l) { return l.kind != core::LawKind::coulomb && l.gamma != 0.0; });
   return f;
 }
 
@@ -75,8 +78,14 @@ const ColumnSpec table[] = {
      [](C c) { return c.energy.E_stored; }},
     {"D_damage", "J", Needs::always, false, "energy dissipated by damage since t = 0",
      [](C c) { return c.energy.D_damage; }},
-    {"D_contact", "J", Needs::always, false, "energy dissipated by contacts (impacts, friction, cohesion) since t = 0",
+    {"D_contact", "J", Needs::always, false,
+     "energy dissipated by contacts (impacts, friction; a cohesive contact's -rho . U_mid; the bonds' unilateral part) "
+     "since t = 0 (docs/model.md §8)",
      [](C c) { return c.energy.D_contact; }},
+    {"E_coh", "J", Needs::cohesion, false,
+     "energy stored in the cohesion's pull inside d_w since t = 0, the sum of gamma h U_mid,n (V(g) = -gamma (d_w - "
+     "g)+: falls as a pair is drawn in, rises by gamma d_w as it is pulled out; docs/model.md §8)",
+     [](C c) { return c.energy.E_coh; }},
     {"E_regap", "J", Needs::bonds, false,
      "energy stored in the bonds by re-measuring their openings from the moved disks at each step's start, since "
      "t = 0 (the step's geometric nonlinearity; docs/model.md §8)",
@@ -87,8 +96,8 @@ const ColumnSpec table[] = {
     {"energy_residual", "-", Needs::always, false, "relative defect of the energy balance (core::EnergyTerms)",
      [](C c) { return c.energy.residual; }},
     {"energy_error", "-", Needs::always, false,
-     "share of the energy balance that is numerical: (|E_regap| + |D_theta| + |defect|) / scale (core::EnergyTerms; "
-     "checks.energy_error)",
+     "share of the energy balance that is numerical: (|E_regap| + |D_theta| + |D_unrepaid| + |defect|) / scale "
+     "(core::EnergyTerms; checks.energy_error)",
      [](C c) { return c.energy.error; }},
     {"contacts", "-", Needs::always, true, "contacts in the last step's local problem",
      [](C c) { return static_cast<double>(c.stats.n_contacts); }},
@@ -105,8 +114,18 @@ const ColumnSpec table[] = {
      [](C c) { return c.T_max - c.scene.thermal.T0; }},
     {"T_uw_minus_T_lw", "K", Needs::heat, false, "mean temperature of the upper wall's disks minus the lower's",
      [](C c) { return c.T_upper - c.T_lower; }},
-    {"Q_gen", "J", Needs::heat, false, "heat generated: psi x the energy dissipated, since t = 0",
+    {"Q_gen", "J", Needs::heat, false,
+     "heat generated since t = 0: psi (D_contact + D_damage - D_deferred - D_unrepaid), never decreasing "
+     "(docs/model.md §5)",
      [](C c) { return c.state.heat.Q_gen; }},
+    {"D_deferred", "J", Needs::heat, false,
+     "the live interactions' carried heat deficits (<= 0): energy a step handed back after its heat was "
+     "deposited, repaid by the same interaction's later dissipation before it heats again (docs/model.md §5)",
+     [](C c) { return c.energy.D_deferred; }},
+    {"D_unrepaid", "J", Needs::heat, false,
+     "the deficits of interactions that ended with one since t = 0 (<= 0): heat deposited ahead of a "
+     "dissipation that never came, numerical (counted in energy_error)",
+     [](C c) { return c.energy.D_unrepaid; }},
     {"Q_out", "J", Needs::heat, false, "heat that left through held disks and the boundary domains' far edges",
      [](C c) { return c.state.heat.Q_out; }},
     {"E_internal", "J", Needs::heat, false, "heat stored, relative to t = 0",
@@ -124,6 +143,7 @@ const char* needs_text(Needs n) {
     case Needs::walls: return "walls `lower` and `upper`";
     case Needs::heat: return "a `thermal` section";
     case Needs::damped_bonds: return "CZM bonds and `time.bond_theta` above 0.5";
+    case Needs::cohesion: return "a law with a cohesion `gamma`";
   }
   return "";
 }

@@ -25,11 +25,13 @@ enum class Needs : std::uint8_t {
   walls,       // walls lower and upper (the riding indicator)
   heat,        // a thermal section
   damped_bonds,  // CZM bonds with time.bond_theta above 0.5 (their numerical damping)
+  cohesion,    // a law with a cohesion gamma (a cohesive law, or a czm law's once its bonds break)
 };
 
 // What a scene has, for Needs.
 struct SceneFeatures {
-  bool upper_wall = false, bonds = false, cell = false, walls = false, heat = false, damped_bonds = false;
+  bool upper_wall = false, bonds = false, cell = false, walls = false, heat = false, damped_bonds = false,
+       cohesion = false;
   bool has(Needs n) const;
 };
 SceneFeatures scene_features(const core::Scene& scene, const core::State& state);

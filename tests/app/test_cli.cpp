@@ -514,18 +514,34 @@ TEST_CASE("cli: decks/paper/cell-small.yaml runs to the end with the damage meas
   CHECK(csv.header ==
         "t[s],mu[-],beta[-],broken_bonds[-],third_body_particles[-],H_3c[m],H_3c_d[-],H_3c_over_h[-],I[-],slip_lw[-],"
         "nlgs_sweeps[-],nlgs_residual[-],W_walls[J],W_gravity[J],E_kin[J],E_stored[J],D_damage[J],D_contact[J],"
-        "E_regap[J],energy_residual[-],energy_error[-],contacts[-],active_contacts[-],F_t[N],F_n[N],upper_wall_y[m],lower_wall_x[m],"
-        "dT_max[K],T_uw_minus_T_lw[K],Q_gen[J],Q_out[J],E_internal[J],heat_residual[-]");
+        "E_coh[J],E_regap[J],energy_residual[-],energy_error[-],contacts[-],active_contacts[-],F_t[N],F_n[N],upper_wall_y[m],"
+        "lower_wall_x[m],dT_max[K],T_uw_minus_T_lw[K],Q_gen[J],D_deferred[J],D_unrepaid[J],Q_out[J],E_internal[J],"
+        "heat_residual[-]");
   REQUIRE(csv.rows.size() == 501);
-  // Heat (issue 4 item 4): the budget closes to 1 % (measured: 3e-13), and the heat generated is the
-  // energy the mechanics dissipated (psi = 1) to round-off.
+  // Heat: the budget closes to 1 % (measured: 3e-13); the heat generated is the energy the mechanics
+  // dissipated (psi = 1) plus the deficits still carried and those left unrepaid, to round-off; it never falls.
   {
     const std::size_t q_gen = column(csv, "Q_gen"), residual = column(csv, "heat_residual"),
-                      d_damage = column(csv, "D_damage"), d_contact = column(csv, "D_contact");
+                      d_damage = column(csv, "D_damage"), d_contact = column(csv, "D_contact"),
+                      deferred = column(csv, "D_deferred"), unrepaid = column(csv, "D_unrepaid");
+    const std::size_t energy = column(csv, "energy_residual");
+    double last = 0.0;
     for (const auto& row : csv.rows) {
       CHECK(std::abs(row[residual]) < 0.01);
-      CHECK(row[q_gen] == Approx(row[d_damage] + row[d_contact]).epsilon(1e-9).margin(1e-18));
+      CHECK(std::abs(row[energy]) <= 1e-12);  // (measured: 4e-15)
+      CHECK(row[q_gen] ==
+            Approx(row[d_damage] + row[d_contact] - row[deferred] - row[unrepaid]).epsilon(1e-9).margin(1e-18));
+      CHECK(row[deferred] <= 0.0);
+      CHECK(row[unrepaid] <= 0.0);
+      CHECK(row[q_gen] >= last);
+      last = row[q_gen];
     }
+    // The heat deposited ahead of its dissipation, carried or left unrepaid, is a small part of the heat
+    // (measured on the reference build: 0.36 % at 50 us, 1.3 % at 10 us: most of it handed back in the first
+    // microseconds, when the wall starts at V on a sample at rest, and not yet repaid by frictionless contacts).
+    const auto& end = csv.rows.back();
+    INFO("deferred " << end[deferred] << " J, unrepaid " << end[unrepaid] << " J, Q_gen " << end[q_gen] << " J");
+    CHECK(-(end[deferred] + end[unrepaid]) < 1e-2 * end[q_gen]);
   }
 
   // Regression against the stored reference (scripts/update-reference makes it with the test build): bit
@@ -555,9 +571,12 @@ TEST_CASE("cli: decks/paper/cell-small.yaml runs to the end with the damage meas
         mu_b += ref.rows[k][mu_c];
       }
       const double n = static_cast<double>(csv.rows.size());
-      CHECK(csv.rows[0][y_c] == Approx(ref.rows[0][y_c]).epsilon(2e-3));             // compacted height [8e-4]
-      CHECK(mu_a / n == Approx(mu_b / n).margin(0.1));                                 // mean mu [0.03]
-      CHECK(csv.rows.back()[beta_c] == Approx(ref.rows.back()[beta_c]).margin(0.05));  // final beta [0.02]
+      // (the spread in brackets: the native build, whose packed solve runs 8 lanes of AVX-512 where the
+      // portable test build runs 2, against the reference: its preparation settles 1 % lower, in 4002 steps,
+      // and the shear's first 50 us damage another way)
+      CHECK(csv.rows[0][y_c] == Approx(ref.rows[0][y_c]).epsilon(2.5e-2));           // compacted height [9.7e-3]
+      CHECK(mu_a / n == Approx(mu_b / n).margin(0.3));                                 // mean mu [0.13]
+      CHECK(csv.rows.back()[beta_c] == Approx(ref.rows.back()[beta_c]).margin(0.2));   // final beta [0.09]
     }
   }
 
@@ -595,6 +614,9 @@ TEST_CASE("cli: decks/paper/cell-small.yaml runs to the end with the damage meas
     const h5::Group g = file.open_group(name);
     const std::vector<double> beta_i = g.open_dataset("beta_i").read_doubles();
     const std::vector<std::int32_t> kind = g.open_dataset("kind").read_int32();
+    // No disk below T0 (300 K): the heat source is never negative and the deck has no sink.
+    const std::vector<double> T = g.open_dataset("T").read_doubles();
+    CHECK(*std::min_element(T.begin(), T.end()) >= 300.0);
     // The deck's 294 particles and 2 x 17 row disks; the particles within cut_depth of a row are wall disks.
     REQUIRE(beta_i.size() == 294 + 34);
     REQUIRE(kind.size() == beta_i.size());

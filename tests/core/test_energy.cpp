@@ -7,7 +7,7 @@
 #include "core/bonds.hpp"
 #include "core/measure.hpp"
 #include "core/step.hpp"
-#include "support/scene_builder.hpp"
+#include "support/heat_scene.hpp"
 
 using namespace tribo;
 using Catch::Matchers::WithinAbs;
@@ -15,12 +15,13 @@ using Catch::Matchers::WithinRel;
 
 namespace {
 
-// Defect of the balance W_walls + W_gravity + E_regap = dE_kin + dE_stored + D_damage + D_contact, J.
+// Defect of the balance W_walls + W_gravity + E_regap = dE_kin + dE_stored + D_damage + D_contact + E_coh, J.
 double defect(const core::Scene& scene, const core::State& state, double E_kin0, double E_stored0) {
   const core::EnergyBudget& e = state.energy;
   const double dE = core::kinetic_energy(scene, state) - E_kin0;
   const double dS = core::stored_energy(scene, state.bonds) - E_stored0;
-  return e.W_walls + e.W_gravity + state.bonds.regap_energy - (dE + dS + state.bonds.damage_dissipated + e.D_contact);
+  return e.W_walls + e.W_gravity + state.bonds.regap_energy -
+         (dE + dS + state.bonds.damage_dissipated + e.D_contact + e.E_coh);
 }
 
 // Two bonded disks of the paper's size (r = 0.019 mm, rho = 1750 kg/m^3) spinning about their centre at
@@ -92,7 +93,10 @@ TEST_CASE("energy: a disk sliding down an incline: gravity's work = kinetic ener
 }
 
 TEST_CASE("energy: a bond pulled to rupture by a moving wall: the walls' work is stored, then dissipated",
-          "[energy][czm]") {
+          "[energy][czm][heat]") {
+  // With heat: the bond's damage release and, at the break, its stored energy heat its two disks, never
+  // negatively, the heat the damage dissipated plus the contacts' (docs/model.md §5).
+  const bool heat = GENERATE(false, true);
   const core::Law law = test::paper_czm();
   const double r = 1e-3, depth = 1e-3, w = law.w;
   // Lower wall disk (fixed), a particle, an upper wall disk moving up at 0.1 m/s: two bonds in series.
@@ -112,14 +116,24 @@ TEST_CASE("energy: a bond pulled to rupture by a moving wall: the walls' work is
   core::State state;
   test::build(spec, scene, state);
   REQUIRE(state.bonds.size() == 2);
+  if (heat) {
+    scene.material.c = 1500.0;
+    scene.material.k_th = 10.0;
+    scene.thermal = test::heat_settings(core::ThermalIntegrator::explicit_euler);
+    core::init_thermal(scene, state);
+  }
   core::Workspace ws;
   ws.track_energy = true;
   const double wS = w * scene.bonds.S[0];
-  double worst = 0.0;
+  double worst = 0.0, Q_last = 0.0;
   int k = 0;
   for (; k < 100000 && state.bonds.n_broken == 0; ++k) {
     REQUIRE(core::step(scene, state, ws) == core::StepStatus::ok);
     worst = std::max(worst, std::abs(defect(scene, state, 0.0, 0.0)));
+    if (heat) {
+      REQUIRE(state.heat.Q_gen >= Q_last);
+      Q_last = state.heat.Q_gen;
+    }
   }
   INFO("steps " << k << ", walls' work " << state.energy.W_walls << " J, damage " << state.bonds.damage_dissipated
                 << " J, worst defect " << worst << " J");
@@ -132,6 +146,17 @@ TEST_CASE("energy: a bond pulled to rupture by a moving wall: the walls' work is
   CHECK(state.bonds.damage_dissipated > 0.995 * wS);
   CHECK(state.bonds.damage_dissipated < 1.2 * wS);
   CHECK(worst < 0.01 * state.energy.W_walls);
+  if (heat) {
+    // All of it heat: the damage (w S of the broken bond, the stored energy at its break, the other's
+    // softening) and the unilateral parts; no deficit left.
+    INFO("Q_gen " << state.heat.Q_gen << " J, D_contact " << state.energy.D_contact << " J, deficit "
+                  << core::heat_deficit(state) << " J");
+    CHECK_THAT(state.heat.Q_gen, WithinRel(state.bonds.damage_dissipated + state.energy.D_contact -
+                                               core::heat_deficit(state) - state.heat.deficit_lost, 1e-12));
+    CHECK(state.heat.Q_gen > 0.995 * wS);
+    CHECK(state.heat.Q_gen < 1.2 * wS);
+    CHECK(std::abs(core::heat_deficit(state) + state.heat.deficit_lost) < 1e-3 * state.heat.Q_gen);
+  }
 }
 
 TEST_CASE("energy: a stiff bonded pair spinning: the re-measured openings' energy (E_regap) closes the budget",

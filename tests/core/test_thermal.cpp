@@ -6,9 +6,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "core/step.hpp"
-#include "core/thermal.hpp"
-#include "support/scene_builder.hpp"
+#include "support/heat_scene.hpp"
 
 using namespace tribo;
 using Catch::Matchers::WithinAbs;
@@ -16,36 +14,10 @@ using Catch::Matchers::WithinRel;
 
 namespace {
 
-constexpr double r = 1e-3, depth = 1e-3, rho = 1750.0, c_heat = 1500.0, k_th = 10.0;
-
-core::ThermalSettings heat(core::ThermalIntegrator integrator, double nu = 0.0) {
-  core::ThermalSettings t;
-  t.enabled = true;
-  t.T0 = 300.0;
-  t.integrator = integrator;
-  t.nu = nu;
-  t.every = 1;
-  return t;
-}
-
-struct Scene {
-  core::Scene scene;
-  core::State state;
-  core::Workspace ws;
-  void build(test::SceneSpec& spec, const core::ThermalSettings& t, bool mechanics = false) {
-    spec.rho = rho;
-    spec.depth = depth;
-    test::build(spec, scene, state);
-    scene.material.c = c_heat;
-    scene.material.k_th = k_th;
-    scene.mechanics = mechanics;
-    scene.thermal = t;
-    core::init_thermal(scene, state);
-  }
-  void run(int steps) {
-    for (int k = 0; k < steps; ++k) REQUIRE(core::step(scene, state, ws) == core::StepStatus::ok);
-  }
-};
+constexpr double r = test::heat_r, depth = test::heat_depth, rho = test::heat_rho, c_heat = test::heat_c,
+                 k_th = test::heat_k;
+core::ThermalSettings heat(core::ThermalIntegrator integrator, double nu = 0.0) { return test::heat_settings(integrator, nu); }
+using Scene = test::HeatScene;
 
 const double C_disk = rho * c_heat * std::numbers::pi * r * r * depth;  // J/K
 

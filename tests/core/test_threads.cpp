@@ -85,6 +85,9 @@ TEST_CASE("nlgs: steps solved by a team of two or three threads are the serial s
   CHECK(damage_passes > 0);  // the bonds damaged: the damage updates ran split too
   CHECK(threaded.state.heat.T == serial.state.heat.T);
   CHECK(threaded.state.bonds.damage_dissipated == serial.state.bonds.damage_dissipated);
+  CHECK(threaded.state.contacts.cand_deficit == serial.state.contacts.cand_deficit);
+  CHECK(threaded.state.bonds.deficit == serial.state.bonds.deficit);
+  CHECK(threaded.state.energy == serial.state.energy);
   // The same state, to the last bit.
   CHECK(threaded.state.x == serial.state.x);
   CHECK(threaded.state.y == serial.state.y);

@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "bench/cell_scene.hpp"
+#include "core/measure.hpp"
 #include "core/thermal.hpp"
 #include "io/checkpoint.hpp"
 
@@ -37,6 +38,8 @@ TEST_CASE("checkpoint: a state restored into the initial state is the state, eve
   double damage = 0.0;
   for (const double b : run.state.bonds.beta) damage += 1.0 - b;
   REQUIRE(damage > 0.0);
+  // Heat deficits carried (docs/model.md §5): written and read back with the rest.
+  REQUIRE(core::heat_deficit(run.state) < 0.0);
 
   io::CheckpointInfo info;
   info.version = "test";

@@ -33,10 +33,10 @@ TEST_CASE("columns: docs/series.md equals columns_markdown(), names unique and v
     CHECK(std::string(c.unit).size() > 0);
     CHECK(std::string(c.doc).size() > 10);
   }
-  CHECK(names.size() == 34);
-  // The scene features select: everything with bonds, walls and heat; 13 without any of them.
-  tribo::io::SceneFeatures all{true, true, true, true, true, true}, none{};
-  CHECK(tribo::io::series_columns(all).size() == 34);
+  CHECK(names.size() == 37);
+  // The scene features select: everything with bonds, walls, heat and cohesion; 13 without any of them.
+  tribo::io::SceneFeatures all{true, true, true, true, true, true, true}, none{};
+  CHECK(tribo::io::series_columns(all).size() == 37);
   CHECK(tribo::io::series_columns(none).size() == 13);
 }
 

@@ -303,7 +303,7 @@ inline void check_no_temporaries(const fs::path& out) {
 inline const std::string series_header =
     "t[s],mu[-],beta[-],broken_bonds[-],third_body_particles[-],H_3c[m],H_3c_d[-],H_3c_over_h[-],I[-],slip_lw[-],"
     "nlgs_sweeps[-],nlgs_residual[-],W_walls[J],W_gravity[J],E_kin[J],E_stored[J],D_damage[J],"
-    "D_contact[J],E_regap[J],energy_residual[-],energy_error[-],contacts[-],active_contacts[-],F_t[N],F_n[N],upper_wall_y[m],lower_wall_x[m]";
+    "D_contact[J],E_coh[J],E_regap[J],energy_residual[-],energy_error[-],contacts[-],active_contacts[-],F_t[N],F_n[N],upper_wall_y[m],lower_wall_x[m]";
 
 // Rows equal value by value, NaN (not measured, e.g. I without a third body) equal to NaN.
 inline bool same_row(const std::vector<double>& a, const std::vector<double>& b) {
