@@ -148,16 +148,18 @@ TEST_CASE("heat source: a contact pushed while it separates defers its negative 
   CHECK_THAT(s.state.heat.Q_gen + owed, WithinRel(lost, 1e-9));
   s.state.v[1].vx = s.state.v[2].vx = 0.5;
   int k = 0;
-  for (; k < 2000 && core::heat_deficit(s.state) < 0.0; ++k) run_watched(s, 1);
+  // (repaid: what is left is the round-off of the contacts at rest, which may hand back 1e-25 J)
+  for (; k < 2000 && core::heat_deficit(s.state) < 1e-9 * owed; ++k) run_watched(s, 1);
   INFO("repaid after " << k << " steps of sliding");
-  CHECK(core::heat_deficit(s.state) == 0.0);
+  CHECK(k < 100);
+  CHECK(core::heat_deficit(s.state) >= 1e-9 * owed);
   run_watched(s, 200);
   // (what stays is the round-off of the contacts at rest)
   CHECK(std::abs(s.state.heat.deficit_lost + core::heat_deficit(s.state)) < 1e-12 * s.state.heat.Q_gen);
   CHECK_THAT(s.state.heat.Q_gen, WithinRel(s.state.energy.D_contact, 1e-12));
 }
 
-TEST_CASE("heat source: cohesive capture heats gamma g0 at the impact; pulled out past d_w, E_coh rises by gamma d_w",
+TEST_CASE("heat source: cohesive capture heats gamma g0 at the impact, and pulled out past d_w, E_coh rises by gamma d_w",
           "[heat][energy][cohesion]") {
   // Two disks at rest at g0 = d_w / 2 under the cohesive law: the constant pull gamma draws them in (E_coh
   // falls by gamma g0, the kinetic energy rises by as much, nothing is heat: rho = 0 while the gap is open)

@@ -595,3 +595,37 @@ class BenchThreads(unittest.TestCase):
             self.assertEqual(os.path.getmtime(os.path.join(out, "run.json")), before)  # the run itself untouched
         finally:
             shutil.rmtree(tmp)
+
+
+class HeatCompare(unittest.TestCase):
+    """scripts/heat_compare.py: two runs whose heat alone differs (psi 1 against 0.5) have the same mechanics, and
+    the table gives each run's temperatures and their difference."""
+
+    def test_same_mechanics_other_heat(self):
+        tmp = tempfile.mkdtemp(prefix="tribosim-heat-")
+        try:
+            outs = []
+            for psi in ("1", "0.5"):
+                out = os.path.join(tmp, "psi" + psi)
+                args = ["run", DECK, "-o", out, "-q", "--threads", "1"]
+                for k, v in dict(COMMON, **{"thermal.T0": "300 K", "thermal.psi": psi}).items():
+                    args += ["--set", "%s=%s" % (k, v)]
+                _run(*args)
+                outs.append(out)
+            md = os.path.join(tmp, "heat.md")
+            p = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "heat_compare.py"), outs[0], outs[1],
+                                "--times", "0.001,0.002,0.003", "--md", md],
+                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+            self.assertEqual(p.returncode, 0, p.stdout)
+            with open(md) as f:
+                text = f.read()
+            self.assertIn("Mechanics (mu, beta, broken_bonds): the same at every row.", text)
+            rows = [line.split("|")[1:-1] for line in text.splitlines() if line.startswith("| 0.00")]
+            self.assertEqual([r[0].strip() for r in rows], ["0.001", "0.002", "0.003"])
+            last = rows[-1]
+            q_before, q_after = float(last[7]), float(last[8])
+            self.assertGreater(q_before, 0.0)
+            self.assertAlmostEqual(q_after / q_before, 0.5, places=3)  # psi halves the heat (4 digits printed)
+            self.assertLess(float(last[3]), 0.0)                      # so the hottest disk is cooler
+        finally:
+            shutil.rmtree(tmp)
