@@ -672,15 +672,13 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
   // history does not break, where over-relaxed plain sweeps still converge. Stalled: past stall_after sweeps, the
   // change |f| has not fallen by a tenth in the last stall_window sweeps (a converging solve's falls
   // geometrically, Anderson's with rises); then plain sweeps over-relaxed at stall_relaxation to the end of the
-  // step. Measured on cell-small at 1 MPa, 10 m/s, gamma 0.38 N, 8 members of 30,000 steps: 3 capped steps against
-  // 6; the bonded lattice of tests/core/test_relaxation.cpp (up to 400 accelerated sweeps a step at tol 1e-6, on
-  // which over-relaxed plain sweeps are slower than plain ones) and the paper's cell (19-70 sweeps a step at
-  // 1 ms) are not touched. (member 0 decides, between two barriers)
+  // step. Off by default (docs/model.md §3): at 400 it saves 3 of 6 capped steps on cell-small at 1 MPa, 10 m/s,
+  // gamma 0.38 N (8 members of 30,000 steps) but caps 2 steps of the paper's cell that converge in 712 sweeps
+  // without it. (member 0 decides, between two barriers)
   constexpr int stall_window = 50;
   bool stall = false;
   double stall_mark = 0.0;  // the change to fall below 0.9 of
   int stall_at = 0;         // the sweep it was set at
-  auto stalled = [&](int) { return stall; };
   auto member = [&](int rank) {
     auto sync = [&]() {
       if (size > 1) team->barrier();
@@ -707,7 +705,7 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
         plain_sweep(passes, bodies.data(), omega);
       } else {
         // (past stall_after, plain over-relaxed sweeps: the history is dropped after each, below)
-        tapped_sweep(passes, bodies.data(), stalled(sweep) ? settings.stall_relaxation : omega, w);
+        tapped_sweep(passes, bodies.data(), stall ? settings.stall_relaxation : omega, w);
       }
       sync();
       if (nncg) {
@@ -748,7 +746,7 @@ StepStats accelerated_solve(std::span<Contact> contacts, std::span<BondContact> 
             stall = true;
           }
         }
-        if (stalled(sweep)) {
+        if (stall) {
           w.m = 0;
           w.gamma.fill(0.0);
         }
